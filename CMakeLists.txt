@@ -1,0 +1,28 @@
+cmake_minimum_required(VERSION 3.20)
+project(shoal VERSION 0.1.0 LANGUAGES C CXX)  # C: FindHDF5 probes with a C compiler
+
+option(SHOAL_ENABLE_TESTS "Build the GoogleTest suite" ON)
+option(SHOAL_ENABLE_BENCHMARKS "Build the benchmarks in perf/" ON)
+option(SHOAL_NATIVE "Compile for the building machine's CPU (-march=native)" OFF)
+set(SHOAL_REQUIRE_BACKENDS "OpenMP;Serial" CACHE STRING
+    "Kokkos backends that the Kokkos found must have (configure fails otherwise)")
+
+# Kokkos wants these before find_package(Kokkos).
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(ShoalDependencies)
+
+add_subdirectory(src)
+if(SHOAL_ENABLE_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(SHOAL_ENABLE_BENCHMARKS)
+  add_subdirectory(perf)
+endif()

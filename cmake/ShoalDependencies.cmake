@@ -1,0 +1,25 @@
+# Finds every dependency and checks that the Kokkos found is the one asked for.
+
+find_package(Kokkos REQUIRED CONFIG)
+message(STATUS "shoal: Kokkos ${Kokkos_VERSION} from ${Kokkos_DIR}")
+if(Kokkos_VERSION VERSION_LESS 3.4)
+  message(FATAL_ERROR "shoal needs Kokkos 3.4 or newer; found ${Kokkos_VERSION} in ${Kokkos_DIR}")
+endif()
+# Debian's own Kokkos is Serial-only and also says 3.4.1: refuse it (or any other Kokkos
+# that lacks a requested backend) now rather than at run time.
+foreach(backend IN LISTS SHOAL_REQUIRE_BACKENDS)
+  kokkos_check(DEVICES ${backend} RETURN_VALUE shoal_has_backend)
+  if(NOT shoal_has_backend)
+    message(FATAL_ERROR
+      "The Kokkos in ${Kokkos_DIR} has no ${backend} backend, which shoal was asked to use "
+      "(SHOAL_REQUIRE_BACKENDS=${SHOAL_REQUIRE_BACKENDS}). Run scripts/setup.sh, or point "
+      "CMAKE_PREFIX_PATH / Kokkos_ROOT at a Kokkos built with it.")
+  endif()
+endforeach()
+
+find_package(KokkosKernels CONFIG)  # used by the analyses; not needed by the core
+find_package(CGAL REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(CLI11 REQUIRED CONFIG)
+find_package(Threads REQUIRED)

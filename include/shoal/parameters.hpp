@@ -1,0 +1,13 @@
+#pragma once
+/// \brief The model's parameters (MODEL.md §1), with the paper's defaults.
+namespace shoal {
+
+struct ModelParameters {
+  double I_a = 9.0;     // alignment intensity
+  double I_n = 0.5;     // rotational noise intensity
+  double I_f = 0.01;    // dipole intensity
+  double gamma = 1.0;   // frontal bias of the visual weight, in [0, 1]
+  double dt = 0.01;     // time step
+};
+
+}  // namespace shoal

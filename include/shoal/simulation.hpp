@@ -1,0 +1,85 @@
+#pragma once
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+#include <Kokkos_Core.hpp>
+
+#include "kernels/flow.hpp"
+#include "kernels/neighbour_graph.hpp"
+#include "kernels/observables.hpp"
+#include "shoal/delaunay.hpp"
+#include "shoal/parameters.hpp"
+#include "shoal/state.hpp"
+
+namespace shoal {
+
+/// Thrown when a position becomes NaN or infinite; `step` is the first step that shows it.
+struct NonFiniteState : std::runtime_error {
+  explicit NonFiniteState(std::int64_t step);
+  std::int64_t step;
+};
+
+/// \brief Seconds spent in each part of the steps taken so far.
+struct StepTimings {
+  double positions_to_host = 0, delaunay = 0, graph_to_device = 0, vision = 0, flow = 0,
+         update = 0;
+  std::int64_t steps = 0;
+  double total() const {
+    return positions_to_host + delaunay + graph_to_device + vision + flow + update;
+  }
+};
+
+/// \brief The school on one execution space, stepped by explicit Euler-Maruyama (MODEL.md §2).
+/// One step: positions -> host -> Delaunay neighbours -> graph -> device -> vision, flow ->
+/// update. The noise of step s for swimmer i is the counter-based draw (seed, s, i).
+template <class ExecutionSpace>
+class Simulation {
+ public:
+  using memory_space = typename ExecutionSpace::memory_space;
+  using View = Kokkos::View<double*, memory_space>;
+
+  Simulation(ExecutionSpace space, ModelParameters params, std::uint64_t seed,
+             const HostState& initial);
+
+  /// Advances one step. Throws NonFiniteState or CoincidentSwimmers.
+  void step();
+  /// One step whose noise is the given draws (one per swimmer, in the space's memory).
+  void step_with_noise(Kokkos::View<const double*, memory_space> xi);
+
+  /// The current state, copied to the host.
+  HostState state() const;
+  double polarization() const;
+  Vector2 mean_velocity();  // recomputes the flow of the current state
+  std::int64_t step_count() const { return step_; }
+  double time() const { return double(step_) * params_.dt; }
+  const ModelParameters& parameters() const { return params_; }
+  const StepTimings& timings() const { return timings_; }
+
+  /// The right-hand sides of the current state without stepping: neighbours, vision rate V,
+  /// flow; read them through the accessors below.
+  void compute_rates();
+  const FlowField<memory_space>& flow() const { return flow_; }
+  Kokkos::View<const double*, memory_space> vision_rate() const { return vision_rate_; }
+  const NeighbourGraph<memory_space>& neighbours() const { return graph_; }
+  Kokkos::View<const double*, memory_space> cos_theta() const { return cos_theta_; }
+  Kokkos::View<const double*, memory_space> sin_theta() const { return sin_theta_; }
+
+ private:
+  template <class Noise>
+  void advance(const Noise& noise);
+
+  ExecutionSpace space_;
+  ModelParameters params_;
+  std::uint64_t seed_;
+  std::int64_t step_ = 0;
+  View x_, y_, theta_, cos_theta_, sin_theta_, c_re_, c_im_, vision_rate_;
+  typename View::HostMirror x_host_, y_host_;
+  FlowField<memory_space> flow_;
+  DelaunayNeighbours delaunay_;
+  NeighbourGraph<Kokkos::HostSpace> graph_host_;
+  NeighbourGraph<memory_space> graph_;
+  StepTimings timings_;
+};
+
+}  // namespace shoal

@@ -1,0 +1,104 @@
+#pragma once
+// The dipole flow and its gradient (MODEL.md §2): with complex positions z and strengths
+// c_j = (I_f / pi) e^{i theta_j},
+//   w_i  = u_i - i v_i = sum_{j != i} c_j / (z_i - z_j)^2
+//   w'_i =          -2   sum_{j != i} c_j / (z_i - z_j)^3
+// Every later flow method (an FMM) fills the same FlowField, so the rest of a step does not
+// know which method made it.
+#include <Kokkos_Core.hpp>
+
+namespace shoal {
+
+/// \brief The flow at every swimmer: velocity U = (u, v) and w' = dw/dz, from which the velocity
+/// gradient follows (G_xx = Re w', G_xy = G_yx = -Im w', G_yy = -Re w').
+template <class MemorySpace>
+struct FlowField {
+  Kokkos::View<double*, MemorySpace> u, v, dw_re, dw_im;
+
+  FlowField() = default;
+  FlowField(Kokkos::View<double*, MemorySpace> u_, Kokkos::View<double*, MemorySpace> v_,
+            Kokkos::View<double*, MemorySpace> dw_re_, Kokkos::View<double*, MemorySpace> dw_im_)
+      : u(u_), v(v_), dw_re(dw_re_), dw_im(dw_im_) {}
+  explicit FlowField(std::size_t n)
+      : u(Kokkos::view_alloc(Kokkos::WithoutInitializing, "shoal::flow::u"), n),
+        v(Kokkos::view_alloc(Kokkos::WithoutInitializing, "shoal::flow::v"), n),
+        dw_re(Kokkos::view_alloc(Kokkos::WithoutInitializing, "shoal::flow::dw_re"), n),
+        dw_im(Kokkos::view_alloc(Kokkos::WithoutInitializing, "shoal::flow::dw_im"), n) {}
+};
+
+/// The sum of one source j's contribution to w and to w'/(-2) at a target, accumulated into
+/// (w_re, w_im) and (w3_re, w3_im). One division, no transcendental function.
+/// A source at the target itself (r^2 = 0: the self term) contributes nothing.
+KOKKOS_FORCEINLINE_FUNCTION void accumulate_dipole(double dx, double dy, double c_re, double c_im,
+                                                   double& w_re, double& w_im, double& w3_re,
+                                                   double& w3_im) {
+  const double r2 = dx * dx + dy * dy;
+  const double inv_r2 = r2 > 0.0 ? 1.0 / r2 : 0.0;
+  // q = 1 / (z_i - z_j) = conj(d) / |d|^2
+  const double q_re = dx * inv_r2;
+  const double q_im = -dy * inv_r2;
+  const double q2_re = q_re * q_re - q_im * q_im;
+  const double q2_im = 2.0 * q_re * q_im;
+  // t = c q^2 (the term of w); t q is the term of w' / (-2)
+  const double t_re = c_re * q2_re - c_im * q2_im;
+  const double t_im = c_re * q2_im + c_im * q2_re;
+  w_re += t_re;
+  w_im += t_im;
+  w3_re += t_re * q_re - t_im * q_im;
+  w3_im += t_re * q_im + t_im * q_re;
+}
+
+/// Direct all-pairs sum: one pass over the sources per target gives U and w'.
+/// Each target sums its sources in index order, so the result does not depend on the number of
+/// threads. c_re, c_im are the dipole strengths (see dipole_strengths).
+template <class ExecutionSpace, class MemorySpace>
+void direct_flow(ExecutionSpace const& space, Kokkos::View<const double*, MemorySpace> x,
+                 Kokkos::View<const double*, MemorySpace> y,
+                 Kokkos::View<const double*, MemorySpace> c_re,
+                 Kokkos::View<const double*, MemorySpace> c_im, FlowField<MemorySpace> const& out) {
+  const int n = int(x.extent(0));
+  auto u = out.u;
+  auto v = out.v;
+  auto dw_re = out.dw_re;
+  auto dw_im = out.dw_im;
+  Kokkos::parallel_for(
+      "shoal::flow::direct", Kokkos::RangePolicy<ExecutionSpace>(space, 0, n),
+      KOKKOS_LAMBDA(const int i) {
+        const double xi = x(i);
+        const double yi = y(i);
+        double w_re = 0.0, w_im = 0.0, w3_re = 0.0, w3_im = 0.0;
+        const double* KOKKOS_RESTRICT xs = x.data();
+        const double* KOKKOS_RESTRICT ys = y.data();
+        const double* KOKKOS_RESTRICT cr = c_re.data();
+        const double* KOKKOS_RESTRICT ci = c_im.data();
+#if defined(_OPENMP) && !defined(__CUDA_ARCH__)
+#pragma omp simd reduction(+ : w_re, w_im, w3_re, w3_im)
+#endif
+        for (int j = 0; j < n; ++j) {
+          accumulate_dipole(xi - xs[j], yi - ys[j], cr[j], ci[j], w_re, w_im, w3_re, w3_im);
+        }
+        u(i) = w_re;
+        v(i) = -w_im;
+        dw_re(i) = -2.0 * w3_re;
+        dw_im(i) = -2.0 * w3_im;
+      });
+}
+
+/// c_j = (I_f / pi) e^{i theta_j}, from the headings' cosines and sines.
+template <class ExecutionSpace, class MemorySpace>
+void dipole_strengths(ExecutionSpace const& space, double I_f,
+                      Kokkos::View<const double*, MemorySpace> cos_theta,
+                      Kokkos::View<const double*, MemorySpace> sin_theta,
+                      Kokkos::View<double*, MemorySpace> c_re,
+                      Kokkos::View<double*, MemorySpace> c_im) {
+  const double scale = I_f / 3.141592653589793238462643383279502884;
+  Kokkos::parallel_for(
+      "shoal::flow::strengths",
+      Kokkos::RangePolicy<ExecutionSpace>(space, 0, cos_theta.extent(0)),
+      KOKKOS_LAMBDA(const int j) {
+        c_re(j) = scale * cos_theta(j);
+        c_im(j) = scale * sin_theta(j);
+      });
+}
+
+}  // namespace shoal

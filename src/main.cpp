@@ -1,0 +1,3 @@
+#include "shoal/cli.hpp"
+
+int main(int argc, char** argv) { return shoal::main_cli(argc, argv); }

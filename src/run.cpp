@@ -1,0 +1,342 @@
+#include "shoal/run.hpp"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include <Kokkos_Core.hpp>
+
+#include "shoal/initial_condition.hpp"
+#include "shoal/simulation.hpp"
+#include "shoal/trajectory.hpp"
+#include "shoal/version.hpp"
+
+namespace shoal {
+
+namespace {
+
+volatile std::sig_atomic_t interrupt_requested = 0;
+extern "C" void request_interrupt(int) { interrupt_requested = 1; }
+
+std::string format_number(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+/// The number of steps that reach time T (T a multiple of dt up to round-off).
+std::int64_t steps_to(double T, double dt) {
+  const double n = T / dt;
+  const double nearest = std::round(n);
+  return std::int64_t(std::abs(n - nearest) <= 1e-9 * std::max(1.0, n) ? nearest : std::floor(n));
+}
+
+/// What a run starts from and where it writes, worked out and checked before any file is touched.
+struct Plan {
+  HostState initial;
+  RunInfo info;
+  std::string path;
+  std::int64_t save_every = 0, checkpoint_every = 0, total_steps = 0;
+  bool restart = false;
+  std::int64_t frames = 0;  // frames already in the file (restart)
+};
+
+void check_agrees(bool given, double option, double in_file, const char* name,
+                  const std::string& path) {
+  if (given && option != in_file) {
+    throw UsageError("--" + std::string(name) + " " + format_number(option) +
+                     " disagrees with the restart file '" + path + "', which has " +
+                     format_number(in_file));
+  }
+}
+
+Plan plan_restart(const RunOptions& o) {
+  Plan plan;
+  plan.restart = true;
+  plan.path = o.restart;
+  if (o.given_out) throw UsageError("--restart appends to its own file: do not also give --out");
+  if (!std::filesystem::exists(o.restart)) {
+    throw UsageError("restart file '" + o.restart + "' does not exist");
+  }
+  try {
+    plan.info = read_run_info(o.restart);
+    Checkpoint checkpoint = read_checkpoint(o.restart);
+    plan.initial = std::move(checkpoint.state);
+    plan.frames = checkpoint.frame_count;
+  } catch (const TrajectoryError& e) {
+    throw UsageError(e.what());
+  }
+  const RunInfo& f = plan.info;
+  check_agrees(o.given_N, double(o.N), double(f.N), "N", o.restart);
+  check_agrees(o.given_I_a, o.params.I_a, f.params.I_a, "Ia", o.restart);
+  check_agrees(o.given_I_n, o.params.I_n, f.params.I_n, "In", o.restart);
+  check_agrees(o.given_I_f, o.params.I_f, f.params.I_f, "If", o.restart);
+  check_agrees(o.given_gamma, o.params.gamma, f.params.gamma, "gamma", o.restart);
+  check_agrees(o.given_dt, o.params.dt, f.params.dt, "dt", o.restart);
+  check_agrees(o.given_seed, double(o.seed), double(f.seed), "seed", o.restart);
+  check_agrees(o.given_save_every, double(o.save_every), double(f.save_every), "save-every",
+               o.restart);
+  plan.save_every = f.save_every;
+  plan.checkpoint_every = o.given_checkpoint_every ? o.checkpoint_every : f.checkpoint_every;
+  if (std::int64_t(plan.initial.size()) != f.N) {
+    throw UsageError("restart file '" + o.restart + "' is malformed: its checkpoint holds " +
+                     std::to_string(plan.initial.size()) + " swimmers, its N is " +
+                     std::to_string(f.N));
+  }
+  plan.total_steps = steps_to(o.T, f.params.dt);
+  if (plan.total_steps < plan.initial.step) {
+    throw UsageError("--T " + format_number(o.T) + " is before the restart file's checkpoint at t = " +
+                     format_number(plan.initial.time));
+  }
+  return plan;
+}
+
+Plan plan_new_run(const RunOptions& o) {
+  Plan plan;
+  plan.path = o.out;
+  if (std::filesystem::exists(o.out) && !o.overwrite) {
+    throw UsageError("output file '" + o.out + "' exists; pass --overwrite to replace it");
+  }
+  if (!o.init.empty()) {
+    if (!std::filesystem::exists(o.init)) {
+      throw UsageError("init file '" + o.init + "' does not exist");
+    }
+    try {
+      plan.initial = read_last_frame(o.init);
+    } catch (const TrajectoryError& e) {
+      throw UsageError(e.what());
+    }
+    // A new run from a saved state starts its own clock.
+    plan.initial.step = 0;
+    plan.initial.time = 0.0;
+    if (o.given_N && std::int64_t(plan.initial.size()) != o.N) {
+      throw UsageError("--N " + std::to_string(o.N) + " disagrees with the init file '" + o.init +
+                       "', which holds " + std::to_string(plan.initial.size()) + " swimmers");
+    }
+    const std::string problem = check_initial_state(plan.initial);
+    if (!problem.empty()) throw UsageError("init file '" + o.init + "': " + problem);
+  } else {
+    plan.initial = disk_initial_state(o.N, o.seed);
+  }
+  plan.info.N = std::int64_t(plan.initial.size());
+  plan.info.params = o.params;
+  plan.info.seed = o.seed;
+  plan.info.shoal_version = version();
+  plan.info.save_every = o.save_every;
+  plan.info.checkpoint_every = o.checkpoint_every > 0 ? o.checkpoint_every : o.save_every;
+  plan.save_every = plan.info.save_every;
+  plan.checkpoint_every = plan.info.checkpoint_every;
+  plan.total_steps = steps_to(o.T, o.params.dt);
+  return plan;
+}
+
+bool state_is_finite(const HostState& s) {
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i]) || !std::isfinite(s.theta[i])) {
+      return false;
+    }
+  }
+  return true;
+}
+
+std::string clock_time(double seconds) {
+  const long s = long(seconds + 0.5);
+  char buf[32];
+  if (s >= 3600) {
+    std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", s / 3600, s / 60 % 60, s % 60);
+  } else {
+    std::snprintf(buf, sizeof buf, "%ld:%02ld", s / 60, s % 60);
+  }
+  return buf;
+}
+
+/// The one-line progress display on stderr: redrawn in place on a terminal, a line every few
+/// seconds otherwise.
+class Progress {
+ public:
+  Progress(bool quiet, std::int64_t first, std::int64_t last)
+      : quiet_(quiet), tty_(isatty(STDERR_FILENO)), first_(first), last_(last) {}
+
+  template <class Simulation>
+  void update(const Simulation& sim, bool force = false) {
+    if (quiet_) return;
+    const double now = timer_.seconds();
+    if (!force && now - shown_ < (tty_ ? 0.5 : 5.0)) return;
+    shown_ = now;
+    const std::int64_t done = sim.step_count() - first_;
+    const double rate = now > 0 ? done / now : 0.0;
+    const double eta = rate > 0 ? (last_ - sim.step_count()) / rate : 0.0;
+    std::fprintf(stderr, "%sstep %lld/%lld  t %.2f  %.1f steps/s  ETA %s  P %.3f%s",
+                 tty_ ? "\r\033[K" : "", static_cast<long long>(sim.step_count()),
+                 static_cast<long long>(last_), sim.time(), rate, clock_time(eta).c_str(),
+                 sim.polarization(), tty_ ? "" : "\n");
+    std::fflush(stderr);
+  }
+  void finish() {
+    if (!quiet_ && tty_) std::fputc('\n', stderr);
+  }
+
+ private:
+  bool quiet_, tty_;
+  std::int64_t first_, last_;
+  Kokkos::Timer timer_;
+  double shown_ = -1e300;
+};
+
+template <class ExecutionSpace>
+int run_on(const ExecutionSpace& space, const RunOptions& o, Plan& plan) {
+  Simulation<ExecutionSpace> sim(space, plan.info.params, plan.info.seed, plan.initial);
+  double output_seconds = 0.0, polarization_sum = 0.0;
+  std::int64_t polarization_count = 0;
+  Kokkos::Timer wall;
+
+  if (plan.restart) {
+    // Keep the frames on the save grid up to the checkpoint; the steps after it are redone,
+    // so the file ends as if the run had never stopped.
+    const std::int64_t on_grid = plan.initial.step / plan.save_every + 1;
+    if (plan.total_steps == plan.initial.step) {
+      std::fprintf(stderr, "shoal: '%s' already reaches t = %g; nothing to do\n",
+                   plan.path.c_str(), sim.time());
+      return 0;
+    }
+    truncate_frames(plan.path, std::min(on_grid, plan.frames));
+  } else {
+    const double p0 = sim.polarization();
+    create_trajectory(plan.path, plan.info, plan.initial, p0, o.overwrite);
+    write_checkpoint(plan.path, Checkpoint{plan.initial, 1});
+    polarization_sum += p0;
+    ++polarization_count;
+  }
+  std::int64_t frames = count_frames(plan.path);
+  output_seconds += wall.seconds();
+
+  std::signal(SIGINT, request_interrupt);
+  std::signal(SIGTERM, request_interrupt);
+  Progress progress(o.quiet, sim.step_count(), plan.total_steps);
+  const std::int64_t first_step = sim.step_count();
+  Kokkos::Timer stepping;
+  int status = 0;
+  try {
+    while (sim.step_count() < plan.total_steps) {
+      sim.step();
+      const std::int64_t s = sim.step_count();
+      const bool last = s == plan.total_steps;
+      const bool stop = interrupt_requested != 0;
+      const bool frame = last || s % plan.save_every == 0;
+      const bool checkpoint = frame || stop || s % plan.checkpoint_every == 0;
+      if (frame || checkpoint) {
+        Kokkos::Timer output;
+        HostState state = sim.state();
+        if (!state_is_finite(state)) throw NonFiniteState(s);
+        if (frame) {
+          const double p = sim.polarization();
+          append_frame(plan.path, state, p);
+          ++frames;
+          polarization_sum += p;
+          ++polarization_count;
+        }
+        if (checkpoint) write_checkpoint(plan.path, Checkpoint{std::move(state), frames});
+        output_seconds += output.seconds();
+      }
+      progress.update(sim, last);
+      if (stop && !last) {
+        progress.finish();
+        std::fprintf(stderr,
+                     "shoal: interrupted at step %lld (t = %g); checkpoint written: continue "
+                     "with `shoal run --restart %s --T %g`\n",
+                     static_cast<long long>(s), sim.time(), plan.path.c_str(), o.T);
+        return 130;
+      }
+    }
+  } catch (const NonFiniteState& e) {
+    progress.finish();
+    std::fprintf(stderr,
+                 "shoal: error: %s; '%s' keeps its %lld frames and its last checkpoint\n",
+                 e.what(), plan.path.c_str(), static_cast<long long>(frames));
+    status = 1;
+  } catch (const CoincidentSwimmers& e) {
+    progress.finish();
+    std::fprintf(stderr, "shoal: error at step %lld: %s; '%s' keeps its %lld frames\n",
+                 static_cast<long long>(sim.step_count()), e.what(), plan.path.c_str(),
+                 static_cast<long long>(frames));
+    status = 1;
+  }
+  if (status != 0) return status;
+  progress.finish();
+
+  const StepTimings& t = sim.timings();
+  const std::int64_t steps = sim.step_count() - first_step;
+  const double per_step_ms = steps > 0 ? 1e3 * stepping.seconds() / steps : 0.0;
+  auto ms = [&](double seconds) { return steps > 0 ? 1e3 * seconds / steps : 0.0; };
+  std::fprintf(stderr,
+               "shoal: %lld steps of %lld swimmers in %.2f s (%.3f ms/step: delaunay %.3f, "
+               "copies %.3f, vision %.3f, flow %.3f, update %.3f, output %.3f); mean P %.4f "
+               "over %lld frames; wrote '%s'\n",
+               static_cast<long long>(steps), static_cast<long long>(plan.info.N), wall.seconds(),
+               per_step_ms, ms(t.delaunay), ms(t.positions_to_host + t.graph_to_device),
+               ms(t.vision), ms(t.flow), ms(t.update), ms(output_seconds),
+               polarization_count ? polarization_sum / polarization_count : 0.0,
+               static_cast<long long>(polarization_count), plan.path.c_str());
+  return 0;
+}
+
+}  // namespace
+
+void validate_options(const RunOptions& o) {
+  auto finite_nonnegative = [](double v, const char* name) {
+    if (!std::isfinite(v) || v < 0) {
+      throw UsageError("--" + std::string(name) + " must be finite and not negative (got " +
+                       format_number(v) + ")");
+    }
+  };
+  if (o.N < 1) throw UsageError("--N must be at least 1 (got " + std::to_string(o.N) + ")");
+  if (!std::isfinite(o.params.I_a)) throw UsageError("--Ia must be finite");
+  finite_nonnegative(o.params.I_n, "In");
+  finite_nonnegative(o.params.I_f, "If");
+  finite_nonnegative(o.params.dt, "dt");
+  finite_nonnegative(o.T, "T");
+  if (o.params.dt == 0) throw UsageError("--dt must be positive");
+  if (!(o.params.gamma >= 0 && o.params.gamma <= 1)) {
+    throw UsageError("--gamma must lie in [0, 1] (got " + format_number(o.params.gamma) + ")");
+  }
+  if (o.params.dt > o.T) {
+    throw UsageError("--dt " + format_number(o.params.dt) + " is larger than --T " +
+                     format_number(o.T));
+  }
+  if (o.save_every < 1) throw UsageError("--save-every must be at least 1");
+  if (o.given_checkpoint_every && o.checkpoint_every < 1) {
+    throw UsageError("--checkpoint-every must be at least 1");
+  }
+  if (!o.init.empty() && !o.restart.empty()) {
+    throw UsageError("--init and --restart exclude each other");
+  }
+  if (o.backend != "default" && o.backend != "serial" && o.backend != "openmp" &&
+      o.backend != "cuda") {
+    throw UsageError("--backend must be one of default, serial, openmp, cuda (got '" + o.backend +
+                     "')");
+  }
+}
+
+int run(const RunOptions& options) {
+  validate_options(options);
+  Plan plan = options.restart.empty() ? plan_new_run(options) : plan_restart(options);
+  const std::string& b = options.backend;
+  if (b == "default") return run_on(Kokkos::DefaultExecutionSpace(), options, plan);
+#ifdef KOKKOS_ENABLE_SERIAL
+  if (b == "serial") return run_on(Kokkos::Serial(), options, plan);
+#endif
+#ifdef KOKKOS_ENABLE_OPENMP
+  if (b == "openmp") return run_on(Kokkos::OpenMP(), options, plan);
+#endif
+#ifdef KOKKOS_ENABLE_CUDA
+  if (b == "cuda") return run_on(Kokkos::Cuda(), options, plan);
+#endif
+  throw UsageError("this shoal was built without the " + b + " backend (" +
+                   kokkos_configuration() + ")");
+}
+
+}  // namespace shoal

@@ -1,0 +1,803 @@
+// The HDF5 trajectory (layout in trajectory.hpp), written with the HDF5 C API.
+//
+// Kill safety, the design (RELIABILITY.md, "A killed writer corrupts its HDF5 file"):
+//  - the default file format (no libver latest, no SWMR): no consistency flags that a crash would
+//    leave set, so a plain reader opens the file after a kill;
+//  - the file is open for writing only inside one call (open, work, flush, close);
+//  - a new file is written under a temporary name, fsynced and renamed into place;
+//  - /frames: an append first extends every dataset, then writes the data, so that a kill leaves
+//    at most one frame that is not complete; count_frames (the least length) excludes it and the
+//    next append or truncate_frames cuts every dataset back to that length;
+//  - /checkpoint: two slots, each written in place (their storage is allocated at creation) and
+//    sealed by a checksum that is flushed only after the data: a kill leaves the other slot valid.
+//    create_trajectory writes frame 0 as the first checkpoint (slot0, frame_count 1), so every
+//    trajectory has one.
+#include "shoal/trajectory.hpp"
+
+#include <hdf5.h>
+
+#include <algorithm>
+#include <array>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <fcntl.h>
+#include <limits>
+#include <sys/stat.h>
+#include <unistd.h>
+#include <utility>
+#include <vector>
+
+namespace shoal {
+namespace {
+
+// ---- errors -------------------------------------------------------------------------------------
+
+/// A problem found by a helper; the public function that called it adds the file and the action.
+struct Problem : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+[[noreturn]] void fail(const std::string& problem) { throw Problem(problem); }
+
+/// Silences HDF5's printing of its error stack while a public call runs (its failures become
+/// exceptions here), and restores whatever the program had set.
+class QuietHdf5 {
+ public:
+  QuietHdf5() {
+    H5Eget_auto2(H5E_DEFAULT, &func_, &data_);
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  }
+  ~QuietHdf5() { H5Eset_auto2(H5E_DEFAULT, func_, data_); }
+  QuietHdf5(const QuietHdf5&) = delete;
+  QuietHdf5& operator=(const QuietHdf5&) = delete;
+
+ private:
+  H5E_auto2_t func_ = nullptr;
+  void* data_ = nullptr;
+};
+
+/// Runs body, turning a Problem into a TrajectoryError that names the action and the file.
+template <class Body>
+auto guarded(const char* action, const std::string& path, Body&& body) {
+  const QuietHdf5 quiet;
+  try {
+    return body();
+  } catch (const Problem& problem) {
+    throw TrajectoryError(std::string("cannot ") + action + " trajectory '" + path +
+                          "': " + problem.what());
+  }
+}
+
+// ---- handles ------------------------------------------------------------------------------------
+
+/// Owns one HDF5 identifier and closes it with the matching H5?close.
+class Id {
+ public:
+  using Closer = herr_t (*)(hid_t);
+  Id() = default;
+  Id(hid_t id, Closer closer) : id_(id), closer_(closer) {}
+  Id(Id&& other) noexcept
+      : id_(std::exchange(other.id_, H5I_INVALID_HID)), closer_(other.closer_) {}
+  Id& operator=(Id&& other) noexcept {
+    if (this != &other) {
+      close();
+      id_ = std::exchange(other.id_, H5I_INVALID_HID);
+      closer_ = other.closer_;
+    }
+    return *this;
+  }
+  Id(const Id&) = delete;
+  Id& operator=(const Id&) = delete;
+  ~Id() { close(); }
+
+  hid_t get() const { return id_; }
+  /// Closes now; false if HDF5 reported an error (for a file: its last writes failed).
+  bool close() {
+    const hid_t id = std::exchange(id_, H5I_INVALID_HID);
+    return id < 0 || closer_(id) >= 0;
+  }
+
+ private:
+  hid_t id_ = H5I_INVALID_HID;
+  Closer closer_ = nullptr;
+};
+
+/// Wraps a freshly returned identifier, failing with `problem` if HDF5 returned an error.
+Id checked(hid_t id, Id::Closer closer, const std::string& problem) {
+  if (id < 0) fail(problem);
+  return Id(id, closer);
+}
+
+void check(herr_t status, const std::string& problem) {
+  if (status < 0) fail(problem);
+}
+
+// ---- the layout ---------------------------------------------------------------------------------
+
+constexpr const char* frames_group = "/frames";
+constexpr const char* checkpoint_group = "/checkpoint";
+constexpr std::array<const char*, 2> slot_names = {"slot0", "slot1"};
+constexpr std::array<const char*, 3> coordinate_names = {"x", "y", "theta"};  // F x N each
+constexpr hsize_t series_chunk = 1024;          // frames per chunk of the 1-D datasets
+constexpr hsize_t max_chunk_swimmers = 131072;  // 1 MiB of doubles
+
+std::string frames_path(const char* name) { return std::string(frames_group) + "/" + name; }
+
+/// The three coordinate arrays of a state, in the order of coordinate_names.
+std::array<const std::vector<double>*, 3> coordinates(const HostState& s) {
+  return {&s.x, &s.y, &s.theta};
+}
+std::array<std::vector<double>*, 3> coordinates(HostState& s) { return {&s.x, &s.y, &s.theta}; }
+
+/// Swimmers per chunk of a 2-D dataset: all of them, or equal parts of at most max_chunk_swimmers.
+hsize_t chunk_swimmers(hsize_t n) {
+  const hsize_t parts = (n + max_chunk_swimmers - 1) / max_chunk_swimmers;
+  return (n + parts - 1) / parts;
+}
+
+std::size_t checked_size(const HostState& s) {
+  const std::size_t n = s.x.size();
+  if (s.y.size() != n || s.theta.size() != n)
+    fail("the state's x, y and theta have different lengths (" + std::to_string(n) + ", " +
+         std::to_string(s.y.size()) + ", " + std::to_string(s.theta.size()) + ")");
+  return n;
+}
+
+// ---- files --------------------------------------------------------------------------------------
+
+Id open_file(const std::string& path, unsigned flags) {
+  struct stat info {};
+  if (::stat(path.c_str(), &info) != 0)
+    fail(errno == ENOENT ? std::string("no such file") : std::string(std::strerror(errno)));
+  if (!S_ISREG(info.st_mode)) fail("not a regular file");
+  const htri_t is_hdf5 = H5Fis_hdf5(path.c_str());
+  if (is_hdf5 == 0) fail("not an HDF5 file");
+  if (is_hdf5 < 0) fail("cannot be read (permissions?)");
+  return checked(H5Fopen(path.c_str(), flags, H5P_DEFAULT), H5Fclose,
+                 flags == H5F_ACC_RDWR
+                     ? "HDF5 cannot open it for writing (damaged, read-only, or open elsewhere)"
+                     : "HDF5 cannot open it (damaged, or open for writing elsewhere)");
+}
+
+/// Flushes and closes a file that was written; every other handle into it must be closed already,
+/// or the close (and its errors) would be deferred until they are.
+void finish_writing(Id& file) {
+  check(H5Fflush(file.get(), H5F_SCOPE_LOCAL), "flushing the file failed");
+  if (!file.close()) fail("closing the file failed");
+}
+
+/// True if every component of the absolute path `name` exists (H5Lexists fails on a missing
+/// intermediate group rather than answering false).
+bool has_object(hid_t file, const std::string& name) {
+  if (name == "/") return true;
+  for (std::size_t end = name.find('/', 1);; end = name.find('/', end + 1)) {
+    const std::string prefix = name.substr(0, end);
+    if (H5Lexists(file, prefix.c_str(), H5P_DEFAULT) <= 0) return false;
+    if (end == std::string::npos) return true;
+  }
+}
+
+Id open_group(hid_t file, const std::string& name) {
+  if (!has_object(file, name)) fail("no group " + name);
+  return checked(H5Gopen2(file, name.c_str(), H5P_DEFAULT), H5Gclose, "cannot open group " + name);
+}
+
+Id open_dataset(hid_t file, const std::string& name, hid_t dapl = H5P_DEFAULT) {
+  if (!has_object(file, name)) fail("no dataset " + name);
+  return checked(H5Dopen2(file, name.c_str(), dapl), H5Dclose, "cannot open dataset " + name);
+}
+
+/// The 2-D datasets are read and written a whole chunk row at a time: no chunk cache, so that
+/// HDF5 moves the data straight between the caller's vector and the file.
+Id uncached_access() {
+  Id dapl = checked(H5Pcreate(H5P_DATASET_ACCESS), H5Pclose, "cannot create a property list");
+  check(H5Pset_chunk_cache(dapl.get(), 0, 0, H5D_CHUNK_CACHE_W0_DEFAULT),
+        "cannot set the chunk cache");
+  return dapl;
+}
+
+std::vector<hsize_t> extent(hid_t dataset, const std::string& name) {
+  const Id space = checked(H5Dget_space(dataset), H5Sclose, "cannot read the shape of " + name);
+  const int rank = H5Sget_simple_extent_ndims(space.get());
+  if (rank < 0) fail("cannot read the shape of " + name);
+  std::vector<hsize_t> dims(static_cast<std::size_t>(rank));
+  if (rank > 0) H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
+  return dims;
+}
+
+void require_numeric(hid_t dataset, const std::string& name) {
+  const Id type = checked(H5Dget_type(dataset), H5Tclose, "cannot read the type of " + name);
+  const H5T_class_t type_class = H5Tget_class(type.get());
+  if (type_class != H5T_FLOAT && type_class != H5T_INTEGER) fail(name + " is not numeric");
+}
+
+// ---- reading and writing parts of datasets ------------------------------------------------------
+
+/// Moves `count` elements starting at `start` (one index per dimension) between the dataset and a
+/// contiguous buffer of mem_type.
+void transfer(bool write, hid_t dataset, const std::string& name, hid_t mem_type,
+              std::vector<hsize_t> start, std::vector<hsize_t> count, void* buffer) {
+  const Id file_space = checked(H5Dget_space(dataset), H5Sclose, "cannot select in " + name);
+  check(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start.data(), nullptr, count.data(),
+                            nullptr),
+        "cannot select in " + name);
+  hsize_t elements = 1;
+  for (const hsize_t c : count) elements *= c;
+  const Id mem_space =
+      checked(H5Screate_simple(1, &elements, nullptr), H5Sclose, "cannot make a dataspace");
+  const herr_t status =
+      write ? H5Dwrite(dataset, mem_type, mem_space.get(), file_space.get(), H5P_DEFAULT, buffer)
+            : H5Dread(dataset, mem_type, mem_space.get(), file_space.get(), H5P_DEFAULT, buffer);
+  check(status, (write ? "cannot write " : "cannot read ") + name);
+}
+
+template <class T>
+void write_element(hid_t dataset, const std::string& name, hid_t mem_type, hsize_t index, T value) {
+  transfer(true, dataset, name, mem_type, {index}, {1}, &value);
+}
+
+template <class T>
+T read_element(hid_t dataset, const std::string& name, hid_t mem_type, hsize_t index) {
+  T value{};
+  transfer(false, dataset, name, mem_type, {index}, {1}, &value);
+  return value;
+}
+
+void write_row(hid_t dataset, const std::string& name, hsize_t row, const std::vector<double>& v) {
+  transfer(true, dataset, name, H5T_NATIVE_DOUBLE, {row, 0}, {1, v.size()},
+           const_cast<double*>(v.data()));  // HDF5's write takes void* but only reads it
+}
+
+std::vector<double> read_row(hid_t dataset, const std::string& name, hsize_t row, hsize_t n) {
+  std::vector<double> v(n);
+  transfer(false, dataset, name, H5T_NATIVE_DOUBLE, {row, 0}, {1, n}, v.data());
+  return v;
+}
+
+void write_all(hid_t dataset, const std::string& name, const std::vector<double>& v) {
+  check(H5Dwrite(dataset, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()),
+        "cannot write " + name);
+}
+
+std::vector<double> read_all_1d(hid_t dataset, const std::string& name) {
+  const std::vector<hsize_t> dims = extent(dataset, name);
+  if (dims.size() != 1) fail(name + " is not 1-D");
+  std::vector<double> v(dims[0]);
+  check(H5Dread(dataset, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()),
+        "cannot read " + name);
+  return v;
+}
+
+// ---- attributes ---------------------------------------------------------------------------------
+
+/// Writes a scalar attribute, creating it or overwriting it in place.
+void write_attribute(hid_t object, const char* name, hid_t file_type, hid_t mem_type,
+                     const void* value) {
+  const std::string what = std::string("attribute ") + name;
+  Id attribute;
+  if (H5Aexists(object, name) > 0) {
+    attribute = checked(H5Aopen(object, name, H5P_DEFAULT), H5Aclose, "cannot open " + what);
+  } else {
+    const Id space = checked(H5Screate(H5S_SCALAR), H5Sclose, "cannot make a dataspace");
+    attribute = checked(H5Acreate2(object, name, file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                        H5Aclose, "cannot create " + what);
+  }
+  check(H5Awrite(attribute.get(), mem_type, value), "cannot write " + what);
+}
+
+void write_attribute(hid_t object, const char* name, std::int64_t value) {
+  write_attribute(object, name, H5T_STD_I64LE, H5T_NATIVE_INT64, &value);
+}
+void write_attribute(hid_t object, const char* name, std::uint64_t value) {
+  write_attribute(object, name, H5T_STD_U64LE, H5T_NATIVE_UINT64, &value);
+}
+void write_attribute(hid_t object, const char* name, double value) {
+  write_attribute(object, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &value);
+}
+
+/// A variable-length UTF-8 string: what h5py reads back as a Python str.
+Id string_type() {
+  Id type = checked(H5Tcopy(H5T_C_S1), H5Tclose, "cannot make a string type");
+  check(H5Tset_size(type.get(), H5T_VARIABLE), "cannot make a string type");
+  check(H5Tset_cset(type.get(), H5T_CSET_UTF8), "cannot make a string type");
+  return type;
+}
+
+void write_attribute(hid_t object, const char* name, const std::string& value) {
+  const Id type = string_type();
+  const char* text = value.c_str();
+  write_attribute(object, name, type.get(), type.get(), &text);
+}
+
+Id open_attribute(hid_t object, const char* name) {
+  if (H5Aexists(object, name) <= 0) fail(std::string("no attribute '") + name + "'");
+  Id attribute = checked(H5Aopen(object, name, H5P_DEFAULT), H5Aclose,
+                         std::string("cannot open attribute '") + name + "'");
+  const Id space = checked(H5Aget_space(attribute.get()), H5Sclose, "cannot read attribute");
+  if (H5Sget_simple_extent_npoints(space.get()) != 1)
+    fail(std::string("attribute '") + name + "' is not a single value");
+  return attribute;
+}
+
+/// Reads a numeric scalar attribute, converting it to T (given as mem_type) as HDF5 does.
+template <class T>
+T read_attribute(hid_t object, const char* name, hid_t mem_type) {
+  const Id attribute = open_attribute(object, name);
+  const Id type = checked(H5Aget_type(attribute.get()), H5Tclose, "cannot read attribute type");
+  const H5T_class_t type_class = H5Tget_class(type.get());
+  if (type_class != H5T_INTEGER && type_class != H5T_FLOAT)
+    fail(std::string("attribute '") + name + "' is not a number");
+  T value{};
+  check(H5Aread(attribute.get(), mem_type, &value),
+        std::string("cannot read attribute '") + name + "'");
+  return value;
+}
+
+std::int64_t read_int64(hid_t object, const char* name) {
+  return read_attribute<std::int64_t>(object, name, H5T_NATIVE_INT64);
+}
+std::uint64_t read_uint64(hid_t object, const char* name) {
+  return read_attribute<std::uint64_t>(object, name, H5T_NATIVE_UINT64);
+}
+double read_double(hid_t object, const char* name) {
+  return read_attribute<double>(object, name, H5T_NATIVE_DOUBLE);
+}
+
+/// Reads a string attribute, variable-length (as written here) or fixed-length (as other tools
+/// may write it).
+std::string read_string(hid_t object, const char* name) {
+  const Id attribute = open_attribute(object, name);
+  const Id type = checked(H5Aget_type(attribute.get()), H5Tclose, "cannot read attribute type");
+  const std::string problem = std::string("cannot read attribute '") + name + "'";
+  if (H5Tget_class(type.get()) != H5T_STRING)
+    fail(std::string("attribute '") + name + "' is not a string");
+  if (H5Tis_variable_str(type.get()) > 0) {
+    const Id mem_type = string_type();
+    char* text = nullptr;
+    check(H5Aread(attribute.get(), mem_type.get(), &text), problem);
+    std::string value = text != nullptr ? text : "";
+    H5free_memory(text);
+    return value;
+  }
+  const std::size_t size = H5Tget_size(type.get());
+  const Id mem_type = checked(H5Tcopy(H5T_C_S1), H5Tclose, problem);
+  check(H5Tset_size(mem_type.get(), size), problem);
+  std::string value(size, '\0');
+  check(H5Aread(attribute.get(), mem_type.get(), value.data()), problem);
+  value.resize(std::strlen(value.c_str()));  // null-terminated or null-padded
+  while (!value.empty() && value.back() == ' ') value.pop_back();  // space-padded
+  return value;
+}
+
+// ---- /frames ------------------------------------------------------------------------------------
+
+/// The /frames datasets, in one order used everywhere: the 1-D series, then the F x N coordinates.
+struct FrameDataset {
+  const char* name;
+  std::size_t rank;
+};
+constexpr std::array<FrameDataset, 6> frame_datasets = {
+    {{"step", 1}, {"time", 1}, {"polarization", 1}, {"x", 2}, {"y", 2}, {"theta", 2}}};
+constexpr std::size_t step_index = 0, time_index = 1, polarization_index = 2, x_index = 3;
+
+/// The /frames datasets of a shoal trajectory, open, with their shapes checked.
+struct Frames {
+  std::array<Id, frame_datasets.size()> datasets;
+  hsize_t swimmers = 0;  // N
+  hsize_t count = 0;     // complete frames: the least length
+
+  hid_t operator[](std::size_t i) const { return datasets[i].get(); }
+};
+
+Frames open_frames(hid_t file) {
+  Frames frames;
+  frames.count = std::numeric_limits<hsize_t>::max();
+  const Id dapl = uncached_access();
+  for (std::size_t i = 0; i < frame_datasets.size(); ++i) {
+    const auto [name, rank] = frame_datasets[i];
+    const std::string path = frames_path(name);
+    frames.datasets[i] = open_dataset(file, path, rank == 2 ? dapl.get() : H5P_DEFAULT);
+    const std::vector<hsize_t> dims = extent(frames[i], path);
+    if (dims.size() != rank)
+      fail(path + " has rank " + std::to_string(dims.size()) + ", not " + std::to_string(rank));
+    if (rank == 2) {
+      if (i == x_index) frames.swimmers = dims[1];
+      if (dims[1] != frames.swimmers)
+        fail("/frames/x, /frames/y and /frames/theta have different N");
+    }
+    frames.count = std::min(frames.count, dims[0]);
+  }
+  return frames;
+}
+
+/// Sets the length of every /frames dataset: all are extended (or cut) before any data is written.
+void resize_frames(const Frames& frames, hsize_t count) {
+  for (std::size_t i = 0; i < frame_datasets.size(); ++i) {
+    const std::string path = frames_path(frame_datasets[i].name);
+    std::vector<hsize_t> dims = extent(frames[i], path);
+    dims[0] = count;
+    check(H5Dset_extent(frames[i], dims.data()), "cannot resize " + path);
+  }
+}
+
+void write_frame(const Frames& frames, hsize_t index, const HostState& state,
+                 double polarization) {
+  write_element(frames[step_index], frames_path("step"), H5T_NATIVE_INT64, index, state.step);
+  write_element(frames[time_index], frames_path("time"), H5T_NATIVE_DOUBLE, index, state.time);
+  const auto values = coordinates(state);
+  for (std::size_t c = 0; c < values.size(); ++c)
+    write_row(frames[x_index + c], frames_path(coordinate_names[c]), index, *values[c]);
+  write_element(frames[polarization_index], frames_path("polarization"), H5T_NATIVE_DOUBLE, index,
+                polarization);
+}
+
+void require_swimmers(const Frames& frames, std::size_t n) {
+  if (n != frames.swimmers)
+    fail("the state has " + std::to_string(n) + " swimmers but the file has N = " +
+         std::to_string(frames.swimmers));
+}
+
+// ---- /checkpoint --------------------------------------------------------------------------------
+
+/// 64-bit FNV-1a over the native (little-endian) bytes of the checkpoint: x, y, theta, step, time,
+/// frame_count.
+std::uint64_t checksum(const Checkpoint& checkpoint) {
+  std::uint64_t hash = 14695981039346656037ull;
+  const auto add = [&hash](const void* data, std::size_t bytes) {
+    const auto* p = static_cast<const unsigned char*>(data);
+    for (std::size_t i = 0; i < bytes; ++i) hash = (hash ^ p[i]) * 1099511628211ull;
+  };
+  for (const std::vector<double>* v : coordinates(checkpoint.state))
+    add(v->data(), v->size() * sizeof(double));
+  add(&checkpoint.state.step, sizeof checkpoint.state.step);
+  add(&checkpoint.state.time, sizeof checkpoint.state.time);
+  add(&checkpoint.frame_count, sizeof checkpoint.frame_count);
+  return hash;
+}
+
+std::string slot_path(std::size_t slot) {
+  return std::string(checkpoint_group) + "/" + slot_names[slot];
+}
+
+/// Writes a checkpoint into an open slot: the data first, flushed, then the checksum that makes
+/// it valid, so that on disk a valid checksum never comes with partly written data.
+void write_slot(hid_t file, std::size_t slot, const Checkpoint& checkpoint) {
+  const std::string group_name = slot_path(slot);
+  const Id group = open_group(file, group_name);
+  const auto values = coordinates(checkpoint.state);
+  for (std::size_t c = 0; c < values.size(); ++c) {
+    const std::string name = group_name + "/" + coordinate_names[c];
+    const Id dataset = open_dataset(file, name);
+    const std::vector<hsize_t> dims = extent(dataset.get(), name);
+    if (dims.size() != 1 || dims[0] != values[c]->size())
+      fail("the checkpoint has " + std::to_string(values[c]->size()) + " swimmers but " + name +
+           " does not");
+    write_all(dataset.get(), name, *values[c]);
+  }
+  write_attribute(group.get(), "step", checkpoint.state.step);
+  write_attribute(group.get(), "time", checkpoint.state.time);
+  write_attribute(group.get(), "frame_count", checkpoint.frame_count);
+  check(H5Fflush(file, H5F_SCOPE_LOCAL), "flushing the file failed");
+  write_attribute(group.get(), "checksum", checksum(checkpoint));
+}
+
+/// Reads a slot; fails (with the reason) if it is unreadable or its checksum does not hold.
+Checkpoint read_slot(hid_t file, std::size_t slot) {
+  const std::string group_name = slot_path(slot);
+  const Id group = open_group(file, group_name);
+  Checkpoint checkpoint;
+  const auto values = coordinates(checkpoint.state);
+  for (std::size_t c = 0; c < values.size(); ++c) {
+    const std::string name = group_name + "/" + coordinate_names[c];
+    *values[c] = read_all_1d(open_dataset(file, name).get(), name);
+  }
+  checked_size(checkpoint.state);
+  checkpoint.state.step = read_int64(group.get(), "step");
+  checkpoint.state.time = read_double(group.get(), "time");
+  checkpoint.frame_count = read_int64(group.get(), "frame_count");
+  if (read_uint64(group.get(), "checksum") != checksum(checkpoint))
+    fail(group_name + ": checksum mismatch");
+  return checkpoint;
+}
+
+/// The slot's step, or the lowest value if it cannot be read (such a slot is the one to replace).
+std::int64_t slot_step(hid_t file, std::size_t slot) {
+  try {
+    return read_int64(open_group(file, slot_path(slot)).get(), "step");
+  } catch (const Problem&) {
+    return std::numeric_limits<std::int64_t>::min();
+  }
+}
+
+// ---- creation -----------------------------------------------------------------------------------
+
+/// Creation properties shared by every object: no timestamps, so that the same run writes the
+/// same bytes and an append touches no more metadata than it must.
+Id object_properties(hid_t list_class) {
+  Id plist = checked(H5Pcreate(list_class), H5Pclose, "cannot create a property list");
+  check(H5Pset_obj_track_times(plist.get(), false), "cannot set object properties");
+  return plist;
+}
+
+Id create_group(hid_t file, const std::string& name) {
+  const Id gcpl = object_properties(H5P_GROUP_CREATE);
+  return checked(H5Gcreate2(file, name.c_str(), H5P_DEFAULT, gcpl.get(), H5P_DEFAULT), H5Gclose,
+                 "cannot create group " + name);
+}
+
+/// A dataset of one frame, extendible along F, chunked; unwritten values read as the fill value
+/// (NaN, or -1 for steps) rather than as plausible zeros.
+Id create_frame_dataset(hid_t file, const std::string& name, hid_t type, hid_t fill_type,
+                        const void* fill, std::vector<hsize_t> dims, std::vector<hsize_t> chunk) {
+  const Id dcpl = object_properties(H5P_DATASET_CREATE);
+  check(H5Pset_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data()),
+        "cannot set the chunks of " + name);
+  check(H5Pset_fill_value(dcpl.get(), fill_type, fill), "cannot set the fill value of " + name);
+  std::vector<hsize_t> max_dims = dims;
+  max_dims[0] = H5S_UNLIMITED;
+  const Id space = checked(H5Screate_simple(static_cast<int>(dims.size()), dims.data(),
+                                            max_dims.data()),
+                           H5Sclose, "cannot make a dataspace");
+  return checked(H5Dcreate2(file, name.c_str(), type, space.get(), H5P_DEFAULT, dcpl.get(),
+                            H5P_DEFAULT),
+                 H5Dclose, "cannot create " + name);
+}
+
+/// A checkpoint dataset: fixed size, contiguous, its storage allocated now, so that a checkpoint
+/// is written in place and allocates nothing.
+void create_slot_dataset(hid_t file, const std::string& name, hsize_t n) {
+  const Id dcpl = object_properties(H5P_DATASET_CREATE);
+  check(H5Pset_layout(dcpl.get(), H5D_CONTIGUOUS), "cannot set the layout of " + name);
+  check(H5Pset_alloc_time(dcpl.get(), H5D_ALLOC_TIME_EARLY), "cannot set allocation of " + name);
+  const Id space = checked(H5Screate_simple(1, &n, nullptr), H5Sclose, "cannot make a dataspace");
+  checked(H5Dcreate2(file, name.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT, dcpl.get(),
+                     H5P_DEFAULT),
+          H5Dclose, "cannot create " + name);
+}
+
+void write_new_file(const std::string& path, const RunInfo& info, const HostState& initial,
+                    double polarization) {
+  const hsize_t n = static_cast<hsize_t>(info.N);
+  Id file = checked(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose,
+                    "HDF5 cannot create '" + path + "'");
+  {
+    const Id root = open_group(file.get(), "/");
+    write_attribute(root.get(), "format", std::string(trajectory_format));
+    write_attribute(root.get(), "format_version", trajectory_format_version);
+    write_attribute(root.get(), "N", info.N);
+    write_attribute(root.get(), "I_a", info.params.I_a);
+    write_attribute(root.get(), "I_n", info.params.I_n);
+    write_attribute(root.get(), "I_f", info.params.I_f);
+    write_attribute(root.get(), "gamma", info.params.gamma);
+    write_attribute(root.get(), "dt", info.params.dt);
+    write_attribute(root.get(), "seed", info.seed);
+    write_attribute(root.get(), "shoal_version", info.shoal_version);
+
+    create_group(file.get(), frames_group);
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    const std::int64_t no_step = -1;
+    for (std::size_t i = 0; i < frame_datasets.size(); ++i) {
+      const auto [name, rank] = frame_datasets[i];
+      const bool is_step = i == step_index;
+      create_frame_dataset(file.get(), frames_path(name), is_step ? H5T_STD_I64LE : H5T_IEEE_F64LE,
+                           is_step ? H5T_NATIVE_INT64 : H5T_NATIVE_DOUBLE,
+                           is_step ? static_cast<const void*>(&no_step) : &nan,
+                           rank == 1 ? std::vector<hsize_t>{1} : std::vector<hsize_t>{1, n},
+                           rank == 1 ? std::vector<hsize_t>{series_chunk}
+                                     : std::vector<hsize_t>{1, chunk_swimmers(n)});
+    }
+    write_frame(open_frames(file.get()), 0, initial, polarization);
+
+    create_group(file.get(), checkpoint_group);
+    for (std::size_t slot = 0; slot < slot_names.size(); ++slot) {
+      const Id group = create_group(file.get(), slot_path(slot));
+      for (const char* name : coordinate_names)
+        create_slot_dataset(file.get(), slot_path(slot) + "/" + name, n);
+      // An empty slot: its checksum does not hold, so it is the first one written.
+      write_attribute(group.get(), "step", std::int64_t{-1});
+      write_attribute(group.get(), "time", 0.0);
+      write_attribute(group.get(), "frame_count", std::int64_t{0});
+      write_attribute(group.get(), "checksum", std::uint64_t{0});
+    }
+    write_slot(file.get(), 0, Checkpoint{initial, 1});
+  }
+  finish_writing(file);
+}
+
+/// Makes the file's contents durable before it is renamed into place.
+void sync_file(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY);
+  if (fd < 0) fail("cannot reopen '" + path + "': " + std::strerror(errno));
+  const bool synced = ::fsync(fd) == 0;
+  const int error = errno;
+  ::close(fd);
+  if (!synced) fail("cannot sync '" + path + "': " + std::strerror(error));
+}
+
+/// Makes the rename durable; best effort (some file systems refuse fsync on a directory).
+void sync_directory_of(const std::string& path) {
+  const std::size_t slash = path.rfind('/');
+  const std::string dir = slash == std::string::npos ? "." : slash == 0 ? "/" : path.substr(0, slash);
+  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
+  if (fd < 0) return;
+  ::fsync(fd);
+  ::close(fd);
+}
+
+}  // namespace
+
+// ---- the interface ------------------------------------------------------------------------------
+
+void create_trajectory(const std::string& path, const RunInfo& info, const HostState& initial,
+                       double polarization, bool overwrite) {
+  guarded("create", path, [&] {
+    struct stat existing {};
+    if (!overwrite && ::lstat(path.c_str(), &existing) == 0)
+      fail("the file exists; pass --overwrite to replace it");
+    if (info.N <= 0) fail("N must be positive, not " + std::to_string(info.N));
+    if (checked_size(initial) != static_cast<std::size_t>(info.N))
+      fail("N = " + std::to_string(info.N) + " but the initial state has " +
+           std::to_string(initial.size()) + " swimmers");
+
+    const std::string temporary = path + ".tmp-" + std::to_string(::getpid());
+    try {
+      write_new_file(temporary, info, initial, polarization);
+      sync_file(temporary);
+      if (::rename(temporary.c_str(), path.c_str()) != 0)
+        fail("cannot rename '" + temporary + "' to it: " + std::strerror(errno));
+    } catch (...) {
+      ::unlink(temporary.c_str());
+      throw;
+    }
+    sync_directory_of(path);
+  });
+}
+
+void append_frame(const std::string& path, const HostState& state, double polarization) {
+  guarded("append to", path, [&] {
+    Id file = open_file(path, H5F_ACC_RDWR);
+    {
+      const Frames frames = open_frames(file.get());
+      require_swimmers(frames, checked_size(state));
+      // The new frame goes after the complete ones; a dataset that is longer (a kill during an
+      // earlier append) is cut back by the resize.
+      resize_frames(frames, frames.count + 1);
+      write_frame(frames, frames.count, state, polarization);
+    }
+    finish_writing(file);
+  });
+}
+
+void write_checkpoint(const std::string& path, const Checkpoint& checkpoint) {
+  guarded("write a checkpoint to", path, [&] {
+    checked_size(checkpoint.state);
+    Id file = open_file(path, H5F_ACC_RDWR);
+    // Replace the older slot, unless the newer one is damaged: then the older is all there is.
+    const std::size_t newer = slot_step(file.get(), 1) > slot_step(file.get(), 0) ? 1 : 0;
+    std::size_t target = 1 - newer;
+    try {
+      read_slot(file.get(), newer);
+    } catch (const Problem&) {
+      target = newer;
+    }
+    write_slot(file.get(), target, checkpoint);
+    finish_writing(file);
+  });
+}
+
+RunInfo read_run_info(const std::string& path) {
+  return guarded("read", path, [&] {
+    const Id file = open_file(path, H5F_ACC_RDONLY);
+    const Id root = open_group(file.get(), "/");
+    if (H5Aexists(root.get(), "format") <= 0)
+      fail("not a shoal trajectory (no 'format' attribute)");
+    const std::string format = read_string(root.get(), "format");
+    if (format != trajectory_format)
+      fail("not a shoal trajectory (format is '" + format + "', not '" + trajectory_format + "')");
+    const std::int64_t version = read_int64(root.get(), "format_version");
+    if (version != trajectory_format_version)
+      fail("format_version " + std::to_string(version) + " is not supported (this shoal reads " +
+           std::to_string(trajectory_format_version) + ")");
+    RunInfo info;
+    info.N = read_int64(root.get(), "N");
+    info.params.I_a = read_double(root.get(), "I_a");
+    info.params.I_n = read_double(root.get(), "I_n");
+    info.params.I_f = read_double(root.get(), "I_f");
+    info.params.gamma = read_double(root.get(), "gamma");
+    info.params.dt = read_double(root.get(), "dt");
+    info.seed = read_uint64(root.get(), "seed");
+    info.shoal_version = read_string(root.get(), "shoal_version");
+    return info;
+  });
+}
+
+Checkpoint read_checkpoint(const std::string& path) {
+  return guarded("read a checkpoint from", path, [&] {
+    const Id file = open_file(path, H5F_ACC_RDONLY);
+    if (!has_object(file.get(), checkpoint_group)) fail("no /checkpoint group");
+    std::vector<Checkpoint> valid;
+    std::string problems;
+    for (std::size_t slot = 0; slot < slot_names.size(); ++slot) {
+      try {
+        valid.push_back(read_slot(file.get(), slot));
+      } catch (const Problem& problem) {
+        problems += std::string(problems.empty() ? "" : "; ") + problem.what();
+      }
+    }
+    if (valid.empty()) fail("no valid checkpoint (" + problems + ")");
+    const bool second_is_newer = valid.size() == 2 && valid[1].state.step > valid[0].state.step;
+    return std::move(valid[second_is_newer ? 1 : 0]);
+  });
+}
+
+std::int64_t count_frames(const std::string& path) {
+  return guarded("read", path, [&] {
+    const Id file = open_file(path, H5F_ACC_RDONLY);
+    return static_cast<std::int64_t>(open_frames(file.get()).count);
+  });
+}
+
+void truncate_frames(const std::string& path, std::int64_t frame_count) {
+  guarded("truncate", path, [&] {
+    Id file = open_file(path, H5F_ACC_RDWR);
+    {
+      const Frames frames = open_frames(file.get());
+      if (frame_count < 0 || static_cast<hsize_t>(frame_count) > frames.count)
+        fail("cannot cut to " + std::to_string(frame_count) + " frames: it has " +
+             std::to_string(frames.count) + " complete frames");
+      resize_frames(frames, static_cast<hsize_t>(frame_count));
+    }
+    finish_writing(file);
+  });
+}
+
+HostState read_last_frame(const std::string& path) {
+  return guarded("read", path, [&] {
+    const Id file = open_file(path, H5F_ACC_RDONLY);
+    const Id dapl = uncached_access();
+    std::array<Id, 3> datasets;
+    hsize_t count = std::numeric_limits<hsize_t>::max();
+    hsize_t swimmers = 0;
+    for (std::size_t c = 0; c < coordinate_names.size(); ++c) {
+      const std::string name = frames_path(coordinate_names[c]);
+      datasets[c] = open_dataset(file.get(), name, dapl.get());
+      require_numeric(datasets[c].get(), name);
+      const std::vector<hsize_t> dims = extent(datasets[c].get(), name);
+      if (dims.size() != 2)
+        fail(name + " has rank " + std::to_string(dims.size()) + ", not 2 (frames x swimmers)");
+      if (c == 0) swimmers = dims[1];
+      if (dims[1] != swimmers) fail("/frames/x, /frames/y and /frames/theta have different N");
+      count = std::min(count, dims[0]);
+    }
+    // step and time are optional; when present they bound the complete frames too.
+    std::array<Id, 2> series;  // step, time
+    const std::array<const char*, 2> series_names = {"step", "time"};
+    for (std::size_t s = 0; s < series.size(); ++s) {
+      const std::string name = frames_path(series_names[s]);
+      if (!has_object(file.get(), name)) continue;
+      series[s] = open_dataset(file.get(), name);
+      require_numeric(series[s].get(), name);
+      const std::vector<hsize_t> dims = extent(series[s].get(), name);
+      if (dims.size() != 1) fail(name + " has rank " + std::to_string(dims.size()) + ", not 1");
+      count = std::min(count, dims[0]);
+    }
+    if (count == 0) fail("it has no frames");
+    if (swimmers == 0) fail("its frames have no swimmers");
+
+    const hsize_t last = count - 1;
+    HostState state;
+    const auto values = coordinates(state);
+    for (std::size_t c = 0; c < values.size(); ++c)
+      *values[c] = read_row(datasets[c].get(), frames_path(coordinate_names[c]), last, swimmers);
+    if (series[0].get() >= 0)
+      state.step = read_element<std::int64_t>(series[0].get(), frames_path("step"),
+                                              H5T_NATIVE_INT64, last);
+    if (series[1].get() >= 0)
+      state.time =
+          read_element<double>(series[1].get(), frames_path("time"), H5T_NATIVE_DOUBLE, last);
+    return state;
+  });
+}
+
+}  // namespace shoal

@@ -1,0 +1,68 @@
+find_package(GTest REQUIRED)
+find_package(nlohmann_json REQUIRED CONFIG)
+
+# Kernel tests are written once against SHOAL_TEST_SPACE and compiled once per enabled backend
+# (one generated translation unit per topic and backend). Host-only tests are compiled once.
+set(shoal_backend_topics flow vision update observables simulation reference)
+set(shoal_host_topics delaunay trajectory random)
+
+set(shoal_backends)
+kokkos_check(DEVICES Serial RETURN_VALUE has_serial)
+kokkos_check(DEVICES OpenMP RETURN_VALUE has_openmp)
+kokkos_check(DEVICES Cuda RETURN_VALUE has_cuda)
+if(has_serial)
+  list(APPEND shoal_backends Serial)
+endif()
+if(has_openmp)
+  list(APPEND shoal_backends OpenMP)
+endif()
+if(has_cuda)
+  list(APPEND shoal_backends Cuda)
+endif()
+
+# Host code (CGAL, HDF5, the generator): one binary.
+set(host_sources main.cpp helpers.cpp)
+foreach(topic IN LISTS shoal_host_topics)
+  list(APPEND host_sources test_${topic}.cpp)
+endforeach()
+add_executable(shoal_host_tests ${host_sources})
+target_link_libraries(shoal_host_tests PRIVATE shoal_neighbours shoal_io GTest::gtest
+                      nlohmann_json::nlohmann_json)
+
+# Kernels and the simulation: one binary, each topic compiled once per backend.
+set(kernel_sources main.cpp helpers.cpp)
+foreach(backend IN LISTS shoal_backends)
+  foreach(topic IN LISTS shoal_backend_topics)
+    set(generated ${CMAKE_CURRENT_BINARY_DIR}/generated/test_${topic}_${backend}.cpp)
+    file(WRITE ${generated}.in
+      "#define SHOAL_TEST_SPACE Kokkos::${backend}\n"
+      "#define SHOAL_TEST_SUITE ${backend}\n"
+      "#include \"${CMAKE_CURRENT_SOURCE_DIR}/test_${topic}.hpp\"\n")
+    configure_file(${generated}.in ${generated} COPYONLY)
+    list(APPEND kernel_sources ${generated})
+  endforeach()
+endforeach()
+add_executable(shoal_kernel_tests ${kernel_sources})
+target_link_libraries(shoal_kernel_tests PRIVATE shoal_core GTest::gtest
+                      nlohmann_json::nlohmann_json)
+
+foreach(t shoal_host_tests shoal_kernel_tests)
+  target_include_directories(${t} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${t} PRIVATE SHOAL_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+endforeach()
+
+add_test(NAME host COMMAND shoal_host_tests)
+set_tests_properties(host PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false" LABELS unit)
+# The whole suite at one and at two OpenMP threads; the long physics runs on their own label.
+foreach(threads 1 2)
+  add_test(NAME kernels.threads${threads}
+           COMMAND shoal_kernel_tests --gtest_filter=-*Physics*)
+  set_tests_properties(kernels.threads${threads} PROPERTIES
+    ENVIRONMENT "OMP_NUM_THREADS=${threads};OMP_PROC_BIND=false" LABELS unit)
+endforeach()
+add_test(NAME physics COMMAND shoal_kernel_tests --gtest_filter=*Physics*)
+set_tests_properties(physics PROPERTIES
+  ENVIRONMENT "OMP_NUM_THREADS=2;OMP_PROC_BIND=false" LABELS physics TIMEOUT 1800)
+
+add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:shoal>)
+set_tests_properties(cli PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false" LABELS cli)

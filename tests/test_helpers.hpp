@@ -1,0 +1,40 @@
+#pragma once
+// Shared by the tests: reading the reference JSON files, comparisons with stated tolerances.
+#include <cmath>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace shoal::test {
+
+nlohmann::json load_reference(const std::string& name);
+
+/// |a - b| / max(|b|, floor): relative error, absolute near zero.
+inline double rel_err(double a, double b, double floor = 1e-300) {
+  return std::abs(a - b) / std::max(std::abs(b), floor);
+}
+
+}  // namespace shoal::test
+
+#include <algorithm>
+#include <vector>
+
+namespace shoal::test {
+
+/// max_i |a_i - b_i| / max_i |b_i|: the relative error in the inf-norm.
+inline double rel_inf_err(const std::vector<double>& a, const std::vector<double>& b) {
+  double diff = 0, scale = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    diff = std::max(diff, std::abs(a[i] - b[i]));
+    scale = std::max(scale, std::abs(b[i]));
+  }
+  return scale > 0 ? diff / scale : diff;
+}
+
+/// Random positions uniform in the disk of density 1 and uniform headings (std::mt19937_64).
+struct RandomSchool {
+  std::vector<double> x, y, theta;
+};
+RandomSchool random_school(int n, unsigned seed);
+
+}  // namespace shoal::test

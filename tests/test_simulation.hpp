@@ -1,0 +1,148 @@
+// Whole steps: reproducibility across backends and restarts, the invariants of MODEL.md §5, and
+// the paper's physics (the long runs, named Physics_*, run under their own ctest label).
+#include <cmath>
+#include <cstring>
+
+#include "shoal/initial_condition.hpp"
+#include "shoal/simulation.hpp"
+#include "test_backend.hpp"
+
+namespace shoal::test {
+namespace {
+
+bool bitwise_equal(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+
+template <class Sim>
+HostState run_steps(Sim& sim, int steps) {
+  for (int s = 0; s < steps; ++s) sim.step();
+  return sim.state();
+}
+
+TEST(SHOAL_TEST_SUITE, simulation_is_bitwise_the_same_as_on_serial) {
+  const HostState initial = disk_initial_state(300, 9);
+  Simulation<Space> sim(Space(), ModelParameters{}, 9, initial);
+  Simulation<Kokkos::Serial> serial(Kokkos::Serial(), ModelParameters{}, 9, initial);
+  const HostState a = run_steps(sim, 60), b = run_steps(serial, 60);
+  EXPECT_TRUE(bitwise_equal(a.x, b.x));
+  EXPECT_TRUE(bitwise_equal(a.y, b.y));
+  EXPECT_TRUE(bitwise_equal(a.theta, b.theta));
+  EXPECT_EQ(sim.polarization(), serial.polarization());
+}
+
+TEST(SHOAL_TEST_SUITE, simulation_restarted_from_its_state_continues_bit_for_bit) {
+  const HostState initial = disk_initial_state(200, 4);
+  Simulation<Space> straight(Space(), ModelParameters{}, 4, initial);
+  const HostState end = run_steps(straight, 200);
+
+  Simulation<Space> first(Space(), ModelParameters{}, 4, initial);
+  const HostState middle = run_steps(first, 100);
+  EXPECT_EQ(middle.step, 100);
+  Simulation<Space> second(Space(), ModelParameters{}, 4, middle);
+  const HostState resumed = run_steps(second, 100);
+  EXPECT_EQ(resumed.step, 200);
+  EXPECT_TRUE(bitwise_equal(resumed.x, end.x));
+  EXPECT_TRUE(bitwise_equal(resumed.y, end.y));
+  EXPECT_TRUE(bitwise_equal(resumed.theta, end.theta));
+}
+
+TEST(SHOAL_TEST_SUITE, simulation_without_noise_is_deterministic_and_seed_free) {
+  ModelParameters p;
+  p.I_n = 0.0;
+  const HostState initial = disk_initial_state(150, 2);
+  Simulation<Space> a(Space(), p, 1, initial), b(Space(), p, 777, initial);
+  const HostState sa = run_steps(a, 50), sb = run_steps(b, 50);
+  EXPECT_TRUE(bitwise_equal(sa.theta, sb.theta));
+  // ...whereas the noise does depend on the seed.
+  Simulation<Space> c(Space(), ModelParameters{}, 1, initial), d(Space(), ModelParameters{}, 2,
+                                                                   initial);
+  EXPECT_FALSE(bitwise_equal(run_steps(c, 5).theta, run_steps(d, 5).theta));
+}
+
+TEST(SHOAL_TEST_SUITE, simulation_without_dipoles_has_no_flow) {
+  ModelParameters p;
+  p.I_f = 0.0;
+  Simulation<Space> sim(Space(), p, 3, disk_initial_state(400, 3));
+  run_steps(sim, 20);
+  sim.compute_rates();
+  const auto u = host_copy(sim.flow().u), v = host_copy(sim.flow().v);
+  const auto dwr = host_copy(sim.flow().dw_re), dwi = host_copy(sim.flow().dw_im);
+  int nonzero = 0;
+  for (std::size_t i = 0; i < u.size(); ++i) {
+    nonzero += u[i] != 0 || v[i] != 0 || dwr[i] != 0 || dwi[i] != 0;
+  }
+  EXPECT_EQ(nonzero, 0);
+}
+
+TEST(SHOAL_TEST_SUITE, simulation_stops_on_a_non_finite_state) {
+  HostState s = disk_initial_state(50, 1);
+  s.x[17] = std::nan("");
+  s.step = 12;
+  Simulation<Space> sim(Space(), ModelParameters{}, 1, s);
+  try {
+    sim.step();
+    FAIL() << "no NonFiniteState";
+  } catch (const NonFiniteState& e) {
+    EXPECT_EQ(e.step, 12);
+  }
+}
+
+TEST(SHOAL_TEST_SUITE, simulation_handles_tiny_schools) {
+  for (int n : {1, 2, 3}) {
+    Simulation<Space> sim(Space(), ModelParameters{}, 5, disk_initial_state(n, 5));
+    const HostState s = run_steps(sim, 10);
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      EXPECT_TRUE(std::isfinite(s.x[i]) && std::isfinite(s.theta[i])) << "N = " << n;
+    }
+  }
+  // A lone swimmer feels nothing but noise: it swims straight along its heading between kicks.
+  ModelParameters quiet;
+  quiet.I_n = 0.0;
+  HostState one;
+  one.x = {1.0};
+  one.y = {2.0};
+  one.theta = {0.5};
+  Simulation<Space> sim(Space(), quiet, 5, one);
+  const HostState s = run_steps(sim, 100);
+  EXPECT_NEAR(s.x[0], 1.0 + std::cos(0.5), 1e-13);
+  EXPECT_NEAR(s.y[0], 2.0 + std::sin(0.5), 1e-13);
+  EXPECT_EQ(s.theta[0], 0.5);
+}
+
+/// Mean and samples of P over the last 80 % of T = 1000 for N = 100.
+double mean_polarization_last80(const ModelParameters& p, std::uint64_t seed) {
+  Simulation<Space> sim(Space(), p, seed, disk_initial_state(100, seed));
+  const std::int64_t steps = 100000, start = steps / 5;
+  double sum = 0;
+  std::int64_t count = 0;
+  while (sim.step_count() < steps) {
+    sim.step();
+    if (sim.step_count() > start && sim.step_count() % 10 == 0) {
+      sum += sim.polarization();
+      ++count;
+    }
+  }
+  return sum / count;
+}
+
+TEST(SHOAL_TEST_SUITE, Physics_paper_school_holds_its_polarization) {
+  // The paper: P = 0.96; an independent implementation: 0.962-0.963 over three seeds.
+  const double p = mean_polarization_last80(ModelParameters{}, 1);
+  std::printf("mean P over the last 80%%, N = 100, paper's parameters: %.4f\n", p);
+  EXPECT_GE(p, 0.95);
+  EXPECT_LE(p, 0.975);
+}
+
+TEST(SHOAL_TEST_SUITE, Physics_school_without_flow_is_more_polarized) {
+  // Without the flow (I_f = 0) an independent implementation gives 0.986.
+  ModelParameters p;
+  p.I_f = 0.0;
+  const double mean = mean_polarization_last80(p, 1);
+  std::printf("mean P over the last 80%%, N = 100, I_f = 0: %.4f\n", mean);
+  EXPECT_GE(mean, 0.975);
+  EXPECT_LE(mean, 0.995);
+}
+
+}  // namespace
+}  // namespace shoal::test

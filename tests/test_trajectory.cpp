@@ -1,0 +1,823 @@
+// The HDF5 trajectory: the layout users' scripts rely on, exact round trips, checkpoints, errors,
+// and kill -9 at random moments while a writer appends.
+#include "shoal/trajectory.hpp"
+
+#include <gtest/gtest.h>
+#include <hdf5.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <iostream>
+#include <iterator>
+#include <limits>
+#include <random>
+#include <string>
+#include <thread>
+#include <utility>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+using shoal::Checkpoint;
+using shoal::HostState;
+using shoal::RunInfo;
+using shoal::TrajectoryError;
+
+// ---- scaffolding ----------------------------------------------------------------------------------
+
+/// A fresh directory, removed with everything in it at the end of the test.
+class ScratchDir {
+ public:
+  ScratchDir() {
+    std::string name = (fs::temp_directory_path() / "shoal-trajectory-XXXXXX").string();
+    if (::mkdtemp(name.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
+    path_ = name;
+  }
+  ~ScratchDir() {
+    std::error_code ignored;
+    fs::remove_all(path_, ignored);
+  }
+  std::string file(const std::string& name) const { return (path_ / name).string(); }
+  std::vector<std::string> entries() const {
+    std::vector<std::string> names;
+    for (const auto& entry : fs::directory_iterator(path_))
+      names.push_back(entry.path().filename().string());
+    return names;
+  }
+
+ private:
+  fs::path path_;
+};
+
+/// One HDF5 identifier, closed at the end of its scope: the tests read files with the plain API.
+class H5 {
+ public:
+  H5(hid_t id, herr_t (*closer)(hid_t)) : id_(id), closer_(closer) {}
+  H5(const H5&) = delete;
+  H5& operator=(const H5&) = delete;
+  ~H5() {
+    if (id_ >= 0) closer_(id_);
+  }
+  hid_t get() const { return id_; }
+  bool ok() const { return id_ >= 0; }
+
+ private:
+  hid_t id_;
+  herr_t (*closer_)(hid_t);
+};
+
+H5 open_file(const std::string& path, unsigned flags = H5F_ACC_RDONLY) {
+  return H5(H5Fopen(path.c_str(), flags, H5P_DEFAULT), H5Fclose);
+}
+
+H5 new_file(const std::string& path) {
+  return H5(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+}
+
+std::vector<hsize_t> dims_of(hid_t dataset, std::vector<hsize_t>* max_dims = nullptr) {
+  const H5 space(H5Dget_space(dataset), H5Sclose);
+  std::vector<hsize_t> dims(static_cast<std::size_t>(H5Sget_simple_extent_ndims(space.get())));
+  std::vector<hsize_t> max(dims.size());
+  H5Sget_simple_extent_dims(space.get(), dims.data(), max.data());
+  if (max_dims != nullptr) *max_dims = max;
+  return dims;
+}
+
+/// A whole dataset, read into T (mem_type); its dims through `dims`.
+template <class T>
+std::vector<T> read_dataset(const std::string& path, const std::string& name, hid_t mem_type,
+                            std::vector<hsize_t>* dims = nullptr) {
+  const H5 file = open_file(path);
+  const H5 dataset(H5Dopen2(file.get(), name.c_str(), H5P_DEFAULT), H5Dclose);
+  if (!dataset.ok()) throw std::runtime_error("test reader: no " + name + " in " + path);
+  const std::vector<hsize_t> shape = dims_of(dataset.get());
+  hsize_t elements = 1;
+  for (const hsize_t d : shape) elements *= d;
+  std::vector<T> values(elements);
+  if (elements > 0 &&
+      H5Dread(dataset.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()) < 0)
+    throw std::runtime_error("test reader: cannot read " + name + " in " + path);
+  if (dims != nullptr) *dims = shape;
+  return values;
+}
+
+std::vector<double> read_doubles(const std::string& path, const std::string& name,
+                                 std::vector<hsize_t>* dims = nullptr) {
+  return read_dataset<double>(path, name, H5T_NATIVE_DOUBLE, dims);
+}
+
+std::vector<std::int64_t> read_int64s(const std::string& path, const std::string& name) {
+  return read_dataset<std::int64_t>(path, name, H5T_NATIVE_INT64);
+}
+
+template <class T>
+T read_attribute(const std::string& path, const std::string& object, const char* name,
+                 hid_t mem_type) {
+  const H5 file = open_file(path);
+  const H5 attribute(H5Aopen_by_name(file.get(), object.c_str(), name, H5P_DEFAULT, H5P_DEFAULT),
+                     H5Aclose);
+  T value{};
+  if (H5Aread(attribute.get(), mem_type, &value) < 0)
+    throw std::runtime_error(std::string("test reader: cannot read attribute ") + name);
+  return value;
+}
+
+/// Overwrites (or creates) a scalar attribute with the HDF5 API, as a user's script might.
+template <class T>
+void set_attribute(const std::string& path, const char* name, hid_t type, const T& value) {
+  const H5 file = open_file(path, H5F_ACC_RDWR);
+  if (H5Aexists(file.get(), name) > 0) H5Adelete(file.get(), name);
+  const H5 space(H5Screate(H5S_SCALAR), H5Sclose);
+  const H5 attribute(H5Acreate2(file.get(), name, type, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                     H5Aclose);
+  ASSERT_GE(H5Awrite(attribute.get(), type, &value), 0);
+}
+
+/// Writes a 2-D (rows x n) double dataset, contiguous, with the plain API.
+void write_matrix(hid_t file, const std::string& name, hsize_t rows, hsize_t n,
+                  const std::vector<double>& values) {
+  const hsize_t dims[2] = {rows, n};
+  const H5 space(H5Screate_simple(2, dims, nullptr), H5Sclose);
+  const H5 dataset(H5Dcreate2(file, name.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT,
+                              H5P_DEFAULT, H5P_DEFAULT),
+                   H5Dclose);
+  ASSERT_TRUE(dataset.ok()) << name;
+  if (!values.empty()) {
+    ASSERT_GE(H5Dwrite(dataset.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT,
+                       values.data()),
+              0);
+  }
+}
+
+std::string file_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+/// Bit-for-bit equality (NaN payloads and -0.0 included).
+bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+
+bool same_state(const HostState& a, const HostState& b) {
+  return same_bits(a.x, b.x) && same_bits(a.y, b.y) && same_bits(a.theta, b.theta) &&
+         a.step == b.step && std::memcmp(&a.time, &b.time, sizeof a.time) == 0;
+}
+
+/// The message of the TrajectoryError that `action` throws (any other exception fails the test).
+std::string error_of(const std::function<void()>& action) {
+  try {
+    action();
+  } catch (const TrajectoryError& error) {
+    return error.what();
+  }
+  return "<no TrajectoryError was thrown>";
+}
+
+RunInfo run_info(std::int64_t n) {
+  RunInfo info;
+  info.N = n;
+  info.params.I_a = 9.25;
+  info.params.I_n = 0.5;
+  info.params.I_f = 0.01;
+  info.params.gamma = 0.75;
+  info.params.dt = 0.005;
+  info.seed = 0xFEDCBA9876543210ull;  // above INT64_MAX: must survive as unsigned
+  info.shoal_version = "0.1.0-test";
+  return info;
+}
+
+/// Random coordinates, with values that a lossy path would change: -0.0, a subnormal, inf, NaN.
+HostState random_state(std::size_t n, std::int64_t step, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> uniform(-1e3, 1e3);
+  HostState s;
+  for (std::vector<double>* v : {&s.x, &s.y, &s.theta}) {
+    v->resize(n);
+    for (double& value : *v) value = uniform(rng);
+  }
+  if (n >= 4) {
+    s.x[0] = -0.0;
+    s.x[1] = 4.9e-324;
+    s.y[2] = std::numeric_limits<double>::infinity();
+    s.theta[3] = std::numeric_limits<double>::quiet_NaN();
+  }
+  s.step = step;
+  s.time = static_cast<double>(step) * 0.005;
+  return s;
+}
+
+/// The frames as a run would write them: (F x N) row-major coordinates and the series.
+struct Written {
+  std::vector<HostState> frames;
+  std::vector<double> polarization;
+
+  std::vector<double> matrix(std::vector<double> HostState::*member) const {
+    std::vector<double> m;
+    for (const HostState& f : frames) m.insert(m.end(), (f.*member).begin(), (f.*member).end());
+    return m;
+  }
+};
+
+Written make_trajectory(const std::string& path, std::size_t n, int frame_count,
+                        std::uint64_t seed = 7) {
+  std::mt19937_64 rng(seed);
+  Written w;
+  for (int k = 0; k < frame_count; ++k) {
+    w.frames.push_back(random_state(n, 10 * k, rng));
+    w.polarization.push_back(std::uniform_real_distribution<double>(0, 1)(rng));
+    if (k == 0)
+      shoal::create_trajectory(path, run_info(static_cast<std::int64_t>(n)), w.frames[0],
+                               w.polarization[0], false);
+    else
+      shoal::append_frame(path, w.frames[k], w.polarization[k]);
+  }
+  return w;
+}
+
+const std::vector<std::string> frame_datasets = {"step", "time", "polarization", "x", "y", "theta"};
+
+// ---- round trip and layout ---------------------------------------------------------------------
+
+TEST(TrajectoryRoundTrip, EveryDatasetAndAttributeBitForBit) {
+  ScratchDir dir;
+  const std::string path = dir.file("run.h5");
+  const std::size_t n = 37;
+  const Written w = make_trajectory(path, n, 6);
+
+  std::vector<hsize_t> dims;
+  for (auto [name, member] : {std::pair{"x", &HostState::x}, std::pair{"y", &HostState::y},
+                              std::pair{"theta", &HostState::theta}}) {
+    EXPECT_TRUE(same_bits(read_doubles(path, std::string("/frames/") + name, &dims),
+                          w.matrix(member)))
+        << name;
+    EXPECT_EQ(dims, (std::vector<hsize_t>{6, n})) << name;
+  }
+  std::vector<std::int64_t> steps;
+  std::vector<double> times;
+  for (const HostState& f : w.frames) {
+    steps.push_back(f.step);
+    times.push_back(f.time);
+  }
+  EXPECT_EQ(read_int64s(path, "/frames/step"), steps);
+  EXPECT_TRUE(same_bits(read_doubles(path, "/frames/time"), times));
+  EXPECT_TRUE(same_bits(read_doubles(path, "/frames/polarization"), w.polarization));
+
+  const RunInfo expected = run_info(static_cast<std::int64_t>(n));
+  const RunInfo info = shoal::read_run_info(path);
+  EXPECT_EQ(info.N, expected.N);
+  EXPECT_EQ(info.params.I_a, expected.params.I_a);
+  EXPECT_EQ(info.params.I_n, expected.params.I_n);
+  EXPECT_EQ(info.params.I_f, expected.params.I_f);
+  EXPECT_EQ(info.params.gamma, expected.params.gamma);
+  EXPECT_EQ(info.params.dt, expected.params.dt);
+  EXPECT_EQ(info.seed, expected.seed);
+  EXPECT_EQ(info.shoal_version, expected.shoal_version);
+
+  EXPECT_EQ(shoal::count_frames(path), 6);
+  EXPECT_TRUE(same_state(shoal::read_last_frame(path), w.frames.back()));
+}
+
+TEST(TrajectoryLayout, NamesRanksTypesAndChunks) {
+  ScratchDir dir;
+  const std::string path = dir.file("run.h5");
+  const hsize_t n = 5;
+  make_trajectory(path, n, 3);
+  const H5 file = open_file(path);
+  ASSERT_TRUE(file.ok());
+
+  // Root attributes: name, type class, size, signedness.
+  struct AttributeSpec {
+    const char* name;
+    H5T_class_t type_class;
+    std::size_t size;  // 0: a string, any size
+    H5T_sign_t sign;
+  };
+  for (const AttributeSpec& spec : std::vector<AttributeSpec>{
+           {"format", H5T_STRING, 0, H5T_SGN_ERROR},
+           {"format_version", H5T_INTEGER, 8, H5T_SGN_2},
+           {"N", H5T_INTEGER, 8, H5T_SGN_2},
+           {"I_a", H5T_FLOAT, 8, H5T_SGN_ERROR},
+           {"I_n", H5T_FLOAT, 8, H5T_SGN_ERROR},
+           {"I_f", H5T_FLOAT, 8, H5T_SGN_ERROR},
+           {"gamma", H5T_FLOAT, 8, H5T_SGN_ERROR},
+           {"dt", H5T_FLOAT, 8, H5T_SGN_ERROR},
+           {"seed", H5T_INTEGER, 8, H5T_SGN_NONE},
+           {"shoal_version", H5T_STRING, 0, H5T_SGN_ERROR}}) {
+    ASSERT_GT(H5Aexists(file.get(), spec.name), 0) << spec.name;
+    const H5 attribute(H5Aopen(file.get(), spec.name, H5P_DEFAULT), H5Aclose);
+    const H5 type(H5Aget_type(attribute.get()), H5Tclose);
+    EXPECT_EQ(H5Tget_class(type.get()), spec.type_class) << spec.name;
+    if (spec.size != 0) {
+      EXPECT_EQ(H5Tget_size(type.get()), spec.size) << spec.name;
+    }
+    if (spec.type_class == H5T_INTEGER) {
+      EXPECT_EQ(H5Tget_sign(type.get()), spec.sign) << spec.name;
+    }
+  }
+  EXPECT_EQ(read_attribute<std::int64_t>(path, "/", "format_version", H5T_NATIVE_INT64), 1);
+  EXPECT_EQ(read_attribute<std::int64_t>(path, "/", "N", H5T_NATIVE_INT64), 5);
+
+  for (const std::string& name : frame_datasets) {
+    const std::string full = "/frames/" + name;
+    const H5 dataset(H5Dopen2(file.get(), full.c_str(), H5P_DEFAULT), H5Dclose);
+    ASSERT_TRUE(dataset.ok()) << full;
+    const bool is_matrix = name == "x" || name == "y" || name == "theta";
+    std::vector<hsize_t> max_dims;
+    const std::vector<hsize_t> dims = dims_of(dataset.get(), &max_dims);
+    const std::vector<hsize_t> expected_dims =
+        is_matrix ? std::vector<hsize_t>{3, n} : std::vector<hsize_t>{3};
+    EXPECT_EQ(dims, expected_dims) << full;
+    EXPECT_EQ(max_dims[0], H5S_UNLIMITED) << full;
+    if (is_matrix) {
+      EXPECT_EQ(max_dims[1], n) << full;
+    }
+
+    const H5 type(H5Dget_type(dataset.get()), H5Tclose);
+    EXPECT_EQ(H5Tget_class(type.get()), name == "step" ? H5T_INTEGER : H5T_FLOAT) << full;
+    EXPECT_EQ(H5Tget_size(type.get()), 8u) << full;
+    const hid_t native = name == "step" ? H5T_NATIVE_INT64 : H5T_NATIVE_DOUBLE;
+    EXPECT_GT(H5Tequal(type.get(), native), 0) << full;
+
+    const H5 dcpl(H5Dget_create_plist(dataset.get()), H5Pclose);
+    ASSERT_EQ(H5Pget_layout(dcpl.get()), H5D_CHUNKED) << full;
+    hsize_t chunk[2] = {0, 0};
+    ASSERT_EQ(H5Pget_chunk(dcpl.get(), 2, chunk), is_matrix ? 2 : 1) << full;
+    if (is_matrix) {
+      EXPECT_EQ(chunk[0], 1u) << full << ": one frame per chunk row";
+      EXPECT_EQ(chunk[1], n) << full;
+    } else {
+      EXPECT_GE(chunk[0], 64u) << full;
+    }
+  }
+
+  for (const char* slot : {"/checkpoint/slot0", "/checkpoint/slot1"}) {
+    const H5 group(H5Gopen2(file.get(), slot, H5P_DEFAULT), H5Gclose);
+    ASSERT_TRUE(group.ok()) << slot;
+    for (const char* name : {"x", "y", "theta"}) {
+      const H5 dataset(H5Dopen2(group.get(), name, H5P_DEFAULT), H5Dclose);
+      ASSERT_TRUE(dataset.ok()) << slot << "/" << name;
+      EXPECT_EQ(dims_of(dataset.get()), std::vector<hsize_t>{n});
+      const H5 type(H5Dget_type(dataset.get()), H5Tclose);
+      EXPECT_GT(H5Tequal(type.get(), H5T_NATIVE_DOUBLE), 0);
+    }
+    for (const char* name : {"step", "time", "frame_count", "checksum"})
+      EXPECT_GT(H5Aexists(group.get(), name), 0) << slot << " @" << name;
+  }
+}
+
+TEST(TrajectoryLayout, LargeNIsSplitIntoBoundedChunks) {
+  ScratchDir dir;
+  const std::string path = dir.file("big.h5");
+  const std::size_t n = 300001;
+  HostState s;
+  s.x.assign(n, 1.0);
+  s.y.assign(n, 2.0);
+  s.theta.assign(n, 3.0);
+  shoal::create_trajectory(path, run_info(static_cast<std::int64_t>(n)), s, 0.5, false);
+  s.x[n - 1] = -7.0;  // in the last (edge) chunk
+  shoal::append_frame(path, s, 0.25);
+
+  const H5 file = open_file(path);
+  const H5 dataset(H5Dopen2(file.get(), "/frames/x", H5P_DEFAULT), H5Dclose);
+  const H5 dcpl(H5Dget_create_plist(dataset.get()), H5Pclose);
+  hsize_t chunk[2] = {0, 0};
+  ASSERT_EQ(H5Pget_chunk(dcpl.get(), 2, chunk), 2);
+  EXPECT_EQ(chunk[0], 1u);
+  EXPECT_LE(chunk[1], 131072u);
+  EXPECT_GE(chunk[1] * 3, n);  // three equal chunks, not a tiny remainder
+  EXPECT_TRUE(same_state(shoal::read_last_frame(path), s));
+}
+
+// ---- creation ----------------------------------------------------------------------------------
+
+TEST(TrajectoryCreate, RefusesAnExistingFileUnlessOverwrite) {
+  ScratchDir dir;
+  const std::string path = dir.file("run.h5");
+  make_trajectory(path, 8, 2);
+  const std::string before = file_bytes(path);
+
+  std::mt19937_64 rng(99);
+  const HostState other = random_state(3, 0, rng);
+  const std::string message =
+      error_of([&] { shoal::create_trajectory(path, run_info(3), other, 0.1, false); });
+  EXPECT_NE(message.find(path), std::string::npos) << message;
+  EXPECT_NE(message.find("exists"), std::string::npos) << message;
+  EXPECT_NE(message.find("--overwrite"), std::string::npos) << message;
+  EXPECT_EQ(file_bytes(path), before) << "the refused create changed the file";
+
+  shoal::create_trajectory(path, run_info(3), other, 0.1, true);
+  EXPECT_EQ(shoal::read_run_info(path).N, 3);
+  EXPECT_EQ(shoal::count_frames(path), 1);
+  EXPECT_TRUE(same_state(shoal::read_last_frame(path), other));
+  EXPECT_EQ(dir.entries(), std::vector<std::string>{"run.h5"}) << "a temporary file was left";
+}
+
+TEST(TrajectoryCreate, RejectsAStateOfTheWrongSizeAndLeavesNothing) {
+  ScratchDir dir;
+  const std::string path = dir.file("run.h5");
+  std::mt19937_64 rng(1);
+  const HostState s = random_state(4, 0, rng);
+  const std::string message =
+      error_of([&] { shoal::create_trajectory(path, run_info(5), s, 0.0, false); });
+  EXPECT_NE(message.find(path), std::string::npos) << message;
+  EXPECT_TRUE(dir.entries().empty());
+
+  // A directory that does not exist: HDF5 cannot create the temporary file.
+  const std::string nowhere = dir.file("missing/run.h5");
+  EXPECT_NE(error_of([&] { shoal::create_trajectory(nowhere, run_info(4), s, 0.0, false); })
+                .find(nowhere),
+            std::string::npos);
+}
+
+TEST(TrajectoryCreate, FreshFileHoldsFrameZeroAsItsCheckpoint) {
+  ScratchDir dir;
+  const std::string path = dir.file("run.h5");
+  const Written w = make_trajectory(path, 6, 1);
+  const Checkpoint c = shoal::read_checkpoint(path);
+  EXPECT_EQ(c.frame_count, 1);
+  EXPECT_TRUE(same_state(c.state, w.frames[0]));
+}
+
+// ---- appending ---------------------------------------------------------------------------------
+
+TEST(TrajectoryAppend, RejectsAStateOfTheWrongSize) {
+  ScratchDir dir;
+  const std::string path = dir.file("run.h5");
+  make_trajectory(path, 6, 2);
+  std::mt19937_64 rng(3);
+  const std::string message =
+      error_of([&] { shoal::append_frame(path, random_state(7, 0, rng), 0.0); });
+  EXPECT_NE(message.find(path), std::string::npos) << message;
+  EXPECT_NE(message.find("N = 6"), std::string::npos) << message;
+  EXPECT_EQ(shoal::count_frames(path), 2);
+}
+
+// ---- checkpoints -------------------------------------------------------------------------------
+
+/// The slot whose step attribute is `step`.
+std::string slot_with_step(const std::string& path, std::int64_t step) {
+  for (const char* slot : {"/checkpoint/slot0", "/checkpoint/slot1"})
+    if (read_attribute<std::int64_t>(path, slot, "step", H5T_NATIVE_INT64) == step) return slot;
+  return "<none>";
+}
+
+void overwrite_with_garbage(const std::string& path, const std::string& dataset_name) {
+  const H5 file = open_file(path, H5F_ACC_RDWR);
+  const H5 dataset(H5Dopen2(file.get(), dataset_name.c_str(), H5P_DEFAULT), H5Dclose);
+  ASSERT_TRUE(dataset.ok()) << dataset_name;
+  std::vector<double> garbage(dims_of(dataset.get())[0], 12345.678);
+  ASSERT_GE(H5Dwrite(dataset.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT,
+                     garbage.data()),
+            0);
+}
+
+TEST(TrajectoryCheckpoint, NewestValidSlotWinsAndADamagedOneIsSkipped) {
+  ScratchDir dir;
+  const std::string path = dir.file("run.h5");
+  const std::size_t n = 11;
+  make_trajectory(path, n, 3);
+  std::mt19937_64 rng(5);
+  const Checkpoint first{random_state(n, 100, rng), 2};
+  const Checkpoint second{random_state(n, 200, rng), 3};
+  shoal::write_checkpoint(path, first);
+  shoal::write_checkpoint(path, second);
+
+  Checkpoint c = shoal::read_checkpoint(path);
+  EXPECT_TRUE(same_state(c.state, second.state));
+  EXPECT_EQ(c.frame_count, 3);
+  const std::string first_slot = slot_with_step(path, 100);
+  const std::string second_slot = slot_with_step(path, 200);
+  ASSERT_NE(first_slot, second_slot) << "the second checkpoint replaced the first";
+
+  overwrite_with_garbage(path, second_slot + "/x");
+  c = shoal::read_checkpoint(path);
+  EXPECT_TRUE(same_state(c.state, first.state)) << "the damaged newest slot was not skipped";
+  EXPECT_EQ(c.frame_count, 2);
+
+  // The next checkpoint replaces the damaged slot, not the one valid checkpoint.
+  const Checkpoint third{random_state(n, 300, rng), 3};
+  shoal::write_checkpoint(path, third);
+  EXPECT_EQ(slot_with_step(path, 300), second_slot);
+  EXPECT_TRUE(same_state(shoal::read_checkpoint(path).state, third.state));
+
+  overwrite_with_garbage(path, first_slot + "/theta");
+  overwrite_with_garbage(path, second_slot + "/y");
+  const std::string message = error_of([&] { shoal::read_checkpoint(path); });
+  EXPECT_NE(message.find(path), std::string::npos) << message;
+  EXPECT_NE(message.find("no valid checkpoint"), std::string::npos) << message;
+}
+
+TEST(TrajectoryCheckpoint, ChangedAttributeInvalidatesTheSlot) {
+  ScratchDir dir;
+  const std::string path = dir.file("run.h5");
+  make_trajectory(path, 4, 2);
+  std::mt19937_64 rng(8);
+  shoal::write_checkpoint(path, Checkpoint{random_state(4, 10, rng), 2});
+  const std::string slot = slot_with_step(path, 10);
+  {
+    const H5 file = open_file(path, H5F_ACC_RDWR);
+    const H5 attribute(H5Aopen_by_name(file.get(), slot.c_str(),
+                                       "frame_count", H5P_DEFAULT, H5P_DEFAULT),
+                       H5Aclose);
+    const std::int64_t wrong = 1;
+    ASSERT_GE(H5Awrite(attribute.get(), H5T_NATIVE_INT64, &wrong), 0);
+  }
+  EXPECT_EQ(shoal::read_checkpoint(path).state.step, 0) << "fell back to frame 0's checkpoint";
+}
+
+// ---- truncation --------------------------------------------------------------------------------
+
+TEST(TrajectoryTruncate, CutsEveryDatasetAndAppendsAfterTheCut) {
+  ScratchDir dir;
+  const std::string path = dir.file("run.h5");
+  const std::size_t n = 9;
+  const Written w = make_trajectory(path, n, 5);
+  shoal::truncate_frames(path, 3);
+  EXPECT_EQ(shoal::count_frames(path), 3);
+  for (const std::string& name : frame_datasets) {
+    std::vector<hsize_t> dims;
+    read_doubles(path, "/frames/" + name, &dims);
+    EXPECT_EQ(dims[0], 3u) << name;
+  }
+  EXPECT_TRUE(same_state(shoal::read_last_frame(path), w.frames[2]));
+
+  std::mt19937_64 rng(11);
+  const HostState next = random_state(n, 30, rng);
+  shoal::append_frame(path, next, 0.5);
+  EXPECT_EQ(shoal::count_frames(path), 4);
+  EXPECT_TRUE(same_state(shoal::read_last_frame(path), next));
+
+  const std::string message = error_of([&] { shoal::truncate_frames(path, 5); });
+  EXPECT_NE(message.find(path), std::string::npos) << message;
+  EXPECT_EQ(shoal::count_frames(path), 4);
+}
+
+// ---- errors ------------------------------------------------------------------------------------
+
+void expect_error(const std::function<void()>& action, const std::string& path,
+                  const std::string& problem) {
+  const std::string message = error_of(action);
+  EXPECT_NE(message.find(path), std::string::npos) << message;
+  EXPECT_NE(message.find(problem), std::string::npos) << message;
+}
+
+TEST(TrajectoryErrors, MissingFile) {
+  ScratchDir dir;
+  const std::string path = dir.file("absent.h5");
+  expect_error([&] { shoal::read_run_info(path); }, path, "no such file");
+  expect_error([&] { shoal::count_frames(path); }, path, "no such file");
+  expect_error([&] { shoal::read_last_frame(path); }, path, "no such file");
+  expect_error([&] { shoal::read_checkpoint(path); }, path, "no such file");
+  std::mt19937_64 rng(1);
+  expect_error([&] { shoal::append_frame(path, random_state(3, 1, rng), 0.0); }, path,
+               "no such file");
+  EXPECT_TRUE(dir.entries().empty());
+}
+
+TEST(TrajectoryErrors, NotAnHdf5File) {
+  ScratchDir dir;
+  const std::string path = dir.file("notes.h5");
+  std::ofstream(path) << "step,x,y\n0,1,2\n";
+  expect_error([&] { shoal::read_run_info(path); }, path, "not an HDF5 file");
+  expect_error([&] { shoal::read_last_frame(path); }, path, "not an HDF5 file");
+  expect_error([&] { shoal::count_frames(path); }, path, "not an HDF5 file");
+}
+
+TEST(TrajectoryErrors, Hdf5FileThatIsNotATrajectory) {
+  ScratchDir dir;
+  const std::string path = dir.file("other.h5");
+  { const H5 file = new_file(path); }
+  expect_error([&] { shoal::read_run_info(path); }, path, "not a shoal trajectory");
+  expect_error([&] { shoal::count_frames(path); }, path, "no dataset /frames/step");
+  expect_error([&] { shoal::read_last_frame(path); }, path, "no dataset /frames/x");
+  expect_error([&] { shoal::read_checkpoint(path); }, path, "no /checkpoint");
+}
+
+TEST(TrajectoryErrors, WrongFormatOrVersion) {
+  ScratchDir dir;
+  const std::string path = dir.file("run.h5");
+  make_trajectory(path, 4, 1);
+  set_attribute(path, "format_version", H5T_NATIVE_INT64, std::int64_t{2});
+  expect_error([&] { shoal::read_run_info(path); }, path, "format_version 2");
+
+  set_attribute(path, "format_version", H5T_NATIVE_INT64, std::int64_t{1});
+  EXPECT_EQ(shoal::read_run_info(path).N, 4);
+
+  // A fixed-length string, as h5py writes from numpy bytes.
+  const H5 type(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(type.get(), 8);
+  const char other[8] = {'o', 't', 'h', 'e', 'r', 0, 0, 0};
+  set_attribute(path, "format", type.get(), other);
+  expect_error([&] { shoal::read_run_info(path); }, path, "format is 'other'");
+}
+
+TEST(TrajectoryErrors, MalformedFrames) {
+  ScratchDir dir;
+  const std::string path = dir.file("bad.h5");
+  {
+    const H5 file = new_file(path);
+    const H5 group(H5Gcreate2(file.get(), "frames", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                   H5Gclose);
+    write_matrix(file.get(), "/frames/x", 2, 3, std::vector<double>(6, 1.0));
+    write_matrix(file.get(), "/frames/y", 2, 4, std::vector<double>(8, 1.0));
+    write_matrix(file.get(), "/frames/theta", 2, 3, std::vector<double>(6, 1.0));
+  }
+  expect_error([&] { shoal::read_last_frame(path); }, path, "different N");
+
+  {
+    const H5 file = new_file(path);
+    const H5 group(H5Gcreate2(file.get(), "frames", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                   H5Gclose);
+    for (const char* name : {"/frames/x", "/frames/y", "/frames/theta"})
+      write_matrix(file.get(), name, 0, 3, {});
+  }
+  expect_error([&] { shoal::read_last_frame(path); }, path, "no frames");
+
+  {
+    const H5 file = new_file(path);
+    const H5 group(H5Gcreate2(file.get(), "frames", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                   H5Gclose);
+    const hsize_t n = 3;
+    const H5 space(H5Screate_simple(1, &n, nullptr), H5Sclose);
+    for (const char* name : {"/frames/x", "/frames/y", "/frames/theta"})
+      H5 dataset(H5Dcreate2(file.get(), name, H5T_IEEE_F64LE, space.get(), H5P_DEFAULT,
+                            H5P_DEFAULT, H5P_DEFAULT),
+                 H5Dclose);
+  }
+  expect_error([&] { shoal::read_last_frame(path); }, path, "rank 1");
+}
+
+// ---- read_last_frame on a file made by hand ----------------------------------------------------
+
+TEST(TrajectoryReadLastFrame, HandMadeFileWithOnlyCoordinates) {
+  ScratchDir dir;
+  const std::string path = dir.file("init.h5");
+  const std::vector<double> x = {0.5, -1.25, 3.0}, y = {2.0, 0.0, -0.0}, theta = {0.1, 0.2, -3.1};
+  {
+    const H5 file = new_file(path);
+    const H5 group(H5Gcreate2(file.get(), "frames", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                   H5Gclose);
+    write_matrix(file.get(), "/frames/x", 1, 3, x);
+    write_matrix(file.get(), "/frames/y", 1, 3, y);
+    write_matrix(file.get(), "/frames/theta", 1, 3, theta);
+  }
+  const HostState s = shoal::read_last_frame(path);
+  EXPECT_TRUE(same_bits(s.x, x));
+  EXPECT_TRUE(same_bits(s.y, y));
+  EXPECT_TRUE(same_bits(s.theta, theta));
+  EXPECT_EQ(s.step, 0);
+  EXPECT_EQ(s.time, 0.0);
+}
+
+TEST(TrajectoryReadLastFrame, ShortestDatasetBoundsTheFrames) {
+  ScratchDir dir;
+  const std::string path = dir.file("init.h5");
+  {
+    const H5 file = new_file(path);
+    const H5 group(H5Gcreate2(file.get(), "frames", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                   H5Gclose);
+    write_matrix(file.get(), "/frames/x", 3, 2, {1, 2, 3, 4, 5, 6});
+    write_matrix(file.get(), "/frames/y", 3, 2, {7, 8, 9, 10, 11, 12});
+    write_matrix(file.get(), "/frames/theta", 2, 2, {0.1, 0.2, 0.3, 0.4});
+  }
+  const HostState s = shoal::read_last_frame(path);
+  EXPECT_EQ(s.x, (std::vector<double>{3, 4}));
+  EXPECT_EQ(s.y, (std::vector<double>{9, 10}));
+  EXPECT_EQ(s.theta, (std::vector<double>{0.3, 0.4}));
+}
+
+// ---- kill -9 while writing ---------------------------------------------------------------------
+
+/// What the writer in the kill test writes as frame k: known to the reader, so every frame read
+/// back can be checked exactly.
+HostState kill_frame(std::int64_t k, std::size_t n) {
+  HostState s;
+  s.x.resize(n);
+  s.y.resize(n);
+  s.theta.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    s.x[i] = static_cast<double>(k) * 1e4 + static_cast<double>(i);
+    s.y[i] = -static_cast<double>(k) - 0.5 * static_cast<double>(i);
+    s.theta[i] = static_cast<double>((k * 31 + static_cast<std::int64_t>(i)) % 1000) / 1000.0;
+  }
+  s.step = 10 * k;
+  s.time = 0.01 * static_cast<double>(s.step);
+  return s;
+}
+double kill_polarization(std::int64_t k) { return static_cast<double>(k) / 7.0; }
+
+/// The writer: a run that appends frames and, every few frames, a checkpoint, until killed.
+[[noreturn]] void run_writer(const std::string& path, std::size_t n) {
+  try {
+    shoal::create_trajectory(path, run_info(static_cast<std::int64_t>(n)), kill_frame(0, n),
+                             kill_polarization(0), true);
+    for (std::int64_t k = 1; k < 1000000; ++k) {
+      shoal::append_frame(path, kill_frame(k, n), kill_polarization(k));
+      if (k % 3 == 0) shoal::write_checkpoint(path, Checkpoint{kill_frame(k, n), k + 1});
+    }
+  } catch (const std::exception& error) {
+    std::cerr << "writer failed: " << error.what() << "\n";
+    ::_exit(3);
+  }
+  ::_exit(0);
+}
+
+/// What a killed file must satisfy. An append extends all six /frames datasets and then writes
+/// them, so a kill leaves each dataset either at the complete length or one frame longer; every
+/// complete frame (count_frames of them) reads back exactly; read_last_frame gives the last
+/// complete one; the newest valid checkpoint is one the writer finished; and a restart from it
+/// (truncate to its frame_count, append) works. Returns whether the datasets' lengths differed.
+bool check_killed_file(const std::string& path, std::size_t n) {
+  {
+    const H5 plain = open_file(path);
+    EXPECT_TRUE(plain.ok()) << "a plain read-only H5Fopen failed";
+    if (!plain.ok()) return false;
+  }
+  const std::int64_t count = shoal::count_frames(path);
+  EXPECT_GE(count, 1);
+  bool torn = false;
+  std::vector<std::vector<double>> values;  // in the order of frame_datasets
+  for (const std::string& name : frame_datasets) {
+    std::vector<hsize_t> dims;
+    values.push_back(read_doubles(path, "/frames/" + name, &dims));
+    const auto length = static_cast<std::int64_t>(dims[0]);
+    EXPECT_TRUE(length == count || length == count + 1)
+        << name << " has " << length << " frames, count_frames " << count;
+    torn = torn || length != count;
+  }
+  for (std::int64_t k = 0; k < count; ++k) {
+    const HostState expected = kill_frame(k, n);
+    const auto row = [&](std::size_t dataset) {
+      const auto begin = values[dataset].begin() + k * static_cast<std::int64_t>(n);
+      return std::vector<double>(begin, begin + static_cast<std::int64_t>(n));
+    };
+    const bool ok = values[0][k] == static_cast<double>(expected.step) &&
+                    values[1][k] == expected.time && values[2][k] == kill_polarization(k) &&
+                    same_bits(row(3), expected.x) && same_bits(row(4), expected.y) &&
+                    same_bits(row(5), expected.theta);
+    EXPECT_TRUE(ok) << "frame " << k << " of " << count << " does not read back as written";
+    if (!ok) return torn;
+  }
+  EXPECT_TRUE(same_state(shoal::read_last_frame(path), kill_frame(count - 1, n)));
+  EXPECT_EQ(shoal::read_run_info(path).N, static_cast<std::int64_t>(n));
+
+  const Checkpoint checkpoint = shoal::read_checkpoint(path);
+  EXPECT_GE(checkpoint.frame_count, 1);
+  EXPECT_LE(checkpoint.frame_count, count);
+  EXPECT_TRUE(same_state(checkpoint.state, kill_frame(checkpoint.frame_count - 1, n)));
+
+  shoal::truncate_frames(path, checkpoint.frame_count);
+  shoal::append_frame(path, kill_frame(checkpoint.frame_count, n),
+                      kill_polarization(checkpoint.frame_count));
+  EXPECT_EQ(shoal::count_frames(path), checkpoint.frame_count + 1);
+  EXPECT_TRUE(same_state(shoal::read_last_frame(path), kill_frame(checkpoint.frame_count, n)));
+  return torn;
+}
+
+TEST(TrajectoryKill, SigkillAtRandomMomentsLeavesAReadableFile) {
+  ScratchDir dir;
+  const std::string path = dir.file("run.h5");
+  const std::size_t n = 500;
+  // SHOAL_TRAJECTORY_KILLS=<count> runs a longer soak.
+  const char* override_kills = std::getenv("SHOAL_TRAJECTORY_KILLS");
+  const int kills = override_kills != nullptr ? std::atoi(override_kills) : 30;
+  std::mt19937 rng(20240611);
+  std::uniform_int_distribution<int> delay_us(1000, 50000);
+  int with_file = 0, torn = 0;
+  for (int i = 0; i < kills && !HasFailure(); ++i) {
+    std::cout.flush();
+    std::cerr.flush();
+    const pid_t child = ::fork();
+    ASSERT_GE(child, 0) << "fork failed";
+    if (child == 0) run_writer(path, n);
+
+    std::this_thread::sleep_for(std::chrono::microseconds(delay_us(rng)));
+    ::kill(child, SIGKILL);
+    int status = 0;
+    ASSERT_EQ(::waitpid(child, &status, 0), child);
+    ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL)
+        << "the writer ended before it was killed (status " << status << ")";
+    // A kill before the rename leaves the temporary file (and the previous run's file, if any).
+    std::error_code ignored;
+    fs::remove(path + ".tmp-" + std::to_string(child), ignored);
+
+    if (!fs::exists(path)) continue;
+    ++with_file;
+    SCOPED_TRACE("kill " + std::to_string(i));
+    torn += check_killed_file(path, n) ? 1 : 0;
+  }
+  std::cout << "[          ] " << kills << " kills, " << with_file << " left a file, " << torn
+            << " during an append\n";
+  EXPECT_GE(with_file, kills / 2) << "most kills came before the file existed: nothing tested";
+}
+
+}  // namespace
