@@ -1,1 +1,11 @@
-# benchmarks: coming
+find_package(benchmark REQUIRED)
+
+# The flow kernel (ns per pair) and whole steps split into their parts (ms per step).
+add_executable(shoal_bench bench_main.cpp bench_flow.cpp bench_step.cpp)
+target_link_libraries(shoal_bench PRIVATE shoal_core benchmark::benchmark)
+
+if(SHOAL_ENABLE_TESTS)
+  add_test(NAME bench.smoke
+           COMMAND shoal_bench --benchmark_filter=/1000/ --benchmark_min_time=0.01)
+  set_tests_properties(bench.smoke PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false" LABELS perf)
+endif()

@@ -1,5 +1,6 @@
 #include "shoal/cli.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 
@@ -14,7 +15,10 @@ namespace shoal {
 namespace {
 
 void add_run_options(CLI::App& run, RunOptions& o) {
-  run.set_config("--config", "", "read options from a TOML file (key = value, as the flags)");
+  // A value given twice takes the last one: the config file's come first (see with_config).
+  run.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+  run.add_option("--config", "read options from a TOML file: `key = value` with the flags' "
+                             "names (N = 1000, Ia = 9, save-every = 100, ...)");
   run.add_option("--N", o.N, "number of swimmers")->capture_default_str();
   run.add_option("--Ia", o.params.I_a, "alignment intensity I_a")->capture_default_str();
   run.add_option("--In", o.params.I_n, "rotational noise intensity I_n")->capture_default_str();
@@ -48,6 +52,49 @@ std::vector<std::string> kokkos_args(int argc, char** argv, std::vector<std::str
   return kokkos;
 }
 
+/// The arguments with a `run --config FILE`'s keys put in as flags right after `run`, so that a
+/// flag on the command line, coming later, wins. (CLI11's own config support does not reach
+/// subcommands.)
+std::vector<std::string> with_config(std::vector<std::string> args, const CLI::App& run) {
+  const auto run_at = std::find(args.begin(), args.end(), "run");
+  std::string file;
+  for (auto a = run_at; a != args.end(); ++a) {
+    if (*a == "--config" && a + 1 != args.end()) file = *(a + 1);
+    if (a->rfind("--config=", 0) == 0) file = a->substr(9);
+  }
+  if (run_at == args.end() || file.empty()) return args;
+
+  std::vector<CLI::ConfigItem> items;
+  try {
+    items = CLI::ConfigTOML().from_file(file);
+  } catch (const CLI::Error& e) {
+    throw UsageError("cannot read config file '" + file + "': " + e.what());
+  }
+  std::vector<std::string> from_file;
+  for (const CLI::ConfigItem& item : items) {
+    if (item.name == "++" || item.name == "--") continue;  // CLI11's section markers
+    const bool in_run_section = item.parents.empty() ||
+                                (item.parents.size() == 1 && item.parents[0] == "run");
+    const CLI::Option* option = run.get_option_no_throw("--" + item.name);
+    if (!in_run_section || option == nullptr || item.name == "config") {
+      throw UsageError("unknown key '" + item.fullname() + "' in config file '" + file + "'");
+    }
+    if (option->get_type_size() == 0) {  // a flag: key = true or false
+      const std::string value = item.inputs.empty() ? "true" : item.inputs.front();
+      if (value != "true" && value != "false") {
+        throw UsageError("key '" + item.name + "' in config file '" + file +
+                         "' must be true or false");
+      }
+      if (value == "true") from_file.push_back("--" + item.name);
+    } else {
+      from_file.push_back("--" + item.name);
+      from_file.insert(from_file.end(), item.inputs.begin(), item.inputs.end());
+    }
+  }
+  args.insert(run_at + 1, from_file.begin(), from_file.end());
+  return args;
+}
+
 }  // namespace
 
 int main_cli(int argc, char** argv) {
@@ -62,6 +109,7 @@ int main_cli(int argc, char** argv) {
   add_run_options(*run_cmd, options);
 
   try {
+    ours = with_config(ours, *run_cmd);
     std::vector<std::string> reversed(ours.rbegin(), ours.rend());  // CLI11 takes them reversed
     app.parse(reversed);
   } catch (const CLI::CallForHelp& e) {
@@ -71,6 +119,9 @@ int main_cli(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "shoal: error: %s\n", e.what());
+    return 2;
+  } catch (const UsageError& e) {
     std::fprintf(stderr, "shoal: error: %s\n", e.what());
     return 2;
   }

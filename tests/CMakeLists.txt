@@ -64,5 +64,10 @@ add_test(NAME physics COMMAND shoal_kernel_tests --gtest_filter=*Physics*)
 set_tests_properties(physics PROPERTIES
   ENVIRONMENT "OMP_NUM_THREADS=2;OMP_PROC_BIND=false" LABELS physics TIMEOUT 1800)
 
-add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:shoal>)
-set_tests_properties(cli PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false" LABELS cli)
+# The executable end to end (needs h5diff from hdf5-tools).
+add_executable(shoal_cli_tests test_cli.cpp)
+target_link_libraries(shoal_cli_tests PRIVATE shoal_io HDF5::HDF5 GTest::gtest_main)
+target_compile_definitions(shoal_cli_tests PRIVATE SHOAL_EXECUTABLE="$<TARGET_FILE:shoal>")
+add_dependencies(shoal_cli_tests shoal)
+add_test(NAME cli COMMAND shoal_cli_tests)
+set_tests_properties(cli PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false" LABELS cli TIMEOUT 900)

@@ -1,0 +1,314 @@
+// The `shoal` executable end to end: help and version, a run and its file, restart, bit-identical
+// results across thread counts and backends, kill -9, and every bad input of the core issue.
+#include <hdf5.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "shoal/trajectory.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+  int status;
+  std::string output;  // stdout and stderr together
+};
+
+/// A fresh directory per test, removed afterwards.
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("shoal-cli-" + std::to_string(getpid()) + "-" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+
+  Result shoal(const std::string& args, const std::string& env = "") const {
+    const std::string log = path("output.log");
+    const std::string cmd = "cd '" + dir_.string() + "' && env OMP_PROC_BIND=false " + env + " " +
+                            SHOAL_EXECUTABLE + " " + args + " > '" + log + "' 2>&1";
+    const int raw = std::system(cmd.c_str());
+    std::ifstream in(log);
+    std::stringstream text;
+    text << in.rdbuf();
+    return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, text.str()};
+  }
+
+  /// True if the two files hold the same datasets and attributes, bit for bit (h5diff).
+  bool identical(const std::string& a, const std::string& b, const std::string& object = "") const {
+    const std::string cmd = "h5diff -q '" + a + "' '" + b + "' " + object + " > /dev/null 2>&1";
+    return std::system(cmd.c_str()) == 0;
+  }
+
+  fs::path dir_;
+};
+
+/// Writes /frames/x, /frames/y, /frames/theta (one frame) and nothing else: a hand-made init file.
+void write_minimal_init(const std::string& file, const std::vector<double>& x,
+                        const std::vector<double>& y, const std::vector<double>& theta) {
+  const hid_t f = H5Fcreate(file.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  const hid_t g = H5Gcreate2(f, "frames", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  const hsize_t dims[2] = {1, x.size()};
+  const hid_t space = H5Screate_simple(2, dims, nullptr);
+  const std::pair<const char*, const std::vector<double>*> columns[] = {
+      {"x", &x}, {"y", &y}, {"theta", &theta}};
+  for (const auto& [name, values] : columns) {
+    const hid_t d = H5Dcreate2(g, name, H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT,
+                               H5P_DEFAULT);
+    H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values->data());
+    H5Dclose(d);
+  }
+  H5Sclose(space);
+  H5Gclose(g);
+  H5Fclose(f);
+}
+
+std::vector<double> ring(int n, double radius) {
+  std::vector<double> v;
+  for (int i = 0; i < n; ++i) v.push_back(radius * std::cos(2 * M_PI * i / n));
+  return v;
+}
+std::vector<double> ring_y(int n, double radius) {
+  std::vector<double> v;
+  for (int i = 0; i < n; ++i) v.push_back(radius * std::sin(2 * M_PI * i / n));
+  return v;
+}
+
+TEST_F(Cli, help_and_version) {
+  Result r = shoal("--help");
+  EXPECT_EQ(r.status, 0);
+  EXPECT_NE(r.output.find("run"), std::string::npos);
+  r = shoal("run --help");
+  EXPECT_EQ(r.status, 0);
+  for (const char* option : {"--config", "--N", "--Ia", "--In", "--If", "--gamma", "--dt", "--T",
+                             "--seed", "--init", "--out", "--overwrite", "--save-every",
+                             "--checkpoint-every", "--restart"}) {
+    EXPECT_NE(r.output.find(option), std::string::npos) << option;
+  }
+  r = shoal("--version");
+  EXPECT_EQ(r.status, 0);
+  EXPECT_NE(r.output.find("shoal"), std::string::npos);
+  EXPECT_NE(r.output.find("Kokkos"), std::string::npos);
+  EXPECT_NE(r.output.find("OpenMP"), std::string::npos);
+  EXPECT_FALSE(fs::exists(path("shoal-run.h5")));
+}
+
+TEST_F(Cli, run_writes_the_trajectory_and_reports) {
+  const Result r = shoal("run --N 60 --T 0.55 --save-every 10 --seed 3");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("ms/step"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("mean P"), std::string::npos) << r.output;
+  const std::string file = path("shoal-run.h5");
+  // Frames at steps 0, 10, ..., 50 and the final one at 55.
+  EXPECT_EQ(shoal::count_frames(file), 7);
+  const shoal::RunInfo info = shoal::read_run_info(file);
+  EXPECT_EQ(info.N, 60);
+  EXPECT_EQ(info.seed, 3u);
+  EXPECT_EQ(info.params.I_a, 9.0);
+  EXPECT_EQ(info.params.dt, 0.01);
+  const shoal::HostState last = shoal::read_last_frame(file);
+  EXPECT_EQ(last.step, 55);
+  EXPECT_DOUBLE_EQ(last.time, 0.55);
+  EXPECT_EQ(shoal::read_checkpoint(file).state.step, 55);
+  for (const char* leftover : {".tmp"}) {
+    for (const auto& entry : fs::directory_iterator(dir_)) {
+      EXPECT_EQ(entry.path().string().find(leftover), std::string::npos) << entry.path();
+    }
+  }
+}
+
+TEST_F(Cli, config_file_gives_the_options_and_flags_win) {
+  std::ofstream(path("run.toml")) << "N = 40\nT = 0.2\nIa = 4.5\nseed = 8\n";
+  const Result r = shoal("run --config run.toml --Ia 7 --out c.h5");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const shoal::RunInfo info = shoal::read_run_info(path("c.h5"));
+  EXPECT_EQ(info.N, 40);
+  EXPECT_EQ(info.seed, 8u);
+  EXPECT_EQ(info.params.I_a, 7.0);
+  EXPECT_EQ(shoal::read_last_frame(path("c.h5")).step, 20);
+}
+
+TEST_F(Cli, same_seed_is_bit_identical_across_threads_and_backends) {
+  const std::string args = " --N 300 --T 0.5 --save-every 10 --seed 5 --quiet";
+  ASSERT_EQ(shoal("run --out one.h5" + args, "OMP_NUM_THREADS=1").status, 0);
+  ASSERT_EQ(shoal("run --out two.h5" + args, "OMP_NUM_THREADS=2").status, 0);
+  ASSERT_EQ(shoal("run --out serial.h5 --backend serial" + args).status, 0);
+  EXPECT_TRUE(identical(path("one.h5"), path("two.h5")));
+  EXPECT_TRUE(identical(path("one.h5"), path("serial.h5")));
+  // ...and a different seed is not.
+  ASSERT_EQ(shoal("run --out other.h5 --N 300 --T 0.5 --save-every 10 --seed 6 --quiet").status,
+            0);
+  EXPECT_FALSE(identical(path("one.h5"), path("other.h5"), "/frames/theta"));
+}
+
+TEST_F(Cli, restart_equals_a_run_never_interrupted) {
+  const std::string args = " --N 120 --save-every 20 --seed 2 --quiet";
+  ASSERT_EQ(shoal("run --T 2 --out straight.h5" + args).status, 0);
+  ASSERT_EQ(shoal("run --T 1 --out resumed.h5" + args).status, 0);
+  const Result r = shoal("run --restart resumed.h5 --T 2 --quiet");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(identical(path("straight.h5"), path("resumed.h5")));
+  EXPECT_EQ(shoal::count_frames(path("resumed.h5")), 11);
+
+  // A final frame off the save grid (T = 1.05) is replaced by the grid's frames on restart.
+  ASSERT_EQ(shoal("run --T 1.05 --out offgrid.h5" + args).status, 0);
+  EXPECT_EQ(shoal::count_frames(path("offgrid.h5")), 7);
+  ASSERT_EQ(shoal("run --restart offgrid.h5 --T 2 --quiet").status, 0);
+  EXPECT_TRUE(identical(path("straight.h5"), path("offgrid.h5")));
+}
+
+TEST_F(Cli, killed_run_leaves_a_readable_file_that_restart_completes) {
+  // About a second of run (N = 1000, 400 steps, a frame every 2) to kill at random moments.
+  const std::string args = " --N 1000 --save-every 2 --seed 4 --quiet";
+  ASSERT_EQ(shoal("run --T 4 --out straight.h5" + args).status, 0);
+  std::mt19937 gen(1);
+  int killed_mid_run = 0;
+  for (int attempt = 0; attempt < 12; ++attempt) {
+    const std::string file = path("killed.h5");
+    fs::remove(file);
+    const pid_t child = fork();
+    ASSERT_GE(child, 0);
+    if (child == 0) {
+      setenv("OMP_PROC_BIND", "false", 1);
+      const std::string out = file;
+      execl(SHOAL_EXECUTABLE, SHOAL_EXECUTABLE, "run", "--T", "4", "--out", out.c_str(), "--N",
+            "1000", "--save-every", "2", "--seed", "4", "--quiet", static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20 + gen() % 900));
+    kill(child, SIGKILL);
+    int status = 0;
+    waitpid(child, &status, 0);
+    if (!fs::exists(file)) continue;  // killed before the file was renamed into place
+    if (WIFSIGNALED(status)) ++killed_mid_run;
+    // A plain reader opens it, and the datasets agree on the complete frames.
+    const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    ASSERT_GE(f, 0) << "attempt " << attempt;
+    H5Fclose(f);
+    EXPECT_GE(shoal::count_frames(file), 1);
+    EXPECT_NO_THROW(shoal::read_last_frame(file));
+    const Result r = shoal("run --restart killed.h5 --T 4 --quiet");
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_TRUE(identical(path("straight.h5"), file)) << "attempt " << attempt;
+  }
+  EXPECT_GT(killed_mid_run, 3);
+}
+
+TEST_F(Cli, init_starts_from_the_last_frame_of_a_file) {
+  write_minimal_init(path("init.h5"), ring(30, 3.0), ring_y(30, 3.0), std::vector<double>(30, 0.2));
+  Result r = shoal("run --init init.h5 --T 0.1 --out from-init.h5 --quiet");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(shoal::read_run_info(path("from-init.h5")).N, 30);
+  const shoal::HostState first = shoal::read_last_frame(path("init.h5"));
+  EXPECT_EQ(first.x, ring(30, 3.0));
+  // From a finished run: its last frame, with the clock back at zero.
+  r = shoal("run --init from-init.h5 --T 0.1 --out again.h5 --quiet");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(shoal::read_last_frame(path("again.h5")).step, 10);
+}
+
+TEST_F(Cli, non_finite_state_stops_the_run_and_keeps_the_file) {
+  // Two swimmers 1e-3 apart with an enormous dipole: the flow overflows at once.
+  write_minimal_init(path("close.h5"), {0.0, 1e-3, 5.0}, {0.0, 0.0, 1.0}, {0.0, 1.0, 2.0});
+  const Result r = shoal("run --init close.h5 --If 1e305 --T 1 --out blowup.h5 --quiet");
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("non-finite"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("step"), std::string::npos) << r.output;
+  EXPECT_GE(shoal::count_frames(path("blowup.h5")), 1);
+  EXPECT_NO_THROW(shoal::read_checkpoint(path("blowup.h5")));
+}
+
+struct BadInput {
+  std::string args, message;
+};
+
+TEST_F(Cli, bad_input_is_refused_with_status_2_and_no_file) {
+  std::ofstream(path("text.h5")) << "not hdf5\n";
+  const hid_t f = H5Fcreate(path("foreign.h5").c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  H5Fclose(f);
+  write_minimal_init(path("coincident.h5"), {0.0, 1.0, 1.0}, {0.0, 2.0, 2.0}, {0.0, 0.0, 0.0});
+  write_minimal_init(path("nan.h5"), {0.0, 1.0, std::nan("")}, {0.0, 2.0, 3.0}, {0.0, 0.0, 0.0});
+  write_minimal_init(path("init3.h5"), {0.0, 1.0, 2.0}, {0.0, 2.0, 0.5}, {0.0, 0.0, 0.0});
+  ASSERT_EQ(shoal("run --N 20 --T 0.1 --out done.h5 --quiet").status, 0);
+  std::ofstream(path("unknown.toml")) << "N = 10\ncolour = 3\n";
+
+  const std::vector<BadInput> cases = {
+      {"run --N 0", "--N"},
+      {"run --N abc", "--N"},
+      {"run --T ten", "--T"},
+      {"run --In -1", "--In"},
+      {"run --If nan", "--If"},
+      {"run --dt inf", "--dt"},
+      {"run --T -1", "--T"},
+      {"run --dt -0.01", "--dt"},
+      {"run --dt 2 --T 1", "--dt"},
+      {"run --gamma 1.5", "--gamma"},
+      {"run --gamma -0.1", "--gamma"},
+      {"run --save-every 0", "--save-every"},
+      {"run --checkpoint-every 0", "--checkpoint-every"},
+      {"run --bogus 3", "--bogus"},
+      {"frobnicate", "frobnicate"},
+      {"run --init missing.h5", "missing.h5"},
+      {"run --init text.h5", "text.h5"},
+      {"run --init foreign.h5", "foreign.h5"},
+      {"run --init coincident.h5", "same position"},
+      {"run --init nan.h5", "non-finite"},
+      {"run --init init3.h5 --N 4", "--N"},
+      {"run --restart missing.h5", "missing.h5"},
+      {"run --restart text.h5", "text.h5"},
+      {"run --restart foreign.h5", "foreign.h5"},
+      {"run --restart done.h5 --Ia 3", "--Ia"},
+      {"run --restart done.h5 --N 21", "--N"},
+      {"run --restart done.h5 --seed 9", "--seed"},
+      {"run --restart done.h5 --T 0.05", "--T"},
+      {"run --config missing.toml", "missing.toml"},
+      {"run --config unknown.toml", "colour"},
+      {"run --restart done.h5 --out other.h5", "--out"},
+  };
+  for (const BadInput& c : cases) {
+    const bool restart = c.args.find("--restart") != std::string::npos;
+    const Result r = shoal(c.args + (restart ? "" : " --out new.h5"));
+    EXPECT_EQ(r.status, 2) << c.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.message), std::string::npos) << c.args << "\n" << r.output;
+    EXPECT_FALSE(fs::exists(path("new.h5"))) << c.args;
+  }
+  // The restart file of a refused restart is untouched.
+  ASSERT_EQ(shoal("run --N 20 --T 0.1 --out reference.h5 --quiet").status, 0);
+  EXPECT_TRUE(identical(path("done.h5"), path("reference.h5")));
+}
+
+TEST_F(Cli, existing_output_is_kept_unless_overwrite) {
+  std::ofstream(path("keep.h5")) << "precious";
+  Result r = shoal("run --N 10 --T 0.1 --out keep.h5");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("--overwrite"), std::string::npos) << r.output;
+  std::ifstream in(path("keep.h5"));
+  std::string content;
+  in >> content;
+  EXPECT_EQ(content, "precious");
+  r = shoal("run --N 10 --T 0.1 --out keep.h5 --overwrite --quiet");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(shoal::read_run_info(path("keep.h5")).N, 10);
+}
+
+}  // namespace
