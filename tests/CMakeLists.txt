@@ -26,7 +26,7 @@ foreach(topic IN LISTS shoal_host_topics)
   list(APPEND host_sources test_${topic}.cpp)
 endforeach()
 add_executable(shoal_host_tests ${host_sources})
-target_link_libraries(shoal_host_tests PRIVATE shoal_neighbours shoal_io GTest::gtest
+target_link_libraries(shoal_host_tests PRIVATE shoal_neighbours shoal_io HDF5::HDF5 GTest::gtest
                       nlohmann_json::nlohmann_json)
 
 # Kernels and the simulation: one binary, each topic compiled once per backend.
