@@ -206,8 +206,7 @@ int run_on(const ExecutionSpace& space, const RunOptions& o, Plan& plan) {
     truncate_frames(plan.path, std::min(on_grid, plan.frames));
   } else {
     const double p0 = sim.polarization();
-    create_trajectory(plan.path, plan.info, plan.initial, p0, o.overwrite);
-    write_checkpoint(plan.path, Checkpoint{plan.initial, 1});
+    create_trajectory(plan.path, plan.info, plan.initial, p0, o.overwrite);  // checkpoints frame 0
     polarization_sum += p0;
     ++polarization_count;
   }

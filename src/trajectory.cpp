@@ -1,17 +1,18 @@
 // The HDF5 trajectory (layout in trajectory.hpp), written with the HDF5 C API.
 //
-// Kill safety, the design (RELIABILITY.md, "A killed writer corrupts its HDF5 file"):
-//  - the default file format (no libver latest, no SWMR): no consistency flags that a crash would
+// Kill safety (RELIABILITY.md, "A killed writer corrupts its HDF5 file"), the design:
+//  - the default file format (no libver latest, no SWMR): no consistency flags that a kill would
 //    leave set, so a plain reader opens the file after a kill;
-//  - the file is open for writing only inside one call (open, work, flush, close);
+//  - the file is open for writing only within one call (open, work, flush, close);
 //  - a new file is written under a temporary name, fsynced and renamed into place;
-//  - /frames: an append first extends every dataset, then writes the data, so that a kill leaves
-//    at most one frame that is not complete; count_frames (the least length) excludes it and the
-//    next append or truncate_frames cuts every dataset back to that length;
-//  - /checkpoint: two slots, each written in place (their storage is allocated at creation) and
-//    sealed by a checksum that is flushed only after the data: a kill leaves the other slot valid.
-//    create_trajectory writes frame 0 as the first checkpoint (slot0, frame_count 1), so every
-//    trajectory has one.
+//  - while open for writing, the file goes through the ordered driver below, which puts HDF5's
+//    metadata on disk in an order such that a kill at any moment leaves a readable file;
+//  - /frames: an append extends every dataset, then writes the frame. A kill may leave the last
+//    frame incomplete (some extents longer, or an extent whose chunk is not in the index);
+//    count_frames does not count it, and the next append or truncate_frames cuts it off;
+//  - /checkpoint: two slots, written in place (their storage is allocated at creation), each
+//    sealed by a checksum written after its data is on disk: a kill leaves the other slot valid.
+//    create_trajectory writes frame 0 as the first checkpoint (slot0, frame_count 1).
 #include "shoal/trajectory.hpp"
 
 #include <hdf5.h>
@@ -22,7 +23,10 @@
 #include <cmath>
 #include <cstring>
 #include <fcntl.h>
+#include <iterator>
 #include <limits>
+#include <map>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 #include <utility>
@@ -144,6 +148,326 @@ std::size_t checked_size(const HostState& s) {
   return n;
 }
 
+// ---- the ordered file driver --------------------------------------------------------------------
+//
+// Why: with HDF5's own drivers, a kill in the middle of a flush can leave metadata on disk that
+// points at blocks not written yet (a B-tree node made by a split: "wrong B-tree signature") or
+// past the end-of-allocation address that the superblock holds and that HDF5 writes last ("addr
+// overflow"). Both were seen in the kill test. This driver, used while a trajectory is open for
+// writing, holds back metadata writes until the flush and then writes them in an order in which
+// every prefix leaves a readable file:
+//   1. blocks in space allocated since the last flush: nothing on disk points at them yet;
+//   2. if the allocated space grew: the file is extended to it, then the superblock is written;
+//   3. blocks rewritten in place: B-tree nodes first (so a dataset's chunk index holds a new chunk
+//      before its extent includes it; a parent node is rewritten after its new children), then
+//      the rest (object headers), each group by address;
+//   4. if the allocated space shrank: the superblock, last (nothing points past its end then).
+// Raw data goes to the file at once: it lands before the metadata that makes it reachable.
+// Each metadata block lies within one page (see ordered_alloc), so that no write of one is torn.
+// What it writes is an ordinary HDF5 file; readers use HDF5's default driver.
+
+constexpr haddr_t page_size = 4096;  // the smallest page of the systems shoal runs on
+
+struct PendingBlock {
+  H5FD_mem_t type;
+  std::vector<unsigned char> bytes;
+};
+
+struct OrderedState {
+  int fd = -1;
+  dev_t device = 0;
+  ino_t inode = 0;
+  haddr_t eoa = 0;          // the end of allocated space, as HDF5 sets it
+  haddr_t eof = 0;          // the file's end as HDF5 sees it (pending blocks included)
+  haddr_t disk_size = 0;    // the file's size on disk
+  haddr_t durable_eoa = 0;  // the end of allocated space in the superblock on disk
+  std::map<haddr_t, PendingBlock> pending;  // metadata not yet written; disjoint, by address
+};
+
+/// What HDF5 holds: its public part first, then ours.
+struct OrderedFile {
+  H5FD_t pub;
+  OrderedState* state;
+};
+
+OrderedState& state_of(const H5FD_t* file) {
+  return *reinterpret_cast<const OrderedFile*>(file)->state;
+}
+
+bool write_fully(int fd, haddr_t addr, const unsigned char* data, std::size_t size) {
+  while (size > 0) {
+    const ssize_t written = ::pwrite(fd, data, size, static_cast<off_t>(addr));
+    if (written < 0 && errno == EINTR) continue;
+    if (written <= 0) return false;
+    addr += static_cast<haddr_t>(written);
+    data += written;
+    size -= static_cast<std::size_t>(written);
+  }
+  return true;
+}
+
+bool write_block(OrderedState& s, haddr_t addr, const unsigned char* data, std::size_t size) {
+  if (!write_fully(s.fd, addr, data, size)) return false;
+  s.disk_size = std::max(s.disk_size, addr + size);
+  return true;
+}
+
+/// Removes [addr, end) from the pending blocks, keeping what lies either side.
+void forget_pending(OrderedState& s, haddr_t addr, haddr_t end) {
+  auto it = s.pending.upper_bound(addr);
+  if (it != s.pending.begin() && std::prev(it)->first + std::prev(it)->second.bytes.size() > addr)
+    --it;
+  while (it != s.pending.end() && it->first < end) {
+    const haddr_t start = it->first;
+    PendingBlock block = std::move(it->second);
+    it = s.pending.erase(it);
+    const haddr_t block_end = start + block.bytes.size();
+    if (start < addr)
+      s.pending.emplace(start, PendingBlock{block.type, {block.bytes.begin(),
+                                                         block.bytes.begin() + (addr - start)}});
+    if (block_end > end)
+      it = s.pending.emplace(end, PendingBlock{block.type,
+                                               {block.bytes.begin() + (end - start),
+                                                block.bytes.end()}}).first;
+  }
+}
+
+/// Writes the pending metadata in the order described above.
+bool write_pending(OrderedState& s) {
+  const PendingBlock* superblock = nullptr;
+  std::vector<std::pair<haddr_t, const PendingBlock*>> fresh, btree, other;
+  for (const auto& [addr, block] : s.pending) {
+    if (addr == 0) superblock = &block;  // without a user block, the superblock is at 0
+    else if (addr >= s.durable_eoa) fresh.emplace_back(addr, &block);
+    else (block.type == H5FD_MEM_BTREE ? btree : other).emplace_back(addr, &block);
+  }
+  const auto write_all_of = [&s](const std::vector<std::pair<haddr_t, const PendingBlock*>>& v) {
+    for (const auto& [addr, block] : v)
+      if (!write_block(s, addr, block->bytes.data(), block->bytes.size())) return false;
+    return true;
+  };
+  const auto write_superblock = [&s, superblock] {
+    return superblock == nullptr ||
+           write_block(s, 0, superblock->bytes.data(), superblock->bytes.size());
+  };
+  const bool grew = s.eoa >= s.durable_eoa;
+  if (!write_all_of(fresh)) return false;
+  if (grew) {
+    if (s.disk_size < s.eoa) {
+      if (::ftruncate(s.fd, static_cast<off_t>(s.eoa)) != 0) return false;
+      s.disk_size = s.eoa;
+    }
+    if (!write_superblock()) return false;
+  }
+  if (!write_all_of(btree) || !write_all_of(other)) return false;
+  if (!grew && !write_superblock()) return false;
+  s.pending.clear();
+  if (superblock != nullptr) s.durable_eoa = s.eoa;
+  return true;
+}
+
+/// Runs a driver callback, turning any failure (or exception: none may reach HDF5's C code)
+/// into HDF5's error return.
+template <class Body>
+herr_t driver_call(Body&& body) {
+  try {
+    return body() ? 0 : -1;
+  } catch (...) {
+    return -1;
+  }
+}
+
+H5FD_t* ordered_open(const char* name, unsigned flags, hid_t, haddr_t) {
+  try {
+    int open_flags = (flags & H5F_ACC_RDWR) ? O_RDWR : O_RDONLY;
+    if (flags & H5F_ACC_TRUNC) open_flags |= O_TRUNC;
+    if (flags & H5F_ACC_CREAT) open_flags |= O_CREAT;
+    if (flags & H5F_ACC_EXCL) open_flags |= O_EXCL;
+    const int fd = ::open(name, open_flags | O_CLOEXEC, 0666);
+    if (fd < 0) return nullptr;
+    struct stat info {};
+    if (::fstat(fd, &info) != 0) {
+      ::close(fd);
+      return nullptr;
+    }
+    auto* file = new OrderedFile{};
+    file->state = new OrderedState;
+    OrderedState& s = *file->state;
+    s.fd = fd;
+    s.device = info.st_dev;
+    s.inode = info.st_ino;
+    s.eof = s.disk_size = static_cast<haddr_t>(info.st_size);
+    return &file->pub;
+  } catch (...) {
+    return nullptr;
+  }
+}
+
+herr_t ordered_close(H5FD_t* pub) {
+  auto* file = reinterpret_cast<OrderedFile*>(pub);
+  const herr_t written = driver_call([&] { return write_pending(*file->state); });
+  const bool closed = ::close(file->state->fd) == 0;
+  delete file->state;
+  delete file;
+  return written >= 0 && closed ? 0 : -1;
+}
+
+int ordered_compare(const H5FD_t* a, const H5FD_t* b) {
+  const OrderedState &x = state_of(a), &y = state_of(b);
+  if (x.device != y.device) return x.device < y.device ? -1 : 1;
+  if (x.inode != y.inode) return x.inode < y.inode ? -1 : 1;
+  return 0;
+}
+
+herr_t ordered_query(const H5FD_t*, unsigned long* flags) {
+  // Not H5FD_FEAT_ACCUMULATE_METADATA: each metadata block must come here on its own; not the
+  // aggregation of small blocks: each must be placed by ordered_alloc.
+  *flags = H5FD_FEAT_DATA_SIEVE | H5FD_FEAT_DEFAULT_VFD_COMPATIBLE;
+  return 0;
+}
+
+/// New space at the end of the file. A metadata block never straddles a page: a kill can stop a
+/// write between two pages (the kernel checks for it at each page), and a B-tree node half new,
+/// half old was seen to break a chunk index. A write within one page lands whole or not at all.
+haddr_t ordered_alloc(H5FD_t* file, H5FD_mem_t type, hid_t, hsize_t size) {
+  OrderedState& s = state_of(file);
+  haddr_t addr = s.eoa;
+  const haddr_t offset = addr % page_size;
+  if (type != H5FD_MEM_DRAW && offset != 0 && offset + size > page_size)
+    addr += page_size - offset;
+  s.eoa = addr + size;
+  return addr;
+}
+
+haddr_t ordered_get_eoa(const H5FD_t* file, H5FD_mem_t) { return state_of(file).eoa; }
+
+herr_t ordered_set_eoa(H5FD_t* file, H5FD_mem_t, haddr_t addr) {
+  state_of(file).eoa = addr;
+  return 0;
+}
+
+haddr_t ordered_get_eof(const H5FD_t* file, H5FD_mem_t) { return state_of(file).eof; }
+
+herr_t ordered_get_handle(H5FD_t* file, hid_t, void** handle) {
+  *handle = &state_of(file);
+  return 0;
+}
+
+herr_t ordered_read(H5FD_t* file, H5FD_mem_t, hid_t, haddr_t addr, size_t size, void* buffer) {
+  return driver_call([&] {
+    OrderedState& s = state_of(file);
+    auto* out = static_cast<unsigned char*>(buffer);
+    std::size_t done = 0;
+    while (done < size) {  // past the end of the file reads as zeros
+      const ssize_t got = ::pread(s.fd, out + done, size - done, static_cast<off_t>(addr + done));
+      if (got < 0 && errno == EINTR) continue;
+      if (got < 0) return false;
+      if (got == 0) {
+        std::memset(out + done, 0, size - done);
+        break;
+      }
+      done += static_cast<std::size_t>(got);
+    }
+    // Metadata written but held back is read from here.
+    const haddr_t end = addr + size;
+    auto it = s.pending.upper_bound(addr);
+    if (it != s.pending.begin()) --it;
+    for (; it != s.pending.end() && it->first < end; ++it) {
+      const haddr_t from = std::max(addr, it->first);
+      const haddr_t to = std::min(end, it->first + it->second.bytes.size());
+      if (from < to)
+        std::memcpy(out + (from - addr), it->second.bytes.data() + (from - it->first), to - from);
+    }
+    return true;
+  });
+}
+
+herr_t ordered_write(H5FD_t* file, H5FD_mem_t type, hid_t, haddr_t addr, size_t size,
+                     const void* buffer) {
+  return driver_call([&] {
+    OrderedState& s = state_of(file);
+    const auto* data = static_cast<const unsigned char*>(buffer);
+    forget_pending(s, addr, addr + size);  // this write is newer than what is held back there
+    s.eof = std::max(s.eof, addr + size);
+    if (type == H5FD_MEM_DRAW) return write_block(s, addr, data, size);
+    s.pending.emplace(addr, PendingBlock{type, {data, data + size}});
+    return true;
+  });
+}
+
+herr_t ordered_flush(H5FD_t* file, hid_t, hbool_t) {
+  return driver_call([&] { return write_pending(state_of(file)); });
+}
+
+herr_t ordered_truncate(H5FD_t* file, hid_t, hbool_t) {
+  return driver_call([&] {
+    OrderedState& s = state_of(file);
+    if (!write_pending(s)) return false;
+    if (s.disk_size != s.eoa && ::ftruncate(s.fd, static_cast<off_t>(s.eoa)) != 0) return false;
+    s.disk_size = s.eof = s.eoa;
+    return true;
+  });
+}
+
+herr_t ordered_lock(H5FD_t* file, hbool_t read_write) {
+  const int fd = state_of(file).fd;
+  if (::flock(fd, (read_write ? LOCK_EX : LOCK_SH) | LOCK_NB) == 0) return 0;
+  return errno == ENOSYS ? 0 : -1;  // a file system without locks: go on, as HDF5 may
+}
+
+herr_t ordered_unlock(H5FD_t* file) {
+  const int fd = state_of(file).fd;
+  return ::flock(fd, LOCK_UN) == 0 || errno == ENOSYS ? 0 : -1;
+}
+
+H5FD_class_t ordered_class() {
+  H5FD_class_t c{};
+  c.name = "shoal-ordered";
+  c.maxaddr = static_cast<haddr_t>(std::numeric_limits<off_t>::max());
+  c.fc_degree = H5F_CLOSE_WEAK;
+  c.open = ordered_open;
+  c.close = ordered_close;
+  c.cmp = ordered_compare;
+  c.query = ordered_query;
+  c.alloc = ordered_alloc;
+  c.get_eoa = ordered_get_eoa;
+  c.set_eoa = ordered_set_eoa;
+  c.get_eof = ordered_get_eof;
+  c.get_handle = ordered_get_handle;
+  c.read = ordered_read;
+  c.write = ordered_write;
+  c.flush = ordered_flush;
+  c.truncate = ordered_truncate;
+  c.lock = ordered_lock;
+  c.unlock = ordered_unlock;
+#if H5_VERSION_GE(1, 13, 2)  // the driver interface gained a version and an identifier
+  c.version = H5FD_CLASS_VERSION;
+  c.value = static_cast<H5FD_class_value_t>(0x1b7);  // in the range left to other drivers
+#endif
+  const H5FD_mem_t map[H5FD_MEM_NTYPES] = H5FD_FLMAP_DICHOTOMY;
+  std::copy(std::begin(map), std::end(map), std::begin(c.fl_map));
+  return c;
+}
+
+/// File access through the ordered driver (registered once; HDF5 keeps a copy of the class).
+Id ordered_access() {
+  static const H5FD_class_t driver_class = ordered_class();
+  static const hid_t driver = H5FDregister(&driver_class);
+  if (driver < 0) fail("cannot register the HDF5 file driver");
+  Id fapl = checked(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, "cannot create a property list");
+  check(H5Pset_driver(fapl.get(), driver, nullptr), "cannot set the HDF5 file driver");
+  return fapl;
+}
+
+/// Tells the driver, once a file is open, that the allocated space it has read from the
+/// superblock is on disk: blocks past its end are new.
+void start_writing(hid_t file) {
+  void* handle = nullptr;
+  check(H5Fget_vfd_handle(file, H5P_DEFAULT, &handle), "cannot reach the file driver");
+  auto* state = static_cast<OrderedState*>(handle);
+  state->durable_eoa = state->eoa;
+}
+
 // ---- files --------------------------------------------------------------------------------------
 
 Id open_file(const std::string& path, unsigned flags) {
@@ -154,16 +478,22 @@ Id open_file(const std::string& path, unsigned flags) {
   const htri_t is_hdf5 = H5Fis_hdf5(path.c_str());
   if (is_hdf5 == 0) fail("not an HDF5 file");
   if (is_hdf5 < 0) fail("cannot be read (permissions?)");
-  return checked(H5Fopen(path.c_str(), flags, H5P_DEFAULT), H5Fclose,
-                 flags == H5F_ACC_RDWR
-                     ? "HDF5 cannot open it for writing (damaged, read-only, or open elsewhere)"
-                     : "HDF5 cannot open it (damaged, or open for writing elsewhere)");
+  if (flags != H5F_ACC_RDWR)
+    return checked(H5Fopen(path.c_str(), flags, H5P_DEFAULT), H5Fclose,
+                   "HDF5 cannot open it (damaged, or open for writing elsewhere)");
+  Id file = checked(H5Fopen(path.c_str(), flags, ordered_access().get()), H5Fclose,
+                    "HDF5 cannot open it for writing (damaged, read-only, or open elsewhere)");
+  start_writing(file.get());
+  return file;
 }
+
+/// Flushes a file open for writing: through the ordered driver, every write reaches the disk.
+void flush(hid_t file) { check(H5Fflush(file, H5F_SCOPE_LOCAL), "flushing the file failed"); }
 
 /// Flushes and closes a file that was written; every other handle into it must be closed already,
 /// or the close (and its errors) would be deferred until they are.
 void finish_writing(Id& file) {
-  check(H5Fflush(file.get(), H5F_SCOPE_LOCAL), "flushing the file failed");
+  flush(file.get());
   if (!file.close()) fail("closing the file failed");
 }
 
@@ -188,8 +518,8 @@ Id open_dataset(hid_t file, const std::string& name, hid_t dapl = H5P_DEFAULT) {
   return checked(H5Dopen2(file, name.c_str(), dapl), H5Dclose, "cannot open dataset " + name);
 }
 
-/// The 2-D datasets are read and written a whole chunk row at a time: no chunk cache, so that
-/// HDF5 moves the data straight between the caller's vector and the file.
+/// No chunk cache for the /frames datasets: a frame is a whole chunk row, which HDF5 then moves
+/// straight between the caller's vector and the file, with no copy in between.
 Id uncached_access() {
   Id dapl = checked(H5Pcreate(H5P_DATASET_ACCESS), H5Pclose, "cannot create a property list");
   check(H5Pset_chunk_cache(dapl.get(), 0, 0, H5D_CHUNK_CACHE_W0_DEFAULT),
@@ -381,39 +711,90 @@ constexpr std::array<FrameDataset, 6> frame_datasets = {
     {{"step", 1}, {"time", 1}, {"polarization", 1}, {"x", 2}, {"y", 2}, {"theta", 2}}};
 constexpr std::size_t step_index = 0, time_index = 1, polarization_index = 2, x_index = 3;
 
-/// The /frames datasets of a shoal trajectory, open, with their shapes checked.
+/// Whether the chunks that hold `row` are in the dataset's chunk index. After a kill while frames
+/// were cut (or appended by another writer) an extent on disk may cover a chunk that the index
+/// does not hold: the row then reads as the fill value and is not a complete frame. A dataset
+/// that is not chunked holds every row.
+bool row_stored(hid_t dataset, const std::string& name, const std::vector<hsize_t>& dims,
+                hsize_t row) {
+  const Id dcpl = checked(H5Dget_create_plist(dataset), H5Pclose, "cannot inspect " + name);
+  if (H5Pget_layout(dcpl.get()) != H5D_CHUNKED) return true;
+  std::vector<hsize_t> chunk(dims.size());
+  if (H5Pget_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data()) < 0)
+    fail("cannot read the chunks of " + name);
+  std::vector<hsize_t> offset(dims.size(), 0);
+  offset[0] = row - row % chunk[0];
+  const hsize_t across = dims.size() == 2 ? dims[1] : 1;
+  const hsize_t step = dims.size() == 2 ? chunk[1] : 1;
+  for (hsize_t column = 0; column < across; column += step) {
+    if (dims.size() == 2) offset[1] = column;
+    unsigned filters = 0;
+    haddr_t address = HADDR_UNDEF;
+    hsize_t bytes = 0;
+    check(H5Dget_chunk_info_by_coord(dataset, offset.data(), &filters, &address, &bytes),
+          "cannot read the chunk index of " + name);
+    if (address == HADDR_UNDEF) return false;
+  }
+  return true;
+}
+
+/// Which /frames datasets a reader needs.
+enum class FramesUse {
+  all,   // a shoal trajectory: all six
+  init,  // a starting state: x, y, theta, and step and time if present (a hand-made file will do)
+};
+
+/// The /frames datasets, open, with their shapes and types checked, and the number of complete
+/// frames: the least length over them, less a last frame that a kill left out of a chunk index.
 struct Frames {
-  std::array<Id, frame_datasets.size()> datasets;
-  hsize_t swimmers = 0;  // N
-  hsize_t count = 0;     // complete frames: the least length
+  std::array<Id, frame_datasets.size()> datasets;  // a dataset not used stays closed (get() < 0)
+  hsize_t swimmers = 0;                            // N
+  hsize_t count = 0;
 
   hid_t operator[](std::size_t i) const { return datasets[i].get(); }
 };
 
-Frames open_frames(hid_t file) {
+Frames open_frames(hid_t file, FramesUse use = FramesUse::all) {
   Frames frames;
   frames.count = std::numeric_limits<hsize_t>::max();
+  std::array<std::vector<hsize_t>, frame_datasets.size()> dims;
   const Id dapl = uncached_access();
   for (std::size_t i = 0; i < frame_datasets.size(); ++i) {
     const auto [name, rank] = frame_datasets[i];
     const std::string path = frames_path(name);
-    frames.datasets[i] = open_dataset(file, path, rank == 2 ? dapl.get() : H5P_DEFAULT);
-    const std::vector<hsize_t> dims = extent(frames[i], path);
-    if (dims.size() != rank)
-      fail(path + " has rank " + std::to_string(dims.size()) + ", not " + std::to_string(rank));
+    if (use == FramesUse::init && rank == 1 &&
+        (i == polarization_index || !has_object(file, path)))
+      continue;
+    frames.datasets[i] = open_dataset(file, path, dapl.get());
+    require_numeric(frames[i], path);
+    dims[i] = extent(frames[i], path);
+    if (dims[i].size() != rank)
+      fail(path + " has rank " + std::to_string(dims[i].size()) + ", not " + std::to_string(rank));
     if (rank == 2) {
-      if (i == x_index) frames.swimmers = dims[1];
-      if (dims[1] != frames.swimmers)
+      if (i == x_index) frames.swimmers = dims[i][1];
+      if (dims[i][1] != frames.swimmers)
         fail("/frames/x, /frames/y and /frames/theta have different N");
     }
-    frames.count = std::min(frames.count, dims[0]);
+    frames.count = std::min(frames.count, dims[i][0]);
   }
+  // Rows leave the index from the end (an append adds the last; a truncation removes the last
+  // ones), so the rows that are not stored are a suffix.
+  const auto last_row_stored = [&] {
+    for (std::size_t i = 0; i < frame_datasets.size(); ++i)
+      if (frames[i] >= 0 &&
+          !row_stored(frames[i], frames_path(frame_datasets[i].name), dims[i], frames.count - 1))
+        return false;
+    return true;
+  };
+  while (frames.count > 0 && !last_row_stored()) --frames.count;
   return frames;
 }
 
-/// Sets the length of every /frames dataset: all are extended (or cut) before any data is written.
-void resize_frames(const Frames& frames, hsize_t count) {
-  for (std::size_t i = 0; i < frame_datasets.size(); ++i) {
+/// Sets the length of the /frames datasets [first, last) (by default all: an append extends them
+/// all before it writes any).
+void resize_frames(const Frames& frames, hsize_t count, std::size_t first = 0,
+                   std::size_t last = frame_datasets.size()) {
+  for (std::size_t i = first; i < last; ++i) {
     const std::string path = frames_path(frame_datasets[i].name);
     std::vector<hsize_t> dims = extent(frames[i], path);
     dims[0] = count;
@@ -478,7 +859,7 @@ void write_slot(hid_t file, std::size_t slot, const Checkpoint& checkpoint) {
   write_attribute(group.get(), "step", checkpoint.state.step);
   write_attribute(group.get(), "time", checkpoint.state.time);
   write_attribute(group.get(), "frame_count", checkpoint.frame_count);
-  check(H5Fflush(file, H5F_SCOPE_LOCAL), "flushing the file failed");
+  flush(file);
   write_attribute(group.get(), "checksum", checksum(checkpoint));
 }
 
@@ -559,7 +940,8 @@ void create_slot_dataset(hid_t file, const std::string& name, hsize_t n) {
 void write_new_file(const std::string& path, const RunInfo& info, const HostState& initial,
                     double polarization) {
   const hsize_t n = static_cast<hsize_t>(info.N);
-  Id file = checked(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose,
+  Id file = checked(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, ordered_access().get()),
+                    H5Fclose,
                     "HDF5 cannot create '" + path + "'");
   {
     const Id root = open_group(file.get(), "/");
@@ -573,6 +955,8 @@ void write_new_file(const std::string& path, const RunInfo& info, const HostStat
     write_attribute(root.get(), "dt", info.params.dt);
     write_attribute(root.get(), "seed", info.seed);
     write_attribute(root.get(), "shoal_version", info.shoal_version);
+    write_attribute(root.get(), "save_every", info.save_every);
+    write_attribute(root.get(), "checkpoint_every", info.checkpoint_every);
 
     create_group(file.get(), frames_group);
     const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -708,6 +1092,8 @@ RunInfo read_run_info(const std::string& path) {
     info.params.dt = read_double(root.get(), "dt");
     info.seed = read_uint64(root.get(), "seed");
     info.shoal_version = read_string(root.get(), "shoal_version");
+    info.save_every = read_int64(root.get(), "save_every");
+    info.checkpoint_every = read_int64(root.get(), "checkpoint_every");
     return info;
   });
 }
@@ -746,7 +1132,13 @@ void truncate_frames(const std::string& path, std::int64_t frame_count) {
       if (frame_count < 0 || static_cast<hsize_t>(frame_count) > frames.count)
         fail("cannot cut to " + std::to_string(frame_count) + " frames: it has " +
              std::to_string(frames.count) + " complete frames");
-      resize_frames(frames, static_cast<hsize_t>(frame_count));
+      // Cutting a 1-D dataset rewrites its last chunk at once (HDF5 fills the cut-off part), so
+      // that data is gone before the new lengths reach the disk. Cut x, y and theta first (that
+      // removes whole chunks) and flush: from then on the frames past the cut are not counted.
+      const auto cut = static_cast<hsize_t>(frame_count);
+      resize_frames(frames, cut, x_index);
+      flush(file.get());
+      resize_frames(frames, cut, 0, x_index);
     }
     finish_writing(file);
   });
@@ -755,47 +1147,21 @@ void truncate_frames(const std::string& path, std::int64_t frame_count) {
 HostState read_last_frame(const std::string& path) {
   return guarded("read", path, [&] {
     const Id file = open_file(path, H5F_ACC_RDONLY);
-    const Id dapl = uncached_access();
-    std::array<Id, 3> datasets;
-    hsize_t count = std::numeric_limits<hsize_t>::max();
-    hsize_t swimmers = 0;
-    for (std::size_t c = 0; c < coordinate_names.size(); ++c) {
-      const std::string name = frames_path(coordinate_names[c]);
-      datasets[c] = open_dataset(file.get(), name, dapl.get());
-      require_numeric(datasets[c].get(), name);
-      const std::vector<hsize_t> dims = extent(datasets[c].get(), name);
-      if (dims.size() != 2)
-        fail(name + " has rank " + std::to_string(dims.size()) + ", not 2 (frames x swimmers)");
-      if (c == 0) swimmers = dims[1];
-      if (dims[1] != swimmers) fail("/frames/x, /frames/y and /frames/theta have different N");
-      count = std::min(count, dims[0]);
-    }
-    // step and time are optional; when present they bound the complete frames too.
-    std::array<Id, 2> series;  // step, time
-    const std::array<const char*, 2> series_names = {"step", "time"};
-    for (std::size_t s = 0; s < series.size(); ++s) {
-      const std::string name = frames_path(series_names[s]);
-      if (!has_object(file.get(), name)) continue;
-      series[s] = open_dataset(file.get(), name);
-      require_numeric(series[s].get(), name);
-      const std::vector<hsize_t> dims = extent(series[s].get(), name);
-      if (dims.size() != 1) fail(name + " has rank " + std::to_string(dims.size()) + ", not 1");
-      count = std::min(count, dims[0]);
-    }
-    if (count == 0) fail("it has no frames");
-    if (swimmers == 0) fail("its frames have no swimmers");
-
-    const hsize_t last = count - 1;
+    const Frames frames = open_frames(file.get(), FramesUse::init);
+    if (frames.count == 0) fail("it has no frames");
+    if (frames.swimmers == 0) fail("its frames have no swimmers");
+    const hsize_t last = frames.count - 1;
     HostState state;
     const auto values = coordinates(state);
     for (std::size_t c = 0; c < values.size(); ++c)
-      *values[c] = read_row(datasets[c].get(), frames_path(coordinate_names[c]), last, swimmers);
-    if (series[0].get() >= 0)
-      state.step = read_element<std::int64_t>(series[0].get(), frames_path("step"),
-                                              H5T_NATIVE_INT64, last);
-    if (series[1].get() >= 0)
+      *values[c] = read_row(frames[x_index + c], frames_path(coordinate_names[c]), last,
+                            frames.swimmers);
+    if (frames[step_index] >= 0)
+      state.step =
+          read_element<std::int64_t>(frames[step_index], frames_path("step"), H5T_NATIVE_INT64, last);
+    if (frames[time_index] >= 0)
       state.time =
-          read_element<double>(series[1].get(), frames_path("time"), H5T_NATIVE_DOUBLE, last);
+          read_element<double>(frames[time_index], frames_path("time"), H5T_NATIVE_DOUBLE, last);
     return state;
   });
 }

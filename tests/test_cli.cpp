@@ -174,7 +174,14 @@ TEST_F(Cli, restart_equals_a_run_never_interrupted) {
   ASSERT_EQ(shoal("run --T 1.05 --out offgrid.h5" + args).status, 0);
   EXPECT_EQ(shoal::count_frames(path("offgrid.h5")), 7);
   ASSERT_EQ(shoal("run --restart offgrid.h5 --T 2 --quiet").status, 0);
-  EXPECT_TRUE(identical(path("straight.h5"), path("offgrid.h5")));
+  EXPECT_TRUE(identical(path("straight.h5"), path("offgrid.h5"), "/frames"));
+  // (The checkpoint slots took other turns: compare what they hold.)
+  const shoal::Checkpoint a = shoal::read_checkpoint(path("straight.h5"));
+  const shoal::Checkpoint b = shoal::read_checkpoint(path("offgrid.h5"));
+  EXPECT_EQ(a.state.step, b.state.step);
+  EXPECT_EQ(a.frame_count, b.frame_count);
+  EXPECT_EQ(a.state.x, b.state.x);
+  EXPECT_EQ(a.state.theta, b.state.theta);
 }
 
 TEST_F(Cli, killed_run_leaves_a_readable_file_that_restart_completes) {

@@ -461,6 +461,33 @@ TEST(TrajectoryAppend, RejectsAStateOfTheWrongSize) {
   EXPECT_EQ(shoal::count_frames(path), 2);
 }
 
+TEST(TrajectoryAppend, ExtendedButUnwrittenFrameIsNotCountedAndIsRewritten) {
+  // What a kill between extending the datasets and writing the frame leaves: every extent one
+  // longer, no data (no chunk) for the new frame.
+  ScratchDir dir;
+  const std::string path = dir.file("run.h5");
+  const std::size_t n = 6;
+  const Written w = make_trajectory(path, n, 3);
+  {
+    const H5 file = open_file(path, H5F_ACC_RDWR);
+    for (const std::string& name : frame_datasets) {
+      const H5 dataset(H5Dopen2(file.get(), ("/frames/" + name).c_str(), H5P_DEFAULT), H5Dclose);
+      std::vector<hsize_t> dims = dims_of(dataset.get());
+      dims[0] = 4;
+      ASSERT_GE(H5Dset_extent(dataset.get(), dims.data()), 0) << name;
+    }
+  }
+  EXPECT_EQ(shoal::count_frames(path), 3);
+  EXPECT_TRUE(same_state(shoal::read_last_frame(path), w.frames[2]));
+
+  std::mt19937_64 rng(4);
+  const HostState next = random_state(n, 30, rng);
+  shoal::append_frame(path, next, 0.75);
+  EXPECT_EQ(shoal::count_frames(path), 4);
+  EXPECT_TRUE(same_state(shoal::read_last_frame(path), next));
+  EXPECT_EQ(read_doubles(path, "/frames/polarization").back(), 0.75);
+}
+
 // ---- checkpoints -------------------------------------------------------------------------------
 
 /// The slot whose step attribute is `step`.
@@ -525,9 +552,8 @@ TEST(TrajectoryCheckpoint, ChangedAttributeInvalidatesTheSlot) {
   const std::string slot = slot_with_step(path, 10);
   {
     const H5 file = open_file(path, H5F_ACC_RDWR);
-    const H5 attribute(H5Aopen_by_name(file.get(), slot.c_str(),
-                                       "frame_count", H5P_DEFAULT, H5P_DEFAULT),
-                       H5Aclose);
+    const H5 group(H5Gopen2(file.get(), slot.c_str(), H5P_DEFAULT), H5Gclose);
+    const H5 attribute(H5Aopen(group.get(), "frame_count", H5P_DEFAULT), H5Aclose);
     const std::int64_t wrong = 1;
     ASSERT_GE(H5Awrite(attribute.get(), H5T_NATIVE_INT64, &wrong), 0);
   }
@@ -715,14 +741,25 @@ HostState kill_frame(std::int64_t k, std::size_t n) {
 }
 double kill_polarization(std::int64_t k) { return static_cast<double>(k) / 7.0; }
 
-/// The writer: a run that appends frames and, every few frames, a checkpoint, until killed.
+/// The writer: a run that appends frames, writes a checkpoint every third frame, and every 20
+/// appends restarts from its last checkpoint (truncate_frames, then appends again), until killed.
+/// Frame k is always kill_frame(k), so the file's content stays predictable.
 [[noreturn]] void run_writer(const std::string& path, std::size_t n) {
   try {
     shoal::create_trajectory(path, run_info(static_cast<std::int64_t>(n)), kill_frame(0, n),
                              kill_polarization(0), true);
-    for (std::int64_t k = 1; k < 1000000; ++k) {
+    std::int64_t k = 0, checkpointed = 1;  // the last frame; frame_count of the last checkpoint
+    for (int append = 1; append < 1000000; ++append) {
+      ++k;
       shoal::append_frame(path, kill_frame(k, n), kill_polarization(k));
-      if (k % 3 == 0) shoal::write_checkpoint(path, Checkpoint{kill_frame(k, n), k + 1});
+      if (k % 3 == 0) {
+        shoal::write_checkpoint(path, Checkpoint{kill_frame(k, n), k + 1});
+        checkpointed = k + 1;
+      }
+      if (append % 20 == 0) {
+        shoal::truncate_frames(path, checkpointed);
+        k = checkpointed - 1;
+      }
     }
   } catch (const std::exception& error) {
     std::cerr << "writer failed: " << error.what() << "\n";
@@ -731,11 +768,12 @@ double kill_polarization(std::int64_t k) { return static_cast<double>(k) / 7.0; 
   ::_exit(0);
 }
 
-/// What a killed file must satisfy. An append extends all six /frames datasets and then writes
-/// them, so a kill leaves each dataset either at the complete length or one frame longer; every
-/// complete frame (count_frames of them) reads back exactly; read_last_frame gives the last
-/// complete one; the newest valid checkpoint is one the writer finished; and a restart from it
-/// (truncate to its frame_count, append) works. Returns whether the datasets' lengths differed.
+/// What a killed file must satisfy: a plain read-only H5Fopen works; every /frames dataset reads
+/// whole with the plain API, and is at least count_frames long (longer by one if an append was
+/// cut short; by up to 20 if a restart's truncation was); every complete frame (count_frames of
+/// them) reads back exactly; read_last_frame gives the last of them; the newest valid checkpoint
+/// is one the writer finished; and a restart from it (truncate to its frame_count, append) works.
+/// Returns whether the kill left an incomplete frame.
 bool check_killed_file(const std::string& path, std::size_t n) {
   {
     const H5 plain = open_file(path);
@@ -750,7 +788,7 @@ bool check_killed_file(const std::string& path, std::size_t n) {
     std::vector<hsize_t> dims;
     values.push_back(read_doubles(path, "/frames/" + name, &dims));
     const auto length = static_cast<std::int64_t>(dims[0]);
-    EXPECT_TRUE(length == count || length == count + 1)
+    EXPECT_TRUE(length >= count && length <= count + 20)
         << name << " has " << length << " frames, count_frames " << count;
     torn = torn || length != count;
   }
@@ -816,7 +854,7 @@ TEST(TrajectoryKill, SigkillAtRandomMomentsLeavesAReadableFile) {
     torn += check_killed_file(path, n) ? 1 : 0;
   }
   std::cout << "[          ] " << kills << " kills, " << with_file << " left a file, " << torn
-            << " during an append\n";
+            << " an incomplete frame\n";
   EXPECT_GE(with_file, kills / 2) << "most kills came before the file existed: nothing tested";
 }
 
