@@ -13,7 +13,7 @@ int main(int argc, char** argv) {
   benchmark::AddCustomContext("shoal", shoal::version());
   benchmark::AddCustomContext("kokkos", shoal::kokkos_configuration());
 #ifdef KOKKOS_ENABLE_OPENMP
-  benchmark::AddCustomContext("openmp_threads", std::to_string(Kokkos::OpenMP::concurrency()));
+  benchmark::AddCustomContext("openmp_threads", std::to_string(Kokkos::OpenMP().concurrency()));
 #endif
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();

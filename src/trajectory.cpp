@@ -9,10 +9,13 @@
 //    metadata on disk in an order such that a kill at any moment leaves a readable file;
 //  - /frames: an append extends every dataset, then writes the frame. A kill may leave the last
 //    frame incomplete (some extents longer, or an extent whose chunk is not in the index);
-//    count_frames does not count it, and the next append or truncate_frames cuts it off;
+//    count_frames does not count it, and the next append or truncate_frames cuts it off.
+//    truncate_frames cuts x, y and theta first, flushed, then the 1-D datasets;
 //  - /checkpoint: two slots, written in place (their storage is allocated at creation), each
 //    sealed by a checksum written after its data is on disk: a kill leaves the other slot valid.
 //    create_trajectory writes frame 0 as the first checkpoint (slot0, frame_count 1).
+// This holds against a killed process on a local POSIX file system; it does not make the data
+// durable against a power cut (nothing but create_trajectory fsyncs).
 #include "shoal/trajectory.hpp"
 
 #include <hdf5.h>

@@ -193,6 +193,8 @@ RunInfo run_info(std::int64_t n) {
   info.params.dt = 0.005;
   info.seed = 0xFEDCBA9876543210ull;  // above INT64_MAX: must survive as unsigned
   info.shoal_version = "0.1.0-test";
+  info.save_every = 5;
+  info.checkpoint_every = 20;
   return info;
 }
 
@@ -281,6 +283,8 @@ TEST(TrajectoryRoundTrip, EveryDatasetAndAttributeBitForBit) {
   EXPECT_EQ(info.params.dt, expected.params.dt);
   EXPECT_EQ(info.seed, expected.seed);
   EXPECT_EQ(info.shoal_version, expected.shoal_version);
+  EXPECT_EQ(info.save_every, expected.save_every);
+  EXPECT_EQ(info.checkpoint_every, expected.checkpoint_every);
 
   EXPECT_EQ(shoal::count_frames(path), 6);
   EXPECT_TRUE(same_state(shoal::read_last_frame(path), w.frames.back()));
@@ -311,7 +315,9 @@ TEST(TrajectoryLayout, NamesRanksTypesAndChunks) {
            {"gamma", H5T_FLOAT, 8, H5T_SGN_ERROR},
            {"dt", H5T_FLOAT, 8, H5T_SGN_ERROR},
            {"seed", H5T_INTEGER, 8, H5T_SGN_NONE},
-           {"shoal_version", H5T_STRING, 0, H5T_SGN_ERROR}}) {
+           {"shoal_version", H5T_STRING, 0, H5T_SGN_ERROR},
+           {"save_every", H5T_INTEGER, 8, H5T_SGN_2},
+           {"checkpoint_every", H5T_INTEGER, 8, H5T_SGN_2}}) {
     ASSERT_GT(H5Aexists(file.get(), spec.name), 0) << spec.name;
     const H5 attribute(H5Aopen(file.get(), spec.name, H5P_DEFAULT), H5Aclose);
     const H5 type(H5Aget_type(attribute.get()), H5Tclose);
