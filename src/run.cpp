@@ -67,6 +67,12 @@ Plan plan_restart(const RunOptions& o) {
     Checkpoint checkpoint = read_checkpoint(o.restart);
     plan.initial = std::move(checkpoint.state);
     plan.frames = checkpoint.frame_count;
+    if (count_frames(o.restart) < plan.frames) {
+      throw UsageError("restart file '" + o.restart + "' holds fewer frames (" +
+                       std::to_string(count_frames(o.restart)) + ") than its checkpoint at step " +
+                       std::to_string(plan.initial.step) + " counted (" +
+                       std::to_string(plan.frames) + ")");
+    }
   } catch (const TrajectoryError& e) {
     throw UsageError(e.what());
   }

@@ -459,6 +459,9 @@ Id ordered_access() {
   if (driver < 0) fail("cannot register the HDF5 file driver");
   Id fapl = checked(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, "cannot create a property list");
   check(H5Pset_driver(fapl.get(), driver, nullptr), "cannot set the HDF5 file driver");
+  // A reader (h5py watching a run) may hold the file open between two appends: HDF5's lock would
+  // make the append fail and end the run. The run is the file's only writer, so no lock.
+  check(H5Pset_file_locking(fapl.get(), false, true), "cannot turn off HDF5 file locking");
   return fapl;
 }
 
