@@ -3,7 +3,7 @@
 add_library(shoal_neighbours delaunay.cpp)
 target_link_libraries(shoal_neighbours PUBLIC Kokkos::kokkos PRIVATE CGAL::CGAL)
 
-add_library(shoal_io trajectory.cpp)
+add_library(shoal_io trajectory.cpp ordered_file_driver.cpp)
 target_link_libraries(shoal_io PRIVATE HDF5::HDF5)
 
 add_library(shoal_core simulation.cpp initial_condition.cpp run.cpp version.cpp)
