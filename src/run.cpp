@@ -167,8 +167,8 @@ class Progress {
   Progress(bool quiet, std::int64_t first, std::int64_t last)
       : quiet_(quiet), tty_(isatty(STDERR_FILENO)), first_(first), last_(last) {}
 
-  template <class Simulation>
-  void update(const Simulation& sim, bool force = false) {
+  template <class Sim>
+  void update(const Sim& sim, bool force = false) {
     if (quiet_) return;
     const double now = timer_.seconds();
     if (!force && now - shown_ < (tty_ ? 0.5 : 5.0)) return;

@@ -7,7 +7,8 @@
 ///   /checkpoint      what a bit-exact restart needs (two slots written in turn, each with a
 ///                    checksum, so that a kill while one is written leaves the other intact)
 /// The file is open for writing only while a frame or a checkpoint is appended and is closed in
-/// between, so that a run killed at any moment leaves a readable file.
+/// between, and it is written through a file driver that orders HDF5's metadata writes
+/// (src/ordered_file_driver.cpp), so that a run killed at any moment leaves a readable file.
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -59,7 +60,8 @@ RunInfo read_run_info(const std::string& path);
 /// The newest checkpoint whose checksum holds. Throws TrajectoryError if there is none.
 Checkpoint read_checkpoint(const std::string& path);
 
-/// The number of complete frames: the least length over the /frames datasets.
+/// The number of complete frames: the least length over the /frames datasets, less any trailing
+/// frame whose data a killed append did not reach.
 std::int64_t count_frames(const std::string& path);
 
 /// Cuts every /frames dataset to frame_count frames (a restart recomputes the rest).
