@@ -25,9 +25,6 @@ struct StepTimings {
   double positions_to_host = 0, delaunay = 0, graph_to_device = 0, vision = 0, flow = 0,
          update = 0;
   std::int64_t steps = 0;
-  double total() const {
-    return positions_to_host + delaunay + graph_to_device + vision + flow + update;
-  }
 };
 
 /// \brief The school on one execution space, stepped by explicit Euler-Maruyama (MODEL.md §2).
