@@ -139,6 +139,7 @@ int main_cli(int argc, char** argv) {
   options.given_save_every = run_cmd->count("--save-every") > 0;
   options.given_checkpoint_every = run_cmd->count("--checkpoint-every") > 0;
   options.given_out = run_cmd->count("--out") > 0;
+  options.given_T = run_cmd->count("--T") > 0;
 
   try {
     validate_options(options);

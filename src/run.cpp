@@ -41,6 +41,7 @@ struct Plan {
   RunInfo info;
   std::string path;
   std::int64_t save_every = 0, checkpoint_every = 0, total_steps = 0;
+  double T = 0;  // the end time
   bool restart = false;
   std::int64_t frames = 0;  // frames already in the file (restart)
 };
@@ -93,9 +94,12 @@ Plan plan_restart(const RunOptions& o) {
                      std::to_string(plan.initial.size()) + " swimmers, its N is " +
                      std::to_string(f.N));
   }
-  plan.total_steps = steps_to(o.T, f.params.dt);
+  // Without --T a restart finishes the run to the end it was started with.
+  plan.T = o.given_T ? o.T : f.T;
+  const double T = plan.T;
+  plan.total_steps = steps_to(T, f.params.dt);
   if (plan.total_steps < plan.initial.step) {
-    throw UsageError("--T " + format_number(o.T) + " is before the restart file's checkpoint at t = " +
+    throw UsageError("--T " + format_number(T) + " is before the restart file's checkpoint at t = " +
                      format_number(plan.initial.time));
   }
   return plan;
@@ -136,6 +140,7 @@ Plan plan_new_run(const RunOptions& o) {
   plan.info.checkpoint_every = o.checkpoint_every > 0 ? o.checkpoint_every : o.save_every;
   plan.save_every = plan.info.save_every;
   plan.checkpoint_every = plan.info.checkpoint_every;
+  plan.info.T = plan.T = o.T;
   plan.total_steps = steps_to(o.T, o.params.dt);
   return plan;
 }
@@ -210,6 +215,7 @@ int run_on(const ExecutionSpace& space, const RunOptions& o, Plan& plan) {
       return 0;
     }
     truncate_frames(plan.path, std::min(on_grid, plan.frames));
+    if (plan.info.T != plan.T) set_end_time(plan.path, plan.T);
   } else {
     const double p0 = sim.polarization();
     create_trajectory(plan.path, plan.info, plan.initial, p0, o.overwrite);  // checkpoints frame 0
@@ -252,8 +258,8 @@ int run_on(const ExecutionSpace& space, const RunOptions& o, Plan& plan) {
         progress.finish();
         std::fprintf(stderr,
                      "shoal: interrupted at step %lld (t = %g); checkpoint written: continue "
-                     "with `shoal run --restart %s --T %g`\n",
-                     static_cast<long long>(s), sim.time(), plan.path.c_str(), o.T);
+                     "with `shoal run --restart %s`\n",
+                     static_cast<long long>(s), sim.time(), plan.path.c_str());
         return 130;
       }
     }

@@ -601,6 +601,7 @@ void write_new_file(const std::string& path, const RunInfo& info, const HostStat
     write_attribute(root.get(), "shoal_version", info.shoal_version);
     write_attribute(root.get(), "save_every", info.save_every);
     write_attribute(root.get(), "checkpoint_every", info.checkpoint_every);
+    write_attribute(root.get(), "T", info.T);
 
     create_group(file.get(), frames_group);
     const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -738,6 +739,7 @@ RunInfo read_run_info(const std::string& path) {
     info.shoal_version = read_string(root.get(), "shoal_version");
     info.save_every = read_int64(root.get(), "save_every");
     info.checkpoint_every = read_int64(root.get(), "checkpoint_every");
+    info.T = read_double(root.get(), "T");
     return info;
   });
 }
@@ -783,6 +785,17 @@ void truncate_frames(const std::string& path, std::int64_t frame_count) {
       resize_frames(frames, cut, x_index);
       flush(file.get());
       resize_frames(frames, cut, 0, x_index);
+    }
+    finish_writing(file);
+  });
+}
+
+void set_end_time(const std::string& path, double T) {
+  guarded("update", path, [&] {
+    Id file = open_file(path, H5F_ACC_RDWR);
+    {
+      const Id root = open_group(file.get(), "/");
+      write_attribute(root.get(), "T", T);
     }
     finish_writing(file);
   });

@@ -126,6 +126,7 @@ TEST_F(Cli, run_writes_the_trajectory_and_reports) {
   EXPECT_EQ(info.seed, 3u);
   EXPECT_EQ(info.params.I_a, 9.0);
   EXPECT_EQ(info.params.dt, 0.01);
+  EXPECT_EQ(info.T, 0.55);
   const shoal::HostState last = shoal::read_last_frame(file);
   EXPECT_EQ(last.step, 55);
   EXPECT_DOUBLE_EQ(last.time, 0.55);
@@ -214,7 +215,7 @@ TEST_F(Cli, killed_run_leaves_a_readable_file_that_restart_completes) {
     H5Fclose(f);
     EXPECT_GE(shoal::count_frames(file), 1);
     EXPECT_NO_THROW(shoal::read_last_frame(file));
-    const Result r = shoal("run --restart killed.h5 --T 4 --quiet");
+    const Result r = shoal("run --restart killed.h5 --quiet");  // to the T it started with
     ASSERT_EQ(r.status, 0) << r.output;
     EXPECT_TRUE(identical(path("straight.h5"), file)) << "attempt " << attempt;
   }

@@ -195,6 +195,7 @@ RunInfo run_info(std::int64_t n) {
   info.shoal_version = "0.1.0-test";
   info.save_every = 5;
   info.checkpoint_every = 20;
+  info.T = 12.5;
   return info;
 }
 
@@ -285,6 +286,7 @@ TEST(TrajectoryRoundTrip, EveryDatasetAndAttributeBitForBit) {
   EXPECT_EQ(info.shoal_version, expected.shoal_version);
   EXPECT_EQ(info.save_every, expected.save_every);
   EXPECT_EQ(info.checkpoint_every, expected.checkpoint_every);
+  EXPECT_EQ(info.T, expected.T);
 
   EXPECT_EQ(shoal::count_frames(path), 6);
   EXPECT_TRUE(same_state(shoal::read_last_frame(path), w.frames.back()));
@@ -317,7 +319,8 @@ TEST(TrajectoryLayout, NamesRanksTypesAndChunks) {
            {"seed", H5T_INTEGER, 8, H5T_SGN_NONE},
            {"shoal_version", H5T_STRING, 0, H5T_SGN_ERROR},
            {"save_every", H5T_INTEGER, 8, H5T_SGN_2},
-           {"checkpoint_every", H5T_INTEGER, 8, H5T_SGN_2}}) {
+           {"checkpoint_every", H5T_INTEGER, 8, H5T_SGN_2},
+           {"T", H5T_FLOAT, 8, H5T_SGN_ERROR}}) {
     ASSERT_GT(H5Aexists(file.get(), spec.name), 0) << spec.name;
     const H5 attribute(H5Aopen(file.get(), spec.name, H5P_DEFAULT), H5Aclose);
     const H5 type(H5Aget_type(attribute.get()), H5Tclose);

@@ -23,7 +23,7 @@ struct RunOptions {
 
   bool given_N = false, given_I_a = false, given_I_n = false, given_I_f = false,
        given_gamma = false, given_dt = false, given_seed = false, given_save_every = false,
-       given_checkpoint_every = false, given_out = false;
+       given_checkpoint_every = false, given_out = false, given_T = false;
 };
 
 /// Bad input: the message names the problem; the exit status is 2 and no file was touched.

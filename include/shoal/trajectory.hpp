@@ -1,7 +1,7 @@
 #pragma once
 /// The trajectory file (HDF5), layout version 1:
 ///   root attributes  format = "shoal-trajectory", format_version = 1, N, I_a, I_n, I_f, gamma, dt,
-///                    seed, shoal_version, save_every, checkpoint_every
+///                    seed, shoal_version, save_every, checkpoint_every, T
 ///   /frames/step (F, int64), /frames/time (F, float64), /frames/x, /frames/y, /frames/theta
 ///                    (F x N, float64, chunked, extendible along F), /frames/polarization (F)
 ///   /checkpoint      what a bit-exact restart needs (two slots written in turn, each with a
@@ -35,6 +35,7 @@ struct RunInfo {
   std::string shoal_version;
   std::int64_t save_every = 1;        // attribute save_every: steps between frames
   std::int64_t checkpoint_every = 1;  // attribute checkpoint_every: steps between checkpoints
+  double T = 0.0;                     // attribute T: the end time the run was started with
 };
 
 struct Checkpoint {
@@ -66,6 +67,9 @@ std::int64_t count_frames(const std::string& path);
 
 /// Cuts every /frames dataset to frame_count frames (a restart recomputes the rest).
 void truncate_frames(const std::string& path, std::int64_t frame_count);
+
+/// Sets the root attribute T (a restart that runs to a new end time).
+void set_end_time(const std::string& path, double T);
 
 /// The last complete frame, for --init. Needs only /frames/x, /frames/y, /frames/theta (step and
 /// time are read when present). Throws TrajectoryError on a missing or malformed file.
