@@ -4,7 +4,11 @@
 #   2. Kokkos and Kokkos Kernels 3.4.1 with the OpenMP and Serial backends, built from Debian's
 #      trilinos source package into a fixed prefix (Debian's binary Kokkos is Serial-only).
 # Each part is skipped at once when it is already there.
-#   SHOAL_DEPS   prefix root (default /opt/shoal-deps); Kokkos goes to $SHOAL_DEPS/kokkos-openmp
+#   3. with SHOAL_CUDA=1, also Kokkos and Kokkos Kernels with CUDA + OpenMP + Serial into
+#      $SHOAL_DEPS/kokkos-cuda, patched at set-up for nvcc 13 (../shared/docs/KOKKOS.md).
+#   SHOAL_DEPS       prefix root (default /opt/shoal-deps); Kokkos goes to $SHOAL_DEPS/kokkos-openmp
+#   SHOAL_CUDA=1     also build the CUDA Kokkos (needs nvcc: /usr/local/cuda/bin or PATH)
+#   SHOAL_CUDA_ARCH  a Kokkos architecture name (default AMPERE80; code for sm_80 runs on Hopper)
 set -euo pipefail
 
 deps=${SHOAL_DEPS:-/opt/shoal-deps}
@@ -28,47 +32,109 @@ if ((${#missing[@]})); then
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
-if [[ -f $kokkos_prefix/lib/cmake/Kokkos/KokkosConfig.cmake &&
-      -f $kokkos_prefix/lib/cmake/KokkosKernels/KokkosKernelsConfig.cmake ]]; then
-  exit 0
-fi
+have_kokkos() {
+  [[ -f $1/lib/cmake/Kokkos/KokkosConfig.cmake &&
+     -f $1/lib/cmake/KokkosKernels/KokkosKernelsConfig.cmake ]]
+}
 
-echo "setup: building Kokkos + Kokkos Kernels (OpenMP, Serial) into $kokkos_prefix" >&2
-src=$deps/src
-$sudo mkdir -p "$src"
-$sudo chown "$(id -u):$(id -g)" "$deps" "$src"
-if ! ls "$src"/trilinos_*.orig.tar.* >/dev/null 2>&1; then
-  # Debian's source package is the only place Kokkos with OpenMP can come from here.
-  if ! grep -rqs '^Types: deb-src' /etc/apt/sources.list.d/; then
-    sed 's/^Types: deb$/Types: deb-src/' /etc/apt/sources.list.d/debian.sources |
-      $sudo tee /etc/apt/sources.list.d/shoal-deb-src.sources >/dev/null
-    $sudo apt-get update -qq
+# Extracts Debian's trilinos source (Kokkos and Kokkos Kernels only) into $1.
+extract_kokkos_source() {
+  local work=$1 src=$deps/src
+  $sudo mkdir -p "$src"
+  $sudo chown "$(id -u):$(id -g)" "$deps" "$src"
+  if ! ls "$src"/trilinos_*.orig.tar.* >/dev/null 2>&1; then
+    # Debian's source package is the only place Kokkos with OpenMP can come from here.
+    if ! grep -rqs '^Types: deb-src' /etc/apt/sources.list.d/; then
+      sed 's/^Types: deb$/Types: deb-src/' /etc/apt/sources.list.d/debian.sources |
+        $sudo tee /etc/apt/sources.list.d/shoal-deb-src.sources >/dev/null
+      $sudo apt-get update -qq
+    fi
+    (cd "$src" && apt-get source --download-only trilinos >/dev/null)
   fi
-  (cd "$src" && apt-get source --download-only trilinos >/dev/null)
-fi
-tarball=$(ls "$src"/trilinos_*.orig.tar.* | head -1)
-work=$src/trilinos
-if [[ ! -d $work/kokkos || ! -d $work/kokkos-kernels ]]; then
+  local tarball
+  tarball=$(ls "$src"/trilinos_*.orig.tar.* | head -1)
   rm -rf "$work" && mkdir -p "$work"
   tar xf "$tarball" -C "$work" --strip-components=2 \
     --wildcards '*/packages/kokkos/*' '*/packages/kokkos-kernels/*'
+}
+
+# Builds Kokkos, then Kokkos Kernels against it, from source in $1 into prefix $2; the rest of
+# the arguments configure Kokkos.
+build_kokkos() {
+  local work=$1 prefix=$2
+  shift 2
+  local common=(-G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_STANDARD=17
+    -DCMAKE_CXX_EXTENSIONS=OFF -DCMAKE_POSITION_INDEPENDENT_CODE=ON -DBUILD_SHARED_LIBS=OFF
+    -DCMAKE_INSTALL_PREFIX="$prefix")
+  cmake -S "$work/kokkos" -B "$work/build-kokkos" "${common[@]}" \
+    -DKokkos_ENABLE_SERIAL=ON -DKokkos_ENABLE_OPENMP=ON \
+    -DKokkos_ENABLE_TESTS=OFF -DKokkos_ENABLE_EXAMPLES=OFF "$@" >/dev/null
+  cmake --build "$work/build-kokkos" -j "$jobs"
+  $sudo cmake --install "$work/build-kokkos" >/dev/null
+  # No pre-instantiation (ETI): the few files that call Kokkos Kernels compile what they use.
+  local compiler=()
+  [[ -x $prefix/bin/nvcc_wrapper && $* == *CUDA=ON* ]] &&
+    compiler=(-DCMAKE_CXX_COMPILER="$prefix/bin/nvcc_wrapper")
+  cmake -S "$work/kokkos-kernels" -B "$work/build-kokkos-kernels" "${common[@]}" "${compiler[@]}" \
+    -DCMAKE_PREFIX_PATH="$prefix" \
+    -DKokkosKernels_ENABLE_TPL_BLAS=OFF -DKokkosKernels_ENABLE_TPL_LAPACK=OFF \
+    -DKokkosKernels_ENABLE_TPL_CUBLAS=OFF -DKokkosKernels_ENABLE_TPL_CUSPARSE=OFF \
+    -DKokkosKernels_ADD_DEFAULT_ETI=OFF -DKokkosKernels_ENABLE_TESTS=OFF \
+    -DKokkosKernels_ENABLE_EXAMPLES=OFF >/dev/null
+  cmake --build "$work/build-kokkos-kernels" -j "$jobs"
+  $sudo cmake --install "$work/build-kokkos-kernels" >/dev/null
+  echo "setup: Kokkos installed in $prefix" >&2
+}
+
+# Kokkos 3.4.1 and nvcc 13: nvcc_wrapper's default sm_35 is gone, CUDA 13 removed the implicit
+# half conversions Kokkos_Cuda_Half.hpp relies on (and __half2double), and cudaMemPrefetchAsync
+# takes a cudaMemLocation.
+patch_kokkos_for_cuda13() {
+  local kokkos=$1
+  sed -i 's/^default_arch="sm_35"/default_arch="sm_80"/' "$kokkos/bin/nvcc_wrapper"
+  python3 - "$kokkos" <<'PY'
+import re, sys
+root = sys.argv[1]
+half = f"{root}/core/src/Cuda/Kokkos_Cuda_Half.hpp"
+s = open(half).read()
+at = s.index("cast_from_half(half_t val) {")
+tail = re.sub(r"return (__half2[a-z_]+)\(val\);", r"return \1(static_cast<__half>(val));", s[at:])
+tail = tail.replace("return __half2double(static_cast<__half>(val));",
+                    "return static_cast<double>(__half2float(static_cast<__half>(val)));")
+open(half, "w").write(s[:at] + tail)
+space = f"{root}/core/src/Cuda/Kokkos_CudaSpace.cpp"
+s = open(space).read()
+old = """    CUDA_SAFE_CALL(cudaMemPrefetchAsync(ptr, bytes, space.cuda_device(),
+                                        space.cuda_stream()));"""
+new = """#if CUDART_VERSION >= 13000
+    cudaMemLocation location{};
+    location.type = cudaMemLocationTypeDevice;
+    location.id   = space.cuda_device();
+    CUDA_SAFE_CALL(cudaMemPrefetchAsync(ptr, bytes, location, 0, space.cuda_stream()));
+#else
+""" + old + "\n#endif"
+assert old in s, "Kokkos_CudaSpace.cpp: cudaMemPrefetchAsync call not found"
+open(space, "w").write(s.replace(old, new))
+PY
+}
+
+if ! have_kokkos "$kokkos_prefix"; then
+  echo "setup: building Kokkos + Kokkos Kernels (OpenMP, Serial) into $kokkos_prefix" >&2
+  extract_kokkos_source "$deps/src/trilinos"
+  build_kokkos "$deps/src/trilinos" "$kokkos_prefix"
 fi
 
-common=(-G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_STANDARD=17 -DCMAKE_CXX_EXTENSIONS=OFF
-  -DCMAKE_POSITION_INDEPENDENT_CODE=ON -DBUILD_SHARED_LIBS=OFF -DCMAKE_INSTALL_PREFIX="$kokkos_prefix")
-cmake -S "$work/kokkos" -B "$work/build-kokkos" "${common[@]}" \
-  -DKokkos_ENABLE_SERIAL=ON -DKokkos_ENABLE_OPENMP=ON \
-  -DKokkos_ENABLE_TESTS=OFF -DKokkos_ENABLE_EXAMPLES=OFF >/dev/null
-cmake --build "$work/build-kokkos" -j "$jobs"
-$sudo cmake --install "$work/build-kokkos" >/dev/null
-
-# No pre-instantiation (ETI): the few files that call Kokkos Kernels compile what they use.
-cmake -S "$work/kokkos-kernels" -B "$work/build-kokkos-kernels" "${common[@]}" \
-  -DCMAKE_PREFIX_PATH="$kokkos_prefix" \
-  -DKokkosKernels_ENABLE_TPL_BLAS=OFF -DKokkosKernels_ENABLE_TPL_LAPACK=OFF \
-  -DKokkosKernels_ENABLE_TPL_CUBLAS=OFF -DKokkosKernels_ENABLE_TPL_CUSPARSE=OFF \
-  -DKokkosKernels_ADD_DEFAULT_ETI=OFF -DKokkosKernels_ENABLE_TESTS=OFF \
-  -DKokkosKernels_ENABLE_EXAMPLES=OFF >/dev/null
-cmake --build "$work/build-kokkos-kernels" -j "$jobs"
-$sudo cmake --install "$work/build-kokkos-kernels" >/dev/null
-echo "setup: Kokkos installed in $kokkos_prefix" >&2
+if [[ ${SHOAL_CUDA:-0} == 1 ]]; then
+  cuda_prefix=$deps/kokkos-cuda
+  if ! have_kokkos "$cuda_prefix"; then
+    export PATH=$PATH:/usr/local/cuda/bin
+    command -v nvcc >/dev/null || { echo "setup: SHOAL_CUDA=1 but no nvcc found" >&2; exit 1; }
+    echo "setup: building Kokkos + Kokkos Kernels (Cuda, OpenMP, Serial) into $cuda_prefix" >&2
+    work=$deps/src/trilinos-cuda
+    extract_kokkos_source "$work"
+    patch_kokkos_for_cuda13 "$work/kokkos"
+    build_kokkos "$work" "$cuda_prefix" -DKokkos_ENABLE_CUDA=ON -DKokkos_ENABLE_CUDA_LAMBDA=ON \
+      "-DKokkos_ARCH_${SHOAL_CUDA_ARCH:-AMPERE80}=ON" \
+      -DCMAKE_CXX_COMPILER="$work/kokkos/bin/nvcc_wrapper"
+  fi
+fi

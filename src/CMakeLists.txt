@@ -2,6 +2,10 @@
 # Three libraries so that each part builds and tests on its own; shoal::shoal is all of them.
 add_library(shoal_neighbours delaunay.cpp)
 target_link_libraries(shoal_neighbours PUBLIC Kokkos::kokkos PRIVATE CGAL::CGAL)
+if(CMAKE_CXX_COMPILER MATCHES "nvcc_wrapper$")
+  # nvcc rejects Boost.Multiprecision's constant expressions; CGAL's exact predicates use GMP.
+  target_compile_definitions(shoal_neighbours PRIVATE CGAL_DO_NOT_USE_BOOST_MP)
+endif()
 
 add_library(shoal_io trajectory.cpp ordered_file_driver.cpp)
 target_link_libraries(shoal_io PRIVATE HDF5::HDF5)
