@@ -29,10 +29,8 @@ HostState disk_initial_state(std::int64_t n, std::uint64_t seed) {
 std::string check_initial_state(const HostState& s) {
   const std::size_t n = s.x.size();
   if (s.y.size() != n || s.theta.size() != n) return "x, y and theta differ in length";
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i]) || !std::isfinite(s.theta[i])) {
-      return "swimmer " + std::to_string(i) + " has a non-finite position or heading";
-    }
+  if (const std::int64_t i = first_non_finite(s); i >= 0) {
+    return "swimmer " + std::to_string(i) + " has a non-finite position or heading";
   }
   std::vector<std::size_t> order(n);
   std::iota(order.begin(), order.end(), 0);

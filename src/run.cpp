@@ -145,15 +145,6 @@ Plan plan_new_run(const RunOptions& o) {
   return plan;
 }
 
-bool state_is_finite(const HostState& s) {
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i]) || !std::isfinite(s.theta[i])) {
-      return false;
-    }
-  }
-  return true;
-}
-
 std::string clock_time(double seconds) {
   const long s = long(seconds + 0.5);
   char buf[32];
@@ -242,7 +233,7 @@ int run_on(const ExecutionSpace& space, const RunOptions& o, Plan& plan) {
       if (frame || checkpoint) {
         Kokkos::Timer output;
         HostState state = sim.state();
-        if (!state_is_finite(state)) throw NonFiniteState(s);
+        if (first_non_finite(state) >= 0) throw NonFiniteState(s);
         if (frame) {
           const double p = sim.polarization();
           append_frame(plan.path, state, p);

@@ -77,11 +77,11 @@ void Simulation<ExecutionSpace>::compute_rates() {
   Kokkos::deep_copy(space_, y_host_, y_);
   lap(timings_.positions_to_host);
 
-  // CGAL's predicates are undefined on NaN: stop before the triangulation sees one.
-  for (std::size_t i = 0; i < x_host_.extent(0); ++i) {
-    if (!std::isfinite(x_host_(i)) || !std::isfinite(y_host_(i))) throw NonFiniteState(step_);
+  try {
+    delaunay_.build(x_host_, y_host_, graph_host_);
+  } catch (const std::domain_error&) {  // the triangulation refuses a NaN or infinite position
+    throw NonFiniteState(step_);
   }
-  delaunay_.build(x_host_, y_host_, graph_host_);
   lap(timings_.delaunay);
 
   if constexpr (std::is_same_v<MS, Kokkos::HostSpace>) {

@@ -27,7 +27,8 @@ class DelaunayNeighbours {
   DelaunayNeighbours& operator=(DelaunayNeighbours&&) noexcept;
 
   /// Fills graph (resized as needed; rows sorted ascending, symmetric) from x, y.
-  /// Throws CoincidentSwimmers if two positions are equal.
+  /// Throws CoincidentSwimmers if two positions are equal, std::domain_error if one is NaN or
+  /// infinite (CGAL's predicates are undefined there).
   void build(Kokkos::View<const double*, Kokkos::HostSpace> x,
              Kokkos::View<const double*, Kokkos::HostSpace> y,
              NeighbourGraph<Kokkos::HostSpace>& graph);

@@ -1,4 +1,5 @@
 #pragma once
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -14,5 +15,15 @@ struct HostState {
 
   std::size_t size() const { return x.size(); }
 };
+
+/// The first swimmer whose position or heading is NaN or infinite, or -1 if there is none.
+inline std::int64_t first_non_finite(const HostState& s) {
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i]) || !std::isfinite(s.theta[i])) {
+      return std::int64_t(i);
+    }
+  }
+  return -1;
+}
 
 }  // namespace shoal
