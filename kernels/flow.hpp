@@ -48,21 +48,22 @@ KOKKOS_FORCEINLINE_FUNCTION void accumulate_dipole(double dx, double dy, double 
   w3_im += t_re * q_im + t_im * q_re;
 }
 
-/// Direct all-pairs sum: one pass over the sources per target gives U and w'.
-/// Each target sums its sources in index order, so the result does not depend on the number of
-/// threads. c_re, c_im are the dipole strengths (see dipole_strengths).
+/// Direct all-pairs sum, flat: one thread per target streams over all sources, vectorised on
+/// CPUs. Each target sums its sources in index order (in SIMD lanes on CPUs), so the result does
+/// not depend on the number of threads. c_re, c_im are the dipole strengths (dipole_strengths).
 template <class ExecutionSpace, class MemorySpace>
-void direct_flow(ExecutionSpace const& space, Kokkos::View<const double*, MemorySpace> x,
-                 Kokkos::View<const double*, MemorySpace> y,
-                 Kokkos::View<const double*, MemorySpace> c_re,
-                 Kokkos::View<const double*, MemorySpace> c_im, FlowField<MemorySpace> const& out) {
+void direct_flow_flat(ExecutionSpace const& space, Kokkos::View<const double*, MemorySpace> x,
+                      Kokkos::View<const double*, MemorySpace> y,
+                      Kokkos::View<const double*, MemorySpace> c_re,
+                      Kokkos::View<const double*, MemorySpace> c_im,
+                      FlowField<MemorySpace> const& out) {
   const int n = int(x.extent(0));
   auto u = out.u;
   auto v = out.v;
   auto dw_re = out.dw_re;
   auto dw_im = out.dw_im;
   Kokkos::parallel_for(
-      "shoal::flow::direct", Kokkos::RangePolicy<ExecutionSpace>(space, 0, n),
+      "shoal::flow::direct_flat", Kokkos::RangePolicy<ExecutionSpace>(space, 0, n),
       KOKKOS_LAMBDA(const int i) {
         const double xi = x(i);
         const double yi = y(i);
@@ -82,6 +83,100 @@ void direct_flow(ExecutionSpace const& space, Kokkos::View<const double*, Memory
         dw_re(i) = -2.0 * w3_re;
         dw_im(i) = -2.0 * w3_im;
       });
+}
+
+/// Direct all-pairs sum, tiled for GPUs: a team owns `tile` targets; the sources pass through
+/// team scratch memory one tile at a time, so each source is read from global memory once per
+/// team rather than once per target. Each target still sums its sources in index order, one
+/// thread per target, so the result does not depend on the team size.
+template <class ExecutionSpace, class MemorySpace>
+struct TiledFlow {
+  using Policy = Kokkos::TeamPolicy<ExecutionSpace>;
+  using Member = typename Policy::member_type;
+  using Scratch = Kokkos::View<double*, typename ExecutionSpace::scratch_memory_space,
+                               Kokkos::MemoryTraits<Kokkos::Unmanaged>>;
+  static constexpr int scratch_arrays = 8;  // a source tile (x, y, c) and the targets' sums
+
+  Kokkos::View<const double*, MemorySpace> x, y, c_re, c_im;
+  FlowField<MemorySpace> out;
+  int n, tile;
+
+  static std::size_t scratch_bytes(int tile) { return scratch_arrays * Scratch::shmem_size(tile); }
+
+  KOKKOS_FUNCTION void operator()(const Member& team) const {
+    const auto& scratch = team.team_scratch(0);
+    Scratch sx(scratch, tile), sy(scratch, tile), scr(scratch, tile), sci(scratch, tile);
+    Scratch w_re(scratch, tile), w_im(scratch, tile), w3_re(scratch, tile), w3_im(scratch, tile);
+    const int first = team.league_rank() * tile;
+    const int targets = first + tile <= n ? tile : n - first;
+    Kokkos::parallel_for(Kokkos::TeamThreadRange(team, targets), [&](const int t) {
+      w_re(t) = w_im(t) = w3_re(t) = w3_im(t) = 0.0;
+    });
+    for (int start = 0; start < n; start += tile) {
+      const int sources = start + tile <= n ? tile : n - start;
+      team.team_barrier();  // the previous tile is no longer read
+      Kokkos::parallel_for(Kokkos::TeamThreadRange(team, sources), [&](const int s) {
+        sx(s) = x(start + s);
+        sy(s) = y(start + s);
+        scr(s) = c_re(start + s);
+        sci(s) = c_im(start + s);
+      });
+      team.team_barrier();
+      Kokkos::parallel_for(Kokkos::TeamThreadRange(team, targets), [&](const int t) {
+        const double xi = x(first + t), yi = y(first + t);
+        double a = w_re(t), b = w_im(t), c = w3_re(t), d = w3_im(t);
+        for (int s = 0; s < sources; ++s) {
+          accumulate_dipole(xi - sx(s), yi - sy(s), scr(s), sci(s), a, b, c, d);
+        }
+        w_re(t) = a;
+        w_im(t) = b;
+        w3_re(t) = c;
+        w3_im(t) = d;
+      });
+    }
+    Kokkos::parallel_for(Kokkos::TeamThreadRange(team, targets), [&](const int t) {
+      out.u(first + t) = w_re(t);
+      out.v(first + t) = -w_im(t);
+      out.dw_re(first + t) = -2.0 * w3_re(t);
+      out.dw_im(first + t) = -2.0 * w3_im(t);
+    });
+  }
+};
+
+template <class ExecutionSpace, class MemorySpace>
+void direct_flow_tiled(ExecutionSpace const& space, Kokkos::View<const double*, MemorySpace> x,
+                       Kokkos::View<const double*, MemorySpace> y,
+                       Kokkos::View<const double*, MemorySpace> c_re,
+                       Kokkos::View<const double*, MemorySpace> c_im,
+                       FlowField<MemorySpace> const& out, int tile = 128) {
+  using Functor = TiledFlow<ExecutionSpace, MemorySpace>;
+  const int n = int(x.extent(0));
+  if (n == 0) return;
+  const Functor functor{x, y, c_re, c_im, out, n, tile};
+  const int league = (n + tile - 1) / tile;
+  const auto bytes = Kokkos::PerTeam(Functor::scratch_bytes(tile));
+  // One thread per target where the backend allows it (GPUs); fewer threads loop (CPUs).
+  const int team_size_max = typename Functor::Policy(space, league, 1)
+                                .set_scratch_size(0, bytes)
+                                .team_size_max(functor, Kokkos::ParallelForTag());
+  const int team_size = tile < team_size_max ? tile : team_size_max;
+  Kokkos::parallel_for("shoal::flow::direct_tiled",
+                       typename Functor::Policy(space, league, team_size).set_scratch_size(0, bytes),
+                       functor);
+}
+
+/// The direct sum, by the kernel that suits the backend: flat and vectorised on CPUs, tiled
+/// through scratch memory on GPUs. The two differ only in rounding (the SIMD lanes' order).
+template <class ExecutionSpace, class MemorySpace>
+void direct_flow(ExecutionSpace const& space, Kokkos::View<const double*, MemorySpace> x,
+                 Kokkos::View<const double*, MemorySpace> y,
+                 Kokkos::View<const double*, MemorySpace> c_re,
+                 Kokkos::View<const double*, MemorySpace> c_im, FlowField<MemorySpace> const& out) {
+  if constexpr (Kokkos::SpaceAccessibility<ExecutionSpace, Kokkos::HostSpace>::accessible) {
+    direct_flow_flat(space, x, y, c_re, c_im, out);
+  } else {
+    direct_flow_tiled(space, x, y, c_re, c_im, out);
+  }
 }
 
 /// c_j = (I_f / pi) e^{i theta_j}, from the headings' cosines and sines.

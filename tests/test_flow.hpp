@@ -16,7 +16,13 @@ struct HostFlow {
   std::vector<double> u, v, dw_re, dw_im, omega;
 };
 
-HostFlow kernel_flow(const RandomSchool& s, double I_f) {
+/// Which direct-sum kernel: the backend's choice, or one of the two explicitly, with a tile size.
+struct Kernel {
+  enum { chosen, flat, tiled } method = chosen;
+  int tile = 128;
+};
+
+HostFlow kernel_flow(const RandomSchool& s, double I_f, Kernel kernel = {}) {
   const std::size_t n = s.x.size();
   std::vector<double> c(n), sn(n);
   for (std::size_t i = 0; i < n; ++i) {
@@ -28,7 +34,13 @@ HostFlow kernel_flow(const RandomSchool& s, double I_f) {
   FlowField<Memory> flow(n);
   Space space;
   dipole_strengths<Space, Memory>(space, I_f, cs, ss, c_re, c_im);
-  direct_flow<Space, Memory>(space, x, y, c_re, c_im, flow);
+  switch (kernel.method) {
+    case Kernel::chosen: direct_flow<Space, Memory>(space, x, y, c_re, c_im, flow); break;
+    case Kernel::flat: direct_flow_flat<Space, Memory>(space, x, y, c_re, c_im, flow); break;
+    case Kernel::tiled:
+      direct_flow_tiled<Space, Memory>(space, x, y, c_re, c_im, flow, kernel.tile);
+      break;
+  }
   space.fence();
   HostFlow out{host_copy(flow.u), host_copy(flow.v), host_copy(flow.dw_re), host_copy(flow.dw_im),
                {}};
@@ -70,15 +82,33 @@ HostFlow brute_force_flow(const RandomSchool& s, double I_f) {
 }
 
 TEST(SHOAL_TEST_SUITE, flow_matches_brute_force_on_random_schools) {
-  for (const int n : {2, 17, 1000, 3000}) {
-    const RandomSchool s = random_school(n, 11 + n);
-    const HostFlow k = kernel_flow(s, 0.01), b = brute_force_flow(s, 0.01);
-    // Round-off of an N-term sum of terms up to ~1/r_min^2: 1e-11 of the largest value.
-    EXPECT_LT(rel_inf_err(k.u, b.u), 1e-11) << "N = " << n;
-    EXPECT_LT(rel_inf_err(k.v, b.v), 1e-11) << "N = " << n;
-    EXPECT_LT(rel_inf_err(k.dw_re, b.dw_re), 1e-11) << "N = " << n;
-    EXPECT_LT(rel_inf_err(k.dw_im, b.dw_im), 1e-11) << "N = " << n;
-    EXPECT_LT(rel_inf_err(k.omega, b.omega), 1e-11) << "N = " << n;
+  for (const auto method : {Kernel::chosen, Kernel::flat, Kernel::tiled}) {
+    for (const int n : {2, 17, 1000, 3000}) {
+      const RandomSchool s = random_school(n, 11 + n);
+      const HostFlow k = kernel_flow(s, 0.01, {method}), b = brute_force_flow(s, 0.01);
+      // Round-off of an N-term sum of terms up to ~1/r_min^2: 1e-11 of the largest value.
+      EXPECT_LT(rel_inf_err(k.u, b.u), 1e-11) << "N = " << n << ", kernel " << method;
+      EXPECT_LT(rel_inf_err(k.v, b.v), 1e-11) << "N = " << n << ", kernel " << method;
+      EXPECT_LT(rel_inf_err(k.dw_re, b.dw_re), 1e-11) << "N = " << n << ", kernel " << method;
+      EXPECT_LT(rel_inf_err(k.dw_im, b.dw_im), 1e-11) << "N = " << n << ", kernel " << method;
+      EXPECT_LT(rel_inf_err(k.omega, b.omega), 1e-11) << "N = " << n << ", kernel " << method;
+    }
+  }
+}
+
+TEST(SHOAL_TEST_SUITE, tiled_flow_equals_flat_flow_for_any_tile) {
+  // The two kernels add the same terms; only the order of the flat kernel's SIMD lanes differs,
+  // so they agree to a few ulps of the largest term's sum. Sizes straddle the tile boundaries.
+  for (const int tile : {1, 7, 128}) {
+    for (const int n : {1, 2, 127, 128, 129, 700}) {
+      const RandomSchool s = random_school(n, 3 * n + tile);
+      const HostFlow f = kernel_flow(s, 0.02, {Kernel::flat}),
+                     t = kernel_flow(s, 0.02, {Kernel::tiled, tile});
+      EXPECT_LE(rel_inf_err(t.u, f.u), 1e-13) << "N = " << n << ", tile " << tile;
+      EXPECT_LE(rel_inf_err(t.v, f.v), 1e-13) << "N = " << n << ", tile " << tile;
+      EXPECT_LE(rel_inf_err(t.dw_re, f.dw_re), 1e-13) << "N = " << n << ", tile " << tile;
+      EXPECT_LE(rel_inf_err(t.dw_im, f.dw_im), 1e-13) << "N = " << n << ", tile " << tile;
+    }
   }
 }
 

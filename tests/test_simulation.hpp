@@ -21,7 +21,11 @@ HostState run_steps(Sim& sim, int steps) {
   return sim.state();
 }
 
+constexpr bool on_host = Kokkos::SpaceAccessibility<Space, Kokkos::HostSpace>::accessible;
+
 TEST(SHOAL_TEST_SUITE, simulation_is_bitwise_the_same_as_on_serial) {
+  // The CPU backends run the same kernels in the same order; a GPU rounds differently (below).
+  if (!on_host) GTEST_SKIP() << "a device backend: see simulation_agrees_with_the_host_backend";
   const HostState initial = disk_initial_state(300, 9);
   Simulation<Space> sim(Space(), ModelParameters{}, 9, initial);
   Simulation<Kokkos::Serial> serial(Kokkos::Serial(), ModelParameters{}, 9, initial);
@@ -30,6 +34,29 @@ TEST(SHOAL_TEST_SUITE, simulation_is_bitwise_the_same_as_on_serial) {
   EXPECT_TRUE(bitwise_equal(a.y, b.y));
   EXPECT_TRUE(bitwise_equal(a.theta, b.theta));
   EXPECT_EQ(sim.polarization(), serial.polarization());
+}
+
+/// max_i |z_i - w_i| / max_i |w_i| over the complex positions z = x + iy.
+double position_error(const HostState& a, const HostState& b) {
+  double diff = 0, scale = 0;
+  for (std::size_t i = 0; i < a.x.size(); ++i) {
+    diff = std::max(diff, std::hypot(a.x[i] - b.x[i], a.y[i] - b.y[i]));
+    scale = std::max(scale, std::hypot(b.x[i], b.y[i]));
+  }
+  return diff / scale;
+}
+
+TEST(SHOAL_TEST_SUITE, simulation_agrees_with_the_host_backend) {
+  // The noise is counter-based, so every backend draws the same numbers; a GPU differs from
+  // the CPU only in rounding: nvcc contracts a*b+c into FMAs where g++ may not, and the flat CPU
+  // kernel sums in SIMD lanes. After 100 steps at N = 500 that stays below 1e-10 relative.
+  const HostState initial = disk_initial_state(500, 21);
+  Simulation<Space> sim(Space(), ModelParameters{}, 21, initial);
+  Simulation<Kokkos::DefaultHostExecutionSpace> host(Kokkos::DefaultHostExecutionSpace(),
+                                                     ModelParameters{}, 21, initial);
+  const HostState a = run_steps(sim, 100), b = run_steps(host, 100);
+  EXPECT_LE(position_error(a, b), on_host ? 0.0 : 1e-10);
+  EXPECT_EQ(a.step, b.step);
 }
 
 TEST(SHOAL_TEST_SUITE, simulation_restarted_from_its_state_continues_bit_for_bit) {
