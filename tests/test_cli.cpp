@@ -29,6 +29,12 @@ struct Result {
   std::string output;  // stdout and stderr together
 };
 
+/// The shoal under test: the one built beside this binary, or SHOAL_EXECUTABLE (the GPU bundle's).
+const char* shoal_executable() {
+  const char* moved = std::getenv("SHOAL_EXECUTABLE");
+  return moved ? moved : SHOAL_EXECUTABLE;
+}
+
 /// A fresh directory per test, removed afterwards.
 class Cli : public ::testing::Test {
  protected:
@@ -46,7 +52,7 @@ class Cli : public ::testing::Test {
   Result shoal(const std::string& args, const std::string& env = "") const {
     const std::string log = path("output.log");
     const std::string cmd = "cd '" + dir_.string() + "' && env OMP_PROC_BIND=false " + env + " " +
-                            SHOAL_EXECUTABLE + " " + args + " > '" + log + "' 2>&1";
+                            shoal_executable() + " " + args + " > '" + log + "' 2>&1";
     const int raw = std::system(cmd.c_str());
     std::ifstream in(log);
     std::stringstream text;
@@ -151,8 +157,9 @@ TEST_F(Cli, config_file_gives_the_options_and_flags_win) {
 
 TEST_F(Cli, same_seed_is_bit_identical_across_threads_and_backends) {
   const std::string args = " --N 300 --T 0.5 --save-every 10 --seed 5 --quiet";
-  ASSERT_EQ(shoal("run --out one.h5" + args, "OMP_NUM_THREADS=1").status, 0);
-  ASSERT_EQ(shoal("run --out two.h5" + args, "OMP_NUM_THREADS=2").status, 0);
+  // The CPU backends by name, so that this holds in a CUDA build too (whose default is the GPU).
+  ASSERT_EQ(shoal("run --out one.h5 --backend openmp" + args, "OMP_NUM_THREADS=1").status, 0);
+  ASSERT_EQ(shoal("run --out two.h5 --backend openmp" + args, "OMP_NUM_THREADS=2").status, 0);
   ASSERT_EQ(shoal("run --out serial.h5 --backend serial" + args).status, 0);
   EXPECT_TRUE(identical(path("one.h5"), path("two.h5")));
   EXPECT_TRUE(identical(path("one.h5"), path("serial.h5")));
@@ -199,7 +206,7 @@ TEST_F(Cli, killed_run_leaves_a_readable_file_that_restart_completes) {
     if (child == 0) {
       setenv("OMP_PROC_BIND", "false", 1);
       const std::string out = file;
-      execl(SHOAL_EXECUTABLE, SHOAL_EXECUTABLE, "run", "--T", "4", "--out", out.c_str(), "--N",
+      execl(shoal_executable(), shoal_executable(), "run", "--T", "4", "--out", out.c_str(), "--N",
             "1000", "--save-every", "2", "--seed", "4", "--quiet", static_cast<char*>(nullptr));
       _exit(127);
     }
