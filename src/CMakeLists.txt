@@ -1,5 +1,6 @@
 # The host side: CGAL (neighbours), HDF5 (trajectories), the simulation driver, the command line.
 # Three libraries so that each part builds and tests on its own; shoal::shoal is all of them.
+# shoal_analysis (the analyses of trajectories) stands apart.
 add_library(shoal_neighbours delaunay.cpp)
 target_link_libraries(shoal_neighbours PUBLIC Kokkos::kokkos PRIVATE CGAL::CGAL)
 if(CMAKE_CXX_COMPILER MATCHES "nvcc_wrapper$")
@@ -15,7 +16,13 @@ target_link_libraries(shoal_core PUBLIC shoal_neighbours shoal_io Kokkos::kokkos
 target_compile_definitions(shoal_core PRIVATE SHOAL_VERSION_STRING="${PROJECT_VERSION}")
 add_library(shoal::shoal ALIAS shoal_core)
 
-foreach(lib shoal_neighbours shoal_io shoal_core)
+# The analyses of trajectories (host code, no Kokkos).
+add_library(shoal_analysis analysis/hdbscan.cpp)
+target_link_libraries(shoal_analysis PRIVATE OpenMP::OpenMP_CXX)
+# HDBSCAN is exact on ties of distances: every distance must round alike, with no FMA contraction.
+target_compile_options(shoal_analysis PRIVATE -ffp-contract=off)
+
+foreach(lib shoal_neighbours shoal_io shoal_core shoal_analysis)
   target_include_directories(${lib} PUBLIC
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
