@@ -4,7 +4,7 @@ find_package(nlohmann_json REQUIRED CONFIG)
 # Kernel tests are written once against SHOAL_TEST_SPACE and compiled once per enabled backend
 # (one generated translation unit per topic and backend). Host-only tests are compiled once.
 set(shoal_backend_topics flow vision update observables simulation reference)
-set(shoal_host_topics delaunay trajectory random)
+set(shoal_host_topics delaunay trajectory random hdbscan)
 
 set(shoal_backends)
 kokkos_check(DEVICES Serial RETURN_VALUE has_serial)
@@ -26,8 +26,10 @@ foreach(topic IN LISTS shoal_host_topics)
   list(APPEND host_sources test_${topic}.cpp)
 endforeach()
 add_executable(shoal_host_tests ${host_sources})
-target_link_libraries(shoal_host_tests PRIVATE shoal_neighbours shoal_io HDF5::HDF5 GTest::gtest
-                      nlohmann_json::nlohmann_json)
+target_link_libraries(shoal_host_tests PRIVATE shoal_neighbours shoal_io shoal_analysis HDF5::HDF5
+                      GTest::gtest nlohmann_json::nlohmann_json)
+# The brute-force HDBSCAN must round every distance as the library does (no FMA contraction).
+set_source_files_properties(test_hdbscan.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 
 # Kernels and the simulation: one binary, each topic compiled once per backend.
 set(kernel_sources main.cpp helpers.cpp)
