@@ -235,8 +235,10 @@ std::vector<Edge> boruvka_mst(const KdTree& tree, const std::vector<double>& cor
           const int id = stack[--top];
           if (node_comp[id] == c) continue;
           const KdTree::Node& nd = tree.nodes[id];
-          // Equal bounds are searched: an edge of equal weight may come first in the order.
-          if (std::max({cp, node_core2[id], tree.box_dist2(nd, px, py)}) > e.w2) continue;
+          // At an equal bound an edge may still come first in the order; among a node's points
+          // the first candidate is at its first position (the order grows with q for fixed p).
+          const double bound = std::max({cp, node_core2[id], tree.box_dist2(nd, px, py)});
+          if (bound > e.w2 || (bound == e.w2 && !edge_less(bound, p, nd.begin, e))) continue;
           if (nd.left < 0) {
             for (int q = nd.begin; q < nd.end; ++q) {
               if (comp[q] == c) continue;
