@@ -1,8 +1,9 @@
 find_package(benchmark REQUIRED)
 
-# The flow kernel (ns per pair) and whole steps split into their parts (ms per step).
-add_executable(shoal_bench bench_main.cpp bench_flow.cpp bench_step.cpp)
-target_link_libraries(shoal_bench PRIVATE shoal_core benchmark::benchmark)
+# The flow kernel (ns per pair), whole steps split into their parts (ms per step), HDBSCAN of a
+# frame (points per second).
+add_executable(shoal_bench bench_main.cpp bench_flow.cpp bench_step.cpp bench_hdbscan.cpp)
+target_link_libraries(shoal_bench PRIVATE shoal_core shoal_analysis benchmark::benchmark)
 
 if(SHOAL_ENABLE_TESTS)
   add_test(NAME bench.smoke
