@@ -27,7 +27,7 @@ foreach(topic IN LISTS shoal_host_topics)
 endforeach()
 add_executable(shoal_host_tests ${host_sources})
 target_link_libraries(shoal_host_tests PRIVATE shoal_neighbours shoal_io shoal_analysis HDF5::HDF5
-                      GTest::gtest nlohmann_json::nlohmann_json)
+                      GTest::gtest nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
 # The brute-force HDBSCAN must round every distance as the library does (no FMA contraction).
 set_source_files_properties(test_hdbscan.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 

@@ -1,8 +1,9 @@
 // HDBSCAN: against a brute force written from the definitions (O(N²) core distances, Prim on the
 // full mutual-reachability graph, a divisive condensed tree, excess of mass), against a port of
 // the hdbscan library's pairwise condensing where no two spanning-tree weights are equal, on blobs,
-// on hand-worked cases and on the edge cases. This file is built with -ffp-contract=off, as the
-// library is, so that both round every distance alike.
+// on hand-worked cases, on the edge cases, and under reordering of the input or of the threads.
+// This file is built with -ffp-contract=off, as the library is, so that both round every distance
+// alike.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -15,6 +16,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include "shoal/analysis/hdbscan.hpp"
 
@@ -631,6 +633,27 @@ TEST(Hdbscan, IndependentOfInputOrder) {
       EXPECT_TRUE(same_partition(a_permuted, b.labels)) << "seed " << seed;
       EXPECT_EQ(a.count, b.count);
     }
+  }
+}
+
+TEST(Hdbscan, IndependentOfTheThreadCount) {
+  // Large enough for the parallel searches, with ties (points repeated 1 to 4 times).
+  const Points p = make_points(Layout::duplicates, 20000, 11);
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const Clustering one = shoal::analysis::hdbscan(p.x, p.y, {});
+  const auto mst_one = shoal::analysis::mutual_reachability_mst(p.x, p.y, 5);
+  omp_set_num_threads(2);
+  const Clustering two = shoal::analysis::hdbscan(p.x, p.y, {});
+  const auto mst_two = shoal::analysis::mutual_reachability_mst(p.x, p.y, 5);
+  omp_set_num_threads(threads);
+  EXPECT_EQ(one.labels, two.labels);
+  EXPECT_GT(one.count, 10);
+  ASSERT_EQ(mst_one.size(), mst_two.size());
+  for (std::size_t i = 0; i < mst_one.size(); ++i) {
+    EXPECT_EQ(mst_one[i].a, mst_two[i].a);
+    EXPECT_EQ(mst_one[i].b, mst_two[i].b);
+    EXPECT_EQ(mst_one[i].weight, mst_two[i].weight);
   }
 }
 

@@ -36,7 +36,7 @@ inline double dist2(double ax, double ay, double bx, double by) {
 }
 
 // A kd-tree with the points stored in tree order; a child's node index is larger than its
-// parent's, so a reverse sweep is bottom-up. Each node's box is the tight bounding box of its points.
+// parent's, so a reverse sweep is bottom-up. A node's box is the tight box of its points.
 struct KdTree {
   struct Node {
     double xmin, xmax, ymin, ymax;
