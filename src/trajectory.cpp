@@ -18,6 +18,7 @@
 // durable against a power cut (nothing but create_trajectory fsyncs).
 #include "shoal/trajectory.hpp"
 
+#include "atomic_file.hpp"
 #include "hdf5_support.hpp"
 #include "ordered_file_driver.hpp"
 
@@ -634,26 +635,6 @@ void write_new_file(const std::string& path, const RunInfo& info, const HostStat
   finish_writing(file);
 }
 
-/// Makes the file's contents durable before it is renamed into place.
-void sync_file(const std::string& path) {
-  const int fd = ::open(path.c_str(), O_RDONLY);
-  if (fd < 0) fail("cannot reopen '" + path + "': " + std::strerror(errno));
-  const bool synced = ::fsync(fd) == 0;
-  const int error = errno;
-  ::close(fd);
-  if (!synced) fail("cannot sync '" + path + "': " + std::strerror(error));
-}
-
-/// Makes the rename durable; best effort (some file systems refuse fsync on a directory).
-void sync_directory_of(const std::string& path) {
-  const std::size_t slash = path.rfind('/');
-  const std::string dir = slash == std::string::npos ? "." : slash == 0 ? "/" : path.substr(0, slash);
-  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
-  if (fd < 0) return;
-  ::fsync(fd);
-  ::close(fd);
-}
-
 }  // namespace
 
 // ---- the interface ------------------------------------------------------------------------------
@@ -669,17 +650,9 @@ void create_trajectory(const std::string& path, const RunInfo& info, const HostS
       fail("N = " + std::to_string(info.N) + " but the initial state has " +
            std::to_string(initial.size()) + " swimmers");
 
-    const std::string temporary = path + ".tmp-" + std::to_string(::getpid());
-    try {
+    detail::write_atomically(path, [&](const std::string& temporary) {
       write_new_file(temporary, info, initial, polarization);
-      sync_file(temporary);
-      if (::rename(temporary.c_str(), path.c_str()) != 0)
-        fail("cannot rename '" + temporary + "' to it: " + std::strerror(errno));
-    } catch (...) {
-      ::unlink(temporary.c_str());
-      throw;
-    }
-    sync_directory_of(path);
+    });
   });
 }
 
@@ -715,32 +688,40 @@ void write_checkpoint(const std::string& path, const Checkpoint& checkpoint) {
   });
 }
 
+namespace {
+
+/// Checks format and format_version and reads the root attributes of an open file.
+RunInfo read_info(hid_t file) {
+  const Id root = open_group(file, "/");
+  if (H5Aexists(root.get(), "format") <= 0) fail("not a shoal trajectory (no 'format' attribute)");
+  const std::string format = read_string(root.get(), "format");
+  if (format != trajectory_format)
+    fail("not a shoal trajectory (format is '" + format + "', not '" + trajectory_format + "')");
+  const std::int64_t version = read_int64(root.get(), "format_version");
+  if (version != trajectory_format_version)
+    fail("format_version " + std::to_string(version) + " is not supported (this shoal reads " +
+         std::to_string(trajectory_format_version) + ")");
+  RunInfo info;
+  info.N = read_int64(root.get(), "N");
+  info.params.I_a = read_double(root.get(), "I_a");
+  info.params.I_n = read_double(root.get(), "I_n");
+  info.params.I_f = read_double(root.get(), "I_f");
+  info.params.gamma = read_double(root.get(), "gamma");
+  info.params.dt = read_double(root.get(), "dt");
+  info.seed = read_uint64(root.get(), "seed");
+  info.shoal_version = read_string(root.get(), "shoal_version");
+  info.save_every = read_int64(root.get(), "save_every");
+  info.checkpoint_every = read_int64(root.get(), "checkpoint_every");
+  info.T = read_double(root.get(), "T");
+  return info;
+}
+
+}  // namespace
+
 RunInfo read_run_info(const std::string& path) {
   return guarded("read", path, [&] {
     const Id file = open_file(path, H5F_ACC_RDONLY);
-    const Id root = open_group(file.get(), "/");
-    if (H5Aexists(root.get(), "format") <= 0)
-      fail("not a shoal trajectory (no 'format' attribute)");
-    const std::string format = read_string(root.get(), "format");
-    if (format != trajectory_format)
-      fail("not a shoal trajectory (format is '" + format + "', not '" + trajectory_format + "')");
-    const std::int64_t version = read_int64(root.get(), "format_version");
-    if (version != trajectory_format_version)
-      fail("format_version " + std::to_string(version) + " is not supported (this shoal reads " +
-           std::to_string(trajectory_format_version) + ")");
-    RunInfo info;
-    info.N = read_int64(root.get(), "N");
-    info.params.I_a = read_double(root.get(), "I_a");
-    info.params.I_n = read_double(root.get(), "I_n");
-    info.params.I_f = read_double(root.get(), "I_f");
-    info.params.gamma = read_double(root.get(), "gamma");
-    info.params.dt = read_double(root.get(), "dt");
-    info.seed = read_uint64(root.get(), "seed");
-    info.shoal_version = read_string(root.get(), "shoal_version");
-    info.save_every = read_int64(root.get(), "save_every");
-    info.checkpoint_every = read_int64(root.get(), "checkpoint_every");
-    info.T = read_double(root.get(), "T");
-    return info;
+    return read_info(file.get());
   });
 }
 
@@ -820,6 +801,68 @@ HostState read_last_frame(const std::string& path) {
       state.time =
           read_element<double>(frames[time_index], frames_path("time"), H5T_NATIVE_DOUBLE, last);
     return state;
+  });
+}
+
+struct TrajectoryReader::Impl {
+  std::string path;
+  Id file;
+  RunInfo info;
+  Frames frames;
+  hsize_t stored = 0;
+};
+
+TrajectoryReader::TrajectoryReader(const std::string& path) : impl_(std::make_unique<Impl>()) {
+  impl_->path = path;
+  guarded("read", path, [&] {
+    impl_->file = open_file(path, H5F_ACC_RDONLY);
+    impl_->info = read_info(impl_->file.get());
+    impl_->frames = open_frames(impl_->file.get());
+    impl_->stored = extent(impl_->frames[x_index], frames_path("x"))[0];
+    if (static_cast<std::int64_t>(impl_->frames.swimmers) != impl_->info.N)
+      fail("its frames have " + std::to_string(impl_->frames.swimmers) +
+           " swimmers but its attribute N is " + std::to_string(impl_->info.N));
+  });
+}
+
+TrajectoryReader::~TrajectoryReader() = default;
+TrajectoryReader::TrajectoryReader(TrajectoryReader&&) noexcept = default;
+TrajectoryReader& TrajectoryReader::operator=(TrajectoryReader&&) noexcept = default;
+
+const std::string& TrajectoryReader::path() const { return impl_->path; }
+const RunInfo& TrajectoryReader::info() const { return impl_->info; }
+std::int64_t TrajectoryReader::frame_count() const {
+  return static_cast<std::int64_t>(impl_->frames.count);
+}
+std::int64_t TrajectoryReader::stored_frames() const {
+  return static_cast<std::int64_t>(impl_->stored);
+}
+
+HostState TrajectoryReader::frame(std::int64_t index) const {
+  return guarded("read", impl_->path, [&] {
+    const Frames& frames = impl_->frames;
+    if (index < 0 || static_cast<hsize_t>(index) >= frames.count)
+      fail("no complete frame " + std::to_string(index) + " (it has " +
+           std::to_string(frames.count) + ")");
+    const auto row = static_cast<hsize_t>(index);
+    HostState state;
+    const auto values = coordinates(state);
+    for (std::size_t c = 0; c < values.size(); ++c)
+      *values[c] =
+          read_row(frames[x_index + c], frames_path(coordinate_names[c]), row, frames.swimmers);
+    state.step =
+        read_element<std::int64_t>(frames[step_index], frames_path("step"), H5T_NATIVE_INT64, row);
+    state.time =
+        read_element<double>(frames[time_index], frames_path("time"), H5T_NATIVE_DOUBLE, row);
+    return state;
+  });
+}
+
+std::vector<double> TrajectoryReader::times() const {
+  return guarded("read", impl_->path, [&] {
+    std::vector<double> t = read_all_1d(impl_->frames[time_index], frames_path("time"));
+    t.resize(impl_->frames.count);
+    return t;
   });
 }
 

@@ -10,6 +10,7 @@
 /// between, and it is written through a file driver that orders HDF5's metadata writes
 /// (src/ordered_file_driver.cpp), so that a run killed at any moment leaves a readable file.
 #include <cstdint>
+#include <memory>
 #include <stdexcept>
 #include <string>
 
@@ -74,5 +75,30 @@ void set_end_time(const std::string& path, double T);
 /// The last complete frame, for --init. Needs only /frames/x, /frames/y, /frames/theta (step and
 /// time are read when present). Throws TrajectoryError on a missing or malformed file.
 HostState read_last_frame(const std::string& path);
+
+/// \brief Reads a trajectory frame by frame, read-only (the analyses): the file is opened once,
+/// checked as read_run_info does, and never written.
+class TrajectoryReader {
+ public:
+  explicit TrajectoryReader(const std::string& path);  // throws TrajectoryError
+  ~TrajectoryReader();
+  TrajectoryReader(TrajectoryReader&&) noexcept;
+  TrajectoryReader& operator=(TrajectoryReader&&) noexcept;
+
+  const std::string& path() const;
+  const RunInfo& info() const;
+  /// Complete frames (as count_frames), and the length of the datasets, larger when a killed
+  /// append left a last frame incomplete.
+  std::int64_t frame_count() const;
+  std::int64_t stored_frames() const;
+  /// Frame `index` < frame_count(): step, time, x, y, theta. Throws TrajectoryError.
+  HostState frame(std::int64_t index) const;
+  /// /frames/time of the complete frames.
+  std::vector<double> times() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace shoal
