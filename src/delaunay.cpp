@@ -71,7 +71,7 @@ DelaunayNeighbours& DelaunayNeighbours::operator=(DelaunayNeighbours&&) noexcept
 
 void DelaunayNeighbours::build(Kokkos::View<const double*, Kokkos::HostSpace> x,
                                Kokkos::View<const double*, Kokkos::HostSpace> y,
-                               NeighbourGraph<Kokkos::HostSpace>& graph) {
+                               NeighbourGraph<Kokkos::HostSpace>& graph, NeighbourEdges edges) {
   if (x.extent(0) != y.extent(0))
     throw std::invalid_argument("DelaunayNeighbours::build: x and y differ in length");
   const int n = static_cast<int>(x.extent(0));
@@ -95,6 +95,15 @@ void DelaunayNeighbours::build(Kokkos::View<const double*, Kokkos::HostSpace> x,
   for (auto e = m.dt.finite_edges_begin(); e != m.dt.finite_edges_end(); ++e) {
     const auto face = e->first;
     const int k = e->second;
+    if (edges == NeighbourEdges::voronoi && m.dt.dimension() == 2) {
+      // The dual Voronoi edge has zero length when the vertex across the edge lies on this
+      // face's circumcircle (exact predicate). Hull edges have an infinite dual: always kept.
+      const auto across = face->neighbor(k);
+      if (!m.dt.is_infinite(face) && !m.dt.is_infinite(across) &&
+          m.dt.side_of_oriented_circle(face, across->vertex(across->index(face))->point()) ==
+              CGAL::ON_ORIENTED_BOUNDARY)
+        continue;
+    }
     m.edges.emplace_back(face->vertex(Triangulation::cw(k))->info(),
                          face->vertex(Triangulation::ccw(k))->info());
   }

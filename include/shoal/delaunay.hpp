@@ -15,6 +15,13 @@ struct CoincidentSwimmers : std::runtime_error {
   int first, second;
 };
 
+/// Which edges of the triangulation make the neighbour graph. Where four or more swimmers lie on
+/// one circle (a lattice) the Delaunay triangulation picks some diagonals arbitrarily; their
+/// Voronoi cells touch in a single point. `delaunay` keeps every edge (the simulation: such ties
+/// have probability zero there), `voronoi` keeps only pairs whose cells share an edge of positive
+/// length (the analyses' VND, exact on lattices).
+enum class NeighbourEdges { delaunay, voronoi };
+
 /// \brief The Voronoi neighbours of a school: CGAL's 2D Delaunay triangulation of all positions
 /// (exact predicates, range insertion with the swimmer index as vertex info), turned into CSR.
 /// Fewer than three swimmers or a collinear school give the chain of sorted points.
@@ -31,7 +38,8 @@ class DelaunayNeighbours {
   /// infinite (CGAL's predicates are undefined there).
   void build(Kokkos::View<const double*, Kokkos::HostSpace> x,
              Kokkos::View<const double*, Kokkos::HostSpace> y,
-             NeighbourGraph<Kokkos::HostSpace>& graph);
+             NeighbourGraph<Kokkos::HostSpace>& graph,
+             NeighbourEdges edges = NeighbourEdges::delaunay);
 
  private:
   struct Impl;
