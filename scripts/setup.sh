@@ -20,7 +20,7 @@ sudo=""
 packages=(build-essential cmake ninja-build pkg-config
   libcgal-dev libgmp-dev libmpfr-dev libboost-dev libeigen3-dev
   libhdf5-dev hdf5-tools libgtest-dev libgmock-dev libbenchmark-dev
-  libcli11-dev libtomlplusplus-dev nlohmann-json3-dev)
+  libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libfftw3-dev)
 
 missing=()
 for p in "${packages[@]}"; do

@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 #include <Kokkos_Core.hpp>
 
+#include "shoal/analysis/analyze.hpp"
 #include "shoal/run.hpp"
 #include "shoal/version.hpp"
 
@@ -40,6 +41,34 @@ void add_run_options(CLI::App& run, RunOptions& o) {
   run.add_option("--backend", o.backend, "execution space: default, serial, openmp, cuda")
       ->capture_default_str();
   run.add_flag("--quiet", o.quiet, "no progress display");
+}
+
+void add_analyze_options(CLI::App& a, analysis::AnalyzeOptions& o) {
+  a.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+  a.add_option("input", o.input, "trajectory file written by shoal run")->required();
+  a.add_option("--out", o.out, "analysis file to write (default: RUN.analysis.h5)");
+  a.add_option("--json", o.json, "summary to write (default: RUN.summary.json)");
+  a.add_option("--from", o.from, "analyse the frames from this time on (default: the first)");
+  a.add_option("--to", o.to, "... up to this time (default: the last complete frame)");
+  a.add_option("--every", o.every, "every K-th frame of that window")->capture_default_str();
+  a.add_flag("--overwrite", o.overwrite, "replace existing --out and --json files");
+  a.add_flag("--quiet", o.quiet, "no progress display");
+  a.add_flag("!--no-clusters", o.clusters, "skip HDBSCAN");
+  a.add_option("--min-cluster-size", o.hdbscan.min_cluster_size, "HDBSCAN min_cluster_size")
+      ->capture_default_str();
+  a.add_option("--min-samples", o.hdbscan.min_samples,
+               "HDBSCAN min_samples, counting the point itself (0: the min cluster size)")
+      ->capture_default_str();
+  a.add_option("--allow-single-cluster", o.hdbscan.allow_single_cluster,
+               "let one cluster hold the whole school (true|false; scikit-learn: false)")
+      ->capture_default_str();
+  a.add_flag("!--no-correlation", o.correlation, "skip the correlation functions C(r)");
+  a.add_option("--corr-bin-width", o.corr_bin_width, "bin width of C(r)")->capture_default_str();
+  a.add_option("--corr-min-polarization", o.corr_min_polarization,
+               "clusters more polarized than this get C(r) and enter the xi(L) fit")
+      ->capture_default_str();
+  a.add_option("--corr-min-size", o.corr_min_size, "... and at least this many fish")
+      ->capture_default_str();
 }
 
 /// Splits Kokkos's own options (--kokkos-...) from ours.
@@ -107,6 +136,10 @@ int main_cli(int argc, char** argv) {
   RunOptions options;
   CLI::App* run_cmd = app.add_subcommand("run", "simulate a school and write its trajectory");
   add_run_options(*run_cmd, options);
+  analysis::AnalyzeOptions analyze_options;
+  CLI::App* analyze_cmd =
+      app.add_subcommand("analyze", "measure a trajectory: the paper's analyses, to HDF5 and JSON");
+  add_analyze_options(*analyze_cmd, analyze_options);
 
   try {
     ours = with_config(ours, *run_cmd);
@@ -125,7 +158,7 @@ int main_cli(int argc, char** argv) {
     std::fprintf(stderr, "shoal: error: %s\n", e.what());
     return 2;
   }
-  if (!run_cmd->parsed()) {
+  if (!run_cmd->parsed() && !analyze_cmd->parsed()) {
     std::cout << app.help();
     return 0;
   }
@@ -142,13 +175,13 @@ int main_cli(int argc, char** argv) {
   options.given_T = run_cmd->count("--T") > 0;
 
   try {
-    validate_options(options);
+    if (run_cmd->parsed()) validate_options(options);
     std::vector<char*> kargv;
     for (auto& a : kokkos) kargv.push_back(a.data());
     int kargc = int(kargv.size());
     kargv.push_back(nullptr);
     Kokkos::ScopeGuard guard(kargc, kargv.data());
-    return run(options);
+    return run_cmd->parsed() ? run(options) : analysis::analyze(analyze_options);
   } catch (const UsageError& e) {
     std::fprintf(stderr, "shoal: error: %s\n", e.what());
     return 2;

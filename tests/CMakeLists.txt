@@ -3,8 +3,8 @@ find_package(nlohmann_json REQUIRED CONFIG)
 
 # Kernel tests are written once against SHOAL_TEST_SPACE and compiled once per enabled backend
 # (one generated translation unit per topic and backend). Host-only tests are compiled once.
-set(shoal_backend_topics flow vision update observables simulation reference)
-set(shoal_host_topics delaunay trajectory random hdbscan)
+set(shoal_backend_topics flow vision update observables simulation reference correlation)
+set(shoal_host_topics delaunay trajectory random hdbscan analysis)
 
 set(shoal_backends)
 kokkos_check(DEVICES Serial RETURN_VALUE has_serial)
@@ -71,5 +71,12 @@ add_executable(shoal_cli_tests test_cli.cpp)
 target_link_libraries(shoal_cli_tests PRIVATE shoal_io HDF5::HDF5 GTest::gtest_main)
 target_compile_definitions(shoal_cli_tests PRIVATE SHOAL_EXECUTABLE="$<TARGET_FILE:shoal>")
 add_dependencies(shoal_cli_tests shoal)
+add_executable(shoal_cli_analyze_tests test_cli_analyze.cpp)
+target_link_libraries(shoal_cli_analyze_tests PRIVATE shoal_io HDF5::HDF5 GTest::gtest_main
+                      nlohmann_json::nlohmann_json)
+target_compile_definitions(shoal_cli_analyze_tests PRIVATE SHOAL_EXECUTABLE="$<TARGET_FILE:shoal>")
+add_dependencies(shoal_cli_analyze_tests shoal)
 add_test(NAME cli COMMAND shoal_cli_tests)
+add_test(NAME cli.analyze COMMAND shoal_cli_analyze_tests)
+set_tests_properties(cli.analyze PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false" LABELS cli TIMEOUT 900)
 set_tests_properties(cli PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false" LABELS cli TIMEOUT 900)

@@ -1,0 +1,43 @@
+#pragma once
+/// `shoal analyze`: the paper's measurements of one trajectory (MODEL.md §4), written beside it as
+/// an HDF5 file and a JSON summary.
+#include <cstdint>
+#include <limits>
+#include <string>
+
+#include "shoal/analysis/hdbscan.hpp"
+
+namespace shoal::analysis {
+
+struct AnalyzeOptions {
+  std::string input;
+  std::string out;   // empty: RUN.analysis.h5 beside RUN.h5
+  std::string json;  // empty: RUN.summary.json beside RUN.h5
+  double from = -std::numeric_limits<double>::infinity();  // the frames with from <= t <= to
+  double to = std::numeric_limits<double>::infinity();
+  std::int64_t every = 1;  // every K-th of those frames
+  bool overwrite = false, quiet = false;
+
+  bool clusters = true;  // HDBSCAN per frame
+  // scikit-learn's defaults, except allow_single_cluster: a cohesive school is one cluster
+  // (scikit-learn's default would always split it).
+  HdbscanOptions hdbscan{5, 0, true};
+
+  bool correlation = true;        // C(r) per frame, whole school and polarized clusters
+  double corr_bin_width = 0.5;    // bin width of C(r), in the model's length unit
+  double corr_min_polarization = 0.9;  // clusters with P above this enter the xi(L) fit
+  int corr_min_size = 20;         // ... and at least this many fish
+
+  double last_fraction = 0.8;     // the window of polarization_mean_last80
+  double max_frequency = 0.5;     // frequencies above it are discarded (the paper's 0.5)
+};
+
+/// RUN.h5 -> RUN.analysis.h5 and RUN.summary.json (a name without .h5 gets the suffix added).
+std::string default_analysis_path(const std::string& input);
+std::string default_summary_path(const std::string& input);
+
+/// Analyses options.input. Returns 0. Throws shoal::UsageError (exit status 2) for bad options or
+/// a bad input file, before any output file is made; the input is opened read-only.
+int analyze(const AnalyzeOptions& options);
+
+}  // namespace shoal::analysis

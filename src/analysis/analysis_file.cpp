@@ -1,0 +1,169 @@
+#include "analysis_file.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <map>
+#include <stdexcept>
+
+#include "../atomic_file.hpp"
+#include "../hdf5_support.hpp"
+
+namespace shoal::analysis {
+
+using detail::check;
+using detail::checked;
+using detail::Id;
+
+namespace {
+
+/// A link creation list that makes the groups on a dataset's path.
+Id intermediate_groups() {
+  Id list = checked(H5Pcreate(H5P_LINK_CREATE), H5Pclose, "cannot make a property list");
+  check(H5Pset_create_intermediate_group(list.get(), 1), "cannot set intermediate groups");
+  return list;
+}
+
+Id simple_space(std::initializer_list<hsize_t> dims) {
+  const std::vector<hsize_t> d(dims);
+  return checked(H5Screate_simple(int(d.size()), d.data(), nullptr), H5Sclose,
+                 "cannot make a dataspace");
+}
+
+}  // namespace
+
+struct AnalysisFile::Impl {
+  std::string path, temporary;
+  Id file;
+  std::map<std::string, Id> matrices;  // the row-by-row datasets, open until commit
+  bool committed = false;
+
+  void create_dataset(const std::string& name, hid_t type, const Id& space, const void* data,
+                      hid_t mem_type) {
+    const Id links = intermediate_groups();
+    const Id set = checked(H5Dcreate2(file.get(), name.c_str(), type, space.get(), links.get(),
+                                      H5P_DEFAULT, H5P_DEFAULT),
+                           H5Dclose, "cannot create " + name);
+    check(H5Dwrite(set.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data),
+          "cannot write " + name);
+  }
+
+  template <class T>
+  void attribute(const std::string& object, const std::string& name, hid_t type,
+                 const T* value) {
+    const Id space = checked(H5Screate(H5S_SCALAR), H5Sclose, "cannot make a dataspace");
+    const Id target = checked(H5Oopen(file.get(), object.c_str(), H5P_DEFAULT), H5Oclose,
+                              "no object " + object);
+    const Id a = checked(H5Acreate2(target.get(), name.c_str(), type, space.get(), H5P_DEFAULT,
+                                    H5P_DEFAULT),
+                         H5Aclose, "cannot create attribute " + name + " of " + object);
+    check(H5Awrite(a.get(), type, value), "cannot write attribute " + name);
+  }
+};
+
+AnalysisFile::AnalysisFile(const std::string& path) : impl_(std::make_unique<Impl>()) {
+  impl_->path = path;
+  impl_->temporary = detail::temporary_path(path);
+  const hid_t file =
+      H5Fcreate(impl_->temporary.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  if (file < 0) throw std::runtime_error("cannot create '" + impl_->temporary + "'");
+  impl_->file = Id(file, H5Fclose);
+}
+
+AnalysisFile::~AnalysisFile() {
+  if (!impl_->committed) {
+    impl_->matrices.clear();
+    impl_->file.close();
+    ::unlink(impl_->temporary.c_str());
+  }
+}
+
+void AnalysisFile::write(const std::string& name, const std::vector<double>& values) {
+  impl_->create_dataset(name, H5T_IEEE_F64LE, simple_space({values.size()}), values.data(),
+                        H5T_NATIVE_DOUBLE);
+}
+
+void AnalysisFile::write(const std::string& name, const std::vector<std::int64_t>& values) {
+  impl_->create_dataset(name, H5T_STD_I64LE, simple_space({values.size()}), values.data(),
+                        H5T_NATIVE_INT64);
+}
+
+void AnalysisFile::write(const std::string& name, const std::vector<double>& values,
+                         std::size_t rows, std::size_t cols) {
+  if (values.size() != rows * cols) throw std::invalid_argument(name + ": size is not rows x cols");
+  impl_->create_dataset(name, H5T_IEEE_F64LE, simple_space({rows, cols}), values.data(),
+                        H5T_NATIVE_DOUBLE);
+}
+
+void AnalysisFile::create_int_matrix(const std::string& name, std::size_t rows, std::size_t cols) {
+  const Id links = intermediate_groups();
+  const Id space = simple_space({rows, cols});
+  const Id dcpl = checked(H5Pcreate(H5P_DATASET_CREATE), H5Pclose, "cannot make a property list");
+  if (rows > 0 && cols > 0) {
+    const hsize_t chunk[2] = {1, cols};
+    check(H5Pset_chunk(dcpl.get(), 2, chunk), "cannot chunk " + name);
+    check(H5Pset_deflate(dcpl.get(), 1), "cannot compress " + name);
+  }
+  impl_->matrices[name] =
+      checked(H5Dcreate2(impl_->file.get(), name.c_str(), H5T_STD_I32LE, space.get(), links.get(),
+                         dcpl.get(), H5P_DEFAULT),
+              H5Dclose, "cannot create " + name);
+}
+
+void AnalysisFile::write_row(const std::string& name, std::size_t row,
+                             const std::vector<int>& values) {
+  const Id& set = impl_->matrices.at(name);
+  const Id file_space = checked(H5Dget_space(set.get()), H5Sclose, "cannot read " + name);
+  const hsize_t start[2] = {row, 0}, count[2] = {1, values.size()};
+  check(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start, nullptr, count, nullptr),
+        "cannot select a row of " + name);
+  const Id memory = simple_space({values.size()});
+  check(H5Dwrite(set.get(), H5T_NATIVE_INT, memory.get(), file_space.get(), H5P_DEFAULT,
+                 values.data()),
+        "cannot write a row of " + name);
+}
+
+void AnalysisFile::attribute(const std::string& object, const std::string& name, double value) {
+  impl_->attribute(object, name, H5T_NATIVE_DOUBLE, &value);
+}
+
+void AnalysisFile::attribute(const std::string& object, const std::string& name,
+                             std::int64_t value) {
+  impl_->attribute(object, name, H5T_NATIVE_INT64, &value);
+}
+
+void AnalysisFile::attribute(const std::string& object, const std::string& name,
+                             const std::string& value) {
+  const Id type = checked(H5Tcopy(H5T_C_S1), H5Tclose, "cannot make a string type");
+  check(H5Tset_size(type.get(), value.size() + 1), "cannot size a string type");
+  impl_->attribute(object, name, type.get(), value.c_str());
+}
+
+void AnalysisFile::commit() {
+  impl_->matrices.clear();
+  if (!impl_->file.close()) throw std::runtime_error("cannot finish '" + impl_->temporary + "'");
+  try {
+    detail::write_atomically(impl_->path, [](const std::string&) {});
+  } catch (const detail::Problem& problem) {
+    throw std::runtime_error("cannot write '" + impl_->path + "': " + problem.what());
+  }
+  impl_->committed = true;
+}
+
+void write_text_file(const std::string& path, const std::string& text) {
+  try {
+    detail::write_atomically(path, [&](const std::string& temporary) {
+      std::FILE* f = std::fopen(temporary.c_str(), "w");
+      if (f == nullptr) detail::fail("cannot create '" + temporary + "': " + std::strerror(errno));
+      const bool written = std::fwrite(text.data(), 1, text.size(), f) == text.size();
+      if (std::fclose(f) != 0 || !written) detail::fail("cannot write '" + temporary + "'");
+    });
+  } catch (const detail::Problem& problem) {
+    throw std::runtime_error("cannot write '" + path + "': " + problem.what());
+  }
+}
+
+}  // namespace shoal::analysis

@@ -1,0 +1,45 @@
+#pragma once
+// The analysis file (HDF5), written under a temporary name and renamed into place by commit(), so
+// that a file at the final path is always complete. Host code only.
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace shoal::analysis {
+
+class AnalysisFile {
+ public:
+  /// Creates the temporary file beside path. Throws std::runtime_error naming the file.
+  explicit AnalysisFile(const std::string& path);
+  ~AnalysisFile();  // removes the temporary file unless committed
+  AnalysisFile(const AnalysisFile&) = delete;
+  AnalysisFile& operator=(const AnalysisFile&) = delete;
+
+  /// Datasets by absolute name ("/series/polarization"); groups on the way are created.
+  void write(const std::string& name, const std::vector<double>& values);
+  void write(const std::string& name, const std::vector<std::int64_t>& values);
+  /// A rows x cols matrix, row-major.
+  void write(const std::string& name, const std::vector<double>& values, std::size_t rows,
+             std::size_t cols);
+  /// A rows x cols int32 matrix (chunked by row, compressed) filled one row at a time.
+  void create_int_matrix(const std::string& name, std::size_t rows, std::size_t cols);
+  void write_row(const std::string& name, std::size_t row, const std::vector<int>& values);
+
+  /// Attributes of an object ("/" or a dataset or group written before).
+  void attribute(const std::string& object, const std::string& name, double value);
+  void attribute(const std::string& object, const std::string& name, std::int64_t value);
+  void attribute(const std::string& object, const std::string& name, const std::string& value);
+
+  /// Closes, syncs and renames the file into place.
+  void commit();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Writes text to path atomically (the JSON summary).
+void write_text_file(const std::string& path, const std::string& text);
+
+}  // namespace shoal::analysis

@@ -1,0 +1,511 @@
+#include "shoal/analysis/analyze.hpp"
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <vector>
+
+#include <Kokkos_Core.hpp>
+#include <nlohmann/json.hpp>
+
+#include "analysis_file.hpp"
+#include "kernels/flow.hpp"
+#include "kernels/update.hpp"
+#include "shoal/analysis/correlation.hpp"
+#include "shoal/analysis/school_measures.hpp"
+#include "shoal/analysis/time_series.hpp"
+#include "shoal/delaunay.hpp"
+#include "shoal/run.hpp"
+#include "shoal/trajectory.hpp"
+#include "shoal/version.hpp"
+
+namespace shoal::analysis {
+
+namespace {
+
+constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+constexpr const char* analysis_format = "shoal-analysis";
+constexpr std::int64_t analysis_format_version = 1;
+
+std::string without_h5(const std::string& path) {
+  const std::string suffix = ".h5";
+  if (path.size() > suffix.size() && path.compare(path.size() - suffix.size(), suffix.size(),
+                                                  suffix) == 0)
+    return path.substr(0, path.size() - suffix.size());
+  return path;
+}
+
+bool exists(const std::string& path) {
+  struct stat info {};
+  return ::lstat(path.c_str(), &info) == 0;
+}
+
+std::string number(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", v);
+  return text;
+}
+
+void validate(const AnalyzeOptions& o) {
+  if (o.input.empty()) throw UsageError("no trajectory given (shoal analyze RUN.h5)");
+  if (std::isnan(o.from) || std::isnan(o.to)) throw UsageError("--from and --to must be numbers");
+  if (o.from > o.to)
+    throw UsageError("--from " + number(o.from) + " is past --to " + number(o.to) +
+                     ": the window is empty");
+  if (o.every < 1) throw UsageError("--every must be at least 1 (got " + std::to_string(o.every) + ")");
+  if (o.hdbscan.min_cluster_size < 2)
+    throw UsageError("--min-cluster-size must be at least 2 (got " +
+                     std::to_string(o.hdbscan.min_cluster_size) + ")");
+  if (o.hdbscan.min_samples < 0)
+    throw UsageError("--min-samples must be at least 1, or 0 for the minimum cluster size (got " +
+                     std::to_string(o.hdbscan.min_samples) + ")");
+  if (!(o.corr_bin_width > 0.0) || !std::isfinite(o.corr_bin_width))
+    throw UsageError("--corr-bin-width must be positive (got " + number(o.corr_bin_width) + ")");
+  if (!(o.corr_min_polarization >= 0.0 && o.corr_min_polarization <= 1.0))
+    throw UsageError("--corr-min-polarization must be in [0, 1]");
+  if (o.corr_min_size < 2) throw UsageError("--corr-min-size must be at least 2");
+}
+
+/// v_i = p_i + U_i, the actual velocity, with U from the core's flow kernel (on the default
+/// execution space) for this frame.
+struct Velocities {
+  std::vector<double> x, y;
+};
+
+Velocities actual_velocities(const HostState& s, double I_f) {
+  using Space = Kokkos::DefaultExecutionSpace;
+  using Memory = Space::memory_space;
+  using View = Kokkos::View<double*, Memory>;
+  const std::size_t n = s.size();
+  auto to_device = [](const char* label, const std::vector<double>& values) {
+    View v(Kokkos::view_alloc(Kokkos::WithoutInitializing, std::string(label)), values.size());
+    Kokkos::deep_copy(v, Kokkos::View<const double*, Kokkos::HostSpace, Kokkos::MemoryUnmanaged>(
+                             values.data(), values.size()));
+    return v;
+  };
+  const Space space;
+  const View x = to_device("shoal::analyze::x", s.x), y = to_device("shoal::analyze::y", s.y),
+             theta = to_device("shoal::analyze::theta", s.theta);
+  const View c("shoal::analyze::cos", n), sn("shoal::analyze::sin", n),
+      c_re("shoal::analyze::c_re", n), c_im("shoal::analyze::c_im", n);
+  FlowField<Memory> flow(n);
+  headings<Space, Memory>(space, theta, c, sn);
+  dipole_strengths<Space, Memory>(space, I_f, c, sn, c_re, c_im);
+  direct_flow<Space, Memory>(space, x, y, c_re, c_im, flow);
+  const auto u = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), flow.u);
+  const auto v = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), flow.v);
+  Velocities out{std::vector<double>(n), std::vector<double>(n)};
+  for (std::size_t i = 0; i < n; ++i) {
+    out.x[i] = std::cos(s.theta[i]) + u(i);
+    out.y[i] = std::sin(s.theta[i]) + v(i);
+  }
+  return out;
+}
+
+/// P = |sum p| / n and <v> over a group (all fish when members is empty).
+struct Motion {
+  double polarization = nan, vx = nan, vy = nan;
+  double speed() const { return std::hypot(vx, vy); }
+};
+
+Motion group_motion(const HostState& s, const Velocities& v, const std::vector<int>& members) {
+  const std::size_t n = members.empty() ? s.size() : members.size();
+  double px = 0, py = 0, vx = 0, vy = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t i = members.empty() ? k : std::size_t(members[k]);
+    px += std::cos(s.theta[i]);
+    py += std::sin(s.theta[i]);
+    vx += v.x[i];
+    vy += v.y[i];
+  }
+  if (n == 0) return {};
+  return {std::hypot(px, py) / double(n), vx / double(n), vy / double(n)};
+}
+
+/// C(r) of the velocity and of the speed fluctuations of a group about its own means, out to its
+/// group length; xi is C's zero crossing, xi_speed the exponential fit's length.
+struct Fluctuations {
+  Correlation velocity, speed;
+  double xi = nan, xi_speed = nan;
+};
+
+Fluctuations fluctuation_correlations(const HostState& s, const Velocities& v,
+                                      const std::vector<int>& members, const Motion& motion,
+                                      double group_length, double bin_width) {
+  const std::size_t n = members.empty() ? s.size() : members.size();
+  std::vector<double> x(n), y(n), dvx(n), dvy(n), ds(n);
+  double mean_speed = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t i = members.empty() ? k : std::size_t(members[k]);
+    x[k] = s.x[i];
+    y[k] = s.y[i];
+    dvx[k] = v.x[i] - motion.vx;
+    dvy[k] = v.y[i] - motion.vy;
+    ds[k] = std::hypot(v.x[i], v.y[i]);
+    mean_speed += ds[k];
+  }
+  mean_speed /= double(n);
+  for (double& d : ds) d -= mean_speed;
+  Fluctuations f;
+  const double range = group_length + bin_width;  // the farthest pair falls in the last bin
+  f.velocity = correlation_function(x, y, dvx, dvy, bin_width, range);
+  f.speed = correlation_function(x, y, ds, {}, bin_width, range);
+  f.xi = zero_crossing(f.velocity);
+  f.xi_speed = exponential_fit(f.speed).length;
+  return f;
+}
+
+/// One row per cluster per frame.
+struct ClusterTable {
+  std::vector<std::int64_t> frame, label, size;
+  std::vector<double> polarization, speed, heading, group_length, xi, xi_speed;
+};
+
+/// The per-frame series, in the order of the analysed frames.
+struct Series {
+  std::vector<std::int64_t> index, step, cluster_count;
+  std::vector<double> time, polarization, vx, vy, speed, cos_orientation, group_length, hull_area,
+      density, nnd, vnd, second_shell, xi, xi_speed;
+};
+
+/// Progress on stderr: a line that rewrites itself on a terminal, a line every 5 s otherwise.
+class Progress {
+ public:
+  Progress(bool quiet, std::size_t total)
+      : quiet_(quiet), tty_(isatty(STDERR_FILENO) != 0), total_(total) {}
+  void update(std::size_t done, double time) {
+    if (quiet_) return;
+    const double now = timer_.seconds();
+    if (done < total_ && now - shown_ < (tty_ ? 0.5 : 5.0)) return;
+    shown_ = now;
+    std::fprintf(stderr, "%sanalyze: frame %zu/%zu  t %.2f  %.1f s%s", tty_ ? "\r\033[K" : "",
+                 done, total_, time, now, tty_ && done < total_ ? "" : "\n");
+    std::fflush(stderr);
+  }
+
+ private:
+  bool quiet_, tty_;
+  std::size_t total_;
+  Kokkos::Timer timer_;
+  double shown_ = -1e300;
+};
+
+double mean_of(const std::vector<double>& v) {
+  double sum = 0;
+  std::size_t count = 0;
+  for (const double x : v)
+    if (std::isfinite(x)) {
+      sum += x;
+      ++count;
+    }
+  return count ? sum / double(count) : nan;
+}
+
+template <class T>
+std::vector<double> as_double(const std::vector<T>& v) {
+  return std::vector<double>(v.begin(), v.end());
+}
+
+/// Rows of unequal length as one matrix, padded with NaN.
+std::vector<double> padded(const std::vector<std::vector<double>>& rows, std::size_t cols) {
+  std::vector<double> m(rows.size() * cols, nan);
+  for (std::size_t r = 0; r < rows.size(); ++r)
+    std::copy(rows[r].begin(), rows[r].end(), m.begin() + std::ptrdiff_t(r * cols));
+  return m;
+}
+
+}  // namespace
+
+std::string default_analysis_path(const std::string& input) {
+  return without_h5(input) + ".analysis.h5";
+}
+std::string default_summary_path(const std::string& input) {
+  return without_h5(input) + ".summary.json";
+}
+
+int analyze(const AnalyzeOptions& o) {
+  validate(o);
+  const std::string out = o.out.empty() ? default_analysis_path(o.input) : o.out;
+  const std::string json_path = o.json.empty() ? default_summary_path(o.input) : o.json;
+  if (out == o.input || json_path == o.input)
+    throw UsageError("the output would replace the trajectory '" + o.input + "'");
+  if (out == json_path) throw UsageError("--out and --json name the same file '" + out + "'");
+  for (const std::string& path : {out, json_path})
+    if (!o.overwrite && exists(path))
+      throw UsageError("'" + path + "' exists; pass --overwrite to replace it");
+
+  std::unique_ptr<TrajectoryReader> reader;
+  try {
+    reader = std::make_unique<TrajectoryReader>(o.input);
+  } catch (const TrajectoryError& e) {
+    throw UsageError(e.what());
+  }
+  const RunInfo& info = reader->info();
+  const std::vector<double> times = reader->times();
+  if (times.empty()) throw UsageError("'" + o.input + "' has no complete frame");
+  if (o.from > info.T)
+    throw UsageError("--from " + number(o.from) + " is past the run's end T = " + number(info.T));
+  // A frame belongs to the window within a tenth of a step: times are sums of dt.
+  const double slack = 0.1 * info.params.dt;
+  std::vector<std::int64_t> window, selected;
+  for (std::size_t k = 0; k < times.size(); ++k)
+    if (times[k] >= o.from - slack && times[k] <= o.to + slack) window.push_back(std::int64_t(k));
+  for (std::size_t k = 0; k < window.size(); k += std::size_t(o.every)) selected.push_back(window[k]);
+  if (selected.empty())
+    throw UsageError("no complete frame of '" + o.input + "' lies in [" + number(o.from) + ", " +
+                     number(o.to) + "] (its frames span t = " + number(times.front()) + " to " +
+                     number(times.back()) + ")");
+  // A killed run: its last complete frame is short of T (or a torn frame follows it).
+  const bool run_complete = times.back() >= info.T - slack &&
+                            reader->stored_frames() == reader->frame_count();
+
+  const std::size_t frames = selected.size();
+  const std::size_t n = std::size_t(info.N);
+  AnalysisFile file(out);
+  if (o.clusters) file.create_int_matrix("/clusters/labels", frames, n);
+
+  Series series;
+  ClusterTable table;
+  std::vector<std::int64_t> cluster_offsets{0};
+  std::vector<std::vector<double>> corr_velocity, corr_speed;
+  std::vector<double> fit_length, fit_xi;  // the (L, xi) of every polarized group
+  DelaunayNeighbours delaunay;
+  NeighbourGraph<Kokkos::HostSpace> graph;
+  Progress progress(o.quiet, frames);
+
+  for (std::size_t f = 0; f < frames; ++f) {
+    const HostState s = reader->frame(selected[f]);
+    const Velocities v = actual_velocities(s, info.params.I_f);
+    const Motion school = group_motion(s, v, {});
+    const Hull hull = convex_hull(s.x, s.y);
+
+    Kokkos::View<const double*, Kokkos::HostSpace, Kokkos::MemoryUnmanaged> hx(s.x.data(), n),
+        hy(s.y.data(), n);
+    try {
+      delaunay.build(hx, hy, graph, NeighbourEdges::voronoi);
+    } catch (const std::exception& e) {
+      throw UsageError("frame " + std::to_string(selected[f]) + " of '" + o.input +
+                       "' cannot be triangulated: " + e.what());
+    }
+    const NeighbourDistances spacing = neighbour_distances(s.x, s.y, graph);
+
+    series.index.push_back(selected[f]);
+    series.step.push_back(s.step);
+    series.time.push_back(s.time);
+    series.polarization.push_back(school.polarization);
+    series.vx.push_back(school.vx);
+    series.vy.push_back(school.vy);
+    series.speed.push_back(school.speed());
+    series.cos_orientation.push_back(school.vx / school.speed());
+    series.group_length.push_back(hull.diameter);
+    series.hull_area.push_back(hull.area);
+    series.density.push_back(hull.area > 0 ? double(n) / hull.area : nan);
+    series.nnd.push_back(spacing.nnd);
+    series.vnd.push_back(spacing.vnd);
+    series.second_shell.push_back(spacing.second_shell);
+
+    if (o.correlation && n >= 2) {
+      const Fluctuations c =
+          fluctuation_correlations(s, v, {}, school, hull.diameter, o.corr_bin_width);
+      corr_velocity.push_back(c.velocity.c);
+      corr_speed.push_back(c.speed.c);
+      series.xi.push_back(c.xi);
+      series.xi_speed.push_back(c.xi_speed);
+      if (!o.clusters && school.polarization > o.corr_min_polarization && std::isfinite(c.xi)) {
+        fit_length.push_back(hull.diameter);
+        fit_xi.push_back(c.xi);
+      }
+    } else {
+      series.xi.push_back(nan);
+      series.xi_speed.push_back(nan);
+    }
+
+    if (o.clusters) {
+      const Clustering clustering = hdbscan(s.x, s.y, o.hdbscan);
+      file.write_row("/clusters/labels", f, clustering.labels);
+      series.cluster_count.push_back(clustering.count);
+      std::vector<std::vector<int>> members(std::size_t(clustering.count));
+      for (std::size_t i = 0; i < n; ++i)
+        if (clustering.labels[i] >= 0) members[std::size_t(clustering.labels[i])].push_back(int(i));
+      for (int c = 0; c < clustering.count; ++c) {
+        const std::vector<int>& m = members[std::size_t(c)];
+        const Motion motion = group_motion(s, v, m);
+        const double length = convex_hull(s.x, s.y, m).diameter;
+        double xi = nan, xi_speed = nan;
+        if (o.correlation && motion.polarization > o.corr_min_polarization &&
+            int(m.size()) >= o.corr_min_size) {
+          const Fluctuations fc =
+              fluctuation_correlations(s, v, m, motion, length, o.corr_bin_width);
+          xi = fc.xi;
+          xi_speed = fc.xi_speed;
+          if (std::isfinite(xi)) {
+            fit_length.push_back(length);
+            fit_xi.push_back(xi);
+          }
+        }
+        table.frame.push_back(std::int64_t(f));
+        table.label.push_back(c);
+        table.size.push_back(std::int64_t(m.size()));
+        table.polarization.push_back(motion.polarization);
+        table.speed.push_back(motion.speed());
+        table.heading.push_back(std::atan2(motion.vy, motion.vx));
+        table.group_length.push_back(length);
+        table.xi.push_back(xi);
+        table.xi_speed.push_back(xi_speed);
+      }
+      cluster_offsets.push_back(std::int64_t(table.frame.size()));
+    }
+    progress.update(f + 1, s.time);
+  }
+
+  // Over the run. The spectra need a uniform grid: the frames up to the first uneven spacing
+  // (a killed or extended run may end off the save grid).
+  const WindowStatistics p_stats = last_fraction_statistics(series.polarization, o.last_fraction);
+  const double spacing = frames >= 2 ? series.time[1] - series.time[0] : nan;
+  std::size_t uniform = std::min<std::size_t>(frames, 2);
+  while (uniform < frames &&
+         std::abs(series.time[uniform] - series.time[0] - double(uniform) * spacing) <=
+             1e-6 * spacing)
+    ++uniform;
+  const std::vector<double> p_uniform(series.polarization.begin(),
+                                      series.polarization.begin() + std::ptrdiff_t(uniform));
+  const std::vector<double> cos_uniform(series.cos_orientation.begin(),
+                                        series.cos_orientation.begin() + std::ptrdiff_t(uniform));
+  const std::vector<double> dpdt = derivative(p_uniform, spacing);
+  const double f_dpdt = dominant_frequency(dpdt, spacing, o.max_frequency);
+  const double f_cos = dominant_frequency(derivative(cos_uniform, spacing), spacing,
+                                          o.max_frequency);
+  const LinearFit xi_fit = linear_fit(fit_length, fit_xi);
+
+  nlohmann::ordered_json summary;
+  summary["format"] = "shoal-analysis-summary";
+  summary["format_version"] = analysis_format_version;
+  summary["source"] = o.input;
+  summary["analysis_file"] = out;
+  summary["shoal_version"] = version();
+  summary["N"] = info.N;
+  summary["frames_analysed"] = frames;
+  summary["first_time"] = series.time.front();
+  summary["last_time"] = series.time.back();
+  summary["run_complete"] = run_complete;
+  summary["run_T"] = info.T;
+  summary["last_complete_frame_time"] = times.back();
+  summary["polarization_mean_last80"] = p_stats.mean;
+  summary["polarization_std_last80"] = p_stats.std;
+  summary["frame_spacing"] = spacing;
+  summary["frames_in_spectrum"] = uniform;
+  summary["dominant_frequency_dPdt"] = f_dpdt;
+  summary["splitting_merging_time"] = 1.0 / f_dpdt;
+  summary["dominant_frequency_dcos_orientation_dt"] = f_cos;
+  summary["clusters_mean"] = o.clusters ? mean_of(as_double(series.cluster_count)) : nan;
+  summary["nnd_mean"] = mean_of(series.nnd);
+  summary["vnd_mean"] = mean_of(series.vnd);
+  summary["vnd_second_shell_mean"] = mean_of(series.second_shell);
+  summary["density_mean"] = mean_of(series.density);
+  summary["group_length_mean"] = mean_of(series.group_length);
+  summary["speed_mean"] = mean_of(series.speed);
+  if (o.correlation) {
+    summary["xi_mean"] = mean_of(series.xi);
+    summary["xi_speed_mean"] = mean_of(series.xi_speed);
+    summary["xi_vs_L_points"] = xi_fit.points;
+    summary["xi_vs_L_slope"] = xi_fit.slope;
+    summary["xi_vs_L_intercept"] = xi_fit.intercept;
+    summary["xi_vs_L_r2"] = xi_fit.r2;
+  }
+  nlohmann::ordered_json& options = summary["options"];
+  options["from"] = o.from;
+  options["to"] = o.to;
+  options["every"] = o.every;
+  options["clusters"] = o.clusters;
+  options["min_cluster_size"] = o.hdbscan.min_cluster_size;
+  options["min_samples"] = o.hdbscan.min_samples == 0 ? o.hdbscan.min_cluster_size
+                                                       : o.hdbscan.min_samples;
+  options["allow_single_cluster"] = o.hdbscan.allow_single_cluster;
+  options["correlation"] = o.correlation;
+  options["corr_bin_width"] = o.corr_bin_width;
+  options["corr_min_polarization"] = o.corr_min_polarization;
+  options["corr_min_size"] = o.corr_min_size;
+  options["last_fraction"] = o.last_fraction;
+  options["max_frequency"] = o.max_frequency;
+  options["density_area"] = "convex hull";
+
+  file.write("/frames/index", series.index);
+  file.write("/frames/step", series.step);
+  file.write("/frames/time", series.time);
+  file.write("/series/polarization", series.polarization);
+  file.write("/series/mean_velocity_x", series.vx);
+  file.write("/series/mean_velocity_y", series.vy);
+  file.write("/series/speed", series.speed);
+  file.write("/series/cos_orientation", series.cos_orientation);
+  file.write("/series/group_length", series.group_length);
+  file.write("/series/hull_area", series.hull_area);
+  file.write("/series/density", series.density);
+  file.write("/series/nnd", series.nnd);
+  file.write("/series/vnd", series.vnd);
+  file.write("/series/vnd_second_shell", series.second_shell);
+  file.write("/series/dPdt", dpdt);
+  if (o.correlation) {
+    file.write("/series/xi", series.xi);
+    file.write("/series/xi_speed", series.xi_speed);
+    std::size_t bins = 0;
+    for (const auto& row : corr_velocity) bins = std::max(bins, row.size());
+    std::vector<double> r(bins);
+    for (std::size_t b = 0; b < bins; ++b) r[b] = (double(b) + 0.5) * o.corr_bin_width;
+    file.write("/correlation/r", r);
+    file.write("/correlation/velocity", padded(corr_velocity, bins), corr_velocity.size(), bins);
+    file.write("/correlation/speed", padded(corr_speed, bins), corr_speed.size(), bins);
+  }
+  if (o.clusters) {
+    file.write("/series/cluster_count", series.cluster_count);
+    file.write("/clusters/offsets", cluster_offsets);
+    file.write("/clusters/table/frame", table.frame);
+    file.write("/clusters/table/label", table.label);
+    file.write("/clusters/table/size", table.size);
+    file.write("/clusters/table/polarization", table.polarization);
+    file.write("/clusters/table/speed", table.speed);
+    file.write("/clusters/table/heading", table.heading);
+    file.write("/clusters/table/group_length", table.group_length);
+    file.write("/clusters/table/xi", table.xi);
+    file.write("/clusters/table/xi_speed", table.xi_speed);
+    // The distributions over the run: frames per cluster count, clusters per size.
+    std::int64_t most = 0, largest = 0;
+    for (const auto c : series.cluster_count) most = std::max(most, c);
+    for (const auto c : table.size) largest = std::max(largest, c);
+    std::vector<std::int64_t> count_distribution(std::size_t(most) + 1, 0),
+        size_distribution(std::size_t(largest) + 1, 0);
+    for (const auto c : series.cluster_count) ++count_distribution[std::size_t(c)];
+    for (const auto c : table.size) ++size_distribution[std::size_t(c)];
+    file.write("/clusters/count_distribution", count_distribution);
+    file.write("/clusters/size_distribution", size_distribution);
+  }
+  file.attribute("/", "format", std::string(analysis_format));
+  file.attribute("/", "format_version", analysis_format_version);
+  // Every scalar of the summary, options included, as a root attribute of the same name.
+  auto attributes = [&](const nlohmann::ordered_json& object, const std::string& prefix) {
+    for (const auto& [key, value] : object.items()) {
+      if (key == "format" || key == "format_version" || value.is_object()) continue;
+      const std::string name = prefix + key;
+      if (value.is_string()) file.attribute("/", name, value.get<std::string>());
+      else if (value.is_boolean()) file.attribute("/", name, std::int64_t(value.get<bool>()));
+      else if (value.is_number_integer()) file.attribute("/", name, value.get<std::int64_t>());
+      else if (value.is_null()) file.attribute("/", name, nan);
+      else file.attribute("/", name, value.get<double>());
+    }
+  };
+  attributes(summary, "");
+  attributes(options, "option_");
+  file.commit();
+  write_text_file(json_path, summary.dump(2) + "\n");
+  if (!o.quiet)
+    std::fprintf(stderr, "analyze: %zu frames of %lld fish%s; wrote '%s' and '%s'\n", frames,
+                 static_cast<long long>(info.N),
+                 run_complete ? "" : " (the run was cut short: up to its last complete frame)",
+                 out.c_str(), json_path.c_str());
+  return 0;
+}
+
+}  // namespace shoal::analysis

@@ -1,0 +1,98 @@
+#include "shoal/analysis/school_measures.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/convex_hull_2.h>
+
+namespace shoal::analysis {
+
+namespace {
+using Point = CGAL::Exact_predicates_inexact_constructions_kernel::Point_2;
+}
+
+Hull convex_hull(const std::vector<double>& x, const std::vector<double>& y,
+                 const std::vector<int>& members) {
+  std::vector<Point> points;
+  if (members.empty()) {
+    for (std::size_t i = 0; i < x.size(); ++i) points.emplace_back(x[i], y[i]);
+  } else {
+    for (const int i : members) points.emplace_back(x[i], y[i]);
+  }
+  std::vector<Point> hull;
+  CGAL::convex_hull_2(points.begin(), points.end(), std::back_inserter(hull));
+  Hull h;
+  const std::size_t m = hull.size();
+  for (std::size_t a = 0; a < m; ++a) {  // the shoelace formula, counterclockwise vertices
+    const Point& p = hull[a];
+    const Point& q = hull[(a + 1) % m];
+    h.area += 0.5 * (p.x() * q.y() - q.x() * p.y());
+  }
+  // All pairs of hull vertices: a school's hull has O(sqrt N) of them at most in practice.
+  for (std::size_t a = 0; a < m; ++a)
+    for (std::size_t b = a + 1; b < m; ++b)
+      h.diameter = std::max(h.diameter, std::hypot(hull[a].x() - hull[b].x(),
+                                                   hull[a].y() - hull[b].y()));
+  return h;
+}
+
+PerFishDistances per_fish_neighbour_distances(const std::vector<double>& x,
+                                              const std::vector<double>& y,
+                                              const NeighbourGraph<Kokkos::HostSpace>& graph) {
+  const int n = static_cast<int>(x.size());
+  const int* offsets = graph.offsets.data();
+  const int* indices = graph.indices.data();
+  auto distance = [&](int i, int j) { return std::hypot(x[i] - x[j], y[i] - y[j]); };
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  PerFishDistances d{std::vector<double>(n, nan), std::vector<double>(n, nan),
+                     std::vector<double>(n, nan)};
+  std::vector<int> mark(n, -1);  // mark[k] == i: k is i, in its first shell, or already counted
+  for (int i = 0; i < n; ++i) {
+    const int begin = offsets[i], end = offsets[i + 1];
+    if (begin == end) continue;
+    double nearest = std::numeric_limits<double>::infinity(), sum = 0;
+    mark[i] = i;
+    for (int e = begin; e < end; ++e) {
+      const double r = distance(i, indices[e]);
+      nearest = std::min(nearest, r);
+      sum += r;
+      mark[indices[e]] = i;
+    }
+    d.nnd[i] = nearest;
+    d.vnd[i] = sum / (end - begin);
+    double shell_sum = 0;
+    int shell = 0;
+    for (int e = begin; e < end; ++e) {
+      const int j = indices[e];
+      for (int f = offsets[j]; f < offsets[j + 1]; ++f) {
+        const int k = indices[f];
+        if (mark[k] == i) continue;
+        mark[k] = i;
+        shell_sum += distance(i, k);
+        ++shell;
+      }
+    }
+    if (shell > 0) d.second_shell[i] = shell_sum / shell;
+  }
+  return d;
+}
+
+NeighbourDistances neighbour_distances(const std::vector<double>& x, const std::vector<double>& y,
+                                       const NeighbourGraph<Kokkos::HostSpace>& graph) {
+  const PerFishDistances d = per_fish_neighbour_distances(x, y, graph);
+  auto mean = [](const std::vector<double>& v) {
+    double sum = 0;
+    int count = 0;
+    for (const double value : v)
+      if (!std::isnan(value)) {
+        sum += value;
+        ++count;
+      }
+    return count ? sum / count : std::numeric_limits<double>::quiet_NaN();
+  };
+  return {mean(d.nnd), mean(d.vnd), mean(d.second_shell)};
+}
+
+}  // namespace shoal::analysis

@@ -1,0 +1,240 @@
+// `shoal analyze` end to end: hand-made trajectories with exact answers, a short simulated run,
+// a run cut short, and every bad input of the analyses' issue.
+#include <hdf5.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "shoal/trajectory.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const char* shoal_executable() {
+  const char* moved = std::getenv("SHOAL_EXECUTABLE");
+  return moved ? moved : SHOAL_EXECUTABLE;
+}
+
+struct Result {
+  int status;
+  std::string output;
+};
+
+class Analyze : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("shoal-analyze-" + std::to_string(getpid()) + "-" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+
+  Result shoal(const std::string& args) const {
+    const std::string log = path("output.log");
+    const std::string cmd = "cd '" + dir_.string() + "' && env OMP_PROC_BIND=false " +
+                            shoal_executable() + " " + args + " > '" + log + "' 2>&1";
+    const int raw = std::system(cmd.c_str());
+    std::ifstream in(log);
+    std::stringstream text;
+    text << in.rdbuf();
+    return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, text.str()};
+  }
+
+  std::vector<double> read(const std::string& file, const std::string& name) const {
+    const hid_t f = H5Fopen(path(file).c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    EXPECT_GE(f, 0) << file;
+    const hid_t d = H5Dopen2(f, name.c_str(), H5P_DEFAULT);
+    EXPECT_GE(d, 0) << name;
+    const hid_t space = H5Dget_space(d);
+    std::vector<double> v(std::size_t(H5Sget_simple_extent_npoints(space)));
+    H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+    H5Sclose(space);
+    H5Dclose(d);
+    H5Fclose(f);
+    return v;
+  }
+
+  nlohmann::json summary(const std::string& file) const {
+    std::ifstream in(path(file));
+    return nlohmann::json::parse(in);
+  }
+
+  std::string bytes(const std::string& file) const {
+    std::ifstream in(path(file), std::ios::binary);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+
+ private:
+  fs::path dir_;
+};
+
+/// A square lattice of m x m fish at spacing a, all heading along theta.
+shoal::HostState lattice(int m, double a, double theta, double time, std::int64_t step) {
+  shoal::HostState s;
+  for (int j = 0; j < m; ++j)
+    for (int i = 0; i < m; ++i) {
+      s.x.push_back(a * i);
+      s.y.push_back(a * j);
+      s.theta.push_back(theta);
+    }
+  s.time = time;
+  s.step = step;
+  return s;
+}
+
+/// A trajectory without flow (I_f = 0, so v = p exactly) whose frames are given.
+void write_trajectory(const std::string& file, const std::vector<shoal::HostState>& frames,
+                      double T) {
+  shoal::RunInfo info;
+  info.N = std::int64_t(frames[0].size());
+  info.params.I_f = 0.0;
+  info.params.dt = 0.1;
+  info.save_every = 1;
+  info.T = T;
+  shoal::create_trajectory(file, info, frames[0], 0.0, true);
+  for (std::size_t f = 1; f < frames.size(); ++f) shoal::append_frame(file, frames[f], 0.0);
+}
+
+TEST_F(Analyze, hand_made_frames_give_their_exact_measures) {
+  const double a = 1.5;
+  std::vector<shoal::HostState> frames = {lattice(10, a, 0.3, 0.0, 0), lattice(10, a, 0.3, 0.1, 1)};
+  for (std::size_t i = 0; i < 50; ++i) frames[1].theta[i] = 0.3 + M_PI / 2;  // half turned by 90°
+  write_trajectory(path("hand.h5"), frames, 0.1);
+  const Result r = shoal("analyze hand.h5 --quiet");
+  ASSERT_EQ(r.status, 0) << r.output;
+
+  // Tolerances: the round-off of 100-term sums.
+  const std::vector<double> p = read("hand.analysis.h5", "/series/polarization");
+  EXPECT_NEAR(p[0], 1.0, 1e-14);
+  EXPECT_NEAR(p[1], std::sqrt(0.5), 1e-14);
+  const std::vector<double> vx = read("hand.analysis.h5", "/series/mean_velocity_x"),
+                            vy = read("hand.analysis.h5", "/series/mean_velocity_y");
+  EXPECT_NEAR(vx[0], std::cos(0.3), 1e-14);
+  EXPECT_NEAR(vy[0], std::sin(0.3), 1e-14);
+  EXPECT_NEAR(vx[1], 0.5 * (std::cos(0.3) - std::sin(0.3)), 1e-14);
+  EXPECT_NEAR(vy[1], 0.5 * (std::sin(0.3) + std::cos(0.3)), 1e-14);
+  const std::vector<double> cos_angle = read("hand.analysis.h5", "/series/cos_orientation");
+  EXPECT_NEAR(cos_angle[0], std::cos(0.3), 1e-14);
+  EXPECT_NEAR(read("hand.analysis.h5", "/series/group_length")[0], 9 * a * std::sqrt(2.0), 1e-12);
+  EXPECT_DOUBLE_EQ(read("hand.analysis.h5", "/series/nnd")[0], a);
+  EXPECT_DOUBLE_EQ(read("hand.analysis.h5", "/series/vnd")[0], a);
+  EXPECT_NEAR(read("hand.analysis.h5", "/series/density")[0], 100 / (81 * a * a), 1e-12);
+
+  const nlohmann::json s = summary("hand.summary.json");
+  EXPECT_EQ(s["frames_analysed"], 2);
+  EXPECT_EQ(s["run_complete"], true);
+  EXPECT_NEAR(s["nnd_mean"].get<double>(), a, 1e-14);
+  EXPECT_NEAR(s["vnd_mean"].get<double>(), a, 1e-14);
+  // One cluster: a uniform lattice has no density contrast to split it.
+  EXPECT_EQ(read("hand.analysis.h5", "/series/cluster_count")[0], 1.0);
+}
+
+TEST_F(Analyze, a_simulated_run_end_to_end) {
+  ASSERT_EQ(shoal("run --N 300 --T 4 --save-every 10 --seed 3 --quiet").status, 0);
+  const std::string before = bytes("shoal-run.h5");
+  const Result r = shoal("analyze shoal-run.h5 --every 2 --quiet");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(bytes("shoal-run.h5"), before) << "the input must not change";
+  const nlohmann::json s = summary("shoal-run.summary.json");
+  for (const char* key : {"polarization_mean_last80", "polarization_std_last80",
+                          "dominant_frequency_dPdt", "clusters_mean", "nnd_mean", "vnd_mean",
+                          "xi_vs_L_slope", "xi_vs_L_intercept", "xi_vs_L_r2"})
+    EXPECT_TRUE(s.contains(key)) << key;
+  EXPECT_EQ(s["frames_analysed"], 21);  // frames at t = 0, 0.2, ..., 4
+  // The series agree with the trajectory's own polarization (every other frame).
+  std::vector<double> p_run;
+  {
+    const hid_t f = H5Fopen(path("shoal-run.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    const hid_t d = H5Dopen2(f, "/frames/polarization", H5P_DEFAULT);
+    p_run.resize(41);
+    H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, p_run.data());
+    H5Dclose(d);
+    H5Fclose(f);
+  }
+  const std::vector<double> p = read("shoal-run.analysis.h5", "/series/polarization");
+  ASSERT_EQ(p.size(), 21u);
+  for (std::size_t k = 0; k < p.size(); ++k) EXPECT_NEAR(p[k], p_run[2 * k], 1e-12) << k;
+  // Labels: one row per analysed frame, one column per fish, clusters numbered from 0.
+  const std::vector<double> labels = read("shoal-run.analysis.h5", "/clusters/labels");
+  EXPECT_EQ(labels.size(), 21u * 300u);
+  // The window options select frames by time.
+  ASSERT_EQ(shoal("analyze shoal-run.h5 --from 1 --to 2 --out w.h5 --json w.json --quiet").status, 0);
+  const std::vector<double> t = read("w.h5", "/frames/time");
+  ASSERT_EQ(t.size(), 11u);
+  EXPECT_NEAR(t.front(), 1.0, 1e-12);
+  EXPECT_NEAR(t.back(), 2.0, 1e-12);
+}
+
+TEST_F(Analyze, a_run_cut_short_is_analysed_to_its_last_frame_and_says_so) {
+  write_trajectory(path("short.h5"),
+                   {lattice(6, 1.0, 0.0, 0.0, 0), lattice(6, 1.0, 0.1, 0.1, 1),
+                    lattice(6, 1.0, 0.2, 0.2, 2)},
+                   5.0);
+  const Result r = shoal("analyze short.h5 --quiet --no-correlation");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const nlohmann::json s = summary("short.summary.json");
+  EXPECT_EQ(s["run_complete"], false);
+  EXPECT_NEAR(s["last_complete_frame_time"].get<double>(), 0.2, 1e-12);
+  EXPECT_EQ(s["frames_analysed"], 3);
+}
+
+TEST_F(Analyze, bad_input_is_refused_with_status_2_and_no_output) {
+  std::ofstream(path("text.h5")) << "not hdf5\n";
+  H5Fclose(H5Fcreate(path("foreign.h5").c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT));
+  write_trajectory(path("run.h5"),
+                   {lattice(6, 1.0, 0.0, 0.0, 0), lattice(6, 1.0, 0.1, 0.1, 1),
+                    lattice(6, 1.0, 0.2, 0.2, 2)},
+                   0.2);
+  std::ofstream(path("taken.json")) << "{}";
+  struct Case {
+    std::string args, message;
+  };
+  const std::vector<Case> cases = {
+      {"analyze missing.h5", "missing.h5"},
+      {"analyze text.h5", "not an HDF5 file"},
+      {"analyze foreign.h5", "not a shoal trajectory"},
+      {"analyze run.h5 --from 0.2 --to 0.1", "--from"},
+      {"analyze run.h5 --from 3", "past the run's end"},
+      {"analyze run.h5 --from 0.15 --to 0.18", "no complete frame"},
+      {"analyze run.h5 --every 0", "--every"},
+      {"analyze run.h5 --min-cluster-size 1", "--min-cluster-size"},
+      {"analyze run.h5 --min-samples -1", "--min-samples"},
+      {"analyze run.h5 --corr-bin-width 0", "--corr-bin-width"},
+      {"analyze run.h5 --bogus", "--bogus"},
+      {"analyze run.h5 --every two", "--every"},
+      {"analyze", "input"},
+      {"analyze run.h5 --json taken.json", "--overwrite"},
+  };
+  for (const Case& c : cases) {
+    const Result r = shoal(c.args + " --out new.h5");
+    EXPECT_EQ(r.status, 2) << c.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.message), std::string::npos) << c.args << "\n" << r.output;
+    EXPECT_FALSE(fs::exists(path("new.h5"))) << c.args;
+    EXPECT_FALSE(fs::exists(path("run.summary.json"))) << c.args;
+  }
+  EXPECT_EQ(bytes("taken.json"), "{}");
+  // An existing analysis is kept unless --overwrite.
+  ASSERT_EQ(shoal("analyze run.h5 --quiet").status, 0);
+  const std::string first = bytes("run.summary.json");
+  EXPECT_EQ(shoal("analyze run.h5 --quiet").status, 2);
+  EXPECT_EQ(shoal("analyze run.h5 --quiet --overwrite --every 2").status, 0);
+  EXPECT_NE(bytes("run.summary.json"), first);
+}
+
+}  // namespace
