@@ -17,7 +17,7 @@ foreach(backend IN LISTS SHOAL_REQUIRE_BACKENDS)
   endif()
 endforeach()
 
-find_package(KokkosKernels CONFIG)  # used by the analyses; not needed by the core
+find_package(KokkosKernels REQUIRED CONFIG)  # gemm for the turning delays
 find_package(CGAL REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(HDF5 REQUIRED COMPONENTS C)

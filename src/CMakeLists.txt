@@ -15,10 +15,10 @@ add_library(shoal::shoal ALIAS shoal_core)
 # The analyses of trajectories: `shoal analyze` (its pair sums are Kokkos kernels).
 add_library(shoal_analysis analysis/hdbscan.cpp analysis/school_measures.cpp
             analysis/time_series.cpp analysis/correlation.cpp analysis/analysis_file.cpp
-            analysis/analyze.cpp)
+            analysis/turn.cpp analysis/analyze.cpp)
 target_link_libraries(shoal_analysis PUBLIC shoal_core
                       PRIVATE OpenMP::OpenMP_CXX CGAL::CGAL Eigen3::Eigen HDF5::HDF5
-                              PkgConfig::FFTW3 nlohmann_json::nlohmann_json)
+                              PkgConfig::FFTW3 nlohmann_json::nlohmann_json Kokkos::kokkoskernels)
 # HDBSCAN is exact on ties of distances: every distance must round alike, with no FMA contraction.
 set_source_files_properties(analysis/hdbscan.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 

@@ -43,7 +43,57 @@ void add_run_options(CLI::App& run, RunOptions& o) {
   run.add_flag("--quiet", o.quiet, "no progress display");
 }
 
-void add_analyze_options(CLI::App& a, analysis::AnalyzeOptions& o) {
+/// The text of the options that need parsing beyond a number.
+struct AnalyzeText {
+  std::string turn, turn_fish;
+};
+
+/// "T0:T1" -> (T0, T1).
+void parse_turn(const std::string& text, analysis::AnalyzeOptions& o) {
+  const std::size_t colon = text.find(':');
+  try {
+    if (colon == std::string::npos) throw std::invalid_argument("no colon");
+    std::size_t used = 0;
+    o.turn_from = std::stod(text.substr(0, colon), &used);
+    if (used != colon) throw std::invalid_argument("trailing text");
+    const std::string rest = text.substr(colon + 1);
+    o.turn_to = std::stod(rest, &used);
+    if (used != rest.size()) throw std::invalid_argument("trailing text");
+  } catch (const std::exception&) {
+    throw UsageError("--turn must be T0:T1, two times (got '" + text + "')");
+  }
+  o.turn = true;
+}
+
+/// "0-99,120,130-139" -> the fish indices.
+std::vector<int> parse_fish(const std::string& text) {
+  std::vector<int> fish;
+  std::size_t at = 0;
+  while (at <= text.size()) {
+    const std::size_t comma = std::min(text.find(',', at), text.size());
+    const std::string item = text.substr(at, comma - at);
+    try {
+      const std::size_t dash = item.find('-', 1);
+      std::size_t used = 0;
+      const int first = std::stoi(item.substr(0, dash), &used);
+      if (used != std::min(dash, item.size())) throw std::invalid_argument("trailing text");
+      int last = first;
+      if (dash != std::string::npos) {
+        const std::string tail = item.substr(dash + 1);
+        last = std::stoi(tail, &used);
+        if (used != tail.size()) throw std::invalid_argument("trailing text");
+      }
+      if (last < first) throw std::invalid_argument("reversed range");
+      for (int i = first; i <= last; ++i) fish.push_back(i);
+    } catch (const std::exception&) {
+      throw UsageError("--turn-fish must be indices and ranges like 0-99,120 (got '" + text + "')");
+    }
+    at = comma + 1;
+  }
+  return fish;
+}
+
+void add_analyze_options(CLI::App& a, analysis::AnalyzeOptions& o, AnalyzeText& text) {
   a.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   a.add_option("input", o.input, "trajectory file written by shoal run")->required();
   a.add_option("--out", o.out, "analysis file to write (default: RUN.analysis.h5)");
@@ -68,6 +118,14 @@ void add_analyze_options(CLI::App& a, analysis::AnalyzeOptions& o) {
                "clusters more polarized than this get C(r) and enter the xi(L) fit")
       ->capture_default_str();
   a.add_option("--corr-min-size", o.corr_min_size, "... and at least this many fish")
+      ->capture_default_str();
+  a.add_option("--turn", text.turn, "analyse the turn in the time window T0:T1");
+  a.add_option("--turn-fish", text.turn_fish, "... over these fish (0-99,120; default: all)");
+  a.add_option("--turn-cluster", o.turn_cluster,
+               "... over this cluster of the turn's first frame (HDBSCAN label)");
+  a.add_option("--turn-max-lag", o.turn_max_lag,
+               "largest delay considered, in time (default: the whole window)");
+  a.add_option("--turn-fit", o.turn_fit, "fit the information speed over this fraction of ranks")
       ->capture_default_str();
 }
 
@@ -137,9 +195,10 @@ int main_cli(int argc, char** argv) {
   CLI::App* run_cmd = app.add_subcommand("run", "simulate a school and write its trajectory");
   add_run_options(*run_cmd, options);
   analysis::AnalyzeOptions analyze_options;
+  AnalyzeText analyze_text;
   CLI::App* analyze_cmd =
       app.add_subcommand("analyze", "measure a trajectory: the paper's analyses, to HDF5 and JSON");
-  add_analyze_options(*analyze_cmd, analyze_options);
+  add_analyze_options(*analyze_cmd, analyze_options, analyze_text);
 
   try {
     ours = with_config(ours, *run_cmd);
@@ -176,6 +235,11 @@ int main_cli(int argc, char** argv) {
 
   try {
     if (run_cmd->parsed()) validate_options(options);
+    if (!analyze_text.turn.empty()) parse_turn(analyze_text.turn, analyze_options);
+    if (!analyze_text.turn_fish.empty()) analyze_options.turn_fish = parse_fish(analyze_text.turn_fish);
+    if (analyze_cmd->parsed() && !analyze_options.turn &&
+        (!analyze_text.turn_fish.empty() || analyze_cmd->count("--turn-cluster") > 0))
+      throw UsageError("--turn-fish and --turn-cluster need --turn T0:T1");
     std::vector<char*> kargv;
     for (auto& a : kokkos) kargv.push_back(a.data());
     int kargc = int(kargv.size());

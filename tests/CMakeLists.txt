@@ -3,7 +3,7 @@ find_package(nlohmann_json REQUIRED CONFIG)
 
 # Kernel tests are written once against SHOAL_TEST_SPACE and compiled once per enabled backend
 # (one generated translation unit per topic and backend). Host-only tests are compiled once.
-set(shoal_backend_topics flow vision update observables simulation reference correlation)
+set(shoal_backend_topics flow vision update observables simulation reference correlation turn)
 set(shoal_host_topics delaunay trajectory random hdbscan analysis)
 
 set(shoal_backends)
@@ -45,7 +45,7 @@ foreach(backend IN LISTS shoal_backends)
   endforeach()
 endforeach()
 add_executable(shoal_kernel_tests ${kernel_sources})
-target_link_libraries(shoal_kernel_tests PRIVATE shoal_core GTest::gtest
+target_link_libraries(shoal_kernel_tests PRIVATE shoal_core shoal_analysis GTest::gtest
                       nlohmann_json::nlohmann_json)
 
 foreach(t shoal_host_tests shoal_kernel_tests)
@@ -71,10 +71,12 @@ add_executable(shoal_cli_tests test_cli.cpp)
 target_link_libraries(shoal_cli_tests PRIVATE shoal_io HDF5::HDF5 GTest::gtest_main)
 target_compile_definitions(shoal_cli_tests PRIVATE SHOAL_EXECUTABLE="$<TARGET_FILE:shoal>")
 add_dependencies(shoal_cli_tests shoal)
-add_executable(shoal_cli_analyze_tests test_cli_analyze.cpp)
+add_executable(shoal_cli_analyze_tests test_cli_analyze.cpp helpers.cpp)
 target_link_libraries(shoal_cli_analyze_tests PRIVATE shoal_io HDF5::HDF5 GTest::gtest_main
                       nlohmann_json::nlohmann_json)
-target_compile_definitions(shoal_cli_analyze_tests PRIVATE SHOAL_EXECUTABLE="$<TARGET_FILE:shoal>")
+target_compile_definitions(shoal_cli_analyze_tests PRIVATE SHOAL_EXECUTABLE="$<TARGET_FILE:shoal>"
+                           SHOAL_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+target_include_directories(shoal_cli_analyze_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 add_dependencies(shoal_cli_analyze_tests shoal)
 add_test(NAME cli COMMAND shoal_cli_tests)
 add_test(NAME cli.analyze COMMAND shoal_cli_analyze_tests)

@@ -10,7 +10,9 @@
 #include "shoal/analysis/correlation.hpp"
 #include "shoal/analysis/school_measures.hpp"
 #include "shoal/analysis/time_series.hpp"
+#include "shoal/analysis/turn.hpp"
 #include "shoal/delaunay.hpp"
+#include "test_helpers.hpp"
 
 namespace shoal::analysis {
 namespace {
@@ -235,6 +237,48 @@ TEST(Fits, exponential_and_linear_fits_recover_their_parameters) {
   // the fit is y = 0.5 x + 0.5, residuals (-0.5, 1, -0.5), SS_res = 1.5, SS_tot = 2.
   EXPECT_NEAR(linear_fit({0, 1, 2}, {0, 2, 1}).r2, 0.25, 1e-12);
   EXPECT_TRUE(std::isnan(linear_fit({1, 1}, {0, 2}).slope));
+}
+
+}  // namespace
+}  // namespace shoal::analysis
+
+namespace shoal::analysis {
+namespace {
+
+using test::turning_disc;
+using test::SyntheticTurn;
+
+TEST(Turn, curvature_of_a_circle_is_its_inverse_radius) {
+  std::vector<double> x, y;
+  const double radius = 2.5, dt = 0.01;
+  for (int k = 0; k < 200; ++k) {
+    x.push_back(radius * std::cos(k * dt / radius));
+    y.push_back(radius * std::sin(k * dt / radius));
+  }
+  const std::vector<double> k = curvature(x, y, dt);
+  EXPECT_EQ(k.front(), 0.0);
+  for (std::size_t s = 1; s + 1 < k.size(); ++s) EXPECT_NEAR(k[s], 1 / radius, 1e-5);
+}
+
+TEST(Turn, a_turn_spreading_from_the_centre_gives_rank_order_and_information_speed) {
+  const double c = 2.0;
+  const SyntheticTurn s = turning_disc(300, c, 7);
+  const Turn turn = analyse_turn(s.x, s.y, s.t, s.density, {});
+  // The delays are the differences of distance over c, to a fraction of a frame.
+  const int m = int(s.t.size());
+  double worst = 0;
+  for (int i = 0; i < s.n; ++i)
+    for (int j = 0; j < s.n; ++j) {
+      const double ri = std::hypot(s.x[std::size_t(i) * m], s.y[std::size_t(i) * m]),
+                   rj = std::hypot(s.x[std::size_t(j) * m], s.y[std::size_t(j) * m]);
+      worst = std::max(worst, std::abs(turn.tau[std::size_t(i) * s.n + j] - (ri - rj) / c));
+    }
+  EXPECT_LT(worst, 0.05);  // half a frame
+  EXPECT_EQ(turn.rank[0], 1);  // the centre fish leads
+  // For a uniform disc turned from its centre d_i = sqrt(o_i / rho) = sqrt(pi) r_i, so the
+  // slope of d against t is sqrt(pi) c.
+  EXPECT_NEAR(turn.speed.slope, std::sqrt(pi) * c, 0.05 * std::sqrt(pi) * c);
+  EXPECT_GT(turn.speed.r2, 0.98);
 }
 
 }  // namespace

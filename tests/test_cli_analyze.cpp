@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "shoal/trajectory.hpp"
+#include "test_helpers.hpp"
 
 namespace fs = std::filesystem;
 
@@ -235,6 +236,49 @@ TEST_F(Analyze, bad_input_is_refused_with_status_2_and_no_output) {
   EXPECT_EQ(shoal("analyze run.h5 --quiet").status, 2);
   EXPECT_EQ(shoal("analyze run.h5 --quiet --overwrite --every 2").status, 0);
   EXPECT_NE(bytes("run.summary.json"), first);
+}
+
+}  // namespace
+
+namespace {
+
+TEST_F(Analyze, a_turn_gives_the_information_speed) {
+  // The synthetic disc of 300 fish whose turn spreads from the centre at c = 2, as a trajectory.
+  const double c = 2.0;
+  const shoal::test::SyntheticTurn s = shoal::test::turning_disc(300, c, 7);
+  const std::size_t m = s.t.size();
+  std::vector<shoal::HostState> frames(m);
+  for (std::size_t k = 0; k < m; ++k) {
+    frames[k].time = s.t[k] - s.t[0];
+    frames[k].step = std::int64_t(k);
+    for (int i = 0; i < s.n; ++i) {
+      frames[k].x.push_back(s.x[std::size_t(i) * m + k]);
+      frames[k].y.push_back(s.y[std::size_t(i) * m + k]);
+      frames[k].theta.push_back(0.0);
+    }
+  }
+  write_trajectory(path("turn.h5"), frames, frames.back().time);
+  const double end = frames.back().time;
+  Result r = shoal("analyze turn.h5 --quiet --no-correlation --no-clusters --every 20 --turn 0:" +
+                   std::to_string(end));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const nlohmann::json j = summary("turn.summary.json");
+  EXPECT_NEAR(j["information_speed"].get<double>(), std::sqrt(M_PI) * c, 0.05 * std::sqrt(M_PI) * c);
+  EXPECT_GT(j["information_speed_r2"].get<double>(), 0.98);
+  EXPECT_EQ(read("turn.analysis.h5", "/turn/rank")[0], 1.0);  // the centre fish leads
+  // Over a named set of fish: the first 100 (the disc's fish are in random order).
+  r = shoal("analyze turn.h5 --quiet --no-correlation --no-clusters --out t2.h5 --json t2.json "
+            "--turn-fish 0-99 --turn 0:" + std::to_string(end));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(read("t2.h5", "/turn/fish").size(), 100u);
+  // A window of fewer than three frames, a malformed one, and set options without a window.
+  for (const std::string& bad : {std::string("--turn 0:0.1"), std::string("--turn 5"),
+                                 std::string("--turn-fish 0-9"), std::string("--turn-fish 9-0 --turn 0:5")}) {
+    r = shoal("analyze turn.h5 --quiet --out bad.h5 --json bad.json " + bad);
+    EXPECT_EQ(r.status, 2) << bad << "\n" << r.output;
+    EXPECT_NE(r.output.find("--turn"), std::string::npos) << bad << "\n" << r.output;
+    EXPECT_FALSE(fs::exists(path("bad.h5"))) << bad;
+  }
 }
 
 }  // namespace

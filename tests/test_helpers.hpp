@@ -37,4 +37,14 @@ struct RandomSchool {
 };
 RandomSchool random_school(int n, unsigned seed);
 
+/// A disc of n fish at density 1 with one at the centre; every fish follows the same smooth
+/// 90-degree turn Theta(t - r_i / c) at unit speed, so the turn spreads from the centre at c.
+/// Frames every 0.1 from t = -3 until 3 after the front reaches the edge.
+struct SyntheticTurn {
+  std::vector<double> x, y, t;  // x, y: n x m row-major (fish i's frame k at i m + k)
+  int n = 0;
+  double density = 1.0;
+};
+SyntheticTurn turning_disc(int n, double c, unsigned seed);
+
 }  // namespace shoal::test

@@ -18,6 +18,7 @@
 #include "shoal/analysis/correlation.hpp"
 #include "shoal/analysis/school_measures.hpp"
 #include "shoal/analysis/time_series.hpp"
+#include "shoal/analysis/turn.hpp"
 #include "shoal/delaunay.hpp"
 #include "shoal/run.hpp"
 #include "shoal/trajectory.hpp"
@@ -68,6 +69,88 @@ void validate(const AnalyzeOptions& o) {
   if (!(o.corr_min_polarization >= 0.0 && o.corr_min_polarization <= 1.0))
     throw UsageError("--corr-min-polarization must be in [0, 1]");
   if (o.corr_min_size < 2) throw UsageError("--corr-min-size must be at least 2");
+  if (o.turn) {
+    if (std::isnan(o.turn_from) || std::isnan(o.turn_to) || o.turn_from >= o.turn_to)
+      throw UsageError("--turn T0:T1 needs T0 < T1 (got " + number(o.turn_from) + ":" +
+                       number(o.turn_to) + ")");
+    if (!(o.turn_fit > 0.0 && o.turn_fit <= 1.0)) throw UsageError("--turn-fit must be in (0, 1]");
+    for (const int i : o.turn_fish)
+      if (i < 0) throw UsageError("--turn-fish: fish indices start at 0 (got " + std::to_string(i) + ")");
+  }
+}
+
+/// Fish turning together: more than this and the n x n delay matrices no longer fit in memory.
+constexpr std::size_t max_turn_fish = 20000;
+
+/// The turn: the frames of its window, the fish it is about, and what analyse_turn makes of them.
+struct TurnAnalysis {
+  std::vector<std::int64_t> frames;
+  std::vector<int> fish;
+  std::vector<double> time;
+  double density = nan;
+  Turn turn;
+};
+
+/// The turn window's frames, checked before any output is made.
+std::vector<std::int64_t> turn_frames(const AnalyzeOptions& o, const std::vector<double>& times,
+                                      double slack) {
+  std::vector<std::int64_t> frames;
+  for (std::size_t k = 0; k < times.size(); ++k)
+    if (times[k] >= o.turn_from - slack && times[k] <= o.turn_to + slack)
+      frames.push_back(std::int64_t(k));
+  if (frames.size() < 3)
+    throw UsageError("--turn " + number(o.turn_from) + ":" + number(o.turn_to) + " holds " +
+                     std::to_string(frames.size()) +
+                     " complete frames; a turn needs at least three");
+  return frames;
+}
+
+TurnAnalysis analyse_turn_window(const AnalyzeOptions& o, const TrajectoryReader& reader,
+                                 std::vector<std::int64_t> frames) {
+  TurnAnalysis a;
+  a.frames = std::move(frames);
+  const HostState start = reader.frame(a.frames.front());
+  const std::size_t n_all = start.size();
+  if (o.turn_cluster >= 0) {
+    const Clustering c = hdbscan(start.x, start.y, o.hdbscan);
+    if (o.turn_cluster >= c.count)
+      throw UsageError("--turn-cluster " + std::to_string(o.turn_cluster) + ": the turn's first frame has " +
+                       std::to_string(c.count) + " clusters");
+    for (std::size_t i = 0; i < n_all; ++i)
+      if (c.labels[i] == o.turn_cluster) a.fish.push_back(int(i));
+  } else if (!o.turn_fish.empty()) {
+    a.fish = o.turn_fish;
+    std::sort(a.fish.begin(), a.fish.end());
+    a.fish.erase(std::unique(a.fish.begin(), a.fish.end()), a.fish.end());
+    if (std::size_t(a.fish.back()) >= n_all)
+      throw UsageError("--turn-fish: fish " + std::to_string(a.fish.back()) + " does not exist (N = " +
+                       std::to_string(n_all) + ")");
+  } else {
+    a.fish.resize(n_all);
+    for (std::size_t i = 0; i < n_all; ++i) a.fish[i] = int(i);
+  }
+  if (a.fish.size() < 2) throw UsageError("--turn: fewer than two fish to compare");
+  if (a.fish.size() > max_turn_fish)
+    throw UsageError("--turn over " + std::to_string(a.fish.size()) + " fish: at most " +
+                     std::to_string(max_turn_fish) + " (name a set with --turn-fish or --turn-cluster)");
+  const std::size_t n = a.fish.size(), m = a.frames.size();
+  std::vector<double> x(n * m), y(n * m);
+  for (std::size_t k = 0; k < m; ++k) {
+    const HostState s = k == 0 ? start : reader.frame(a.frames[k]);
+    a.time.push_back(s.time);
+    for (std::size_t q = 0; q < n; ++q) {
+      x[q * m + k] = s.x[std::size_t(a.fish[q])];
+      y[q * m + k] = s.y[std::size_t(a.fish[q])];
+    }
+  }
+  const double area = convex_hull(start.x, start.y, a.fish).area;
+  a.density = area > 0 ? double(n) / area : nan;
+  TurnOptions options;
+  const double spacing = (a.time.back() - a.time.front()) / double(m - 1);
+  options.max_lag = o.turn_max_lag < 0 ? -1 : int(std::lround(o.turn_max_lag / spacing));
+  options.fit_fraction = o.turn_fit;
+  a.turn = analyse_turn(x, y, a.time, a.density, options);
+  return a;
 }
 
 /// v_i = p_i + U_i, the actual velocity, with U from the core's flow kernel (on the default
@@ -263,6 +346,9 @@ int analyze(const AnalyzeOptions& o) {
   const bool run_complete = times.back() >= info.T - slack &&
                             reader->stored_frames() == reader->frame_count();
 
+  const std::vector<std::int64_t> turn_window =
+      o.turn ? turn_frames(o, times, slack) : std::vector<std::int64_t>{};
+
   const std::size_t frames = selected.size();
   const std::size_t n = std::size_t(info.N);
   AnalysisFile file(out);
@@ -381,6 +467,12 @@ int analyze(const AnalyzeOptions& o) {
                                           o.max_frequency);
   const LinearFit xi_fit = linear_fit(fit_length, fit_xi);
 
+  TurnAnalysis turn;
+  if (o.turn) {
+    if (!o.quiet) std::fprintf(stderr, "analyze: the turn over %zu frames\n", turn_window.size());
+    turn = analyse_turn_window(o, *reader, turn_window);
+  }
+
   nlohmann::ordered_json summary;
   summary["format"] = "shoal-analysis-summary";
   summary["format_version"] = analysis_format_version;
@@ -416,6 +508,14 @@ int analyze(const AnalyzeOptions& o) {
     summary["xi_vs_L_intercept"] = xi_fit.intercept;
     summary["xi_vs_L_r2"] = xi_fit.r2;
   }
+  if (o.turn) {
+    summary["information_speed"] = turn.turn.speed.slope;
+    summary["information_speed_r2"] = turn.turn.speed.r2;
+    summary["information_speed_intercept"] = turn.turn.speed.intercept;
+    summary["turn_fish"] = turn.fish.size();
+    summary["turn_frames"] = turn.frames.size();
+    summary["turn_density"] = turn.density;
+  }
   nlohmann::ordered_json& options = summary["options"];
   options["from"] = o.from;
   options["to"] = o.to;
@@ -429,6 +529,14 @@ int analyze(const AnalyzeOptions& o) {
   options["corr_bin_width"] = o.corr_bin_width;
   options["corr_min_polarization"] = o.corr_min_polarization;
   options["corr_min_size"] = o.corr_min_size;
+  if (o.turn) {
+    options["turn_from"] = o.turn_from;
+    options["turn_to"] = o.turn_to;
+    options["turn_cluster"] = o.turn_cluster;
+    options["turn_fish_given"] = !o.turn_fish.empty();
+    options["turn_max_lag"] = o.turn_max_lag;
+    options["turn_fit"] = o.turn_fit;
+  }
   options["last_fraction"] = o.last_fraction;
   options["max_frequency"] = o.max_frequency;
   options["density_area"] = "convex hull";
@@ -481,6 +589,18 @@ int analyze(const AnalyzeOptions& o) {
     for (const auto c : table.size) ++size_distribution[std::size_t(c)];
     file.write("/clusters/count_distribution", count_distribution);
     file.write("/clusters/size_distribution", size_distribution);
+  }
+  if (o.turn) {
+    const std::size_t tn = turn.fish.size(), tm = turn.time.size();
+    file.write("/turn/fish", std::vector<std::int64_t>(turn.fish.begin(), turn.fish.end()));
+    file.write("/turn/frames", turn.frames);
+    file.write("/turn/time", turn.time);
+    file.write("/turn/curvature", turn.turn.kappa, tn, tm);
+    file.write("/turn/tau", turn.turn.tau, tn, tn);
+    file.write("/turn/ahead_of", std::vector<std::int64_t>(turn.turn.ahead_of.begin(), turn.turn.ahead_of.end()));
+    file.write("/turn/rank", std::vector<std::int64_t>(turn.turn.rank.begin(), turn.turn.rank.end()));
+    file.write("/turn/turning_time", turn.turn.turning_time);
+    file.write("/turn/distance", turn.turn.distance);
   }
   file.attribute("/", "format", std::string(analysis_format));
   file.attribute("/", "format_version", analysis_format_version);

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "shoal/analysis/hdbscan.hpp"
 
@@ -27,6 +28,16 @@ struct AnalyzeOptions {
   double corr_bin_width = 0.5;    // bin width of C(r), in the model's length unit
   double corr_min_polarization = 0.9;  // clusters with P above this enter the xi(L) fit
   int corr_min_size = 20;         // ... and at least this many fish
+
+  // Information transfer in a turn: the frames with turn_from <= t <= turn_to (all of them,
+  // whatever from, to and every say), over turn_fish, or cluster turn_cluster of the turn's first
+  // frame, or else every fish.
+  bool turn = false;
+  double turn_from = 0.0, turn_to = 0.0;
+  std::vector<int> turn_fish;
+  int turn_cluster = -1;
+  double turn_max_lag = -1.0;  // time; negative: every lag the window allows
+  double turn_fit = 1.0;       // c is fitted over the first ceil(turn_fit n) ranks
 
   double last_fraction = 0.8;     // the window of polarization_mean_last80
   double max_frequency = 0.5;     // frequencies above it are discarded (the paper's 0.5)
