@@ -1,13 +1,37 @@
 #!/usr/bin/env bash
 # The README's performance tables: the flow kernel (ns per pair) and whole steps (ms per step,
-# split into parts) on Serial and on OpenMP at 1 and 2 threads.
-#   perf/run-benchmarks.sh [BUILD_DIR]   (default build/)
+# split into parts) on Serial and on OpenMP at 1 and 2 threads; the analyses (HDBSCAN, C(r), the
+# turning delays) at 2 threads.
+#   perf/run-benchmarks.sh [BUILD_DIR] [core|analysis|all]   (default build/ all)
 set -euo pipefail
 build=${1:-build}
+part=${2:-all}
 bench=$build/perf/shoal_bench
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 export OMP_PROC_BIND=spread OMP_PLACES=threads
+
+if [[ $part == analysis || $part == all ]]; then
+  OMP_NUM_THREADS=2 "$bench" --benchmark_filter='^(hdbscan|correlation|turn)' \
+    --benchmark_format=json --benchmark_min_time=0.5 > "$out/analysis.json"
+  python3 - "$out/analysis.json" <<'PY'
+import json, sys
+print("| analysis (OpenMP 2) | size | time | rate |\n|---|---|---|---|")
+for b in json.load(open(sys.argv[1]))["benchmarks"]:
+    name = b["name"].split("/manual_time")[0].replace("/iterations:1", "")
+    kind, *size = name.split("/")
+    if kind.startswith("hdbscan"):
+        rate = f"{b['points_per_s'] / 1e3:.0f} k points/s"
+    elif kind == "correlation_frame":
+        rate = f"{b['pairs_per_s'] / 1e6:.0f} M pairs/s"
+    else:
+        rate = f"{b['multiply_adds_per_s'] / 1e9:.2f} G multiply-adds/s"
+    what = " x ".join(size) + (" fish x frames" if kind == "turn_delays" else " fish")
+    print(f"| {kind} | {what} | {b['real_time']:.1f} ms | {rate} |")
+PY
+fi
+[[ $part == core || $part == all ]] || exit 0
+
 for threads in 1 2; do
   OMP_NUM_THREADS=$threads "$bench" --benchmark_filter='<Kokkos::(OpenMP|Serial)>' \
     --benchmark_format=json --benchmark_min_time=0.5 > "$out/t$threads.json"

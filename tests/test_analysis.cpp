@@ -275,6 +275,19 @@ TEST(Turn, a_turn_spreading_from_the_centre_gives_rank_order_and_information_spe
     }
   EXPECT_LT(worst, 0.05);  // half a frame
   EXPECT_EQ(turn.rank[0], 1);  // the centre fish leads
+  // The ranks follow the distance from the centre wherever two fish's delays differ by more
+  // than two frames (closer ones may swap within the delays' resolution).
+  int misordered = 0, compared = 0;
+  for (int i = 0; i < s.n; ++i)
+    for (int j = 0; j < s.n; ++j) {
+      const double ri = std::hypot(s.x[std::size_t(i) * m], s.y[std::size_t(i) * m]),
+                   rj = std::hypot(s.x[std::size_t(j) * m], s.y[std::size_t(j) * m]);
+      if (ri + 2 * 0.1 * c >= rj) continue;
+      ++compared;
+      misordered += turn.rank[i] > turn.rank[j];
+    }
+  EXPECT_GT(compared, 20000);
+  EXPECT_EQ(misordered, 0);
   // For a uniform disc turned from its centre d_i = sqrt(o_i / rho) = sqrt(pi) r_i, so the
   // slope of d against t is sqrt(pi) c.
   EXPECT_NEAR(turn.speed.slope, std::sqrt(pi) * c, 0.05 * std::sqrt(pi) * c);
