@@ -29,7 +29,9 @@ void correlation_pair_sums(ExecutionSpace const& space, Kokkos::View<const doubl
   const bool scalar = ay.extent(0) == 0;  // no second component: a scalar field
   const double inv_width = 1.0 / bin_width;
   Kokkos::parallel_for(
-      "shoal::correlation::pair_sums", Kokkos::RangePolicy<ExecutionSpace>(space, 0, groups),
+      "shoal::correlation::pair_sums",
+      // Rows near the end have few pairs: dynamic scheduling balances the groups' work.
+      Kokkos::RangePolicy<ExecutionSpace, Kokkos::Schedule<Kokkos::Dynamic>>(space, 0, groups),
       KOKKOS_LAMBDA(const int g) {
         for (int b = 0; b < bins; ++b) sums(g, b) = counts(g, b) = 0.0;
         for (int i = g; i < n; i += groups) {

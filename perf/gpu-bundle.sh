@@ -15,7 +15,8 @@ build=${2:-$root/build-cuda}
 limit_mb=60
 
 programs=("$build/shoal" "$build/tests/shoal_kernel_tests" "$build/tests/shoal_host_tests"
-          "$build/tests/shoal_cli_tests" "$build/perf/shoal_bench")
+          "$build/tests/shoal_cli_tests" "$build/tests/shoal_cli_analyze_tests"
+          "$build/perf/shoal_bench")
 for p in "${programs[@]}"; do
   [[ -x $p ]] || { echo "gpu-bundle: $p is missing: build with cmake --preset cuda first" >&2; exit 1; }
 done

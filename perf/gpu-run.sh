@@ -42,7 +42,7 @@ say "GPU: ${gpu:-unknown (no nvidia-smi)}; CPU: $(grep -m1 'model name' /proc/cp
 "$here/bin/shoal" --version 2>&1 | tee -a "$log"
 
 failed=0
-for t in shoal_kernel_tests shoal_host_tests shoal_cli_tests; do
+for t in shoal_kernel_tests shoal_host_tests shoal_cli_tests shoal_cli_analyze_tests; do
   say "## $t"
   start=$(date +%s)
   if "$here/bin/$t" --gtest_brief=1 >> "$log" 2>&1; then result=passed; else result=FAILED; failed=1; fi
