@@ -77,6 +77,7 @@ target_link_libraries(shoal_cli_analyze_tests PRIVATE shoal_io HDF5::HDF5 GTest:
 target_compile_definitions(shoal_cli_analyze_tests PRIVATE SHOAL_EXECUTABLE="$<TARGET_FILE:shoal>"
                            SHOAL_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 target_include_directories(shoal_cli_analyze_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(shoal_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 add_dependencies(shoal_cli_analyze_tests shoal)
 add_test(NAME cli COMMAND shoal_cli_tests)
 add_test(NAME cli.analyze COMMAND shoal_cli_analyze_tests)

@@ -18,56 +18,16 @@
 
 #include <gtest/gtest.h>
 
+#include "cli_fixture.hpp"
 #include "shoal/trajectory.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct Result {
-  int status;
-  std::string output;  // stdout and stderr together
-};
-
-/// The shoal under test: the one built beside this binary, or SHOAL_EXECUTABLE (the GPU bundle's).
-const char* shoal_executable() {
-  const char* moved = std::getenv("SHOAL_EXECUTABLE");
-  return moved ? moved : SHOAL_EXECUTABLE;
-}
-
-/// A fresh directory per test, removed afterwards.
-class Cli : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("shoal-cli-" + std::to_string(getpid()) + "-" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  std::string path(const std::string& name) const { return (dir_ / name).string(); }
-
-  Result shoal(const std::string& args, const std::string& env = "") const {
-    const std::string log = path("output.log");
-    const std::string cmd = "cd '" + dir_.string() + "' && env OMP_PROC_BIND=false " + env + " " +
-                            shoal_executable() + " " + args + " > '" + log + "' 2>&1";
-    const int raw = std::system(cmd.c_str());
-    std::ifstream in(log);
-    std::stringstream text;
-    text << in.rdbuf();
-    return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, text.str()};
-  }
-
-  /// True if the two files hold the same datasets and attributes, bit for bit (h5diff).
-  bool identical(const std::string& a, const std::string& b, const std::string& object = "") const {
-    const std::string cmd = "h5diff -q '" + a + "' '" + b + "' " + object + " > /dev/null 2>&1";
-    return std::system(cmd.c_str()) == 0;
-  }
-
-  fs::path dir_;
-};
+using shoal::test::Result;
+using shoal::test::shoal_executable;
+class Cli : public shoal::test::CliFixture {};
 
 /// Writes /frames/x, /frames/y, /frames/theta (one frame) and nothing else: a hand-made init file.
 void write_minimal_init(const std::string& file, const std::vector<double>& x,

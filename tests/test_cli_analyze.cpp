@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "cli_fixture.hpp"
 #include "shoal/trajectory.hpp"
 #include "test_helpers.hpp"
 
@@ -21,40 +22,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const char* shoal_executable() {
-  const char* moved = std::getenv("SHOAL_EXECUTABLE");
-  return moved ? moved : SHOAL_EXECUTABLE;
-}
+using shoal::test::Result;
 
-struct Result {
-  int status;
-  std::string output;
-};
-
-class Analyze : public ::testing::Test {
+class Analyze : public shoal::test::CliFixture {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("shoal-analyze-" + std::to_string(getpid()) + "-" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  std::string path(const std::string& name) const { return (dir_ / name).string(); }
-
-  Result shoal(const std::string& args) const {
-    const std::string log = path("output.log");
-    const std::string cmd = "cd '" + dir_.string() + "' && env OMP_PROC_BIND=false " +
-                            shoal_executable() + " " + args + " > '" + log + "' 2>&1";
-    const int raw = std::system(cmd.c_str());
-    std::ifstream in(log);
-    std::stringstream text;
-    text << in.rdbuf();
-    return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, text.str()};
-  }
-
   std::vector<double> read(const std::string& file, const std::string& name) const {
     const hid_t f = H5Fopen(path(file).c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
     EXPECT_GE(f, 0) << file;
@@ -81,8 +52,6 @@ class Analyze : public ::testing::Test {
     return s.str();
   }
 
- private:
-  fs::path dir_;
 };
 
 /// A square lattice of m x m fish at spacing a, all heading along theta.
