@@ -2,7 +2,7 @@
 # Three libraries so that each part builds and tests on its own; shoal::shoal is all of them.
 # shoal_analysis (the analyses of trajectories) stands on them.
 add_library(shoal_neighbours delaunay.cpp)
-target_link_libraries(shoal_neighbours PUBLIC Kokkos::kokkos PRIVATE CGAL::CGAL)
+target_link_libraries(shoal_neighbours PUBLIC Kokkos::kokkos PRIVATE CGAL::CGAL OpenMP::OpenMP_CXX)
 
 add_library(shoal_io trajectory.cpp ordered_file_driver.cpp atomic_file.cpp)
 target_link_libraries(shoal_io PRIVATE HDF5::HDF5)

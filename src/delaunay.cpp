@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -11,6 +12,7 @@
 #include <CGAL/Delaunay_triangulation_2.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
+#include <omp.h>
 
 namespace shoal {
 
@@ -27,6 +29,18 @@ using VertexBase = CGAL::Triangulation_vertex_base_with_info_2<int, Kernel>;
 using Tds = CGAL::Triangulation_data_structure_2<VertexBase>;
 using Triangulation = CGAL::Delaunay_triangulation_2<Kernel, Tds>;
 using Point = Kernel::Point_2;
+using FaceHandle = Triangulation::Face_handle;
+using VertexHandle = Triangulation::Vertex_handle;
+using Edge = Triangulation::Edge;
+
+// Below this many swimmers a repair runs on one thread (a parallel region costs more).
+constexpr int parallel_from = 4096;
+// A repair gives up, and rebuilds, past this many flips per swimmer, or past one swimmer in
+// max_held_fraction held back (each costs a removal and an insertion). A rebuild costs about
+// as much (perf/bench_delaunay.cpp); a real step needs far fewer (about 0.03 flips and 0.001
+// held per swimmer at dt = 0.01).
+constexpr double max_flips_per_swimmer = 1.0;
+constexpr int max_held_fraction = 32;
 
 // Rows hold about six entries: insertion sort beats std::sort there.
 void sort_row(int* begin, int* end) {
@@ -41,7 +55,28 @@ void sort_row(int* begin, int* end) {
 }  // namespace
 
 struct DelaunayNeighbours::Impl {
+  DelaunayMethod method = DelaunayMethod::repair;
+  DelaunayCounters counters;
   Triangulation dt;
+  // For a repair: the triangulation holds the last call's swimmers in dimension 2, vertex_of[i]
+  // is swimmer i's vertex and faces every face, finite and infinite (flips reuse faces, so the
+  // list stays valid until faces are made or deleted).
+  bool reusable = false;
+  std::vector<VertexHandle> vertex_of;
+  std::vector<FaceHandle> faces;
+  std::vector<std::vector<Edge>> found;         // per thread: the edges that need a flip
+  std::vector<std::vector<FaceHandle>> turned;  // per thread: the faces turned over
+  std::vector<Point> previous;                  // the last call's positions
+  std::vector<VertexHandle> held;               // swimmers moved one at a time
+  std::vector<char> held_mark;
+  std::vector<Edge> stack;
+  std::vector<VertexHandle> hull;
+  // The last Delaunay-edge CSR, so that a repair rewrites only the rows of the swimmers whose
+  // neighbours changed (`changed`); valid while rows_valid.
+  bool rows_valid = false;
+  std::vector<int> row_offsets, row_indices, new_offsets, new_indices;
+  std::vector<char> changed;
+  std::vector<int> changed_list, changed_offsets, changed_rows;
   // Kept between calls; clear() keeps their capacity.
   std::vector<std::pair<Point, int>> pairs;
   std::vector<std::pair<int, int>> edges;  // swimmer indices of each finite edge
@@ -62,12 +97,296 @@ struct DelaunayNeighbours::Impl {
     }
     throw CoincidentSwimmers(-1, -1);  // unreachable: fewer vertices means a swimmer is missing
   }
+
+  void rebuild(Kokkos::View<const double*, Kokkos::HostSpace> x,
+               Kokkos::View<const double*, Kokkos::HostSpace> y, int n) {
+    reusable = false;
+    rows_valid = false;
+    ++counters.rebuilds;
+    pairs.clear();
+    for (int i = 0; i < n; ++i) pairs.emplace_back(Point(x(i), y(i)), i);
+    dt.clear();
+    dt.insert(pairs.begin(), pairs.end());  // spatially sorted range insertion
+    if (static_cast<int>(dt.number_of_vertices()) < n) throw_coincident(n);
+    if (method != DelaunayMethod::repair || dt.dimension() < 2) return;  // nothing to repair
+    vertex_of.resize(n);
+    for (auto v = dt.finite_vertices_begin(); v != dt.finite_vertices_end(); ++v)
+      vertex_of[v->info()] = v;
+    list_faces();
+    reusable = true;
+  }
+
+  void list_faces() {
+    faces.clear();
+    for (auto f = dt.all_faces_begin(); f != dt.all_faces_end(); ++f) faces.push_back(f);
+  }
+
+  // Whether edge i of f must flip for the triangulation to be Delaunay. Between finite faces: the
+  // vertex across lies in f's circumcircle, with CGAL's symbolic perturbation deciding cocircular
+  // points exactly as its insertion does. Between two infinite faces, edge (infinity, b): the
+  // hull turns the wrong way at b (a swimmer moved inside the hull), and the flip takes b off it.
+  // A hull edge never flips: the orientation test has held back faces that turned over.
+  bool flippable(FaceHandle f, int i) const {
+    const FaceHandle g = f->neighbor(i);
+    const VertexHandle across = g->vertex(g->index(f));
+    if (dt.is_infinite(across)) return false;
+    if (dt.is_infinite(f)) {
+      return dt.is_infinite(g) &&
+             dt.side_of_oriented_circle(f, across->point()) == CGAL::ON_POSITIVE_SIDE;
+    }
+    return dt.side_of_oriented_circle(f, across->point(), true) == CGAL::ON_POSITIVE_SIDE;
+  }
+
+  // Each edge is searched from one of its faces: the one that sees its endpoints' indices rise
+  // counter-clockwise (the infinite vertex counts as -1), so that a search is the same every run.
+  bool seen_from_here(FaceHandle f, int i) const {
+    const VertexHandle a = f->vertex(Triangulation::ccw(i)), b = f->vertex(Triangulation::cw(i));
+    const int ia = dt.is_infinite(a) ? -1 : a->info(), ib = dt.is_infinite(b) ? -1 : b->info();
+    return ia < ib;
+  }
+
+  bool positive(FaceHandle f) const {
+    return dt.orientation(f->vertex(0)->point(), f->vertex(1)->point(), f->vertex(2)->point()) ==
+           CGAL::POSITIVE;
+  }
+
+  // True if the hull polygon is convex and goes around once. With every finite face positively
+  // oriented this makes the triangulation an embedding (each point of the hull is covered once),
+  // so a Delaunay one. After the flips no corner is reflex; a straight corner must lie between
+  // its neighbours, and a convex polygon that turns k times has k lowest corners (by y, then x).
+  bool hull_winds_once() {
+    hull.clear();
+    auto c = dt.incident_vertices(dt.infinite_vertex()), done = c;
+    do hull.push_back(c);
+    while (++c != done);
+    const std::size_t h = hull.size();
+    auto below = [](const Point& p, const Point& q) {
+      return p.y() < q.y() || (p.y() == q.y() && p.x() < q.x());
+    };
+    int lowest = 0;
+    for (std::size_t k = 0; k < h; ++k) {
+      const Point& a = hull[(k + h - 1) % h]->point();
+      const Point& b = hull[k]->point();
+      const Point& d = hull[(k + 1) % h]->point();
+      if (dt.orientation(a, b, d) == CGAL::COLLINEAR && !dt.collinear_between(a, b, d))
+        return false;
+      if (below(b, a) && below(b, d)) ++lowest;
+    }
+    return lowest == 1;
+  }
+
+  void mark_changed(VertexHandle v) {
+    if (!dt.is_infinite(v)) changed[v->info()] = 1;
+  }
+  void mark_neighbours_changed(VertexHandle v) {
+    mark_changed(v);
+    auto w = dt.incident_vertices(v), done = w;
+    do mark_changed(w);
+    while (++w != done);
+  }
+
+  // Moves the vertices to (x, y) and flips the triangulation back to Delaunay (Lawson). Where a
+  // face turns over, its corners go back to their last positions (and so on outward until no
+  // face is turned over), the rest is flipped, and then each of those is moved on its own
+  // (CGAL's move: flips, or removal and insertion). False where those would cost more than a
+  // rebuild, the hull folded or two swimmers collide (the triangulation is then not Delaunay):
+  // the caller rebuilds.
+  bool repair(Kokkos::View<const double*, Kokkos::HostSpace> x,
+              Kokkos::View<const double*, Kokkos::HostSpace> y, int n) {
+    const int threads = n >= parallel_from ? omp_get_max_threads() : 1;
+    previous.resize(n);
+#pragma omp parallel for num_threads(threads) schedule(static)
+    for (int i = 0; i < n; ++i) {
+      previous[i] = vertex_of[i]->point();
+      vertex_of[i]->set_point(Point(x(i), y(i)));
+    }
+
+    // The search, in parallel over the faces.
+    const std::ptrdiff_t face_count = static_cast<std::ptrdiff_t>(faces.size());
+    if (static_cast<int>(found.size()) < threads) {
+      found.resize(threads);
+      turned.resize(threads);
+    }
+#pragma omp parallel num_threads(threads)
+    {
+      std::vector<Edge>& mine = found[omp_get_thread_num()];
+      std::vector<FaceHandle>& over = turned[omp_get_thread_num()];
+      mine.clear();
+      over.clear();
+#pragma omp for schedule(static)
+      for (std::ptrdiff_t k = 0; k < face_count; ++k) {
+        const FaceHandle f = faces[k];
+        if (!dt.is_infinite(f) && !positive(f)) {
+          over.push_back(f);
+          continue;
+        }
+        for (int i = 0; i < 3; ++i)
+          if (seen_from_here(f, i) && flippable(f, i)) mine.emplace_back(f, i);
+      }
+    }
+    stack.clear();
+    for (int t = 0; t < threads; ++t) stack.insert(stack.end(), found[t].begin(), found[t].end());
+    changed.assign(n, 0);
+
+    // Turned-over faces: their corners step back, then any face around a corner that stepped back
+    // and is still turned over (by its other corners) sends those back too. Each face that a step
+    // back changes is tested after its last change; all corners back is the last, valid state.
+    held.clear();
+    held_mark.assign(n, 0);
+    const std::size_t max_held = std::size_t(n) / max_held_fraction + 8;
+    auto hold = [&](VertexHandle v) {
+      if (held_mark[v->info()]) return;
+      held_mark[v->info()] = 1;
+      held.push_back(v);
+      v->set_point(previous[v->info()]);
+    };
+    for (int t = 0; t < threads; ++t)
+      for (const FaceHandle& f : turned[t])
+        for (int k = 0; k < 3; ++k) hold(f->vertex(k));
+    for (std::size_t k = 0; k < held.size(); ++k) {
+      if (held.size() > max_held) return false;
+      auto f = dt.incident_faces(held[k]), done = f;
+      do
+        if (!dt.is_infinite(f) && !positive(f))
+          for (int j = 0; j < 3; ++j) hold(f->vertex(j));
+      while (++f != done);
+    }
+    for (const VertexHandle& v : held) {  // their faces' edges are tested again
+      auto f = dt.incident_faces(v), done = f;
+      do
+        for (int j = 0; j < 3; ++j) stack.emplace_back(f, j);
+      while (++f != done);
+    }
+
+    // The flips, serially: a flip can break the four outer edges of its quadrilateral, so they go
+    // on the stack. An entry whose faces have changed since names some edge of the triangulation
+    // and is tested again; the edges it named were pushed when their faces changed.
+    const std::int64_t max_flips = std::int64_t(double(n) * max_flips_per_swimmer) + 64;
+    std::int64_t flips = 0;
+    while (!stack.empty()) {
+      const auto [f, i] = stack.back();
+      stack.pop_back();
+      if (!flippable(f, i)) continue;
+      if (++flips > max_flips) return false;
+      const FaceHandle g = f->neighbor(i);
+      const int gi = g->index(f);
+      for (int j = 0; j < 3; ++j) mark_changed(f->vertex(j));
+      mark_changed(g->vertex(gi));
+      dt.tds().flip(f, i);  // f and g now share their edges ccw(i) and ccw(gi)
+      stack.emplace_back(f, i);
+      stack.emplace_back(f, Triangulation::cw(i));
+      stack.emplace_back(g, gi);
+      stack.emplace_back(g, Triangulation::cw(gi));
+    }
+    if (!hull_winds_once()) return false;
+    counters.flips += flips;
+
+    // The held swimmers, one at a time, in a Delaunay triangulation. This makes and deletes
+    // faces: the list of them is made again.
+    for (const VertexHandle& v : held) {
+      const int i = v->info();
+      mark_neighbours_changed(v);
+      if (dt.move_if_no_collision(v, Point(x(i), y(i))) != v) return false;  // coincident
+      if (dt.dimension() < 2) return false;  // the moves made the school collinear
+      mark_neighbours_changed(v);
+    }
+    if (!held.empty()) {
+      counters.moves += static_cast<std::int64_t>(held.size());
+      list_faces();
+    }
+    return true;
+  }
+
+  // The Delaunay-edge rows after a repair: the unchanged ones copied from the last call's CSR,
+  // the others read off the triangulation (in parallel), then the whole written to graph.
+  void update_rows(int n) {
+    changed_list.clear();
+    for (int i = 0; i < n; ++i)
+      if (changed[i]) changed_list.push_back(i);
+    const int m = static_cast<int>(changed_list.size());
+    const int threads = n >= parallel_from ? omp_get_max_threads() : 1;
+    changed_offsets.assign(m + 1, 0);
+#pragma omp parallel for num_threads(threads) schedule(static)
+    for (int k = 0; k < m; ++k) {
+      int degree = 0;
+      auto w = dt.incident_vertices(vertex_of[changed_list[k]]), done = w;
+      do degree += !dt.is_infinite(w);
+      while (++w != done);
+      changed_offsets[k + 1] = degree;
+    }
+    for (int k = 0; k < m; ++k) changed_offsets[k + 1] += changed_offsets[k];
+    changed_rows.resize(changed_offsets[m]);
+#pragma omp parallel for num_threads(threads) schedule(static)
+    for (int k = 0; k < m; ++k) {
+      int* row = changed_rows.data() + changed_offsets[k];
+      int* out = row;
+      auto w = dt.incident_vertices(vertex_of[changed_list[k]]), done = w;
+      do
+        if (!dt.is_infinite(w)) *out++ = w->info();
+      while (++w != done);
+      sort_row(row, out);
+    }
+    new_offsets.resize(n + 1);
+    new_offsets[0] = 0;
+    for (int i = 0, k = 0; i < n; ++i) {
+      const bool c = k < m && changed_list[k] == i;
+      const int degree = c ? changed_offsets[k + 1] - changed_offsets[k]
+                           : row_offsets[i + 1] - row_offsets[i];
+      k += c;
+      new_offsets[i + 1] = new_offsets[i] + degree;
+    }
+    new_indices.resize(new_offsets[n]);
+    // The rows in blocks of consecutive swimmers; a block starts at its first changed row.
+#pragma omp parallel for num_threads(threads) schedule(static)
+    for (int i = 0; i < n; ++i) {
+      const int* from;
+      if (changed[i]) {
+        const int k = static_cast<int>(
+            std::lower_bound(changed_list.begin(), changed_list.end(), i) - changed_list.begin());
+        from = changed_rows.data() + changed_offsets[k];
+      } else {
+        from = row_indices.data() + row_offsets[i];
+      }
+      std::copy(from, from + (new_offsets[i + 1] - new_offsets[i]),
+                new_indices.data() + new_offsets[i]);
+    }
+    row_offsets.swap(new_offsets);
+    row_indices.swap(new_indices);
+  }
 };
 
-DelaunayNeighbours::DelaunayNeighbours() : impl_(std::make_unique<Impl>()) {}
+DelaunayNeighbours::DelaunayNeighbours(DelaunayMethod method) : impl_(std::make_unique<Impl>()) {
+  impl_->method = method;
+}
 DelaunayNeighbours::~DelaunayNeighbours() = default;
 DelaunayNeighbours::DelaunayNeighbours(DelaunayNeighbours&&) noexcept = default;
 DelaunayNeighbours& DelaunayNeighbours::operator=(DelaunayNeighbours&&) noexcept = default;
+
+DelaunayMethod DelaunayNeighbours::method() const { return impl_->method; }
+void DelaunayNeighbours::set_method(DelaunayMethod method) { impl_->method = method; }
+const DelaunayCounters& DelaunayNeighbours::counters() const { return impl_->counters; }
+
+namespace {
+
+// graph's Views sized for n swimmers and at least `entries` indices.
+void size_graph(NeighbourGraph<Kokkos::HostSpace>& graph, int n, std::size_t entries) {
+  if (static_cast<int>(graph.offsets.extent(0)) != n + 1) {
+    if (graph.offsets.data() == nullptr)
+      graph.offsets = Kokkos::View<int*, Kokkos::HostSpace>("shoal::neighbours::offsets", n + 1);
+    else
+      Kokkos::realloc(graph.offsets, n + 1);  // every entry is rewritten
+  }
+  if (graph.indices.extent(0) < entries) {
+    // Headroom so that a school whose edge count wobbles does not reallocate every step.
+    const std::size_t capacity = entries + entries / 4 + 16;
+    if (graph.indices.data() == nullptr)
+      graph.indices = Kokkos::View<int*, Kokkos::HostSpace>("shoal::neighbours::indices", capacity);
+    else
+      Kokkos::realloc(graph.indices, capacity);  // old contents are not needed
+  }
+}
+
+}  // namespace
 
 void DelaunayNeighbours::build(Kokkos::View<const double*, Kokkos::HostSpace> x,
                                Kokkos::View<const double*, Kokkos::HostSpace> y,
@@ -77,17 +396,30 @@ void DelaunayNeighbours::build(Kokkos::View<const double*, Kokkos::HostSpace> x,
   const int n = static_cast<int>(x.extent(0));
   Impl& m = *impl_;
 
-  m.pairs.clear();
   for (int i = 0; i < n; ++i) {
     // CGAL's predicates are undefined on NaN or infinity (it may loop or crash): refuse them here.
     if (!std::isfinite(x(i)) || !std::isfinite(y(i)))
       throw std::domain_error("DelaunayNeighbours::build: swimmer " + std::to_string(i) +
                               " has a non-finite position");
-    m.pairs.emplace_back(Point(x(i), y(i)), i);
   }
-  m.dt.clear();
-  m.dt.insert(m.pairs.begin(), m.pairs.end());  // spatially sorted range insertion
-  if (static_cast<int>(m.dt.number_of_vertices()) < n) m.throw_coincident(n);
+  bool repaired = false;
+  if (m.method == DelaunayMethod::repair && m.reusable &&
+      static_cast<int>(m.vertex_of.size()) == n) {
+    repaired = m.repair(x, y, n);
+    if (repaired)
+      ++m.counters.repairs;
+    else
+      ++m.counters.fallbacks;
+  }
+  if (!repaired) m.rebuild(x, y, n);
+
+  if (repaired && m.rows_valid && edges == NeighbourEdges::delaunay) {
+    m.update_rows(n);
+    size_graph(graph, n, m.row_indices.size());
+    std::copy(m.row_offsets.begin(), m.row_offsets.end(), graph.offsets.data());
+    std::copy(m.row_indices.begin(), m.row_indices.end(), graph.indices.data());
+    return;
+  }
 
   // Finite edges in dimension 1 are the segments of the sorted chain, in dimension 2 the
   // triangle sides; an edge (f, k) joins the two vertices of f other than vertex k.
@@ -108,21 +440,7 @@ void DelaunayNeighbours::build(Kokkos::View<const double*, Kokkos::HostSpace> x,
                          face->vertex(Triangulation::ccw(k))->info());
   }
 
-  if (static_cast<int>(graph.offsets.extent(0)) != n + 1) {
-    if (graph.offsets.data() == nullptr)
-      graph.offsets = Kokkos::View<int*, Kokkos::HostSpace>("shoal::neighbours::offsets", n + 1);
-    else
-      Kokkos::realloc(graph.offsets, n + 1);  // every entry is rewritten below
-  }
-  const std::size_t entries = 2 * m.edges.size();
-  if (graph.indices.extent(0) < entries) {
-    // Headroom so that a school whose edge count wobbles does not reallocate every step.
-    const std::size_t capacity = entries + entries / 4 + 16;
-    if (graph.indices.data() == nullptr)
-      graph.indices = Kokkos::View<int*, Kokkos::HostSpace>("shoal::neighbours::indices", capacity);
-    else
-      Kokkos::realloc(graph.indices, capacity);  // old contents are not needed
-  }
+  size_graph(graph, n, 2 * m.edges.size());
   int* offsets = graph.offsets.data();
   int* indices = graph.indices.data();
 
@@ -139,6 +457,13 @@ void DelaunayNeighbours::build(Kokkos::View<const double*, Kokkos::HostSpace> x,
     indices[m.cursor[b]++] = a;
   }
   for (int i = 0; i < n; ++i) sort_row(indices + offsets[i], indices + offsets[i + 1]);
+
+  // The Delaunay-edge rows that the next repair starts from.
+  m.rows_valid = m.reusable && edges == NeighbourEdges::delaunay;
+  if (m.rows_valid) {
+    m.row_offsets.assign(offsets, offsets + n + 1);
+    m.row_indices.assign(indices, indices + offsets[n]);
+  }
 }
 
 }  // namespace shoal

@@ -1,4 +1,5 @@
 #pragma once
+#include <cstdint>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -22,13 +23,31 @@ struct CoincidentSwimmers : std::runtime_error {
 /// length (the analyses' VND, exact on lattices).
 enum class NeighbourEdges { delaunay, voronoi };
 
+/// How a call after the first finds the triangulation. `rebuild` triangulates the positions afresh.
+/// `repair` moves the last call's vertices to the new positions and restores the Delaunay
+/// property by edge flips (Lawson); the corners of a triangle that turned over are moved one at a
+/// time afterwards. It falls back to a rebuild where those corners or the flips would cost more
+/// than a rebuild, or the hull folded. Both give the same graph: CGAL's
+/// insertion and the flips decide cocircular points by the same symbolic perturbation, whose
+/// Delaunay triangulation is unique.
+enum class DelaunayMethod { repair, rebuild };
+
+/// \brief What the calls so far did: `rebuilds` counts every fresh triangulation (the first call,
+/// a change of N, a degenerate school, `rebuild`, and the fallbacks, which `fallbacks` also
+/// counts), `repairs` the calls that flips completed, `flips` the edges they flipped and `moves`
+/// the swimmers that a repair moved one at a time (around a triangle that turned over).
+struct DelaunayCounters {
+  std::int64_t rebuilds = 0, repairs = 0, fallbacks = 0, flips = 0, moves = 0;
+};
+
 /// \brief The Voronoi neighbours of a school: CGAL's 2D Delaunay triangulation of all positions
 /// (exact predicates, range insertion with the swimmer index as vertex info), turned into CSR.
 /// Fewer than three swimmers or a collinear school give the chain of sorted points.
-/// The triangulation and buffers are kept between calls so that a step allocates nothing.
+/// The triangulation and buffers are kept between calls so that a step allocates nothing, and,
+/// with DelaunayMethod::repair, so that a step's small moves cost flips rather than a rebuild.
 class DelaunayNeighbours {
  public:
-  DelaunayNeighbours();
+  explicit DelaunayNeighbours(DelaunayMethod method = DelaunayMethod::repair);
   ~DelaunayNeighbours();
   DelaunayNeighbours(DelaunayNeighbours&&) noexcept;
   DelaunayNeighbours& operator=(DelaunayNeighbours&&) noexcept;
@@ -40,6 +59,10 @@ class DelaunayNeighbours {
              Kokkos::View<const double*, Kokkos::HostSpace> y,
              NeighbourGraph<Kokkos::HostSpace>& graph,
              NeighbourEdges edges = NeighbourEdges::delaunay);
+
+  DelaunayMethod method() const;
+  void set_method(DelaunayMethod method);
+  const DelaunayCounters& counters() const;
 
  private:
   struct Impl;
