@@ -40,6 +40,10 @@ void add_run_options(CLI::App& run, RunOptions& o) {
   run.add_option("--restart", o.restart, "continue the run in this file up to --T");
   run.add_option("--backend", o.backend, "execution space: default, serial, openmp, cuda")
       ->capture_default_str();
+  run.add_option("--delaunay", o.delaunay,
+                 "neighbours of a step: repair (the last step's triangulation, flipped) or "
+                 "rebuild; the same run either way")
+      ->capture_default_str();
   run.add_flag("--quiet", o.quiet, "no progress display");
 }
 

@@ -191,7 +191,9 @@ class Progress {
 
 template <class ExecutionSpace>
 int run_on(const ExecutionSpace& space, const RunOptions& o, Plan& plan) {
-  Simulation<ExecutionSpace> sim(space, plan.info.params, plan.info.seed, plan.initial);
+  Simulation<ExecutionSpace> sim(space, plan.info.params, plan.info.seed, plan.initial,
+                                 o.delaunay == "rebuild" ? DelaunayMethod::rebuild
+                                                         : DelaunayMethod::repair);
   double output_seconds = 0.0, polarization_sum = 0.0;
   std::int64_t polarization_count = 0;
   Kokkos::Timer wall;
@@ -320,6 +322,9 @@ void validate_options(const RunOptions& o) {
       o.backend != "cuda") {
     throw UsageError("--backend must be one of default, serial, openmp, cuda (got '" + o.backend +
                      "')");
+  }
+  if (o.delaunay != "repair" && o.delaunay != "rebuild") {
+    throw UsageError("--delaunay must be repair or rebuild (got '" + o.delaunay + "')");
   }
 }
 

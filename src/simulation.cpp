@@ -45,8 +45,13 @@ std::vector<double> to_host(const View& v) {
 
 template <class ExecutionSpace>
 Simulation<ExecutionSpace>::Simulation(ExecutionSpace space, ModelParameters params,
-                                       std::uint64_t seed, const HostState& initial)
-    : space_(std::move(space)), params_(params), seed_(seed), step_(initial.step) {
+                                       std::uint64_t seed, const HostState& initial,
+                                       DelaunayMethod delaunay)
+    : space_(std::move(space)),
+      params_(params),
+      seed_(seed),
+      step_(initial.step),
+      delaunay_(delaunay) {
   const std::size_t n = initial.size();
   x_ = to_device<View>("x", initial.x);
   y_ = to_device<View>("y", initial.y);

@@ -108,7 +108,7 @@ TEST_F(Cli, help_and_version) {
   EXPECT_EQ(r.status, 0);
   for (const char* option : {"--config", "--N", "--Ia", "--In", "--If", "--gamma", "--dt", "--T",
                              "--seed", "--init", "--out", "--overwrite", "--save-every",
-                             "--checkpoint-every", "--restart"}) {
+                             "--checkpoint-every", "--restart", "--delaunay"}) {
     EXPECT_NE(r.output.find(option), std::string::npos) << option;
   }
   r = shoal("--version");
@@ -167,6 +167,19 @@ TEST_F(Cli, same_seed_is_bit_identical_across_threads_and_backends) {
   ASSERT_EQ(shoal("run --out other.h5 --N 300 --T 0.5 --save-every 10 --seed 6 --quiet").status,
             0);
   EXPECT_FALSE(identical(path("one.h5"), path("other.h5"), "/frames/theta"));
+}
+
+TEST_F(Cli, delaunay_repair_and_rebuild_are_bit_identical) {
+  // 400 steps of 500 fish: the repair flips, moves fish one at a time and crosses the hull.
+  const std::string args = " --N 500 --T 4 --save-every 20 --seed 9 --quiet";
+  ASSERT_EQ(shoal("run --out rebuilt.h5 --delaunay rebuild" + args).status, 0);
+  ASSERT_EQ(shoal("run --out repaired.h5 --delaunay repair" + args).status, 0);
+  ASSERT_EQ(shoal("run --out default.h5" + args).status, 0);
+  EXPECT_TRUE(identical(path("rebuilt.h5"), path("repaired.h5")));
+  EXPECT_TRUE(identical(path("rebuilt.h5"), path("default.h5")));
+  std::ofstream(path("rebuild.toml")) << "delaunay = \"rebuild\"\n";
+  ASSERT_EQ(shoal("run --config rebuild.toml --out config.h5" + args).status, 0);
+  EXPECT_TRUE(identical(path("rebuilt.h5"), path("config.h5")));
 }
 
 TEST_F(Cli, restart_equals_a_run_never_interrupted) {
@@ -299,6 +312,8 @@ TEST_F(Cli, bad_input_is_refused_with_status_2_and_no_file) {
       {"run --config missing.toml", "missing.toml"},
       {"run --config unknown.toml", "colour"},
       {"run --restart done.h5 --out other.h5", "--out"},
+      {"run --delaunay bogus", "--delaunay"},
+      {"run --delaunay Repair", "--delaunay"},
   };
   for (const BadInput& c : cases) {
     const bool restart = c.args.find("--restart") != std::string::npos;

@@ -19,6 +19,7 @@ struct RunOptions {
   std::int64_t save_every = 100;
   std::int64_t checkpoint_every = 0;  // 0: at every saved frame
   std::string backend = "default";    // default | serial | openmp | cuda
+  std::string delaunay = "repair";    // repair | rebuild: the same neighbours, so the same run
   bool quiet = false;                 // no progress display
 
   bool given_N = false, given_I_a = false, given_I_n = false, given_I_f = false,

@@ -36,8 +36,9 @@ class Simulation {
   using memory_space = typename ExecutionSpace::memory_space;
   using View = Kokkos::View<double*, memory_space>;
 
+  /// `delaunay`: how each step finds the neighbours (the same graph either way, so the same run).
   Simulation(ExecutionSpace space, ModelParameters params, std::uint64_t seed,
-             const HostState& initial);
+             const HostState& initial, DelaunayMethod delaunay = DelaunayMethod::repair);
 
   /// Advances one step. Throws NonFiniteState or CoincidentSwimmers.
   void step();
@@ -52,6 +53,7 @@ class Simulation {
   double time() const { return double(step_) * params_.dt; }
   const ModelParameters& parameters() const { return params_; }
   const StepTimings& timings() const { return timings_; }
+  const DelaunayCounters& delaunay_counters() const { return delaunay_.counters(); }
 
   /// The right-hand sides of the current state without stepping: neighbours, vision rate V,
   /// flow; read them through the accessors below.
