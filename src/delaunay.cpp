@@ -71,12 +71,20 @@ struct DelaunayNeighbours::Impl {
   std::vector<char> held_mark;
   std::vector<Edge> stack;
   std::vector<VertexHandle> hull;
-  // The last Delaunay-edge CSR, so that a repair rewrites only the rows of the swimmers whose
-  // neighbours changed (`changed`); valid while rows_valid.
+  // The last Delaunay-edge CSR (valid while rows_valid), so that a repair only edits it: each
+  // flip takes one edge out and puts one in (`edits`, per swimmer); the rows of the swimmers
+  // around one moved on its own are read off the triangulation (`reread`).
+  struct RowEdit {
+    int swimmer, neighbour, delta;
+    bool operator<(const RowEdit& o) const {
+      return swimmer != o.swimmer ? swimmer < o.swimmer : neighbour < o.neighbour;
+    }
+  };
   bool rows_valid = false;
   std::vector<int> row_offsets, row_indices, new_offsets, new_indices;
-  std::vector<char> changed;
-  std::vector<int> changed_list, changed_offsets, changed_rows;
+  std::vector<RowEdit> edits;
+  std::vector<char> reread_mark;
+  std::vector<int> reread, reread_offsets, reread_rows;
   // Kept between calls; clear() keeps their capacity.
   std::vector<std::pair<Point, int>> pairs;
   std::vector<std::pair<int, int>> edges;  // swimmer indices of each finite edge
@@ -175,14 +183,22 @@ struct DelaunayNeighbours::Impl {
     return lowest == 1;
   }
 
-  void mark_changed(VertexHandle v) {
-    if (!dt.is_infinite(v)) changed[v->info()] = 1;
-  }
-  void mark_neighbours_changed(VertexHandle v) {
-    mark_changed(v);
+  // v's row and its neighbours' rows are read off the triangulation after the repair.
+  void reread_around(VertexHandle v) {
+    auto mark = [&](VertexHandle w) {
+      if (dt.is_infinite(w) || reread_mark[w->info()]) return;
+      reread_mark[w->info()] = 1;
+      reread.push_back(w->info());
+    };
+    mark(v);
     auto w = dt.incident_vertices(v), done = w;
-    do mark_changed(w);
+    do mark(w);
     while (++w != done);
+  }
+  void edit_rows(VertexHandle a, VertexHandle b, int delta) {
+    if (dt.is_infinite(a) || dt.is_infinite(b)) return;  // not an edge of the graph
+    edits.push_back({a->info(), b->info(), delta});
+    edits.push_back({b->info(), a->info(), delta});
   }
 
   // Moves the vertices to (x, y) and flips the triangulation back to Delaunay (Lawson). Where a
@@ -226,7 +242,6 @@ struct DelaunayNeighbours::Impl {
     }
     stack.clear();
     for (int t = 0; t < threads; ++t) stack.insert(stack.end(), found[t].begin(), found[t].end());
-    changed.assign(n, 0);
 
     // Turned-over faces: their corners step back, then any face around a corner that stepped back
     // and is still turned over (by its other corners) sends those back too. Each face that a step
@@ -263,6 +278,7 @@ struct DelaunayNeighbours::Impl {
     // and is tested again; the edges it named were pushed when their faces changed.
     const std::int64_t max_flips = std::int64_t(double(n) * max_flips_per_swimmer) + 64;
     std::int64_t flips = 0;
+    edits.clear();
     while (!stack.empty()) {
       const auto [f, i] = stack.back();
       stack.pop_back();
@@ -270,8 +286,8 @@ struct DelaunayNeighbours::Impl {
       if (++flips > max_flips) return false;
       const FaceHandle g = f->neighbor(i);
       const int gi = g->index(f);
-      for (int j = 0; j < 3; ++j) mark_changed(f->vertex(j));
-      mark_changed(g->vertex(gi));
+      edit_rows(f->vertex(Triangulation::cw(i)), f->vertex(Triangulation::ccw(i)), -1);
+      edit_rows(f->vertex(i), g->vertex(gi), +1);
       dt.tds().flip(f, i);  // f and g now share their edges ccw(i) and ccw(gi)
       stack.emplace_back(f, i);
       stack.emplace_back(f, Triangulation::cw(i));
@@ -281,14 +297,25 @@ struct DelaunayNeighbours::Impl {
     if (!hull_winds_once()) return false;
     counters.flips += flips;
 
-    // The held swimmers, one at a time, in a Delaunay triangulation. This makes and deletes
-    // faces: the list of them is made again.
+    // The held swimmers, one at a time, in a Delaunay triangulation: each taken out and put in
+    // again at its new position. Every edge that this makes or breaks joins two of its neighbours
+    // before or after, whose rows are read again. This makes and deletes faces: the list of them
+    // is made again.
+    reread.clear();
+    reread_mark.assign(n, 0);
     for (const VertexHandle& v : held) {
       const int i = v->info();
-      mark_neighbours_changed(v);
-      if (dt.move_if_no_collision(v, Point(x(i), y(i))) != v) return false;  // coincident
-      if (dt.dimension() < 2) return false;  // the moves made the school collinear
-      mark_neighbours_changed(v);
+      reread_around(v);
+      auto near = dt.incident_vertices(v);
+      while (dt.is_infinite(near)) ++near;
+      const VertexHandle start = near;
+      dt.remove(v);
+      const VertexHandle w = dt.insert(Point(x(i), y(i)), start->face());
+      if (static_cast<int>(dt.number_of_vertices()) < n) return false;  // on another swimmer
+      if (dt.dimension() < 2) return false;  // the school became collinear
+      w->info() = i;
+      vertex_of[i] = w;
+      reread_around(w);
     }
     if (!held.empty()) {
       counters.moves += static_cast<std::int64_t>(held.size());
@@ -297,58 +324,55 @@ struct DelaunayNeighbours::Impl {
     return true;
   }
 
-  // The Delaunay-edge rows after a repair: the unchanged ones copied from the last call's CSR,
-  // the others read off the triangulation (in parallel), then the whole written to graph.
+  // The Delaunay-edge rows after a repair: the last call's, edited by the flips, with the rows
+  // around the swimmers moved on their own read off the triangulation.
   void update_rows(int n) {
-    changed_list.clear();
-    for (int i = 0; i < n; ++i)
-      if (changed[i]) changed_list.push_back(i);
-    const int m = static_cast<int>(changed_list.size());
-    const int threads = n >= parallel_from ? omp_get_max_threads() : 1;
-    changed_offsets.assign(m + 1, 0);
-#pragma omp parallel for num_threads(threads) schedule(static)
-    for (int k = 0; k < m; ++k) {
-      int degree = 0;
-      auto w = dt.incident_vertices(vertex_of[changed_list[k]]), done = w;
-      do degree += !dt.is_infinite(w);
-      while (++w != done);
-      changed_offsets[k + 1] = degree;
-    }
-    for (int k = 0; k < m; ++k) changed_offsets[k + 1] += changed_offsets[k];
-    changed_rows.resize(changed_offsets[m]);
-#pragma omp parallel for num_threads(threads) schedule(static)
-    for (int k = 0; k < m; ++k) {
-      int* row = changed_rows.data() + changed_offsets[k];
-      int* out = row;
-      auto w = dt.incident_vertices(vertex_of[changed_list[k]]), done = w;
+    std::sort(reread.begin(), reread.end());
+    const int r = static_cast<int>(reread.size());
+    reread_offsets.assign(r + 1, 0);
+    reread_rows.clear();
+    for (int k = 0; k < r; ++k) {
+      const std::size_t begin = reread_rows.size();
+      auto w = dt.incident_vertices(vertex_of[reread[k]]), done = w;
       do
-        if (!dt.is_infinite(w)) *out++ = w->info();
+        if (!dt.is_infinite(w)) reread_rows.push_back(w->info());
       while (++w != done);
-      sort_row(row, out);
+      sort_row(reread_rows.data() + begin, reread_rows.data() + reread_rows.size());
+      reread_offsets[k + 1] = static_cast<int>(reread_rows.size());
     }
+    std::sort(edits.begin(), edits.end());
+
     new_offsets.resize(n + 1);
     new_offsets[0] = 0;
+    new_indices.clear();
+    const std::size_t e_end = edits.size();
+    std::size_t e = 0;
     for (int i = 0, k = 0; i < n; ++i) {
-      const bool c = k < m && changed_list[k] == i;
-      const int degree = c ? changed_offsets[k + 1] - changed_offsets[k]
-                           : row_offsets[i + 1] - row_offsets[i];
-      k += c;
-      new_offsets[i + 1] = new_offsets[i] + degree;
-    }
-    new_indices.resize(new_offsets[n]);
-    // The rows in blocks of consecutive swimmers; a block starts at its first changed row.
-#pragma omp parallel for num_threads(threads) schedule(static)
-    for (int i = 0; i < n; ++i) {
-      const int* from;
-      if (changed[i]) {
-        const int k = static_cast<int>(
-            std::lower_bound(changed_list.begin(), changed_list.end(), i) - changed_list.begin());
-        from = changed_rows.data() + changed_offsets[k];
+      const int* a = row_indices.data() + row_offsets[i];
+      const int* a_end = row_indices.data() + row_offsets[i + 1];
+      if (k < r && reread[k] == i) {
+        new_indices.insert(new_indices.end(), reread_rows.data() + reread_offsets[k],
+                           reread_rows.data() + reread_offsets[k + 1]);
+        ++k;
+        while (e < e_end && edits[e].swimmer == i) ++e;
       } else {
-        from = row_indices.data() + row_offsets[i];
+        // A sorted merge: each neighbour edited ends in the row if it was there, plus its edits'
+        // sum (one in, one out, in any order), comes to one.
+        while (e < e_end && edits[e].swimmer == i) {
+          const int neighbour = edits[e].neighbour;
+          int count = 0;
+          for (; e < e_end && edits[e].swimmer == i && edits[e].neighbour == neighbour; ++e)
+            count += edits[e].delta;
+          while (a < a_end && *a < neighbour) new_indices.push_back(*a++);
+          if (a < a_end && *a == neighbour) {
+            ++count;
+            ++a;
+          }
+          if (count == 1) new_indices.push_back(neighbour);
+        }
+        new_indices.insert(new_indices.end(), a, a_end);
       }
-      std::copy(from, from + (new_offsets[i + 1] - new_offsets[i]),
-                new_indices.data() + new_offsets[i]);
+      new_offsets[i + 1] = static_cast<int>(new_indices.size());
     }
     row_offsets.swap(new_offsets);
     row_indices.swap(new_indices);
