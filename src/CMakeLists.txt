@@ -19,6 +19,8 @@ add_library(shoal_analysis analysis/hdbscan.cpp analysis/school_measures.cpp
 target_link_libraries(shoal_analysis PUBLIC shoal_core
                       PRIVATE OpenMP::OpenMP_CXX CGAL::CGAL Eigen3::Eigen HDF5::HDF5
                               PkgConfig::FFTW3 nlohmann_json::nlohmann_json Kokkos::kokkoskernels)
+# The Delaunay repair's floating-point filters assume every product rounded on its own.
+set_source_files_properties(delaunay.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 # HDBSCAN is exact on ties of distances: every distance must round alike, with no FMA contraction.
 set_source_files_properties(analysis/hdbscan.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 

@@ -42,6 +42,42 @@ constexpr int parallel_from = 4096;
 constexpr double max_flips_per_swimmer = 1.0;
 constexpr int max_held_fraction = 32;
 
+// Shewchuk's filters (stage A of orient2d and incircle, "Adaptive Precision Floating-Point
+// Arithmetic and Fast Robust Geometric Predicates", 1997): the sign of the determinant computed
+// in doubles, or 0 where rounding could have changed it; then the exact predicate decides. This
+// file is compiled without FMA contraction, which the error bounds assume.
+constexpr double epsilon = 0x1p-53;
+constexpr double orient_bound = (3.0 + 16.0 * epsilon) * epsilon;
+constexpr double incircle_bound = (10.0 + 96.0 * epsilon) * epsilon;
+constexpr double smallest_permanent = 1e-250;  // below: underflow could break the bounds
+
+int orientation_if_sure(const Point& a, const Point& b, const Point& c) {
+  const double left = (a.x() - c.x()) * (b.y() - c.y());
+  const double right = (a.y() - c.y()) * (b.x() - c.x());
+  const double det = left - right;
+  const double bound = orient_bound * (std::abs(left) + std::abs(right));
+  if (bound < smallest_permanent) return 0;
+  return det > bound ? 1 : -det > bound ? -1 : 0;
+}
+
+// > 0: d inside the circle through a, b, c (counter-clockwise).
+int incircle_if_sure(const Point& a, const Point& b, const Point& c, const Point& d) {
+  const double adx = a.x() - d.x(), ady = a.y() - d.y();
+  const double bdx = b.x() - d.x(), bdy = b.y() - d.y();
+  const double cdx = c.x() - d.x(), cdy = c.y() - d.y();
+  const double bdxcdy = bdx * cdy, cdxbdy = cdx * bdy, alift = adx * adx + ady * ady;
+  const double cdxady = cdx * ady, adxcdy = adx * cdy, blift = bdx * bdx + bdy * bdy;
+  const double adxbdy = adx * bdy, bdxady = bdx * ady, clift = cdx * cdx + cdy * cdy;
+  const double det = alift * (bdxcdy - cdxbdy) + blift * (cdxady - adxcdy) +
+                     clift * (adxbdy - bdxady);
+  const double permanent = (std::abs(bdxcdy) + std::abs(cdxbdy)) * alift +
+                           (std::abs(cdxady) + std::abs(adxcdy)) * blift +
+                           (std::abs(adxbdy) + std::abs(bdxady)) * clift;
+  const double bound = incircle_bound * permanent;
+  if (bound < smallest_permanent) return 0;
+  return det > bound ? 1 : -det > bound ? -1 : 0;
+}
+
 // Rows hold about six entries: insertion sort beats std::sort there.
 void sort_row(int* begin, int* end) {
   for (int* i = begin + 1; i < end; ++i) {
@@ -142,6 +178,9 @@ struct DelaunayNeighbours::Impl {
       return dt.is_infinite(g) &&
              dt.side_of_oriented_circle(f, across->point()) == CGAL::ON_POSITIVE_SIDE;
     }
+    const int sure = incircle_if_sure(f->vertex(0)->point(), f->vertex(1)->point(),
+                                      f->vertex(2)->point(), across->point());
+    if (sure != 0) return sure > 0;
     return dt.side_of_oriented_circle(f, across->point(), true) == CGAL::ON_POSITIVE_SIDE;
   }
 
@@ -154,6 +193,9 @@ struct DelaunayNeighbours::Impl {
   }
 
   bool positive(FaceHandle f) const {
+    const int sure = orientation_if_sure(f->vertex(0)->point(), f->vertex(1)->point(),
+                                         f->vertex(2)->point());
+    if (sure != 0) return sure > 0;
     return dt.orientation(f->vertex(0)->point(), f->vertex(1)->point(), f->vertex(2)->point()) ==
            CGAL::POSITIVE;
   }
