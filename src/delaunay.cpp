@@ -245,8 +245,8 @@ struct DelaunayNeighbours::Impl {
 
   // Moves the vertices to (x, y) and flips the triangulation back to Delaunay (Lawson). Where a
   // face turns over, its corners go back to their last positions (and so on outward until no
-  // face is turned over), the rest is flipped, and then each of those is moved on its own
-  // (CGAL's move: flips, or removal and insertion). False where those would cost more than a
+  // face is turned over), the rest is flipped, and then each of those is removed and inserted
+  // again at its new position. False where those would cost more than a
   // rebuild, the hull folded or two swimmers collide (the triangulation is then not Delaunay):
   // the caller rebuilds.
   bool repair(Kokkos::View<const double*, Kokkos::HostSpace> x,

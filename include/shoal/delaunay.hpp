@@ -25,17 +25,18 @@ enum class NeighbourEdges { delaunay, voronoi };
 
 /// How a call after the first finds the triangulation. `rebuild` triangulates the positions afresh.
 /// `repair` moves the last call's vertices to the new positions and restores the Delaunay
-/// property by edge flips (Lawson); the corners of a triangle that turned over are moved one at a
-/// time afterwards. It falls back to a rebuild where those corners or the flips would cost more
-/// than a rebuild, or the hull folded. Both give the same graph: CGAL's
-/// insertion and the flips decide cocircular points by the same symbolic perturbation, whose
-/// Delaunay triangulation is unique.
+/// property by edge flips (Lawson, exact predicates); the corners of a triangle that turned over
+/// are held back, then removed and reinserted one at a time. It falls back to a rebuild where
+/// those or the flips would cost more than a rebuild, or the hull folded. Without four cocircular
+/// swimmers the Delaunay triangulation is unique, so both give the same graph. With them, the
+/// flips break the ties by CGAL's own symbolic perturbation, as its insertion does (a cocircular
+/// lattice repairs to its rebuild); only a removal could still choose other diagonals there.
 enum class DelaunayMethod { repair, rebuild };
 
 /// \brief What the calls so far did: `rebuilds` counts every fresh triangulation (the first call,
 /// a change of N, a degenerate school, `rebuild`, and the fallbacks, which `fallbacks` also
-/// counts), `repairs` the calls that flips completed, `flips` the edges they flipped and `moves`
-/// the swimmers that a repair moved one at a time (around a triangle that turned over).
+/// counts), `repairs` the calls that a repair completed, `flips` the edges it flipped and `moves`
+/// the swimmers it removed and reinserted (the corners of triangles that turned over).
 struct DelaunayCounters {
   std::int64_t rebuilds = 0, repairs = 0, fallbacks = 0, flips = 0, moves = 0;
 };
