@@ -1,4 +1,5 @@
 #pragma once
+#include <cstdint>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -22,13 +23,32 @@ struct CoincidentSwimmers : std::runtime_error {
 /// length (the analyses' VND, exact on lattices).
 enum class NeighbourEdges { delaunay, voronoi };
 
+/// How a call after the first finds the triangulation. `rebuild` triangulates the positions afresh.
+/// `repair` moves the last call's vertices to the new positions and restores the Delaunay
+/// property by edge flips (Lawson, exact predicates); the corners of a triangle that turned over
+/// are held back, then removed and reinserted one at a time. It falls back to a rebuild where
+/// those or the flips would cost more than a rebuild, or the hull folded. Without four cocircular
+/// swimmers the Delaunay triangulation is unique, so both give the same graph. With them, the
+/// flips break the ties by CGAL's own symbolic perturbation, as its insertion does (a cocircular
+/// lattice repairs to its rebuild); only a removal could still choose other diagonals there.
+enum class DelaunayMethod { repair, rebuild };
+
+/// \brief What the calls so far did: `rebuilds` counts every fresh triangulation (the first call,
+/// a change of N, a degenerate school, `rebuild`, and the fallbacks, which `fallbacks` also
+/// counts), `repairs` the calls that a repair completed, `flips` the edges it flipped and `moves`
+/// the swimmers it removed and reinserted (the corners of triangles that turned over).
+struct DelaunayCounters {
+  std::int64_t rebuilds = 0, repairs = 0, fallbacks = 0, flips = 0, moves = 0;
+};
+
 /// \brief The Voronoi neighbours of a school: CGAL's 2D Delaunay triangulation of all positions
 /// (exact predicates, range insertion with the swimmer index as vertex info), turned into CSR.
 /// Fewer than three swimmers or a collinear school give the chain of sorted points.
-/// The triangulation and buffers are kept between calls so that a step allocates nothing.
+/// The triangulation and buffers are kept between calls so that a step allocates nothing, and,
+/// with DelaunayMethod::repair, so that a step's small moves cost flips rather than a rebuild.
 class DelaunayNeighbours {
  public:
-  DelaunayNeighbours();
+  explicit DelaunayNeighbours(DelaunayMethod method = DelaunayMethod::repair);
   ~DelaunayNeighbours();
   DelaunayNeighbours(DelaunayNeighbours&&) noexcept;
   DelaunayNeighbours& operator=(DelaunayNeighbours&&) noexcept;
@@ -40,6 +60,10 @@ class DelaunayNeighbours {
              Kokkos::View<const double*, Kokkos::HostSpace> y,
              NeighbourGraph<Kokkos::HostSpace>& graph,
              NeighbourEdges edges = NeighbourEdges::delaunay);
+
+  DelaunayMethod method() const;
+  void set_method(DelaunayMethod method);
+  const DelaunayCounters& counters() const;
 
  private:
   struct Impl;
