@@ -1,0 +1,331 @@
+#pragma once
+// The translation operators of the complex FMM for the Cauchy sum Phi(z) = sum_j c_j / (z - z_j),
+// from which the flow follows as w = -Phi' and w' = -Phi'' (MODEL.md §2, kernels/flow.hpp).
+//
+// A box has a centre c and a scale S (its cell's half-diagonal). Coefficients are complex, kept
+// as separate (re, im) arrays of p + 1 doubles, and scaled so that every ratio raised to a power
+// below is at most about 1 in modulus (no overflow for any p):
+//   multipole  Phi(z) = sum_{k=0..p} a_k / (z - c)^{k+1},   alpha_k = a_k / S^k,
+//              a_k = sum_j c_j (z_j - c)^k
+//   local      Phi(z) = sum_{l=0..p} b_l (z - c)^l,         beta_l  = b_l S^l
+// Every operator is exact on what it is given (the shifts of truncated series are polynomial
+// identities) except M2L, which truncates; so the whole error is the M2L truncation that
+// fmm_error_bound states. Each operator accumulates (+=) in a fixed order.
+#include <algorithm>
+#include <cmath>
+
+#include <Kokkos_Core.hpp>
+
+namespace shoal {
+
+/// The largest expansion order the operators' local arrays hold.
+constexpr int fmm_max_order = 63;
+
+/// Complex arithmetic on (re, im) pairs, for device code (no std::complex there).
+struct Cplx {
+  double re, im;
+};
+KOKKOS_FORCEINLINE_FUNCTION Cplx cmul(Cplx a, Cplx b) {
+  return {a.re * b.re - a.im * b.im, a.re * b.im + a.im * b.re};
+}
+KOKKOS_FORCEINLINE_FUNCTION Cplx cinv(Cplx a) {
+  const double s = 1.0 / (a.re * a.re + a.im * a.im);
+  return {a.re * s, -a.im * s};
+}
+
+/// p + 1 rounded up to a multiple of 8: the row length of the M2L table (whole SIMD blocks).
+KOKKOS_INLINE_FUNCTION int fmm_padded(int p) { return (p + 1 + 7) / 8 * 8; }
+
+/// The size of the binomial tables for order p (fill_fmm_binomials).
+inline int fmm_binomials_size(int p) { return (p + 1) * (p + 1) + (p + 1) * fmm_padded(p); }
+
+/// The binomial tables the shifts use, for order p, in one array of fmm_binomials_size(p)
+/// doubles: pascal[n (p+1) + k] = C(n, k) for n, k <= p, then, at offset (p+1)^2,
+/// m2l[k P8 + l] = C(k + l, k) for l <= p and 0 for p < l < P8 = fmm_padded(p).
+/// Filled on the host (the caller copies it to the device).
+template <class HostView>
+void fill_fmm_binomials(int p, const HostView& table) {
+  const int P1 = p + 1, P8 = fmm_padded(p);
+  double* pascal = table.data();
+  double* m2l = table.data() + P1 * P1;
+  for (int n = 0; n < P1; ++n) {
+    for (int k = 0; k < P1; ++k) {
+      pascal[n * P1 + k] = k > n ? 0.0 : (k == 0 || k == n) ? 1.0
+                                                            : pascal[(n - 1) * P1 + k - 1] +
+                                                                  pascal[(n - 1) * P1 + k];
+    }
+  }
+  // C(k + l, k) = C(k + l - 1, k - 1) + C(k + l - 1, k)
+  for (int k = 0; k < P1; ++k) {
+    for (int l = 0; l < P8; ++l) {
+      m2l[k * P8 + l] = l >= P1                 ? 0.0
+                        : (k == 0 || l == 0) ? 1.0
+                                             : m2l[(k - 1) * P8 + l] + m2l[k * P8 + l - 1];
+    }
+  }
+}
+
+/// z^0 ... z^n into (re, im), in four interleaved chains (short dependency chains).
+KOKKOS_INLINE_FUNCTION void fmm_powers(Cplx z, int n, double* re, double* im) {
+  Cplx pw[4];
+  pw[0] = {1.0, 0.0};
+  pw[1] = z;
+  pw[2] = cmul(z, z);
+  pw[3] = cmul(pw[2], z);
+  const Cplx z4 = cmul(pw[2], pw[2]);
+  for (int k = 0; k <= n && k < 4; ++k) {
+    re[k] = pw[k].re;
+    im[k] = pw[k].im;
+  }
+  for (int k = 4; k <= n; ++k) {
+    const Cplx v = cmul(Cplx{re[k - 4], im[k - 4]}, z4);
+    re[k] = v.re;
+    im[k] = v.im;
+  }
+}
+
+/// P2M: adds the sources j in [begin, end) to the scaled multipole (m_re, m_im) of a box with
+/// centre (cx, cy) and scale S: alpha_k += c_j ((z_j - c) / S)^k.
+KOKKOS_INLINE_FUNCTION void fmm_p2m(int p, double cx, double cy, double S, const double* xs,
+                                    const double* ys, const double* cr, const double* ci,
+                                    int begin, int end, double* m_re, double* m_im) {
+  const double inv_S = 1.0 / S;
+  for (int j = begin; j < end; ++j) {
+    const Cplx d{(xs[j] - cx) * inv_S, (ys[j] - cy) * inv_S};
+    Cplx t{cr[j], ci[j]};
+    for (int k = 0; k <= p; ++k) {
+      m_re[k] += t.re;
+      m_im[k] += t.im;
+      t = cmul(t, d);
+    }
+  }
+}
+
+/// M2M: adds a child's multipole (centre c_c, scale S_c) to its parent's (centre c_p, scale S_p):
+/// a'_l = sum_{k<=l} C(l,k) a_k (c_c - c_p)^{l-k}, i.e. with rho = S_c / S_p and e = (c_c - c_p)/S_p
+/// alpha'_l = sum_k C(l,k) (alpha_k rho^k) e^{l-k}.
+KOKKOS_INLINE_FUNCTION void fmm_m2m(int p, const double* pascal, const double* a_re,
+                                    const double* a_im, double S_c, double dx, double dy,
+                                    double S_p, double* out_re, double* out_im) {
+  double v_re[fmm_max_order + 1], v_im[fmm_max_order + 1];
+  double e_re[fmm_max_order + 1], e_im[fmm_max_order + 1];
+  const double rho = S_c / S_p;
+  const Cplx e{dx / S_p, dy / S_p};
+  double r = 1.0;
+  Cplx ek{1.0, 0.0};
+  for (int k = 0; k <= p; ++k) {
+    v_re[k] = a_re[k] * r;
+    v_im[k] = a_im[k] * r;
+    e_re[k] = ek.re;
+    e_im[k] = ek.im;
+    r *= rho;
+    ek = cmul(ek, e);
+  }
+  const int P1 = p + 1;
+  for (int l = 0; l <= p; ++l) {
+    double s_re = 0.0, s_im = 0.0;
+    for (int k = 0; k <= l; ++k) {
+      const double c = pascal[l * P1 + k];
+      const int m = l - k;
+      s_re += c * (v_re[k] * e_re[m] - v_im[k] * e_im[m]);
+      s_im += c * (v_re[k] * e_im[m] + v_im[k] * e_re[m]);
+    }
+    out_re[l] += s_re;
+    out_im[l] += s_im;
+  }
+}
+
+/// M2L: adds the local expansion about a target box (centre c_A, scale S_A) of a source box's
+/// multipole (centre c_B, scale S_B); (dx, dy) = c_A - c_B = D, t = 1/D:
+/// b_l = (-1)^l sum_k C(k+l, k) a_k t^{k+l+1}, i.e.
+/// beta_l = (-S_A t)^l t sum_k C(k+l, k) alpha_k (S_B t)^k.
+/// The sum over k is a fixed real matrix (m2l, rows of fmm_padded(p)) times a complex vector,
+/// by blocks of 8 l's held in registers.
+KOKKOS_INLINE_FUNCTION void fmm_m2l(int p, const double* m2l, const double* a_re,
+                                    const double* a_im, double S_B, double dx, double dy,
+                                    double S_A, double* out_re, double* out_im) {
+  double u_re[fmm_max_order + 1], u_im[fmm_max_order + 1];
+  double g_re[fmm_max_order + 1], g_im[fmm_max_order + 1];
+  const Cplx t = cinv(Cplx{dx, dy});
+  fmm_powers(Cplx{S_B * t.re, S_B * t.im}, p, u_re, u_im);
+  fmm_powers(Cplx{-S_A * t.re, -S_A * t.im}, p, g_re, g_im);
+  for (int k = 0; k <= p; ++k) {
+    const double ur = a_re[k] * u_re[k] - a_im[k] * u_im[k];
+    const double ui = a_re[k] * u_im[k] + a_im[k] * u_re[k];
+    u_re[k] = ur;
+    u_im[k] = ui;
+  }
+  const int P1 = p + 1, P8 = fmm_padded(p);
+  for (int lb = 0; lb < P1; lb += 8) {
+    double s_re[8], s_im[8];
+    for (int i = 0; i < 8; ++i) s_re[i] = s_im[i] = 0.0;
+    for (int k = 0; k <= p; ++k) {
+      const double* row = m2l + k * P8 + lb;
+      const double ur = u_re[k], ui = u_im[k];
+#if defined(_OPENMP) && !defined(__CUDA_ARCH__)
+#pragma omp simd
+#endif
+      for (int i = 0; i < 8; ++i) {
+        s_re[i] += row[i] * ur;
+        s_im[i] += row[i] * ui;
+      }
+    }
+    const int end = lb + 8 < P1 ? 8 : P1 - lb;
+    for (int i = 0; i < end; ++i) {
+      const int l = lb + i;
+      const Cplx f = cmul(t, Cplx{g_re[l], g_im[l]});
+      out_re[l] += f.re * s_re[i] - f.im * s_im[i];
+      out_im[l] += f.re * s_im[i] + f.im * s_re[i];
+    }
+  }
+}
+
+/// L2L: adds a parent's local expansion (centre c_p, scale S_p) re-centred on a child (centre
+/// c_c, scale S_c): b'_m = sum_{l>=m} C(l,m) b_l (c_c - c_p)^{l-m}, i.e. with e = (c_c - c_p)/S_p
+/// and rho = S_c / S_p, beta'_m = rho^m sum_{l>=m} C(l,m) beta_l e^{l-m}.
+KOKKOS_INLINE_FUNCTION void fmm_l2l(int p, const double* pascal, const double* b_re,
+                                    const double* b_im, double S_p, double dx, double dy,
+                                    double S_c, double* out_re, double* out_im) {
+  double e_re[fmm_max_order + 1], e_im[fmm_max_order + 1];
+  const Cplx e{dx / S_p, dy / S_p};
+  Cplx ek{1.0, 0.0};
+  for (int k = 0; k <= p; ++k) {
+    e_re[k] = ek.re;
+    e_im[k] = ek.im;
+    ek = cmul(ek, e);
+  }
+  const double rho = S_c / S_p;
+  const int P1 = p + 1;
+  double r = 1.0;
+  for (int m = 0; m <= p; ++m) {
+    double s_re = 0.0, s_im = 0.0;
+    for (int l = m; l <= p; ++l) {
+      const double c = pascal[l * P1 + m];
+      const int q = l - m;
+      s_re += c * (b_re[l] * e_re[q] - b_im[l] * e_im[q]);
+      s_im += c * (b_re[l] * e_im[q] + b_im[l] * e_re[q]);
+    }
+    out_re[m] += r * s_re;
+    out_im[m] += r * s_im;
+    r *= rho;
+  }
+}
+
+/// L2P: the local expansion's first and second derivatives at z, (dx, dy) = z - c:
+/// Phi'(z) = (1/S) sum_{l>=1} l beta_l zeta^{l-1}, Phi''(z) = (1/S^2) sum_{l>=2} l (l-1) beta_l
+/// zeta^{l-2}, zeta = (z - c)/S, by Horner. Returns them in d1 and d2.
+KOKKOS_INLINE_FUNCTION void fmm_l2p(int p, const double* b_re, const double* b_im, double S,
+                                    double dx, double dy, Cplx& d1, Cplx& d2) {
+  const double inv_S = 1.0 / S;
+  const Cplx zeta{dx * inv_S, dy * inv_S};
+  Cplx h1{0.0, 0.0}, h2{0.0, 0.0};
+  for (int l = p; l >= 1; --l) {
+    h1 = cmul(h1, zeta);
+    h1.re += l * b_re[l];
+    h1.im += l * b_im[l];
+    if (l >= 2) {
+      h2 = cmul(h2, zeta);
+      h2.re += double(l) * (l - 1) * b_re[l];
+      h2.im += double(l) * (l - 1) * b_im[l];
+    }
+  }
+  d1 = {h1.re * inv_S, h1.im * inv_S};
+  d2 = {h2.re * inv_S * inv_S, h2.im * inv_S * inv_S};
+}
+
+/// The multipole's Phi, Phi' and Phi'' at z (for tests): (dx, dy) = z - c, outside the box.
+KOKKOS_INLINE_FUNCTION void fmm_m2p(int p, const double* a_re, const double* a_im, double S,
+                                    double dx, double dy, Cplx& f, Cplx& d1, Cplx& d2) {
+  // Phi = sum_k alpha_k S^k / zeta^{k+1}; with q = S / (z - c): Phi = (1/S) sum alpha_k q^{k+1}
+  const Cplx q = cinv(Cplx{dx / S, dy / S});
+  Cplx h{0.0, 0.0}, h1{0.0, 0.0}, h2{0.0, 0.0};
+  for (int k = p; k >= 0; --k) {
+    h = cmul(h, q);
+    h.re += a_re[k];
+    h.im += a_im[k];
+    h1 = cmul(h1, q);
+    h1.re += (k + 1) * a_re[k];
+    h1.im += (k + 1) * a_im[k];
+    h2 = cmul(h2, q);
+    h2.re += double(k + 1) * (k + 2) * a_re[k];
+    h2.im += double(k + 1) * (k + 2) * a_im[k];
+  }
+  const double inv_S = 1.0 / S;
+  const Cplx q2 = cmul(q, q);
+  f = cmul(h, q);
+  f = {f.re * inv_S, f.im * inv_S};
+  d1 = cmul(h1, q2);  // Phi' = -sum (k+1) a_k / zeta^{k+2}
+  d1 = {-d1.re * inv_S * inv_S, -d1.im * inv_S * inv_S};
+  d2 = cmul(h2, cmul(q2, q));  // Phi'' = sum (k+1)(k+2) a_k / zeta^{k+3}
+  d2 = {d2.re * inv_S * inv_S * inv_S, d2.im * inv_S * inv_S * inv_S};
+}
+
+/// The local expansion's Phi at z (for tests): (dx, dy) = z - c.
+KOKKOS_INLINE_FUNCTION Cplx fmm_local_value(int p, const double* b_re, const double* b_im,
+                                            double S, double dx, double dy) {
+  const Cplx zeta{dx / S, dy / S};
+  Cplx h{0.0, 0.0};
+  for (int l = p; l >= 0; --l) {
+    h = cmul(h, zeta);
+    h.re += b_re[l];
+    h.im += b_im[l];
+  }
+  return h;
+}
+
+/// \brief A bound on the relative error, after M2L and the local expansion, of one source's
+/// term in Phi^{(m)} (m = 1 for U, m = 2 for w'), for boxes that pass the separation criterion
+/// max(R_B / (d - R_A), R_A / (d - R_B)) <= theta (R: the box's points' largest distance from
+/// its centre, d = |c_A - c_B|; docs/MODEL.md §3).
+///
+/// With D = c_A - c_B, zeta = z - c_A, eta = z_j - c_B, x = R_B / d, y = R_A / d:
+///   1/(D + zeta - eta) = sum_{k,l} C(k+l, k) eta^k (-zeta)^l / D^{k+l+1},
+/// of which the FMM keeps k <= p (multipole) and l <= p (local); M2M, L2L and L2P are exact on
+/// what they keep. The omitted terms' m-th zeta-derivative is at most d^{-m-1} times
+///   sum_{k>p} x^k (k+1)...(k+m) / (1-y)^{k+1+m}  +  sum_{l>p} l!/(l-m)! y^{l-m} / (1-x)^{l+1}
+/// (the first: k > p, every l; the second: l > p, every k), and the term itself is at least
+/// m! / ((1 + x + y) d)^{m+1}. The ratio grows with x and y, so its largest value over the
+/// accepted region lies on the boundary x = theta (1 - y) (or its mirror), which is sampled.
+inline double fmm_error_bound(int p, double theta, int m) {
+  auto ratio = [&](double x, double y) {
+    double first = 0.0, second = 0.0;
+    for (int k = p + 1; k < p + 20000; ++k) {
+      double rising = 1.0;
+      for (int i = 1; i <= m; ++i) rising *= double(k + i);
+      const double term = std::exp(k * std::log(x / (1 - y))) * rising / std::pow(1 - y, 1 + m);
+      first += term;
+      if (!(x > 0) || term < 1e-17 * first) break;
+    }
+    for (int l = p + 1; l < p + 20000; ++l) {
+      double falling = 1.0;
+      for (int i = 0; i < m; ++i) falling *= double(l - i);
+      const double term = falling * std::pow(y, l - m) / std::pow(1 - x, l + 1);
+      second += term;
+      if (!(y > 0) || term < 1e-17 * second) break;
+    }
+    double factorial = 1.0;
+    for (int i = 2; i <= m; ++i) factorial *= i;
+    return (first + second) * std::pow(1 + x + y, m + 1) / factorial;
+  };
+  const double corner = theta / (1 + theta);
+  double worst = 0.0;
+  constexpr int samples = 64;
+  for (int s = 0; s <= samples; ++s) {
+    const double y = corner * s / samples, x = theta * (1 - y);  // x / (1 - y) = theta
+    worst = std::max(worst, std::max(ratio(x, y), ratio(y, x)));
+  }
+  return worst;
+}
+
+/// The smallest order whose bound on U (m = 1) and on w' (m = 2) is at most the tolerance, or
+/// -1 if no order up to fmm_max_order reaches it.
+inline int fmm_order_for(double tolerance, double theta) {
+  for (int p = 1; p <= fmm_max_order; ++p) {
+    if (fmm_error_bound(p, theta, 1) <= tolerance && fmm_error_bound(p, theta, 2) <= tolerance) {
+      return p;
+    }
+  }
+  return -1;
+}
+
+}  // namespace shoal

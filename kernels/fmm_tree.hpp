@@ -1,0 +1,117 @@
+#pragma once
+// The FMM's tree, built on the device: Morton codes of the positions, a deterministic radix sort,
+// and the compressed adaptive quadtree, built breadth first from the sorted codes.
+//
+// A box is a contiguous range [begin, end) of the sorted points, and the smallest Morton cell that
+// holds them (so no box has a single child: a chain of one-child cells collapses into one box).
+// A box with more than leaf_size points whose codes differ splits into its non-empty quadrants.
+#include <cstdint>
+
+#include <Kokkos_Core.hpp>
+
+namespace shoal {
+
+/// Levels of the Morton grid: 30 bits per axis, 60-bit codes.
+constexpr int fmm_levels = 30;
+
+KOKKOS_INLINE_FUNCTION std::uint64_t morton_spread(std::uint64_t v) {
+  v &= 0xFFFFFFFFull;
+  v = (v | (v << 16)) & 0x0000FFFF0000FFFFull;
+  v = (v | (v << 8)) & 0x00FF00FF00FF00FFull;
+  v = (v | (v << 4)) & 0x0F0F0F0F0F0F0F0Full;
+  v = (v | (v << 2)) & 0x3333333333333333ull;
+  v = (v | (v << 1)) & 0x5555555555555555ull;
+  return v;
+}
+
+KOKKOS_INLINE_FUNCTION std::uint64_t morton_compact(std::uint64_t v) {
+  v &= 0x5555555555555555ull;
+  v = (v | (v >> 1)) & 0x3333333333333333ull;
+  v = (v | (v >> 2)) & 0x0F0F0F0F0F0F0F0Full;
+  v = (v | (v >> 4)) & 0x00FF00FF00FF00FFull;
+  v = (v | (v >> 8)) & 0x0000FFFF0000FFFFull;
+  v = (v | (v >> 16)) & 0x00000000FFFFFFFFull;
+  return v;
+}
+
+/// The position of the highest set bit of v != 0.
+KOKKOS_INLINE_FUNCTION int highest_bit(std::uint64_t v) {
+  int h = 0;
+  if (v >> 32) { v >>= 32; h += 32; }
+  if (v >> 16) { v >>= 16; h += 16; }
+  if (v >> 8) { v >>= 8; h += 8; }
+  if (v >> 4) { v >>= 4; h += 4; }
+  if (v >> 2) { v >>= 2; h += 2; }
+  if (v >> 1) { h += 1; }
+  return h;
+}
+
+/// The level of the smallest Morton cell that holds both codes (fmm_levels if they are equal).
+KOKKOS_INLINE_FUNCTION int common_level(std::uint64_t a, std::uint64_t b) {
+  if (a == b) return fmm_levels;
+  return (2 * fmm_levels - 1 - highest_bit(a ^ b)) / 2;
+}
+
+/// The quadrant (2 y_bit + x_bit) of a code at the split below level `level`.
+KOKKOS_INLINE_FUNCTION int quadrant(std::uint64_t code, int level) {
+  return int((code >> (2 * (fmm_levels - level - 1))) & 3u);
+}
+
+/// \brief A stable LSD radix sort of (key, value) pairs on the low `key_bits` bits of the keys,
+/// 8 bits a pass. The points are cut into fixed chunks, each counted and scattered by one thread
+/// in its own order, so the result does not depend on the number of threads (and it is a stable
+/// sort, so it is unique). keys/values hold the result; the _tmp Views are workspace of the same
+/// size; histogram holds at least 256 * ceil(n / radix_sort_chunk) ints.
+constexpr int radix_sort_chunk = 2048;
+
+template <class ExecutionSpace, class MemorySpace>
+void radix_sort_pairs(ExecutionSpace const& space, int n, int key_bits,
+                      Kokkos::View<std::uint64_t*, MemorySpace>& keys,
+                      Kokkos::View<int*, MemorySpace>& values,
+                      Kokkos::View<std::uint64_t*, MemorySpace>& keys_tmp,
+                      Kokkos::View<int*, MemorySpace>& values_tmp,
+                      Kokkos::View<int*, MemorySpace> histogram) {
+  constexpr int radix = 256;
+  const int chunks = (n + radix_sort_chunk - 1) / radix_sort_chunk;
+  for (int shift = 0; shift < key_bits; shift += 8) {
+    auto k_in = keys;
+    auto v_in = values;
+    auto k_out = keys_tmp;
+    auto v_out = values_tmp;
+    Kokkos::parallel_for(
+        "shoal::fmm::radix_count", Kokkos::RangePolicy<ExecutionSpace>(space, 0, chunks),
+        KOKKOS_LAMBDA(const int c) {
+          int count[radix];
+          for (int d = 0; d < radix; ++d) count[d] = 0;
+          const int first = c * radix_sort_chunk;
+          const int last = first + radix_sort_chunk < n ? first + radix_sort_chunk : n;
+          for (int i = first; i < last; ++i) ++count[int((k_in(i) >> shift) & 255u)];
+          for (int d = 0; d < radix; ++d) histogram(d * chunks + c) = count[d];
+        });
+    Kokkos::parallel_scan(
+        "shoal::fmm::radix_scan", Kokkos::RangePolicy<ExecutionSpace>(space, 0, radix * chunks),
+        KOKKOS_LAMBDA(const int i, int& sum, const bool final) {
+          const int h = histogram(i);
+          if (final) histogram(i) = sum;
+          sum += h;
+        });
+    Kokkos::parallel_for(
+        "shoal::fmm::radix_scatter", Kokkos::RangePolicy<ExecutionSpace>(space, 0, chunks),
+        KOKKOS_LAMBDA(const int c) {
+          int offset[radix];
+          for (int d = 0; d < radix; ++d) offset[d] = histogram(d * chunks + c);
+          const int first = c * radix_sort_chunk;
+          const int last = first + radix_sort_chunk < n ? first + radix_sort_chunk : n;
+          for (int i = first; i < last; ++i) {
+            const std::uint64_t k = k_in(i);
+            const int at = offset[int((k >> shift) & 255u)]++;
+            k_out(at) = k;
+            v_out(at) = v_in(i);
+          }
+        });
+    std::swap(keys, keys_tmp);
+    std::swap(values, values_tmp);
+  }
+}
+
+}  // namespace shoal
