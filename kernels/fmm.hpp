@@ -17,8 +17,10 @@
 // The order p follows from the tolerance through fmm_error_bound (kernels/fmm_operators.hpp).
 #include <cmath>
 #include <cstdint>
+#include <deque>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -54,10 +56,8 @@ struct FmmStatistics {
 
 /// The leaf size and theta chosen for a tolerance where FmmParameters leaves them at 0
 /// (measured with perf/bench_fmm.cpp on this project's 2-core machine).
-inline double fmm_default_theta(double tolerance) {
-  return tolerance >= 1e-7 ? 0.5 : tolerance >= 1e-11 ? 0.45 : 0.4;
-}
-inline int fmm_default_leaf_size(double /*tolerance*/) { return 64; }
+inline double fmm_default_theta(double tolerance) { return tolerance >= 1e-13 ? 0.5 : 0.4; }
+inline int fmm_default_leaf_size(double tolerance) { return tolerance >= 1e-7 ? 64 : 128; }
 
 /// \brief The FMM on one execution space. Holds its workspace between evaluations.
 template <class ExecutionSpace>
@@ -94,6 +94,17 @@ class FmmFlow {
   int leaf_size() const { return leaf_size_; }
   const FmmStatistics& statistics() const { return stats_; }
   void set_evaluation(FmmEvaluation e) { evaluation_ = e; }
+  /// The bytes its workspace holds now (sorted points, tree, lists, expansions).
+  std::size_t workspace_bytes() const {
+    std::size_t bytes = 0;
+    auto add = [&](const auto& v) { bytes += v.span() * sizeof(typename std::decay_t<decltype(v)>::value_type); };
+    add(binomials_), add(codes_), add(codes_tmp_), add(index_), add(index_tmp_), add(histogram_);
+    add(xs_), add(ys_), add(cr_), add(ci_), add(leaf_of_), add(begin_), add(end_), add(parent_);
+    add(child_begin_), add(child_count_), add(cx_), add(cy_), add(scale_), add(radius_);
+    add(m2l_offsets_), add(m2l_sources_), add(p2p_offsets_), add(p2p_sources_);
+    add(block_leaf_), add(block_first_), add(multipole_), add(local_);
+    return bytes;
+  }
 
   /// Targets per block of the blocked evaluation, and per SIMD pass within a block.
   static constexpr int block = 64, lanes = 8;
@@ -380,25 +391,22 @@ void FmmFlow<ExecutionSpace>::build_lists(ExecutionSpace const& space) {
 
   const double theta = theta_;
   // Two leaves that pass the criterion still interact directly when that is cheaper than M2L.
-  const double direct_below = 0.5 * double(order_ + 1) * double(order_ + 1);
-  std::vector<std::pair<int, int>> m2l, p2p;  // (target, source)
-  m2l.reserve(std::size_t(boxes) * 16);
-  p2p.reserve(std::size_t(boxes) * 8);
-  std::vector<std::pair<int, int>> stack{{0, 0}};
-  while (!stack.empty()) {
-    const auto [a, b] = stack.back();
-    stack.pop_back();
+  const double direct_below = 0.25 * double(order_ + 1) * double(order_ + 1);
+  using Pairs = std::vector<std::pair<int, int>>;  // (target, source)
+  // One step of the dual traversal of (a, b): a == b is a box with itself. Interactions go to
+  // m2l and p2p (both ways), the pairs still to visit to `more`.
+  auto visit = [&](int a, int b, Pairs& m2l, Pairs& p2p, auto&& more) {
     if (a == b) {
       if (h_cc(a) == 0) {
         p2p.emplace_back(a, a);
       } else {
         const int c0 = h_cb(a), c1 = h_cb(a) + h_cc(a);
-        for (int i = c1 - 1; i >= c0; --i) {
-          for (int j = c1 - 1; j > i; --j) stack.emplace_back(i, j);
-          stack.emplace_back(i, i);
+        for (int i = c0; i < c1; ++i) {
+          more(i, i);
+          for (int j = i + 1; j < c1; ++j) more(i, j);
         }
       }
-      continue;
+      return;
     }
     const bool leaf_a = h_cc(a) == 0, leaf_b = h_cc(b) == 0;
     const double dx = h_cx(a) - h_cx(b), dy = h_cy(a) - h_cy(b);
@@ -406,21 +414,51 @@ void FmmFlow<ExecutionSpace>::build_lists(ExecutionSpace const& space) {
     const double ra = h_r(a), rb = h_r(b);
     if (d > ra + rb && rb <= theta * (d - ra) && ra <= theta * (d - rb)) {
       const double pairs = double(h_end(a) - h_begin(a)) * double(h_end(b) - h_begin(b));
-      if (leaf_a && leaf_b && pairs < direct_below) {
-        p2p.emplace_back(a, b);
-        p2p.emplace_back(b, a);
-      } else {
-        m2l.emplace_back(a, b);
-        m2l.emplace_back(b, a);
-      }
+      Pairs& list = leaf_a && leaf_b && pairs < direct_below ? p2p : m2l;
+      list.emplace_back(a, b);
+      list.emplace_back(b, a);
     } else if (leaf_a && leaf_b) {
       p2p.emplace_back(a, b);
       p2p.emplace_back(b, a);
-    } else if (leaf_b || (!leaf_a && h_r(a) >= h_r(b))) {
-      for (int i = h_cb(a) + h_cc(a) - 1; i >= h_cb(a); --i) stack.emplace_back(i, b);
+    } else if (leaf_b || (!leaf_a && ra >= rb)) {
+      for (int i = h_cb(a); i < h_cb(a) + h_cc(a); ++i) more(i, b);
     } else {
-      for (int j = h_cb(b) + h_cc(b) - 1; j >= h_cb(b); --j) stack.emplace_back(a, j);
+      for (int j = h_cb(b); j < h_cb(b) + h_cc(b); ++j) more(a, j);
     }
+  };
+  // Breadth first on this thread until there are enough pairs to share out, then each pair's
+  // subtree depth first on a host thread of its own into its own lists, joined in pair order:
+  // the lists do not depend on the number of threads.
+  Pairs m2l, p2p;
+  std::deque<std::pair<int, int>> queue{{0, 0}};
+  const std::size_t enough = 256;  // a constant: the lists must not depend on the thread count
+  while (!queue.empty() && queue.size() < enough) {
+    const auto [a, b] = queue.front();
+    queue.pop_front();
+    visit(a, b, m2l, p2p, [&](int i, int j) { queue.emplace_back(i, j); });
+  }
+  const std::vector<std::pair<int, int>> tasks(queue.begin(), queue.end());
+  const int task_count = int(tasks.size());
+  std::vector<Pairs> task_m2l(task_count), task_p2p(task_count);
+  Kokkos::parallel_for(
+      "shoal::fmm::traversal",
+      Kokkos::RangePolicy<Kokkos::DefaultHostExecutionSpace, Kokkos::Schedule<Kokkos::Dynamic>>(
+          0, task_count),
+      [&](const int t) {
+        std::vector<std::pair<int, int>> stack{tasks[t]};
+        std::vector<std::pair<int, int>> children;
+        while (!stack.empty()) {
+          const auto [a, b] = stack.back();
+          stack.pop_back();
+          children.clear();
+          visit(a, b, task_m2l[t], task_p2p[t], [&](int i, int j) { children.emplace_back(i, j); });
+          stack.insert(stack.end(), children.rbegin(), children.rend());  // visit in order
+        }
+      });
+  Kokkos::DefaultHostExecutionSpace().fence();
+  for (int t = 0; t < task_count; ++t) {
+    m2l.insert(m2l.end(), task_m2l[t].begin(), task_m2l[t].end());
+    p2p.insert(p2p.end(), task_p2p[t].begin(), task_p2p[t].end());
   }
 
   // CSR by target, each target's sources in the order the traversal found them.

@@ -85,18 +85,39 @@ KOKKOS_INLINE_FUNCTION void fmm_powers(Cplx z, int n, double* re, double* im) {
 }
 
 /// P2M: adds the sources j in [begin, end) to the scaled multipole (m_re, m_im) of a box with
-/// centre (cx, cy) and scale S: alpha_k += c_j ((z_j - c) / S)^k.
+/// centre (cx, cy) and scale S: alpha_k += c_j ((z_j - c) / S)^k. Eight sources at a time, each
+/// in a SIMD lane with its own running power; the lanes are summed in a fixed order.
 KOKKOS_INLINE_FUNCTION void fmm_p2m(int p, double cx, double cy, double S, const double* xs,
                                     const double* ys, const double* cr, const double* ci,
                                     int begin, int end, double* m_re, double* m_im) {
+  constexpr int lanes = 8;
   const double inv_S = 1.0 / S;
-  for (int j = begin; j < end; ++j) {
-    const Cplx d{(xs[j] - cx) * inv_S, (ys[j] - cy) * inv_S};
-    Cplx t{cr[j], ci[j]};
+  for (int j0 = begin; j0 < end; j0 += lanes) {
+    double dr[lanes], di[lanes], tr[lanes], ti[lanes];
+    for (int t = 0; t < lanes; ++t) {
+      const bool in = j0 + t < end;
+      const int j = in ? j0 + t : begin;
+      dr[t] = (xs[j] - cx) * inv_S;
+      di[t] = (ys[j] - cy) * inv_S;
+      tr[t] = in ? cr[j] : 0.0;
+      ti[t] = in ? ci[j] : 0.0;
+    }
     for (int k = 0; k <= p; ++k) {
-      m_re[k] += t.re;
-      m_im[k] += t.im;
-      t = cmul(t, d);
+      double sr = 0.0, si = 0.0;
+      for (int t = 0; t < lanes; ++t) {
+        sr += tr[t];
+        si += ti[t];
+      }
+#if defined(_OPENMP) && !defined(__CUDA_ARCH__)
+#pragma omp simd
+#endif
+      for (int t = 0; t < lanes; ++t) {
+        const double r = tr[t] * dr[t] - ti[t] * di[t];
+        ti[t] = tr[t] * di[t] + ti[t] * dr[t];
+        tr[t] = r;
+      }
+      m_re[k] += sr;
+      m_im[k] += si;
     }
   }
 }
@@ -288,20 +309,33 @@ KOKKOS_INLINE_FUNCTION Cplx fmm_local_value(int p, const double* b_re, const dou
 /// accepted region lies on the boundary x = theta (1 - y) (or its mirror), which is sampled.
 inline double fmm_error_bound(int p, double theta, int m) {
   auto ratio = [&](double x, double y) {
-    double first = 0.0, second = 0.0;
-    for (int k = p + 1; k < p + 20000; ++k) {
-      double rising = 1.0;
-      for (int i = 1; i <= m; ++i) rising *= double(k + i);
-      const double term = std::exp(k * std::log(x / (1 - y))) * rising / std::pow(1 - y, 1 + m);
-      first += term;
-      if (!(x > 0) || term < 1e-17 * first) break;
+    // sum_{k>p} (x/(1-y))^k (k+1)...(k+m) / (1-y)^{1+m}
+    double first = 0.0;
+    if (x > 0) {
+      const double rho = x / (1 - y);
+      double power = std::pow(rho, p + 1);
+      for (int k = p + 1; k < p + 100000; ++k, power *= rho) {
+        double rising = 1.0;
+        for (int i = 1; i <= m; ++i) rising *= double(k + i);
+        const double term = power * rising;
+        first += term;
+        if (term < 1e-17 * first) break;
+      }
+      first /= std::pow(1 - y, 1 + m);
     }
-    for (int l = p + 1; l < p + 20000; ++l) {
-      double falling = 1.0;
-      for (int i = 0; i < m; ++i) falling *= double(l - i);
-      const double term = falling * std::pow(y, l - m) / std::pow(1 - x, l + 1);
-      second += term;
-      if (!(y > 0) || term < 1e-17 * second) break;
+    // sum_{l>p} l!/(l-m)! y^{l-m} / (1-x)^{l+1} = y^-m / (1-x) sum (y/(1-x))^l l!/(l-m)!
+    double second = 0.0;
+    if (y > 0) {
+      const double rho = y / (1 - x);
+      double power = std::pow(rho, p + 1);
+      for (int l = p + 1; l < p + 100000; ++l, power *= rho) {
+        double falling = 1.0;
+        for (int i = 0; i < m; ++i) falling *= double(l - i);
+        const double term = power * falling;
+        second += term;
+        if (term < 1e-17 * second) break;
+      }
+      second /= std::pow(y, m) * (1 - x);
     }
     double factorial = 1.0;
     for (int i = 2; i <= m; ++i) factorial *= i;
@@ -318,14 +352,18 @@ inline double fmm_error_bound(int p, double theta, int m) {
 }
 
 /// The smallest order whose bound on U (m = 1) and on w' (m = 2) is at most the tolerance, or
-/// -1 if no order up to fmm_max_order reaches it.
+/// -1 if no order up to fmm_max_order reaches it (the bound falls as p grows: bisection).
 inline int fmm_order_for(double tolerance, double theta) {
-  for (int p = 1; p <= fmm_max_order; ++p) {
-    if (fmm_error_bound(p, theta, 1) <= tolerance && fmm_error_bound(p, theta, 2) <= tolerance) {
-      return p;
-    }
+  auto enough = [&](int p) {
+    return fmm_error_bound(p, theta, 1) <= tolerance && fmm_error_bound(p, theta, 2) <= tolerance;
+  };
+  if (!enough(fmm_max_order)) return -1;
+  int lo = 0, hi = fmm_max_order;  // enough(hi), and not enough(lo) (p = 0 is never enough)
+  while (hi - lo > 1) {
+    const int mid = (lo + hi) / 2;
+    (enough(mid) ? hi : lo) = mid;
   }
-  return -1;
+  return hi;
 }
 
 }  // namespace shoal

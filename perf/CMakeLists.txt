@@ -1,8 +1,9 @@
 find_package(benchmark REQUIRED)
 
-# The flow kernel (ns per pair), whole steps split into their parts (ms per step), HDBSCAN of a
-# frame (points per second), C(r) of a frame and the turning delays (bench_analysis.cpp).
-add_executable(shoal_bench bench_main.cpp bench_flow.cpp bench_step.cpp bench_hdbscan.cpp
+# The flow kernel (ns per pair), the FMM (points per second, bench_fmm.cpp), whole steps split
+# into their parts (ms per step), HDBSCAN of a frame (points per second), C(r) of a frame and the
+# turning delays (bench_analysis.cpp).
+add_executable(shoal_bench bench_main.cpp bench_flow.cpp bench_fmm.cpp bench_step.cpp bench_hdbscan.cpp
                            bench_analysis.cpp)
 target_link_libraries(shoal_bench PRIVATE shoal_core shoal_analysis benchmark::benchmark)
 

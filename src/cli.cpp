@@ -9,6 +9,7 @@
 
 #include "shoal/analysis/analyze.hpp"
 #include "shoal/run.hpp"
+#include "shoal/simulation.hpp"
 #include "shoal/version.hpp"
 
 namespace shoal {
@@ -41,6 +42,13 @@ void add_run_options(CLI::App& run, RunOptions& o) {
   run.add_option("--backend", o.backend, "execution space: default, serial, openmp, cuda")
       ->capture_default_str();
   run.add_flag("--quiet", o.quiet, "no progress display");
+  run.add_option("--flow", o.flow,
+                 "flow sum: direct, fmm (fast multipole), auto (direct below " +
+                     std::to_string(fmm_auto_crossover) + " swimmers)")
+      ->capture_default_str();
+  run.add_option("--flow-tol", o.flow_tol,
+                 "the FMM's tolerance, relative to each far source's term in U and w'")
+      ->capture_default_str();
 }
 
 /// The text of the options that need parsing beyond a number.

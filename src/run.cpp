@@ -10,6 +10,7 @@
 
 #include <Kokkos_Core.hpp>
 
+#include "kernels/fmm.hpp"
 #include "shoal/initial_condition.hpp"
 #include "shoal/simulation.hpp"
 #include "shoal/trajectory.hpp"
@@ -191,7 +192,12 @@ class Progress {
 
 template <class ExecutionSpace>
 int run_on(const ExecutionSpace& space, const RunOptions& o, Plan& plan) {
-  Simulation<ExecutionSpace> sim(space, plan.info.params, plan.info.seed, plan.initial);
+  FlowMethod flow;
+  flow.kind = o.flow == "direct" ? FlowMethod::direct
+              : o.flow == "fmm"  ? FlowMethod::fmm
+                                 : FlowMethod::automatic;
+  flow.tolerance = o.flow_tol;
+  Simulation<ExecutionSpace> sim(space, plan.info.params, plan.info.seed, plan.initial, flow);
   double output_seconds = 0.0, polarization_sum = 0.0;
   std::int64_t polarization_count = 0;
   Kokkos::Timer wall;
@@ -315,6 +321,16 @@ void validate_options(const RunOptions& o) {
   }
   if (!o.init.empty() && !o.restart.empty()) {
     throw UsageError("--init and --restart exclude each other");
+  }
+  if (o.flow != "direct" && o.flow != "fmm" && o.flow != "auto") {
+    throw UsageError("--flow must be one of direct, fmm, auto (got '" + o.flow + "')");
+  }
+  if (!std::isfinite(o.flow_tol) || !(o.flow_tol > 0) || o.flow_tol >= 1) {
+    throw UsageError("--flow-tol must lie in (0, 1) (got " + format_number(o.flow_tol) + ")");
+  }
+  if (fmm_order_for(o.flow_tol, fmm_default_theta(o.flow_tol)) < 0) {
+    throw UsageError("--flow-tol " + format_number(o.flow_tol) +
+                     " is below what the FMM reaches in double precision");
   }
   if (o.backend != "default" && o.backend != "serial" && o.backend != "openmp" &&
       o.backend != "cuda") {

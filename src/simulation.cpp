@@ -5,6 +5,7 @@
 #include <type_traits>
 
 #include "kernels/flow.hpp"
+#include "kernels/fmm.hpp"
 #include "kernels/observables.hpp"
 #include "kernels/update.hpp"
 #include "kernels/vision.hpp"
@@ -45,7 +46,8 @@ std::vector<double> to_host(const View& v) {
 
 template <class ExecutionSpace>
 Simulation<ExecutionSpace>::Simulation(ExecutionSpace space, ModelParameters params,
-                                       std::uint64_t seed, const HostState& initial)
+                                       std::uint64_t seed, const HostState& initial,
+                                       FlowMethod flow_method)
     : space_(std::move(space)), params_(params), seed_(seed), step_(initial.step) {
   const std::size_t n = initial.size();
   x_ = to_device<View>("x", initial.x);
@@ -57,6 +59,9 @@ Simulation<ExecutionSpace>::Simulation(ExecutionSpace space, ModelParameters par
   c_im_ = alloc<View>("c_im", n);
   vision_rate_ = alloc<View>("vision_rate", n);
   flow_ = FlowField<memory_space>(n);
+  if (flow_method.uses_fmm(std::int64_t(n))) {
+    fmm_ = std::make_shared<FmmFlow<ExecutionSpace>>(FmmParameters{flow_method.tolerance});
+  }
   // On the CPU backends the mirrors are the device Views themselves: nothing is copied.
   x_host_ = Kokkos::create_mirror_view(x_);
   y_host_ = Kokkos::create_mirror_view(y_);
@@ -110,7 +115,11 @@ void Simulation<ExecutionSpace>::compute_rates() {
   lap(timings_.vision);
 
   dipole_strengths<ES, MS>(space_, params_.I_f, cos_theta_, sin_theta_, c_re_, c_im_);
-  direct_flow<ES, MS>(space_, x_, y_, c_re_, c_im_, flow_);
+  if (fmm_) {
+    fmm_->compute(space_, x_, y_, c_re_, c_im_, flow_);
+  } else {
+    direct_flow<ES, MS>(space_, x_, y_, c_re_, c_im_, flow_);
+  }
   lap(timings_.flow);
 }
 

@@ -108,7 +108,7 @@ TEST_F(Cli, help_and_version) {
   EXPECT_EQ(r.status, 0);
   for (const char* option : {"--config", "--N", "--Ia", "--In", "--If", "--gamma", "--dt", "--T",
                              "--seed", "--init", "--out", "--overwrite", "--save-every",
-                             "--checkpoint-every", "--restart"}) {
+                             "--checkpoint-every", "--restart", "--flow", "--flow-tol"}) {
     EXPECT_NE(r.output.find(option), std::string::npos) << option;
   }
   r = shoal("--version");
@@ -167,6 +167,28 @@ TEST_F(Cli, same_seed_is_bit_identical_across_threads_and_backends) {
   ASSERT_EQ(shoal("run --out other.h5 --N 300 --T 0.5 --save-every 10 --seed 6 --quiet").status,
             0);
   EXPECT_FALSE(identical(path("one.h5"), path("other.h5"), "/frames/theta"));
+}
+
+TEST_F(Cli, flow_fmm_and_flow_direct_agree_after_100_steps) {
+  // N = 2000, 100 steps: the FMM at its default tolerance (1e-10) against the direct sum, to
+  // 1e-8 in every position; the config file's key is the flag's name; fmm is bit-identical
+  // across thread counts like the rest.
+  const std::string args = " --N 2000 --T 1 --save-every 100 --seed 4 --quiet";
+  ASSERT_EQ(shoal("run --out direct.h5 --flow direct" + args).status, 0);
+  ASSERT_EQ(shoal("run --out fmm.h5 --flow fmm --flow-tol 1e-10" + args, "OMP_NUM_THREADS=2").status, 0);
+  std::ofstream(path("fmm.toml")) << "flow = \"fmm\"\n";
+  ASSERT_EQ(shoal("run --config fmm.toml --out fmm1.h5" + args, "OMP_NUM_THREADS=1").status, 0);
+  EXPECT_TRUE(identical(path("fmm.h5"), path("fmm1.h5")));
+  const shoal::HostState a = shoal::read_last_frame(path("direct.h5"));
+  const shoal::HostState b = shoal::read_last_frame(path("fmm.h5"));
+  ASSERT_EQ(a.step, 100);
+  ASSERT_EQ(b.step, 100);
+  double worst = 0;
+  for (std::size_t i = 0; i < a.x.size(); ++i) {
+    worst = std::max(worst, std::hypot(a.x[i] - b.x[i], a.y[i] - b.y[i]));
+  }
+  EXPECT_LE(worst, 1e-8);
+  EXPECT_FALSE(identical(path("direct.h5"), path("fmm.h5"), "/frames/x"));  // a different sum
 }
 
 TEST_F(Cli, restart_equals_a_run_never_interrupted) {
@@ -299,6 +321,11 @@ TEST_F(Cli, bad_input_is_refused_with_status_2_and_no_file) {
       {"run --config missing.toml", "missing.toml"},
       {"run --config unknown.toml", "colour"},
       {"run --restart done.h5 --out other.h5", "--out"},
+      {"run --flow bogus", "--flow"},
+      {"run --flow-tol 0", "--flow-tol"},
+      {"run --flow-tol nan", "--flow-tol"},
+      {"run --flow-tol -1e-6", "--flow-tol"},
+      {"run --flow-tol 1e-40", "--flow-tol"},
   };
   for (const BadInput& c : cases) {
     const bool restart = c.args.find("--restart") != std::string::npos;

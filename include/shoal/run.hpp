@@ -20,6 +20,8 @@ struct RunOptions {
   std::int64_t checkpoint_every = 0;  // 0: at every saved frame
   std::string backend = "default";    // default | serial | openmp | cuda
   bool quiet = false;                 // no progress display
+  std::string flow = "auto";          // direct | fmm | auto (direct below a crossover N)
+  double flow_tol = 1e-10;            // the FMM's tolerance
 
   bool given_N = false, given_I_a = false, given_I_n = false, given_I_f = false,
        given_gamma = false, given_dt = false, given_seed = false, given_save_every = false,

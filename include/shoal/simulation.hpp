@@ -1,5 +1,6 @@
 #pragma once
 #include <cstdint>
+#include <memory>
 #include <stdexcept>
 #include <string>
 
@@ -27,6 +28,26 @@ struct StepTimings {
   std::int64_t steps = 0;
 };
 
+template <class ExecutionSpace>
+class FmmFlow;  // kernels/fmm.hpp
+
+/// `--flow auto` sums directly below this many swimmers and by the FMM from there on (measured
+/// with perf/bench_fmm.cpp against flow_kernel on this project's 2-core machine, 2 threads, at
+/// tolerance 1e-10).
+constexpr std::int64_t fmm_auto_crossover = 2000;
+
+/// \brief How the flow is summed: the direct sum, the FMM (kernels/fmm.hpp) at a tolerance, or
+/// `automatic`: the direct sum below fmm_auto_crossover swimmers, the FMM from there on.
+struct FlowMethod {
+  enum Kind { direct, fmm, automatic } kind = direct;
+  double tolerance = 1e-10;  // the FMM's (fmm_error_bound)
+
+  /// Whether a school of n swimmers uses the FMM.
+  bool uses_fmm(std::int64_t n) const {
+    return kind == fmm || (kind == automatic && n >= fmm_auto_crossover);
+  }
+};
+
 /// \brief The school on one execution space, stepped by explicit Euler-Maruyama (MODEL.md §2).
 /// One step: positions -> host -> Delaunay neighbours -> graph -> device -> vision, flow ->
 /// update. The noise of step s for swimmer i is the counter-based draw (seed, s, i).
@@ -37,7 +58,7 @@ class Simulation {
   using View = Kokkos::View<double*, memory_space>;
 
   Simulation(ExecutionSpace space, ModelParameters params, std::uint64_t seed,
-             const HostState& initial);
+             const HostState& initial, FlowMethod flow_method = {});
 
   /// Advances one step. Throws NonFiniteState or CoincidentSwimmers.
   void step();
@@ -52,6 +73,8 @@ class Simulation {
   double time() const { return double(step_) * params_.dt; }
   const ModelParameters& parameters() const { return params_; }
   const StepTimings& timings() const { return timings_; }
+  /// Whether the flow is summed by the FMM (else directly).
+  bool uses_fmm() const { return fmm_ != nullptr; }
 
   /// The right-hand sides of the current state without stepping: neighbours, vision rate V,
   /// flow; read them through the accessors below.
@@ -73,6 +96,7 @@ class Simulation {
   View x_, y_, theta_, cos_theta_, sin_theta_, c_re_, c_im_, vision_rate_;
   typename View::HostMirror x_host_, y_host_;
   FlowField<memory_space> flow_;
+  std::shared_ptr<FmmFlow<ExecutionSpace>> fmm_;  // null: the direct sum
   DelaunayNeighbours delaunay_;
   NeighbourGraph<Kokkos::HostSpace> graph_host_;
   NeighbourGraph<memory_space> graph_;

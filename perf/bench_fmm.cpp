@@ -1,0 +1,151 @@
+// The FMM (kernels/fmm.hpp): points per second against the direct sum, on a uniform disc and a
+// clustered school, at tolerances 1e-6, 1e-10 and 1e-13; its workspace and the process's peak
+// memory; and whole steps with the FMM. flow_fmm/N/... next to flow_kernel/N gives the crossover
+// that `--flow auto` uses (fmm_auto_crossover).
+#include <benchmark/benchmark.h>
+
+#include <sys/resource.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include <Kokkos_Core.hpp>
+
+#include "kernels/flow.hpp"
+#include "kernels/fmm.hpp"
+#include "kernels/update.hpp"
+#include "shoal/initial_condition.hpp"
+#include "shoal/simulation.hpp"
+
+namespace {
+
+/// A uniform disc of density 1 (0), or clumps whose widths span four decades (1).
+shoal::HostState school(int n, int kind) {
+  if (kind == 0) return shoal::disk_initial_state(n, 1);
+  std::mt19937_64 gen(7);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  shoal::HostState s;
+  const int clumps = 1 + n / 1000;
+  const double span = 3 * std::sqrt(double(n));
+  for (int c = 0; c < clumps; ++c) {
+    const double cx = span * unit(gen), cy = span * unit(gen);
+    const double width = std::pow(10.0, -2 + 4 * unit(gen));
+    for (int i = 0; i < n / clumps; ++i) {
+      const double r = width * std::sqrt(unit(gen)), a = 6.283185307179586 * unit(gen);
+      s.x.push_back(cx + r * std::cos(a));
+      s.y.push_back(cy + r * std::sin(a));
+      s.theta.push_back(6.283185307179586 * unit(gen));
+    }
+  }
+  while (int(s.x.size()) < n) {  // the remainder, spread out
+    s.x.push_back(span * unit(gen));
+    s.y.push_back(span * unit(gen));
+    s.theta.push_back(6.283185307179586 * unit(gen));
+  }
+  return s;
+}
+
+double max_rss_mb() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_maxrss / 1024.0;
+}
+
+/// flow_fmm/N/tolerance exponent/school
+template <class Space>
+void flow_fmm(benchmark::State& state) {
+  using Memory = typename Space::memory_space;
+  using View = Kokkos::View<double*, Memory>;
+  const int n = int(state.range(0));
+  const double tol = std::pow(10.0, -double(state.range(1)));
+  const shoal::HostState s = school(n, int(state.range(2)));
+  View x("x", n), y("y", n), theta("theta", n), c("c", n), sn("s", n), c_re("c_re", n),
+      c_im("c_im", n);
+  auto copy = [](View v, const std::vector<double>& values) {
+    auto h = Kokkos::create_mirror_view(v);
+    for (std::size_t i = 0; i < values.size(); ++i) h(i) = values[i];
+    Kokkos::deep_copy(v, h);
+  };
+  copy(x, s.x);
+  copy(y, s.y);
+  copy(theta, s.theta);
+  Space space;
+  shoal::headings<Space, Memory>(space, theta, c, sn);
+  shoal::dipole_strengths<Space, Memory>(space, 0.01, c, sn, c_re, c_im);
+  shoal::FlowField<Memory> flow(n);
+  shoal::FmmFlow<Space> fmm(shoal::FmmParameters{tol});
+  fmm.compute(space, x, y, c_re, c_im, flow);  // warm-up: the workspace
+  space.fence();
+  shoal::FmmStatistics sum{};
+  int runs = 0;
+  for (auto _ : state) {
+    Kokkos::Timer timer;
+    fmm.compute(space, x, y, c_re, c_im, flow);
+    space.fence();
+    state.SetIterationTime(timer.seconds());
+    const shoal::FmmStatistics& t = fmm.statistics();
+    sum.sort += t.sort, sum.tree += t.tree, sum.lists += t.lists, sum.upward += t.upward;
+    sum.m2l_seconds += t.m2l_seconds, sum.downward += t.downward, sum.evaluate += t.evaluate;
+    ++runs;
+  }
+  const shoal::FmmStatistics& t = fmm.statistics();
+  state.counters["points_per_s"] =
+      benchmark::Counter(double(n), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["order"] = t.order;
+  state.counters["theta"] = t.theta;
+  state.counters["m2l"] = double(t.m2l);
+  state.counters["p2p_per_point"] = double(t.p2p_pairs) / n;
+  auto ms = [&](double seconds) { return 1e3 * seconds / runs; };
+  state.counters["sort_ms"] = ms(sum.sort);
+  state.counters["tree_ms"] = ms(sum.tree);
+  state.counters["lists_ms"] = ms(sum.lists);
+  state.counters["up_ms"] = ms(sum.upward);
+  state.counters["m2l_ms"] = ms(sum.m2l_seconds);
+  state.counters["down_ms"] = ms(sum.downward);
+  state.counters["eval_ms"] = ms(sum.evaluate);
+  state.counters["workspace_MB"] = fmm.workspace_bytes() / 1048576.0;
+  state.counters["max_rss_MB"] = max_rss_mb();
+}
+
+/// A whole step with the FMM (ms per step, its parts, and the process's peak memory).
+template <class Space>
+void whole_step_fmm(benchmark::State& state) {
+  const int n = int(state.range(0));
+  shoal::Simulation<Space> sim(Space(), shoal::ModelParameters{}, 1,
+                               shoal::disk_initial_state(n, 1), {shoal::FlowMethod::fmm, 1e-10});
+  sim.step();
+  const shoal::StepTimings before = sim.timings();
+  for (auto _ : state) {
+    Kokkos::Timer timer;
+    sim.step();
+    state.SetIterationTime(timer.seconds());
+  }
+  const shoal::StepTimings& t = sim.timings();
+  const double steps = double(t.steps - before.steps);
+  auto ms = [&](double after, double start) { return 1e3 * (after - start) / steps; };
+  state.counters["delaunay_ms"] = ms(t.delaunay, before.delaunay);
+  state.counters["vision_ms"] = ms(t.vision, before.vision);
+  state.counters["flow_ms"] = ms(t.flow, before.flow);
+  state.counters["update_ms"] = ms(t.update, before.update);
+  state.counters["max_rss_MB"] = max_rss_mb();
+}
+
+#define SHOAL_FMM_ARGS(sizes)                                              \
+  ->ArgsProduct({sizes, {6, 10, 13}, {0, 1}})->UseManualTime()           \
+      ->Unit(benchmark::kMillisecond)
+#define SHOAL_FMM_CROSSOVER                                                \
+  ->ArgsProduct({{2000, 3000, 5000, 7000}, {10}, {0}})->UseManualTime()  \
+      ->Unit(benchmark::kMillisecond)
+
+#ifdef KOKKOS_ENABLE_OPENMP
+BENCHMARK_TEMPLATE(flow_fmm, Kokkos::OpenMP) SHOAL_FMM_ARGS(benchmark::CreateRange(1000, 1000000, 10));
+BENCHMARK_TEMPLATE(flow_fmm, Kokkos::OpenMP) SHOAL_FMM_CROSSOVER;
+BENCHMARK_TEMPLATE(whole_step_fmm, Kokkos::OpenMP)
+    ->Arg(1000)->Arg(100000)->Arg(1000000)->UseManualTime()->Unit(benchmark::kMillisecond);
+#endif
+#ifdef KOKKOS_ENABLE_CUDA
+BENCHMARK_TEMPLATE(flow_fmm, Kokkos::Cuda) SHOAL_FMM_ARGS(benchmark::CreateRange(10000, 1000000, 10));
+#endif
+
+}  // namespace
