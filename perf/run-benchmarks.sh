@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The README's performance tables: the flow kernel (ns per pair) and whole steps (ms per step,
 # split into parts) on Serial and on OpenMP at 1 and 2 threads; the analyses (HDBSCAN, C(r), the
-# turning delays) at 2 threads.
-#   perf/run-benchmarks.sh [BUILD_DIR] [core|analysis|all]   (default build/ all)
+# turning delays) at 2 threads; the FMM (points per second, its crossover with the direct sum,
+# whole steps with it) at 2 threads.
+#   perf/run-benchmarks.sh [BUILD_DIR] [core|analysis|fmm|all]   (default build/ all)
 set -euo pipefail
 build=${1:-build}
 part=${2:-all}
@@ -30,10 +31,37 @@ for b in json.load(open(sys.argv[1]))["benchmarks"]:
     print(f"| {kind} | {what} | {b['real_time']:.1f} ms | {rate} |")
 PY
 fi
+if [[ $part == fmm || $part == all ]]; then
+  OMP_NUM_THREADS=2 "$bench" --benchmark_filter='^(flow_fmm|whole_step_fmm)<Kokkos::OpenMP>' \
+    --benchmark_format=json --benchmark_min_time=0.5 > "$out/fmm.json"
+  python3 - "$out/fmm.json" <<'PY'
+import json, sys
+schools = {"0": "uniform disc", "1": "clustered"}
+print("| FMM (OpenMP 2) | N | tolerance | p | ms | points/s | sort | tree | lists | up | M2L | down | L2P+P2P | workspace MB |")
+print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+steps = []
+for b in json.load(open(sys.argv[1]))["benchmarks"]:
+    name = b["name"].split("/manual_time")[0]
+    kind, *args = name.split("/")
+    if kind.startswith("whole_step_fmm"):
+        steps.append((args[0], b))
+        continue
+    n, tol, school = args
+    print(f"| {schools[school]} | {n} | 1e-{tol} | {b['order']:.0f} | {b['real_time']:.1f} | "
+          f"{b['points_per_s'] / 1e6:.2f} M | {b['sort_ms']:.1f} | {b['tree_ms']:.1f} | "
+          f"{b['lists_ms']:.1f} | {b['up_ms']:.1f} | {b['m2l_ms']:.1f} | {b['down_ms']:.1f} | "
+          f"{b['eval_ms']:.1f} | {b['workspace_MB']:.0f} |")
+print("\n| whole step, FMM 1e-10 (OpenMP 2) | N | ms/step | Delaunay | vision | flow | update | peak RSS MB |")
+print("|---|---|---|---|---|---|---|---|")
+for n, b in steps:
+    print(f"| OpenMP 2 | {n} | {b['real_time']:.1f} | {b['delaunay_ms']:.1f} | {b['vision_ms']:.1f} | "
+          f"{b['flow_ms']:.1f} | {b['update_ms']:.1f} | {b['max_rss_MB']:.0f} |")
+PY
+fi
 [[ $part == core || $part == all ]] || exit 0
 
 for threads in 1 2; do
-  OMP_NUM_THREADS=$threads "$bench" --benchmark_filter='<Kokkos::(OpenMP|Serial)>' \
+  OMP_NUM_THREADS=$threads "$bench" --benchmark_filter='^(flow_kernel|flow_tiled|whole_step)<Kokkos::(OpenMP|Serial)>' \
     --benchmark_format=json --benchmark_min_time=0.5 > "$out/t$threads.json"
 done
 python3 - "$out" <<'PY'

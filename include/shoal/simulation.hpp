@@ -34,7 +34,7 @@ class FmmFlow;  // kernels/fmm.hpp
 /// `--flow auto` sums directly below this many swimmers and by the FMM from there on (measured
 /// with perf/bench_fmm.cpp against flow_kernel on this project's 2-core machine, 2 threads, at
 /// tolerance 1e-10).
-constexpr std::int64_t fmm_auto_crossover = 2000;
+constexpr std::int64_t fmm_auto_crossover = 2500;
 
 /// \brief How the flow is summed: the direct sum, the FMM (kernels/fmm.hpp) at a tolerance, or
 /// `automatic`: the direct sum below fmm_auto_crossover swimmers, the FMM from there on.
