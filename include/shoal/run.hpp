@@ -21,6 +21,8 @@ struct RunOptions {
   std::string backend = "default";    // default | serial | openmp | cuda
   std::string delaunay = "repair";    // repair | rebuild: the same neighbours, so the same run
   bool quiet = false;                 // no progress display
+  std::string flow = "auto";          // direct | fmm | auto (direct below a crossover N)
+  double flow_tol = 1e-10;            // the FMM's tolerance
 
   bool given_N = false, given_I_a = false, given_I_n = false, given_I_f = false,
        given_gamma = false, given_dt = false, given_seed = false, given_save_every = false,
