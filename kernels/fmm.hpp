@@ -114,7 +114,8 @@ class FmmFlow {
                View<const double> c_re, View<const double> c_im,
                FlowField<memory_space> const& out);
 
- private:
+  // The phases of compute(). Public only because nvcc refuses extended (device) lambdas inside
+  // private or protected member functions; they are not meant to be called on their own.
   void sort_points(ExecutionSpace const& space, View<const double> x, View<const double> y,
                    View<const double> c_re, View<const double> c_im, double lo_x, double lo_y,
                    double size);
@@ -122,6 +123,7 @@ class FmmFlow {
   void build_lists(ExecutionSpace const& space);
   void evaluate(ExecutionSpace const& space, FlowField<memory_space> const& out);
 
+ private:
   template <class T>
   static void ensure(View<T>& v, std::size_t n, const char* label) {
     if (v.extent(0) < n) {
