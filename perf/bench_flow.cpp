@@ -6,7 +6,7 @@
 #include <Kokkos_Core.hpp>
 
 #include "kernels/flow.hpp"
-#include "kernels/update.hpp"
+#include "bench_support.hpp"
 #include "shoal/initial_condition.hpp"
 
 namespace {
@@ -16,24 +16,11 @@ enum class Kernel { chosen, flat, tiled };
 template <class Space, Kernel kernel>
 void measure_flow(benchmark::State& state) {
   using Memory = typename Space::memory_space;
-  using View = Kokkos::View<double*, Memory>;
   const int n = int(state.range(0));
-  const shoal::HostState school = shoal::disk_initial_state(n, 1);
-  View x("x", n), y("y", n), theta("theta", n), c("c", n), s("s", n), c_re("c_re", n),
-      c_im("c_im", n);
-  auto copy = [](View v, const std::vector<double>& values) {
-    auto h = Kokkos::create_mirror_view(v);
-    for (std::size_t i = 0; i < values.size(); ++i) h(i) = values[i];
-    Kokkos::deep_copy(v, h);
-  };
-  copy(x, school.x);
-  copy(y, school.y);
-  copy(theta, school.theta);
+  const shoal::bench::Dipoles<Space> d(shoal::disk_initial_state(n, 1));
+  const auto &x = d.x, &y = d.y, &c_re = d.c_re, &c_im = d.c_im;
   Space space;
-  shoal::headings<Space, Memory>(space, theta, c, s);
-  shoal::dipole_strengths<Space, Memory>(space, 0.01, c, s, c_re, c_im);
   shoal::FlowField<Memory> flow(n);
-  space.fence();
   for (auto _ : state) {
     Kokkos::Timer timer;
     if constexpr (kernel == Kernel::chosen) {

@@ -15,6 +15,7 @@
 #include "kernels/flow.hpp"
 #include "kernels/fmm.hpp"
 #include "kernels/update.hpp"
+#include "bench_support.hpp"
 #include "shoal/initial_condition.hpp"
 #include "shoal/simulation.hpp"
 
@@ -56,23 +57,11 @@ double max_rss_mb() {
 template <class Space>
 void flow_fmm(benchmark::State& state) {
   using Memory = typename Space::memory_space;
-  using View = Kokkos::View<double*, Memory>;
   const int n = int(state.range(0));
   const double tol = std::pow(10.0, -double(state.range(1)));
-  const shoal::HostState s = school(n, int(state.range(2)));
-  View x("x", n), y("y", n), theta("theta", n), c("c", n), sn("s", n), c_re("c_re", n),
-      c_im("c_im", n);
-  auto copy = [](View v, const std::vector<double>& values) {
-    auto h = Kokkos::create_mirror_view(v);
-    for (std::size_t i = 0; i < values.size(); ++i) h(i) = values[i];
-    Kokkos::deep_copy(v, h);
-  };
-  copy(x, s.x);
-  copy(y, s.y);
-  copy(theta, s.theta);
+  const shoal::bench::Dipoles<Space> d(school(n, int(state.range(2))));
+  const auto &x = d.x, &y = d.y, &c_re = d.c_re, &c_im = d.c_im;
   Space space;
-  shoal::headings<Space, Memory>(space, theta, c, sn);
-  shoal::dipole_strengths<Space, Memory>(space, 0.01, c, sn, c_re, c_im);
   shoal::FlowField<Memory> flow(n);
   shoal::FmmFlow<Space> fmm(shoal::FmmParameters{tol});
   fmm.compute(space, x, y, c_re, c_im, flow);  // warm-up: the workspace
@@ -114,20 +103,7 @@ void whole_step_fmm(benchmark::State& state) {
   const int n = int(state.range(0));
   shoal::Simulation<Space> sim(Space(), shoal::ModelParameters{}, 1,
                                shoal::disk_initial_state(n, 1), {shoal::FlowMethod::fmm, 1e-10});
-  sim.step();
-  const shoal::StepTimings before = sim.timings();
-  for (auto _ : state) {
-    Kokkos::Timer timer;
-    sim.step();
-    state.SetIterationTime(timer.seconds());
-  }
-  const shoal::StepTimings& t = sim.timings();
-  const double steps = double(t.steps - before.steps);
-  auto ms = [&](double after, double start) { return 1e3 * (after - start) / steps; };
-  state.counters["delaunay_ms"] = ms(t.delaunay, before.delaunay);
-  state.counters["vision_ms"] = ms(t.vision, before.vision);
-  state.counters["flow_ms"] = ms(t.flow, before.flow);
-  state.counters["update_ms"] = ms(t.update, before.update);
+  shoal::bench::time_steps(state, sim);
   state.counters["max_rss_MB"] = max_rss_mb();
 }
 

@@ -8,6 +8,7 @@
 
 #include <Kokkos_Core.hpp>
 
+#include "bench_support.hpp"
 #include "shoal/initial_condition.hpp"
 #include "shoal/simulation.hpp"
 #include "shoal/trajectory.hpp"
@@ -19,22 +20,7 @@ void whole_step(benchmark::State& state) {
   const int n = int(state.range(0));
   shoal::Simulation<Space> sim(Space(), shoal::ModelParameters{}, 1,
                                shoal::disk_initial_state(n, 1));
-  sim.step();  // warm-up: first allocations of the triangulation and the graph
-  const shoal::StepTimings before = sim.timings();
-  for (auto _ : state) {
-    Kokkos::Timer timer;
-    sim.step();
-    state.SetIterationTime(timer.seconds());
-  }
-  const shoal::StepTimings& t = sim.timings();
-  const double steps = double(t.steps - before.steps);
-  auto ms = [&](double after, double start) { return 1e3 * (after - start) / steps; };
-  state.counters["delaunay_ms"] = ms(t.delaunay, before.delaunay);
-  state.counters["copies_ms"] = ms(t.positions_to_host + t.graph_to_device,
-                                   before.positions_to_host + before.graph_to_device);
-  state.counters["vision_ms"] = ms(t.vision, before.vision);
-  state.counters["flow_ms"] = ms(t.flow, before.flow);
-  state.counters["update_ms"] = ms(t.update, before.update);
+  shoal::bench::time_steps(state, sim);
 
   // Output: one frame appended (open, extend, write, flush, close), amortised over
   // --save-every 100 steps in a run.

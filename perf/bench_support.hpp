@@ -1,0 +1,66 @@
+#pragma once
+// What several benchmarks share: a school's dipoles on the device, and the timing of whole steps.
+#include <benchmark/benchmark.h>
+
+#include <string>
+#include <vector>
+
+#include <Kokkos_Core.hpp>
+
+#include "kernels/update.hpp"
+#include "shoal/simulation.hpp"
+
+namespace shoal::bench {
+
+/// The positions and dipole strengths (I_f = 0.01) of a school, in Space's memory.
+template <class Space>
+struct Dipoles {
+  using View = Kokkos::View<double*, typename Space::memory_space>;
+  View x, y, c_re, c_im;
+
+  explicit Dipoles(const HostState& school) {
+    using Memory = typename Space::memory_space;
+    const std::size_t n = school.size();
+    auto copy = [](const char* label, const std::vector<double>& values) {
+      View v(std::string(label), values.size());
+      auto h = Kokkos::create_mirror_view(v);
+      for (std::size_t i = 0; i < values.size(); ++i) h(i) = values[i];
+      Kokkos::deep_copy(v, h);
+      return v;
+    };
+    x = copy("x", school.x);
+    y = copy("y", school.y);
+    const View theta = copy("theta", school.theta);
+    View c("c", n), s("s", n);
+    c_re = View("c_re", n);
+    c_im = View("c_im", n);
+    Space space;
+    headings<Space, Memory>(space, theta, c, s);
+    dipole_strengths<Space, Memory>(space, 0.01, c, s, c_re, c_im);
+    space.fence();
+  }
+};
+
+/// Times sim.step() per iteration after one warm-up step (the first allocations) and reports
+/// the parts of a step in ms.
+template <class Space>
+void time_steps(benchmark::State& state, Simulation<Space>& sim) {
+  sim.step();
+  const StepTimings before = sim.timings();
+  for (auto _ : state) {
+    Kokkos::Timer timer;
+    sim.step();
+    state.SetIterationTime(timer.seconds());
+  }
+  const StepTimings& t = sim.timings();
+  const double steps = double(t.steps - before.steps);
+  auto ms = [&](double after, double start) { return 1e3 * (after - start) / steps; };
+  state.counters["delaunay_ms"] = ms(t.delaunay, before.delaunay);
+  state.counters["copies_ms"] = ms(t.positions_to_host + t.graph_to_device,
+                                   before.positions_to_host + before.graph_to_device);
+  state.counters["vision_ms"] = ms(t.vision, before.vision);
+  state.counters["flow_ms"] = ms(t.flow, before.flow);
+  state.counters["update_ms"] = ms(t.update, before.update);
+}
+
+}  // namespace shoal::bench
