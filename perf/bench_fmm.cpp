@@ -97,12 +97,15 @@ void flow_fmm(benchmark::State& state) {
   state.counters["max_rss_MB"] = max_rss_mb();
 }
 
-/// A whole step with the FMM (ms per step, its parts, and the process's peak memory).
+/// A whole step with the FMM (ms per step, its parts, and the process's peak memory), the
+/// Delaunay after the flow (overlap 0) or alongside it (1).
 template <class Space>
 void whole_step_fmm(benchmark::State& state) {
   const int n = int(state.range(0));
+  const auto overlap = state.range(1) ? shoal::Overlap::on : shoal::Overlap::off;
   shoal::Simulation<Space> sim(Space(), shoal::ModelParameters{}, 1,
-                               shoal::disk_initial_state(n, 1), {shoal::FlowMethod::fmm, 1e-10});
+                               shoal::disk_initial_state(n, 1), {shoal::FlowMethod::fmm, 1e-10},
+                               shoal::DelaunayMethod::repair, overlap);
   shoal::bench::time_steps(state, sim);
   state.counters["max_rss_MB"] = max_rss_mb();
 }
@@ -118,7 +121,8 @@ void whole_step_fmm(benchmark::State& state) {
 BENCHMARK_TEMPLATE(flow_fmm, Kokkos::OpenMP) SHOAL_FMM_ARGS(benchmark::CreateRange(1000, 1000000, 10));
 BENCHMARK_TEMPLATE(flow_fmm, Kokkos::OpenMP) SHOAL_FMM_CROSSOVER;
 BENCHMARK_TEMPLATE(whole_step_fmm, Kokkos::OpenMP)
-    ->Arg(1000)->Arg(100000)->Arg(1000000)->UseManualTime()->Unit(benchmark::kMillisecond);
+    ->ArgsProduct({{1000, 10000, 50000, 100000, 1000000}, {0, 1}})
+    ->UseManualTime()->Unit(benchmark::kMillisecond);
 #endif
 #ifdef KOKKOS_ENABLE_CUDA
 BENCHMARK_TEMPLATE(flow_fmm, Kokkos::Cuda) SHOAL_FMM_ARGS(benchmark::CreateRange(10000, 1000000, 10));

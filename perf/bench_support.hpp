@@ -61,6 +61,7 @@ void time_steps(benchmark::State& state, Simulation<Space>& sim) {
   state.counters["vision_ms"] = ms(t.vision, before.vision);
   state.counters["flow_ms"] = ms(t.flow, before.flow);
   state.counters["update_ms"] = ms(t.update, before.update);
+  state.counters["overlapped_ms"] = ms(t.overlapped, before.overlapped);
 }
 
 }  // namespace shoal::bench

@@ -92,6 +92,9 @@ void sort_row(int* begin, int* end) {
 
 struct DelaunayNeighbours::Impl {
   DelaunayMethod method = DelaunayMethod::repair;
+  // The repair's threads: the constructing thread's count, also where a worker thread calls build
+  // (a new thread starts from OpenMP's default count, not from what the program set).
+  int max_threads = omp_get_max_threads();
   DelaunayCounters counters;
   Triangulation dt;
   // For a repair: the triangulation holds the last call's swimmers in dimension 2, vertex_of[i]
@@ -251,7 +254,7 @@ struct DelaunayNeighbours::Impl {
   // the caller rebuilds.
   bool repair(Kokkos::View<const double*, Kokkos::HostSpace> x,
               Kokkos::View<const double*, Kokkos::HostSpace> y, int n) {
-    const int threads = n >= parallel_from ? omp_get_max_threads() : 1;
+    const int threads = n >= parallel_from ? max_threads : 1;
     previous.resize(n);
 #pragma omp parallel for num_threads(threads) schedule(static)
     for (int i = 0; i < n; ++i) {
@@ -436,19 +439,18 @@ namespace {
 
 // graph's Views sized for n swimmers and at least `entries` indices.
 void size_graph(NeighbourGraph<Kokkos::HostSpace>& graph, int n, std::size_t entries) {
-  if (static_cast<int>(graph.offsets.extent(0)) != n + 1) {
-    if (graph.offsets.data() == nullptr)
-      graph.offsets = Kokkos::View<int*, Kokkos::HostSpace>("shoal::neighbours::offsets", n + 1);
-    else
-      Kokkos::realloc(graph.offsets, n + 1);  // every entry is rewritten
-  }
+  // Uninitialised: every entry that is read is written first, and an initialising allocation
+  // would launch a kernel, which this call must not when it runs beside the flow (Overlap).
+  using Ints = Kokkos::View<int*, Kokkos::HostSpace>;
+  auto uninitialised = [](const char* label, std::size_t size) {
+    return Ints(Kokkos::view_alloc(Kokkos::WithoutInitializing, std::string(label)), size);
+  };
+  if (static_cast<int>(graph.offsets.extent(0)) != n + 1)
+    graph.offsets = uninitialised("shoal::neighbours::offsets", n + 1);
   if (graph.indices.extent(0) < entries) {
     // Headroom so that a school whose edge count wobbles does not reallocate every step.
     const std::size_t capacity = entries + entries / 4 + 16;
-    if (graph.indices.data() == nullptr)
-      graph.indices = Kokkos::View<int*, Kokkos::HostSpace>("shoal::neighbours::indices", capacity);
-    else
-      Kokkos::realloc(graph.indices, capacity);  // old contents are not needed
+    graph.indices = uninitialised("shoal::neighbours::indices", capacity);
   }
 }
 

@@ -1,6 +1,8 @@
 #include "shoal/simulation.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <future>
 #include <string>
 #include <type_traits>
 
@@ -47,12 +49,16 @@ std::vector<double> to_host(const View& v) {
 template <class ExecutionSpace>
 Simulation<ExecutionSpace>::Simulation(ExecutionSpace space, ModelParameters params,
                                        std::uint64_t seed, const HostState& initial,
-                                       FlowMethod flow_method, DelaunayMethod delaunay)
+                                       FlowMethod flow_method, DelaunayMethod delaunay,
+                                       Overlap overlap)
     : space_(std::move(space)),
       params_(params),
       seed_(seed),
       step_(initial.step),
-      delaunay_(delaunay) {
+      delaunay_(delaunay),
+      overlap_(overlap == Overlap::on ||
+               (overlap == Overlap::automatic &&
+                !Kokkos::SpaceAccessibility<Kokkos::HostSpace, memory_space>::accessible)) {
   const std::size_t n = initial.size();
   x_ = to_device<View>("x", initial.x);
   y_ = to_device<View>("y", initial.y);
@@ -78,20 +84,52 @@ void Simulation<ExecutionSpace>::compute_rates() {
   Kokkos::Timer timer;
   auto lap = [&](double& part) {
     space_.fence();
-    part += timer.seconds();
+    const double seconds = timer.seconds();
+    part += seconds;
     timer.reset();
+    return seconds;
   };
 
+  // The neighbours and the flow are undefined at a NaN or infinite position (CGAL's predicates
+  // may loop there): stop before either starts.
+  if (count_non_finite<ES, MS>(space_, x_, y_) > 0) throw NonFiniteState(step_);
   Kokkos::deep_copy(space_, x_host_, x_);
   Kokkos::deep_copy(space_, y_host_, y_);
   lap(timings_.positions_to_host);
 
-  try {
+  // The Delaunay reads the host positions and writes the host graph; the flow reads the device
+  // positions and headings and writes the flow field. Neither touches the other's data, so
+  // running them at once gives the same numbers as running them one after the other.
+  double delaunay_seconds = 0;
+  auto find_neighbours = [&] {
+    Kokkos::Timer t;
     delaunay_.build(x_host_, y_host_, graph_host_);
-  } catch (const std::domain_error&) {  // the triangulation refuses a NaN or infinite position
-    throw NonFiniteState(step_);
+    delaunay_seconds = t.seconds();
+  };
+  std::future<void> neighbours;
+  if (overlap_) {
+    neighbours = std::async(std::launch::async, find_neighbours);
+  } else {
+    find_neighbours();
+    timer.reset();
   }
-  lap(timings_.delaunay);
+
+  headings<ES, MS>(space_, theta_, cos_theta_, sin_theta_);
+  dipole_strengths<ES, MS>(space_, params_.I_f, cos_theta_, sin_theta_, c_re_, c_im_);
+  if (fmm_) {
+    fmm_->compute(space_, x_, y_, c_re_, c_im_, flow_);
+  } else {
+    direct_flow<ES, MS>(space_, x_, y_, c_re_, c_im_, flow_);
+  }
+  const double flow_seconds = lap(timings_.flow);
+  if (overlap_) {
+    neighbours.get();  // rethrows the Delaunay's exceptions (CoincidentSwimmers)
+    // Both parts ran in this section's wall time: the excess is their overlap.
+    const double section = flow_seconds + timer.seconds();
+    timings_.overlapped += std::max(0.0, flow_seconds + delaunay_seconds - section);
+    timer.reset();
+  }
+  timings_.delaunay += delaunay_seconds;
 
   if constexpr (std::is_same_v<MS, Kokkos::HostSpace>) {
     graph_ = graph_host_;
@@ -113,18 +151,9 @@ void Simulation<ExecutionSpace>::compute_rates() {
   }
   lap(timings_.graph_to_device);
 
-  headings<ES, MS>(space_, theta_, cos_theta_, sin_theta_);
   vision<ES, MS>(space_, params_.I_a, params_.gamma,
                  HeadingViews<MS>{x_, y_, cos_theta_, sin_theta_}, graph_, vision_rate_);
   lap(timings_.vision);
-
-  dipole_strengths<ES, MS>(space_, params_.I_f, cos_theta_, sin_theta_, c_re_, c_im_);
-  if (fmm_) {
-    fmm_->compute(space_, x_, y_, c_re_, c_im_, flow_);
-  } else {
-    direct_flow<ES, MS>(space_, x_, y_, c_re_, c_im_, flow_);
-  }
-  lap(timings_.flow);
 }
 
 template <class ExecutionSpace>

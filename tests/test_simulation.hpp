@@ -59,6 +59,26 @@ TEST(SHOAL_TEST_SUITE, simulation_agrees_with_the_host_backend) {
   EXPECT_EQ(a.step, b.step);
 }
 
+TEST(SHOAL_TEST_SUITE, simulation_with_the_delaunay_beside_the_flow_is_bitwise_the_same) {
+  // 5,000 fish: the FMM, and the repair's search on threads of its own, beside the flow.
+  const HostState initial = disk_initial_state(5000, 13);
+  const FlowMethod fmm{FlowMethod::fmm, 1e-10};
+  Simulation<Space> apart(Space(), ModelParameters{}, 13, initial, fmm, DelaunayMethod::repair,
+                          Overlap::off);
+  Simulation<Space> beside(Space(), ModelParameters{}, 13, initial, fmm, DelaunayMethod::repair,
+                           Overlap::on);
+  EXPECT_FALSE(apart.overlaps());
+  EXPECT_TRUE(beside.overlaps());
+  const HostState a = run_steps(apart, 20), b = run_steps(beside, 20);
+  EXPECT_TRUE(bitwise_equal(a.x, b.x));
+  EXPECT_TRUE(bitwise_equal(a.y, b.y));
+  EXPECT_TRUE(bitwise_equal(a.theta, b.theta));
+  EXPECT_GT(beside.delaunay_counters().repairs, 0);
+  // The automatic choice: beside the flow on a device only.
+  Simulation<Space> automatic(Space(), ModelParameters{}, 13, disk_initial_state(10, 1));
+  EXPECT_EQ(automatic.overlaps(), !on_host);
+}
+
 TEST(SHOAL_TEST_SUITE, simulation_restarted_from_its_state_continues_bit_for_bit) {
   const HostState initial = disk_initial_state(200, 4);
   Simulation<Space> straight(Space(), ModelParameters{}, 4, initial);

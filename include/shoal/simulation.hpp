@@ -25,6 +25,9 @@ struct NonFiniteState : std::runtime_error {
 struct StepTimings {
   double positions_to_host = 0, delaunay = 0, graph_to_device = 0, vision = 0, flow = 0,
          update = 0;
+  /// Where the Delaunay ran alongside the flow (Overlap): the time both ran at once, counted in
+  /// `delaunay` and in `flow` alike. The step's wall time is the sum of the parts less this.
+  double overlapped = 0;
   std::int64_t steps = 0;
 };
 
@@ -48,9 +51,18 @@ struct FlowMethod {
   }
 };
 
+/// \brief Whether a step finds the neighbours (host Delaunay, on a thread of its own) while the
+/// flow is summed. They read the same positions and write disjoint data, so the numbers are the
+/// same either way. `automatic`: on where the flow runs on a device, whose host is idle meanwhile;
+/// off on the CPU backends, where the flow already keeps every thread busy and the two only
+/// share the cores (measured with perf/bench_fmm.cpp, whole_step_fmm: 3-4 % slower at N = 10^4 to
+/// 10^5 on this project's 2-core machine).
+enum class Overlap { automatic, on, off };
+
 /// \brief The school on one execution space, stepped by explicit Euler-Maruyama (MODEL.md §2).
-/// One step: positions -> host -> Delaunay neighbours -> graph -> device -> vision, flow ->
-/// update. The noise of step s for swimmer i is the counter-based draw (seed, s, i).
+/// One step: positions -> host -> Delaunay neighbours (alongside the flow, Overlap) -> graph ->
+/// device -> vision -> update. The noise of step s for swimmer i is the counter-based draw
+/// (seed, s, i).
 template <class ExecutionSpace>
 class Simulation {
  public:
@@ -60,7 +72,8 @@ class Simulation {
   /// `delaunay`: how each step finds the neighbours (the same graph either way, so the same run).
   Simulation(ExecutionSpace space, ModelParameters params, std::uint64_t seed,
              const HostState& initial, FlowMethod flow_method = {},
-             DelaunayMethod delaunay = DelaunayMethod::repair);
+             DelaunayMethod delaunay = DelaunayMethod::repair,
+             Overlap overlap = Overlap::automatic);
 
   /// Advances one step. Throws NonFiniteState or CoincidentSwimmers.
   void step();
@@ -78,6 +91,8 @@ class Simulation {
   const DelaunayCounters& delaunay_counters() const { return delaunay_.counters(); }
   /// Whether the flow is summed by the FMM (else directly).
   bool uses_fmm() const { return fmm_ != nullptr; }
+  /// Whether the Delaunay runs alongside the flow (Overlap).
+  bool overlaps() const { return overlap_; }
 
   /// The right-hand sides of the current state without stepping: neighbours, vision rate V,
   /// flow; read them through the accessors below.
@@ -101,6 +116,7 @@ class Simulation {
   FlowField<memory_space> flow_;
   std::shared_ptr<FmmFlow<ExecutionSpace>> fmm_;  // null: the direct sum
   DelaunayNeighbours delaunay_;
+  bool overlap_ = false;
   NeighbourGraph<Kokkos::HostSpace> graph_host_;
   NeighbourGraph<memory_space> graph_;
   StepTimings timings_;
