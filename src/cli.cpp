@@ -53,6 +53,10 @@ void add_run_options(CLI::App& run, RunOptions& o) {
   run.add_option("--flow-tol", o.flow_tol,
                  "the FMM's tolerance, relative to each far source's term in U and w'")
       ->capture_default_str();
+  run.add_option("--overlap", o.overlap,
+                 "find the neighbours while the flow is summed: auto (on a GPU), on, off; the "
+                 "same run either way")
+      ->capture_default_str();
 }
 
 /// The text of the options that need parsing beyond a number.
@@ -244,6 +248,8 @@ int main_cli(int argc, char** argv) {
   options.given_checkpoint_every = run_cmd->count("--checkpoint-every") > 0;
   options.given_out = run_cmd->count("--out") > 0;
   options.given_T = run_cmd->count("--T") > 0;
+  options.given_flow = run_cmd->count("--flow") > 0;
+  options.given_flow_tol = run_cmd->count("--flow-tol") > 0;
 
   try {
     if (run_cmd->parsed()) validate_options(options);

@@ -56,6 +56,15 @@ void check_agrees(bool given, double option, double in_file, const char* name,
   }
 }
 
+/// The flow method the options ask for, `auto` resolved for n swimmers: "direct" or "fmm".
+std::string flow_for(const RunOptions& o, std::int64_t n) {
+  FlowMethod asked;
+  asked.kind = o.flow == "direct" ? FlowMethod::direct
+               : o.flow == "fmm"  ? FlowMethod::fmm
+                                  : FlowMethod::automatic;
+  return asked.uses_fmm(n) ? "fmm" : "direct";
+}
+
 Plan plan_restart(const RunOptions& o) {
   Plan plan;
   plan.restart = true;
@@ -88,6 +97,17 @@ Plan plan_restart(const RunOptions& o) {
   check_agrees(o.given_seed, double(o.seed), double(f.seed), "seed", o.restart);
   check_agrees(o.given_save_every, double(o.save_every), double(f.save_every), "save-every",
                o.restart);
+  // The flow method changes the numbers (the FMM agrees with the direct sum to its tolerance), so
+  // a restart sums the flow as the run did. A file that predates the record takes the options.
+  if (f.flow.empty()) {
+    plan.info.flow = flow_for(o, f.N);
+    plan.info.flow_tol = o.flow_tol;
+  } else if (o.given_flow && flow_for(o, f.N) != f.flow) {
+    throw UsageError("--flow " + o.flow + " disagrees with the restart file '" + o.restart +
+                     "', whose run sums the flow by " + f.flow);
+  } else if (f.flow == "fmm") {
+    check_agrees(o.given_flow_tol, o.flow_tol, f.flow_tol, "flow-tol", o.restart);
+  }
   plan.save_every = f.save_every;
   plan.checkpoint_every = o.given_checkpoint_every ? o.checkpoint_every : f.checkpoint_every;
   if (std::int64_t(plan.initial.size()) != f.N) {
@@ -142,6 +162,9 @@ Plan plan_new_run(const RunOptions& o) {
   plan.save_every = plan.info.save_every;
   plan.checkpoint_every = plan.info.checkpoint_every;
   plan.info.T = plan.T = o.T;
+  plan.info.flow = flow_for(o, plan.info.N);
+  plan.info.flow_tol = o.flow_tol;
+  plan.info.delaunay = o.delaunay;
   plan.total_steps = steps_to(o.T, o.params.dt);
   return plan;
 }
@@ -193,13 +216,15 @@ class Progress {
 template <class ExecutionSpace>
 int run_on(const ExecutionSpace& space, const RunOptions& o, Plan& plan) {
   FlowMethod flow;
-  flow.kind = o.flow == "direct" ? FlowMethod::direct
-              : o.flow == "fmm"  ? FlowMethod::fmm
-                                 : FlowMethod::automatic;
-  flow.tolerance = o.flow_tol;
+  flow.kind = plan.info.flow == "fmm" ? FlowMethod::fmm : FlowMethod::direct;
+  flow.tolerance = plan.info.flow_tol;
+  const Overlap overlap = o.overlap == "on"    ? Overlap::on
+                          : o.overlap == "off" ? Overlap::off
+                                               : Overlap::automatic;
   Simulation<ExecutionSpace> sim(space, plan.info.params, plan.info.seed, plan.initial, flow,
                                  o.delaunay == "rebuild" ? DelaunayMethod::rebuild
-                                                         : DelaunayMethod::repair);
+                                                         : DelaunayMethod::repair,
+                                 overlap);
   double output_seconds = 0.0, polarization_sum = 0.0;
   std::int64_t polarization_count = 0;
   Kokkos::Timer wall;
@@ -282,13 +307,17 @@ int run_on(const ExecutionSpace& space, const RunOptions& o, Plan& plan) {
   const std::int64_t steps = sim.step_count() - first_step;
   const double per_step_ms = steps > 0 ? 1e3 * stepping.seconds() / steps : 0.0;
   auto ms = [&](double seconds) { return steps > 0 ? 1e3 * seconds / steps : 0.0; };
+  // Where the Delaunay ran alongside the flow, both count the time they shared ("overlapped").
+  std::string overlapped;
+  if (sim.overlaps()) overlapped = ", of which overlapped " + format_number(ms(t.overlapped));
   std::fprintf(stderr,
                "shoal: %lld steps of %lld swimmers in %.2f s (%.3f ms/step: delaunay %.3f, "
-               "copies %.3f, vision %.3f, flow %.3f, update %.3f, output %.3f); mean P %.4f "
-               "over %lld frames; wrote '%s'\n",
+               "copies %.3f, vision %.3f, flow %.3f, update %.3f, output %.3f%s); flow %s; mean "
+               "P %.4f over %lld frames; wrote '%s'\n",
                static_cast<long long>(steps), static_cast<long long>(plan.info.N), wall.seconds(),
                per_step_ms, ms(t.delaunay), ms(t.positions_to_host + t.graph_to_device),
-               ms(t.vision), ms(t.flow), ms(t.update), ms(output_seconds),
+               ms(t.vision), ms(t.flow), ms(t.update), ms(output_seconds), overlapped.c_str(),
+               plan.info.flow.c_str(),
                polarization_count ? polarization_sum / polarization_count : 0.0,
                static_cast<long long>(polarization_count), plan.path.c_str());
   return 0;
@@ -341,6 +370,9 @@ void validate_options(const RunOptions& o) {
   }
   if (o.delaunay != "repair" && o.delaunay != "rebuild") {
     throw UsageError("--delaunay must be repair or rebuild (got '" + o.delaunay + "')");
+  }
+  if (o.overlap != "auto" && o.overlap != "on" && o.overlap != "off") {
+    throw UsageError("--overlap must be one of auto, on, off (got '" + o.overlap + "')");
   }
 }
 

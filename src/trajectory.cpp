@@ -603,6 +603,11 @@ void write_new_file(const std::string& path, const RunInfo& info, const HostStat
     write_attribute(root.get(), "save_every", info.save_every);
     write_attribute(root.get(), "checkpoint_every", info.checkpoint_every);
     write_attribute(root.get(), "T", info.T);
+    if (!info.flow.empty()) {
+      write_attribute(root.get(), "flow", info.flow);
+      write_attribute(root.get(), "flow_tol", info.flow_tol);
+    }
+    if (!info.delaunay.empty()) write_attribute(root.get(), "delaunay", info.delaunay);
 
     create_group(file.get(), frames_group);
     const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -713,6 +718,12 @@ RunInfo read_info(hid_t file) {
   info.save_every = read_int64(root.get(), "save_every");
   info.checkpoint_every = read_int64(root.get(), "checkpoint_every");
   info.T = read_double(root.get(), "T");
+  // Files written before shoal recorded its numerical methods have none of these.
+  if (H5Aexists(root.get(), "flow") > 0) {
+    info.flow = read_string(root.get(), "flow");
+    info.flow_tol = read_double(root.get(), "flow_tol");
+  }
+  if (H5Aexists(root.get(), "delaunay") > 0) info.delaunay = read_string(root.get(), "delaunay");
   return info;
 }
 

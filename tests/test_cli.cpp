@@ -69,7 +69,7 @@ TEST_F(Cli, help_and_version) {
   for (const char* option : {"--config", "--N", "--Ia", "--In", "--If", "--gamma", "--dt", "--T",
                              "--seed", "--init", "--out", "--overwrite", "--save-every",
                              "--checkpoint-every", "--restart", "--delaunay", "--flow",
-                             "--flow-tol"}) {
+                             "--flow-tol", "--overlap"}) {
     EXPECT_NE(r.output.find(option), std::string::npos) << option;
   }
   r = shoal("--version");
@@ -136,11 +136,26 @@ TEST_F(Cli, delaunay_repair_and_rebuild_are_bit_identical) {
   ASSERT_EQ(shoal("run --out rebuilt.h5 --delaunay rebuild" + args).status, 0);
   ASSERT_EQ(shoal("run --out repaired.h5 --delaunay repair" + args).status, 0);
   ASSERT_EQ(shoal("run --out default.h5" + args).status, 0);
-  EXPECT_TRUE(identical(path("rebuilt.h5"), path("repaired.h5")));
-  EXPECT_TRUE(identical(path("rebuilt.h5"), path("default.h5")));
+  // The numbers (the root attribute `delaunay` records the choice, so it differs).
+  EXPECT_TRUE(identical(path("rebuilt.h5"), path("repaired.h5"), "/frames"));
+  EXPECT_TRUE(identical(path("rebuilt.h5"), path("default.h5"), "/frames"));
+  EXPECT_TRUE(identical(path("repaired.h5"), path("default.h5")));
+  EXPECT_EQ(shoal::read_run_info(path("rebuilt.h5")).delaunay, "rebuild");
+  EXPECT_EQ(shoal::read_run_info(path("default.h5")).delaunay, "repair");
   std::ofstream(path("rebuild.toml")) << "delaunay = \"rebuild\"\n";
   ASSERT_EQ(shoal("run --config rebuild.toml --out config.h5" + args).status, 0);
   EXPECT_TRUE(identical(path("rebuilt.h5"), path("config.h5")));
+}
+
+TEST_F(Cli, overlap_of_the_delaunay_and_the_flow_gives_the_same_run) {
+  // 5,000 fish take the FMM and the repair's threaded search; off is the CPU's default.
+  const std::string args = " --N 5000 --T 0.3 --save-every 1 --seed 8 --quiet";
+  ASSERT_EQ(shoal("run --out off.h5 --overlap off" + args).status, 0);
+  ASSERT_EQ(shoal("run --out on.h5 --overlap on" + args, "OMP_NUM_THREADS=2").status, 0);
+  ASSERT_EQ(shoal("run --out auto.h5" + args).status, 0);
+  EXPECT_TRUE(identical(path("off.h5"), path("on.h5")));
+  EXPECT_TRUE(identical(path("off.h5"), path("auto.h5")));
+  EXPECT_EQ(shoal::read_run_info(path("on.h5")).flow, "fmm");  // auto at 5,000 fish
 }
 
 TEST_F(Cli, flow_fmm_and_flow_direct_agree_after_100_steps) {
@@ -163,6 +178,31 @@ TEST_F(Cli, flow_fmm_and_flow_direct_agree_after_100_steps) {
   }
   EXPECT_LE(worst, 1e-8);
   EXPECT_FALSE(identical(path("direct.h5"), path("fmm.h5"), "/frames/x"));  // a different sum
+}
+
+TEST_F(Cli, restart_sums_the_flow_as_its_run_did) {
+  // At 600 fish `--flow auto` is the direct sum; a run started with the FMM must go on with it.
+  const std::string args = " --N 600 --save-every 10 --seed 3 --quiet";
+  ASSERT_EQ(shoal("run --T 1 --flow fmm --flow-tol 1e-6 --out straight.h5" + args).status, 0);
+  ASSERT_EQ(shoal("run --T 0.5 --flow fmm --flow-tol 1e-6 --out resumed.h5" + args).status, 0);
+  const shoal::RunInfo info = shoal::read_run_info(path("resumed.h5"));
+  EXPECT_EQ(info.flow, "fmm");
+  EXPECT_EQ(info.flow_tol, 1e-6);
+  EXPECT_EQ(info.delaunay, "repair");
+
+  // A different method or tolerance is refused and leaves the file alone.
+  Result r = shoal("run --restart resumed.h5 --T 1 --flow direct --quiet");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("--flow direct disagrees"), std::string::npos) << r.output;
+  r = shoal("run --restart resumed.h5 --T 1 --flow-tol 1e-10 --quiet");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("--flow-tol"), std::string::npos) << r.output;
+
+  r = shoal("run --restart resumed.h5 --T 1 --quiet");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(identical(path("straight.h5"), path("resumed.h5")));
+  ASSERT_EQ(shoal("run --T 1 --out direct.h5" + args).status, 0);
+  EXPECT_FALSE(identical(path("straight.h5"), path("direct.h5"), "/frames/x"));
 }
 
 TEST_F(Cli, restart_equals_a_run_never_interrupted) {
@@ -302,6 +342,7 @@ TEST_F(Cli, bad_input_is_refused_with_status_2_and_no_file) {
       {"run --flow-tol nan", "--flow-tol"},
       {"run --flow-tol -1e-6", "--flow-tol"},
       {"run --flow-tol 1e-40", "--flow-tol"},
+      {"run --overlap sideways", "--overlap"},
   };
   for (const BadInput& c : cases) {
     const bool restart = c.args.find("--restart") != std::string::npos;

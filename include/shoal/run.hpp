@@ -23,10 +23,12 @@ struct RunOptions {
   bool quiet = false;                 // no progress display
   std::string flow = "auto";          // direct | fmm | auto (direct below a crossover N)
   double flow_tol = 1e-10;            // the FMM's tolerance
+  std::string overlap = "auto";       // auto | on | off: the Delaunay alongside the flow (Overlap)
 
   bool given_N = false, given_I_a = false, given_I_n = false, given_I_f = false,
        given_gamma = false, given_dt = false, given_seed = false, given_save_every = false,
-       given_checkpoint_every = false, given_out = false, given_T = false;
+       given_checkpoint_every = false, given_out = false, given_T = false, given_flow = false,
+       given_flow_tol = false;
 };
 
 /// Bad input: the message names the problem; the exit status is 2 and no file was touched.

@@ -1,7 +1,9 @@
 #pragma once
 /// The trajectory file (HDF5), layout version 1:
 ///   root attributes  format = "shoal-trajectory", format_version = 1, N, I_a, I_n, I_f, gamma, dt,
-///                    seed, shoal_version, save_every, checkpoint_every, T
+///                    seed, shoal_version, save_every, checkpoint_every, T, and where
+///                    written (files from before they were added lack them) flow ("direct" or
+///                    "fmm"), flow_tol, delaunay ("repair" or "rebuild")
 ///   /frames/step (F, int64), /frames/time (F, float64), /frames/x, /frames/y, /frames/theta
 ///                    (F x N, float64, chunked, extendible along F), /frames/polarization (F)
 ///   /checkpoint      what a bit-exact restart needs (two slots written in turn, each with a
@@ -37,6 +39,12 @@ struct RunInfo {
   std::int64_t save_every = 1;        // attribute save_every: steps between frames
   std::int64_t checkpoint_every = 1;  // attribute checkpoint_every: steps between checkpoints
   double T = 0.0;                     // attribute T: the end time the run was started with
+  // How the run sums the flow: "direct" or "fmm" (`--flow auto` resolved for N) at flow_tol
+  // (which only the FMM reads), and how it finds neighbours ("repair" or "rebuild": the same
+  // numbers). Empty in files that predate them; then they are neither written nor checked.
+  std::string flow;
+  double flow_tol = 0.0;
+  std::string delaunay;
 };
 
 struct Checkpoint {

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <memory>
 #include <vector>
 
 #include <Kokkos_Core.hpp>
@@ -14,6 +15,7 @@
 
 #include "analysis_file.hpp"
 #include "kernels/flow.hpp"
+#include "kernels/fmm.hpp"
 #include "kernels/update.hpp"
 #include "shoal/analysis/correlation.hpp"
 #include "shoal/analysis/school_measures.hpp"
@@ -21,6 +23,7 @@
 #include "shoal/analysis/turn.hpp"
 #include "shoal/delaunay.hpp"
 #include "shoal/run.hpp"
+#include "shoal/simulation.hpp"
 #include "shoal/trajectory.hpp"
 #include "shoal/version.hpp"
 
@@ -153,41 +156,65 @@ TurnAnalysis analyse_turn_window(const AnalyzeOptions& o, const TrajectoryReader
   return a;
 }
 
-/// v_i = p_i + U_i, the actual velocity, with U from the core's flow kernel (on the default
-/// execution space) for this frame.
+/// v_i = p_i + U_i, the actual velocity, per frame.
 struct Velocities {
   std::vector<double> x, y;
 };
 
-Velocities actual_velocities(const HostState& s, double I_f) {
+/// \brief The frames' actual velocities, with U summed on the default execution space as the run
+/// summed it: by its recorded flow method (`--flow auto` for a file that predates the record), so
+/// that a large school costs an FMM per frame, not a direct sum.
+class ActualVelocities {
+ public:
   using Space = Kokkos::DefaultExecutionSpace;
   using Memory = Space::memory_space;
-  using View = Kokkos::View<double*, Memory>;
-  const std::size_t n = s.size();
-  auto to_device = [](const char* label, const std::vector<double>& values) {
-    View v(Kokkos::view_alloc(Kokkos::WithoutInitializing, std::string(label)), values.size());
-    Kokkos::deep_copy(v, Kokkos::View<const double*, Kokkos::HostSpace, Kokkos::MemoryUnmanaged>(
-                             values.data(), values.size()));
-    return v;
-  };
-  const Space space;
-  const View x = to_device("shoal::analyze::x", s.x), y = to_device("shoal::analyze::y", s.y),
-             theta = to_device("shoal::analyze::theta", s.theta);
-  const View c("shoal::analyze::cos", n), sn("shoal::analyze::sin", n),
-      c_re("shoal::analyze::c_re", n), c_im("shoal::analyze::c_im", n);
-  FlowField<Memory> flow(n);
-  headings<Space, Memory>(space, theta, c, sn);
-  dipole_strengths<Space, Memory>(space, I_f, c, sn, c_re, c_im);
-  direct_flow<Space, Memory>(space, x, y, c_re, c_im, flow);
-  const auto u = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), flow.u);
-  const auto v = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), flow.v);
-  Velocities out{std::vector<double>(n), std::vector<double>(n)};
-  for (std::size_t i = 0; i < n; ++i) {
-    out.x[i] = std::cos(s.theta[i]) + u(i);
-    out.y[i] = std::sin(s.theta[i]) + v(i);
+
+  explicit ActualVelocities(const RunInfo& info) : I_f_(info.params.I_f) {
+    FlowMethod method;
+    method.kind = info.flow == "fmm"      ? FlowMethod::fmm
+                  : info.flow == "direct" ? FlowMethod::direct
+                                          : FlowMethod::automatic;
+    if (info.flow_tol > 0) method.tolerance = info.flow_tol;
+    if (method.uses_fmm(info.N))
+      fmm_ = std::make_unique<FmmFlow<Space>>(FmmParameters{method.tolerance});
   }
-  return out;
-}
+
+  Velocities operator()(const HostState& s) {
+    using View = Kokkos::View<double*, Memory>;
+    const std::size_t n = s.size();
+    auto to_device = [](const char* label, const std::vector<double>& values) {
+      View v(Kokkos::view_alloc(Kokkos::WithoutInitializing, std::string(label)), values.size());
+      Kokkos::deep_copy(v, Kokkos::View<const double*, Kokkos::HostSpace, Kokkos::MemoryUnmanaged>(
+                               values.data(), values.size()));
+      return v;
+    };
+    const Space space;
+    const View x = to_device("shoal::analyze::x", s.x), y = to_device("shoal::analyze::y", s.y),
+               theta = to_device("shoal::analyze::theta", s.theta);
+    const View c("shoal::analyze::cos", n), sn("shoal::analyze::sin", n),
+        c_re("shoal::analyze::c_re", n), c_im("shoal::analyze::c_im", n);
+    FlowField<Memory> flow(n);
+    headings<Space, Memory>(space, theta, c, sn);
+    dipole_strengths<Space, Memory>(space, I_f_, c, sn, c_re, c_im);
+    if (fmm_) {
+      fmm_->compute(space, x, y, c_re, c_im, flow);
+    } else {
+      direct_flow<Space, Memory>(space, x, y, c_re, c_im, flow);
+    }
+    const auto u = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), flow.u);
+    const auto v = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), flow.v);
+    Velocities out{std::vector<double>(n), std::vector<double>(n)};
+    for (std::size_t i = 0; i < n; ++i) {
+      out.x[i] = std::cos(s.theta[i]) + u(i);
+      out.y[i] = std::sin(s.theta[i]) + v(i);
+    }
+    return out;
+  }
+
+ private:
+  double I_f_;
+  std::unique_ptr<FmmFlow<Space>> fmm_;  // null: the direct sum
+};
 
 /// P = |sum p| / n and <v> over a group (all fish when members is empty).
 struct Motion {
@@ -361,11 +388,12 @@ int analyze(const AnalyzeOptions& o) {
   std::vector<double> fit_length, fit_xi;  // the (L, xi) of every polarized group
   DelaunayNeighbours delaunay;
   NeighbourGraph<Kokkos::HostSpace> graph;
+  ActualVelocities actual_velocities(info);
   Progress progress(o.quiet, frames);
 
   for (std::size_t f = 0; f < frames; ++f) {
     const HostState s = reader->frame(selected[f]);
-    const Velocities v = actual_velocities(s, info.params.I_f);
+    const Velocities v = actual_velocities(s);
     const Motion school = group_motion(s, v, {});
     const Hull hull = convex_hull(s.x, s.y);
 
