@@ -120,12 +120,18 @@ void whole_step_fmm(benchmark::State& state) {
 #ifdef KOKKOS_ENABLE_OPENMP
 BENCHMARK_TEMPLATE(flow_fmm, Kokkos::OpenMP) SHOAL_FMM_ARGS(benchmark::CreateRange(1000, 1000000, 10));
 BENCHMARK_TEMPLATE(flow_fmm, Kokkos::OpenMP) SHOAL_FMM_CROSSOVER;
+// How a step's parts grow with N (the README's scaling table), then the overlap at three sizes.
 BENCHMARK_TEMPLATE(whole_step_fmm, Kokkos::OpenMP)
-    ->ArgsProduct({{1000, 10000, 50000, 100000, 1000000}, {0, 1}})
+    ->ArgsProduct({{1000, 3000, 10000, 30000, 50000, 100000, 300000, 1000000}, {0}})
+    ->ArgsProduct({{10000, 100000, 1000000}, {1}})
     ->UseManualTime()->Unit(benchmark::kMillisecond);
 #endif
 #ifdef KOKKOS_ENABLE_CUDA
 BENCHMARK_TEMPLATE(flow_fmm, Kokkos::Cuda) SHOAL_FMM_ARGS(benchmark::CreateRange(10000, 1000000, 10));
+// On a GPU the host is idle while the flow runs: the overlap should pay there.
+BENCHMARK_TEMPLATE(whole_step_fmm, Kokkos::Cuda)
+    ->ArgsProduct({{10000, 100000, 1000000}, {0, 1}})
+    ->UseManualTime()->Unit(benchmark::kMillisecond);
 #endif
 
 }  // namespace

@@ -4,7 +4,9 @@
 #   1. the test suite, the Cuda backend's kernel tests among them;
 #   2. the flow benchmark (pairs per second, FP64) at N = 10^4, 5x10^4, 2x10^5;
 #   3. a whole step at N = 10^4 and 5x10^4, split into Delaunay, copies, vision, flow, update;
-#   4. a run of 5x10^4 fish for 100 steps;
+#   4. the FMM (points per second) at N = 10^4 to 10^6, and a whole step with it at N = 10^4 to
+#      10^6, the Delaunay after the flow and beside it (--overlap);
+#   5. a run of 5x10^4 fish for 100 steps;
 # and writes the tables to RESULTS_DIR/gpu-tables.md (default: results/ beside this script),
 # the full output to RESULTS_DIR/log.txt. Exit status: 0 when every test passed.
 #   run.sh [RESULTS_DIR]
@@ -51,11 +53,13 @@ done
 
 say "## benchmarks"
 # One CSV per kind: Google Benchmark's CSV wants the same counters in every row.
-for kind in flow whole_step; do
-  "$here/bin/shoal_bench" --benchmark_filter="^${kind}.*<Kokkos::Cuda>" --benchmark_min_time=0.2 \
+for kind in flow_kernel flow_flat whole_step flow_fmm whole_step_fmm; do
+  "$here/bin/shoal_bench" --benchmark_filter="^${kind}<Kokkos::Cuda>" --benchmark_min_time=0.2 \
     --benchmark_format=csv > "$work/$kind.csv" 2>> "$log" || failed=1
   cat "$work/$kind.csv" >> "$log"
 done
+cat "$work/flow_kernel.csv" > "$work/flow.csv"
+tail -n +2 "$work/flow_flat.csv" >> "$work/flow.csv"
 
 say "## 5x10^4 fish, 100 steps"
 start=$(date +%s.%N)
@@ -66,9 +70,21 @@ say "shoal run --N 50000 --T 10 (100 steps): $seconds s"
 # The tables, from the benchmarks' CSV (columns found by their header names).
 awk -F, -v gpu="${gpu:-unknown GPU}" -v run="$seconds" -v failed="$failed" '
   FNR == 1 { gsub(/"/, ""); for (i = 1; i <= NF; ++i) col[$i] = i; next }
-  $1 ~ /^"?flow_/ {
+  $1 ~ /^"?flow_(kernel|flat)/ {
     name = $1; gsub(/"/, "", name); split(name, part, "[<>/]")
     flow = flow sprintf("| %s | %s | %.3g | %.4f |\n", part[1], part[4], $col["pairs_per_s"], $col["ns_per_pair"])
+  }
+  $1 ~ /^"?whole_step_fmm/ {
+    name = $1; gsub(/"/, "", name); split(name, part, "[<>/]")
+    fmmstep = fmmstep sprintf("| %s | %s | %.2f | %.2f | %.3f | %.3f | %.3f |\n", part[4], part[5] == 1 ? "on" : "off",
+                              $col["real_time"], $col["delaunay_ms"], $col["flow_ms"], $col["overlapped_ms"], $col["max_rss_MB"])
+    next
+  }
+  $1 ~ /^"?flow_fmm/ {
+    name = $1; gsub(/"/, "", name); split(name, part, "[<>/]")
+    fmm = fmm sprintf("| %s | 1e-%s | %s | %.2f | %.3g |\n", part[4], part[5], part[6] == 1 ? "clustered" : "uniform",
+                      $col["real_time"], $col["points_per_s"])
+    next
   }
   $1 ~ /^"?whole_step/ {
     name = $1; gsub(/"/, "", name); split(name, part, "[<>/]")
@@ -82,8 +98,13 @@ awk -F, -v gpu="${gpu:-unknown GPU}" -v run="$seconds" -v failed="$failed" '
     print "| whole step (Cuda), N | ms/step | Delaunay (host) | copies | vision | flow | update |"
     print "|---|---|---|---|---|---|---|"
     printf "%s\n", step
+    print "| FMM (Cuda), N | tolerance | school | ms | points per second |\n|---|---|---|---|---|"
+    printf "%s\n", fmm
+    print "| whole step, FMM 1e-10 + repair (Cuda), N | overlap | ms/step | Delaunay (host) | flow | overlapped | peak RSS MB |"
+    print "|---|---|---|---|---|---|---|"
+    printf "%s\n", fmmstep
     print "A run of 50,000 fish for 100 steps (shoal run --N 50000 --T 10): " run " s."
     print (failed ? "Some tests FAILED: see log.txt." : "All tests passed.")
-  }' "$work/flow.csv" "$work/whole_step.csv" > "$tables"
+  }' "$work/flow.csv" "$work/whole_step.csv" "$work/flow_fmm.csv" "$work/whole_step_fmm.csv" > "$tables"
 cat "$tables" | tee -a "$log"
 exit "$failed"

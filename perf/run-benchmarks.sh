@@ -44,18 +44,38 @@ for b in json.load(open(sys.argv[1]))["benchmarks"]:
     name = b["name"].split("/manual_time")[0]
     kind, *args = name.split("/")
     if kind.startswith("whole_step_fmm"):
-        steps.append((args[0], b))
+        steps.append((int(args[0]), int(args[1]), b))
         continue
     n, tol, school = args
     print(f"| {schools[school]} | {n} | 1e-{tol} | {b['order']:.0f} | {b['real_time']:.1f} | "
           f"{b['points_per_s'] / 1e6:.2f} M | {b['sort_ms']:.1f} | {b['tree_ms']:.1f} | "
           f"{b['lists_ms']:.1f} | {b['up_ms']:.1f} | {b['m2l_ms']:.1f} | {b['down_ms']:.1f} | "
           f"{b['eval_ms']:.1f} | {b['workspace_MB']:.0f} |")
-print("\n| whole step, FMM 1e-10 (OpenMP 2) | N | ms/step | Delaunay | vision | flow | update | peak RSS MB |")
-print("|---|---|---|---|---|---|---|---|")
-for n, b in steps:
-    print(f"| OpenMP 2 | {n} | {b['real_time']:.1f} | {b['delaunay_ms']:.1f} | {b['vision_ms']:.1f} | "
-          f"{b['flow_ms']:.1f} | {b['update_ms']:.1f} | {b['max_rss_MB']:.0f} |")
+# The scaling table: ms per step and per part, and the local log-log slope of each against N
+# from the row above (1: linear).
+import math
+print("\n| whole step, FMM 1e-10 + repair (OpenMP 2) | ms/step | Delaunay | vision | flow | update | µs per fish | slope of step, Delaunay, flow | peak RSS MB |")
+print("|---|---|---|---|---|---|---|---|---|")
+parts = ("delaunay_ms", "vision_ms", "flow_ms", "update_ms")
+last = None
+for n, overlap, b in steps:
+    if overlap:
+        continue
+    row = [b["real_time"]] + [b[p] for p in parts]
+    slope = ""
+    if last:
+        k = math.log(n / last[0])
+        slope = ", ".join(f"{math.log(row[i] / last[1][i]) / k:.2f}" for i in (0, 1, 3))
+    print(f"| N = {n} | " + " | ".join(f"{v:.2f}" for v in row) +
+          f" | {1e3 * row[0] / n:.2f} | {slope} | {b['max_rss_MB']:.0f} |")
+    last = (n, row)
+print("\n| the Delaunay beside the flow (--overlap) | N | off ms/step | on ms/step | on/off |")
+print("|---|---|---|---|---|")
+off = {n: b for n, o, b in steps if not o}
+for n, overlap, b in steps:
+    if overlap and n in off:
+        print(f"| OpenMP 2 | {n} | {off[n]['real_time']:.1f} | {b['real_time']:.1f} | "
+              f"{b['real_time'] / off[n]['real_time']:.2f} |")
 PY
 fi
 [[ $part == core || $part == all ]] || exit 0

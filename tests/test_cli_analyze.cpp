@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -149,6 +150,59 @@ TEST_F(Analyze, a_simulated_run_end_to_end) {
   ASSERT_EQ(t.size(), 11u);
   EXPECT_NEAR(t.front(), 1.0, 1e-12);
   EXPECT_NEAR(t.back(), 2.0, 1e-12);
+}
+
+TEST_F(Analyze, the_mean_velocity_sums_the_flow_as_the_run_did) {
+  // A jittered lattice of 3,600 fish (no pair closer than 0.4, so |U| stays below 0.1) whose file
+  // says the FMM summed its flow, and the same frame saying the direct sum: each mean velocity
+  // must equal a brute-force <p + U> (the paper's real formula) to 2e-11: the FMM's tolerance
+  // 1e-10 times max |U| < 0.1 bounds each fish's error and so the mean's; the mean flow itself is
+  // far larger (checked > 1e-6).
+  const int m = 60;
+  const double I_f = 0.05;
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> jitter(-0.3, 0.3), heading(-M_PI, M_PI);
+  shoal::HostState s;
+  for (int j = 0; j < m; ++j)
+    for (int i = 0; i < m; ++i) {
+      s.x.push_back(i + jitter(rng));
+      s.y.push_back(j + jitter(rng));
+      s.theta.push_back(0.5 + 0.3 * heading(rng));
+    }
+  const std::size_t n = s.size();
+  double vx = 0, vy = 0, ux = 0, uy = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    double u = 0, v = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      if (k == i) continue;
+      const double dx = s.x[i] - s.x[k], dy = s.y[i] - s.y[k], r2 = dx * dx + dy * dy;
+      const double a = std::atan2(dy, dx) - s.theta[k];
+      const double pkx = std::cos(s.theta[k]), pky = std::sin(s.theta[k]);
+      u += I_f / M_PI * (-pky * std::sin(2 * a) + pkx * std::cos(2 * a)) / r2;
+      v += I_f / M_PI * (pkx * std::sin(2 * a) + pky * std::cos(2 * a)) / r2;
+    }
+    vx += std::cos(s.theta[i]) + u;
+    vy += std::sin(s.theta[i]) + v;
+    ux += u;
+    uy += v;
+  }
+  vx /= double(n);
+  vy /= double(n);
+  ASSERT_GT(std::hypot(ux, uy) / double(n), 1e-6) << "the flow must matter to <v>";
+  for (const char* flow : {"fmm", "direct"}) {
+    SCOPED_TRACE(flow);
+    shoal::RunInfo info;
+    info.N = std::int64_t(n);
+    info.params.I_f = I_f;
+    info.T = 0;
+    info.flow = flow;
+    info.flow_tol = 1e-10;
+    shoal::create_trajectory(path("lattice.h5"), info, s, 0.0, true);
+    const Result r = shoal("analyze lattice.h5 --no-clusters --no-correlation --overwrite --quiet");
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_NEAR(read("lattice.analysis.h5", "/series/mean_velocity_x")[0], vx, 2e-11);
+    EXPECT_NEAR(read("lattice.analysis.h5", "/series/mean_velocity_y")[0], vy, 2e-11);
+  }
 }
 
 TEST_F(Analyze, a_run_cut_short_is_analysed_to_its_last_frame_and_says_so) {
