@@ -123,7 +123,7 @@ BENCHMARK_TEMPLATE(flow_fmm, Kokkos::OpenMP) SHOAL_FMM_CROSSOVER;
 // How a step's parts grow with N (the README's scaling table), then the overlap at three sizes.
 BENCHMARK_TEMPLATE(whole_step_fmm, Kokkos::OpenMP)
     ->ArgsProduct({{1000, 3000, 10000, 30000, 50000, 100000, 300000, 1000000}, {0}})
-    ->ArgsProduct({{10000, 100000, 1000000}, {1}})
+    ->ArgsProduct({{10000, 30000, 100000, 300000, 1000000}, {1}})
     ->UseManualTime()->Unit(benchmark::kMillisecond);
 #endif
 #ifdef KOKKOS_ENABLE_CUDA

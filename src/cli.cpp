@@ -54,8 +54,9 @@ void add_run_options(CLI::App& run, RunOptions& o) {
                  "the FMM's tolerance, relative to each far source's term in U and w'")
       ->capture_default_str();
   run.add_option("--overlap", o.overlap,
-                 "find the neighbours while the flow is summed: auto (on a GPU), on, off; the "
-                 "same run either way")
+                 "find the neighbours while the flow is summed: auto (on a GPU, and on CPUs "
+                 "from " + std::to_string(overlap_auto_from) +
+                     " swimmers), on, off; the same run either way")
       ->capture_default_str();
 }
 

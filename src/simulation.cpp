@@ -58,7 +58,8 @@ Simulation<ExecutionSpace>::Simulation(ExecutionSpace space, ModelParameters par
       delaunay_(delaunay),
       overlap_(overlap == Overlap::on ||
                (overlap == Overlap::automatic &&
-                !Kokkos::SpaceAccessibility<Kokkos::HostSpace, memory_space>::accessible)) {
+                (!Kokkos::SpaceAccessibility<Kokkos::HostSpace, memory_space>::accessible ||
+                 std::int64_t(initial.size()) >= overlap_auto_from))) {
   const std::size_t n = initial.size();
   x_ = to_device<View>("x", initial.x);
   y_ = to_device<View>("y", initial.y);

@@ -54,10 +54,14 @@ struct FlowMethod {
 /// \brief Whether a step finds the neighbours (host Delaunay, on a thread of its own) while the
 /// flow is summed. They read the same positions and write disjoint data, so the numbers are the
 /// same either way. `automatic`: on where the flow runs on a device, whose host is idle meanwhile;
-/// off on the CPU backends, where the flow already keeps every thread busy and the two only
-/// share the cores (measured with perf/bench_fmm.cpp, whole_step_fmm: 3-4 % slower at N = 10^4 to
-/// 10^5 on this project's 2-core machine).
+/// on the CPU backends from overlap_auto_from swimmers on, where the Delaunay's cache misses leave
+/// room on the cores that the flow keeps busy.
 enum class Overlap { automatic, on, off };
+
+/// Measured with perf/bench_fmm.cpp (whole_step_fmm, FMM and repair, 2 threads on this project's
+/// 2-core machine): the overlap costs 9 % at 10^4 swimmers and 4 % at 3x10^4, and saves 2 % at
+/// 10^5, 5 % at 3x10^5 and 11 % at 10^6.
+constexpr std::int64_t overlap_auto_from = 100000;
 
 /// \brief The school on one execution space, stepped by explicit Euler-Maruyama (MODEL.md §2).
 /// One step: positions -> host -> Delaunay neighbours (alongside the flow, Overlap) -> graph ->
