@@ -54,8 +54,8 @@ for b in json.load(open(sys.argv[1]))["benchmarks"]:
 # The scaling table: ms per step and per part, and the local log-log slope of each against N
 # from the row above (1: linear).
 import math
-print("\n| whole step, FMM 1e-10 + repair (OpenMP 2) | ms/step | Delaunay | vision | flow | update | µs per fish | slope of step, Delaunay, flow | peak RSS MB |")
-print("|---|---|---|---|---|---|---|---|---|")
+print("\n| whole step, FMM 1e-10 + repair (OpenMP 2) | ms/step | Delaunay | vision | flow | update | µs per fish | slope of step, Delaunay, flow |")
+print("|---|---|---|---|---|---|---|---|")
 parts = ("delaunay_ms", "vision_ms", "flow_ms", "update_ms")
 last = None
 for n, overlap, b in steps:
@@ -67,7 +67,7 @@ for n, overlap, b in steps:
         k = math.log(n / last[0])
         slope = ", ".join(f"{math.log(row[i] / last[1][i]) / k:.2f}" for i in (0, 1, 3))
     print(f"| N = {n} | " + " | ".join(f"{v:.2f}" for v in row) +
-          f" | {1e3 * row[0] / n:.2f} | {slope} | {b['max_rss_MB']:.0f} |")
+          f" | {1e3 * row[0] / n:.2f} | {slope} |")
     last = (n, row)
 print("\n| the Delaunay beside the flow (--overlap) | N | off ms/step | on ms/step | on/off |")
 print("|---|---|---|---|---|")
