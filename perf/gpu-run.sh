@@ -76,7 +76,7 @@ awk -F, -v gpu="${gpu:-unknown GPU}" -v run="$seconds" -v failed="$failed" '
   }
   $1 ~ /^"?whole_step_fmm/ {
     name = $1; gsub(/"/, "", name); split(name, part, "[<>/]")
-    fmmstep = fmmstep sprintf("| %s | %s | %.2f | %.2f | %.3f | %.3f | %.3f |\n", part[4], part[5] == 1 ? "on" : "off",
+    fmmstep = fmmstep sprintf("| %s | %s | %.2f | %.2f | %.3f | %.3f | %.0f |\n", part[4], part[5] == 1 ? "on" : "off",
                               $col["real_time"], $col["delaunay_ms"], $col["flow_ms"], $col["overlapped_ms"], $col["max_rss_MB"])
     next
   }
