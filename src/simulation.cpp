@@ -107,6 +107,8 @@ void Simulation<ExecutionSpace>::compute_rates() {
     delaunay_.build(x_host_, y_host_, graph_host_);
     delaunay_seconds = t.seconds();
   };
+  // A thread a step: its start (tens of µs, and the repair's OpenMP team) is small beside the
+  // steps that overlap by default (10^5 fish and more on a CPU, 80 ms and more).
   std::future<void> neighbours;
   if (overlap_) {
     neighbours = std::async(std::launch::async, find_neighbours);
