@@ -120,11 +120,13 @@ void whole_step_fmm(benchmark::State& state) {
 #ifdef KOKKOS_ENABLE_OPENMP
 BENCHMARK_TEMPLATE(flow_fmm, Kokkos::OpenMP) SHOAL_FMM_ARGS(benchmark::CreateRange(1000, 1000000, 10));
 BENCHMARK_TEMPLATE(flow_fmm, Kokkos::OpenMP) SHOAL_FMM_CROSSOVER;
-// How a step's parts grow with N (the README's scaling table), then the overlap at three sizes.
+// How a step's parts grow with N (the README's scaling table), then the overlap at five sizes.
+// At least 5 s of steps each (a dozen at 10^6): the first steps after the initial disc cost more
+// (its first repairs flip and allocate most), so one or two steps would overstate the cost.
 BENCHMARK_TEMPLATE(whole_step_fmm, Kokkos::OpenMP)
     ->ArgsProduct({{1000, 3000, 10000, 30000, 50000, 100000, 300000, 1000000}, {0}})
     ->ArgsProduct({{10000, 30000, 100000, 300000, 1000000}, {1}})
-    ->UseManualTime()->Unit(benchmark::kMillisecond);
+    ->MinTime(5)->UseManualTime()->Unit(benchmark::kMillisecond);
 #endif
 #ifdef KOKKOS_ENABLE_CUDA
 BENCHMARK_TEMPLATE(flow_fmm, Kokkos::Cuda) SHOAL_FMM_ARGS(benchmark::CreateRange(10000, 1000000, 10));

@@ -54,13 +54,13 @@ struct FlowMethod {
 /// \brief Whether a step finds the neighbours (host Delaunay, on a thread of its own) while the
 /// flow is summed. They read the same positions and write disjoint data, so the numbers are the
 /// same either way. `automatic`: on where the flow runs on a device, whose host is idle meanwhile;
-/// on the CPU backends from overlap_auto_from swimmers on, where the Delaunay's cache misses leave
-/// room on the cores that the flow keeps busy.
+/// on the CPU backends from overlap_auto_from swimmers on, where it no longer costs (the
+/// Delaunay's cache misses leave room on the cores that the flow keeps busy).
 enum class Overlap { automatic, on, off };
 
 /// Measured with perf/bench_fmm.cpp (whole_step_fmm, FMM and repair, 2 threads on this project's
-/// 2-core machine): the overlap costs 9 % at 10^4 swimmers and 4 % at 3x10^4, and saves 2 % at
-/// 10^5, 5 % at 3x10^5 and 11 % at 10^6.
+/// 2-core machine): the overlap costs 10-23 % at 10^4 to 3x10^4 swimmers, is even (within 3 %)
+/// at 10^5 and 3x10^5 and saves 4-9 % at 10^6.
 constexpr std::int64_t overlap_auto_from = 100000;
 
 /// \brief The school on one execution space, stepped by explicit Euler-Maruyama (MODEL.md §2).
