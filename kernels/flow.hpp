@@ -196,4 +196,19 @@ void dipole_strengths(ExecutionSpace const& space, double I_f,
       });
 }
 
+/// How many swimmers have a NaN or infinite position, where neither flow sum (nor the Delaunay)
+/// is defined: the step checks before it starts them, the FMM before it builds its tree.
+template <class ExecutionSpace, class MemorySpace>
+int count_non_finite(ExecutionSpace const& space, Kokkos::View<const double*, MemorySpace> x,
+                     Kokkos::View<const double*, MemorySpace> y) {
+  int count = 0;
+  Kokkos::parallel_reduce(
+      "shoal::flow::count_non_finite", Kokkos::RangePolicy<ExecutionSpace>(space, 0, x.extent(0)),
+      KOKKOS_LAMBDA(const int i, int& c) {
+        if (!Kokkos::Experimental::isfinite(x(i)) || !Kokkos::Experimental::isfinite(y(i))) ++c;
+      },
+      count);
+  return count;
+}
+
 }  // namespace shoal

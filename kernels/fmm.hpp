@@ -59,6 +59,21 @@ struct FmmStatistics {
 inline double fmm_default_theta(double tolerance) { return tolerance >= 1e-13 ? 0.5 : 0.4; }
 inline int fmm_default_leaf_size(double tolerance) { return tolerance >= 1e-7 ? 64 : 128; }
 
+/// The smallest and largest of v.
+template <class ExecutionSpace, class View>
+typename Kokkos::MinMax<double>::value_type fmm_bounds(ExecutionSpace const& space, View const& v) {
+  using MinMax = Kokkos::MinMax<double>;
+  typename MinMax::value_type bounds;
+  Kokkos::parallel_reduce(
+      "shoal::fmm::bounds", Kokkos::RangePolicy<ExecutionSpace>(space, 0, v.extent(0)),
+      KOKKOS_LAMBDA(const int i, typename MinMax::value_type& r) {
+        r.min_val = v(i) < r.min_val ? v(i) : r.min_val;
+        r.max_val = v(i) > r.max_val ? v(i) : r.max_val;
+      },
+      MinMax(bounds));
+  return bounds;
+}
+
 /// \brief The FMM on one execution space. Holds its workspace between evaluations.
 template <class ExecutionSpace>
 class FmmFlow {
@@ -165,29 +180,8 @@ void FmmFlow<ExecutionSpace>::compute(ExecutionSpace const& space, View<const do
   const int n = int(x.extent(0));
   n_ = n;
   if (n == 0) return;
-  using MinMax = Kokkos::MinMax<double>;
-  typename MinMax::value_type bx, by;
-  Kokkos::parallel_reduce(
-      "shoal::fmm::bounds_x", Kokkos::RangePolicy<ExecutionSpace>(space, 0, n),
-      KOKKOS_LAMBDA(const int i, typename MinMax::value_type& r) {
-        r.min_val = x(i) < r.min_val ? x(i) : r.min_val;
-        r.max_val = x(i) > r.max_val ? x(i) : r.max_val;
-      },
-      MinMax(bx));
-  Kokkos::parallel_reduce(
-      "shoal::fmm::bounds_y", Kokkos::RangePolicy<ExecutionSpace>(space, 0, n),
-      KOKKOS_LAMBDA(const int i, typename MinMax::value_type& r) {
-        r.min_val = y(i) < r.min_val ? y(i) : r.min_val;
-        r.max_val = y(i) > r.max_val ? y(i) : r.max_val;
-      },
-      MinMax(by));
-  int non_finite = 0;
-  Kokkos::parallel_reduce(
-      "shoal::fmm::non_finite", Kokkos::RangePolicy<ExecutionSpace>(space, 0, n),
-      KOKKOS_LAMBDA(const int i, int& bad) {
-        bad += !(x(i) - x(i) == 0.0) || !(y(i) - y(i) == 0.0);  // NaN or infinite
-      },
-      non_finite);
+  const auto bx = fmm_bounds(space, x), by = fmm_bounds(space, y);
+  const int non_finite = count_non_finite<ExecutionSpace, memory_space>(space, x, y);
   double size = std::max(bx.max_val - bx.min_val, by.max_val - by.min_val);
   if (non_finite > 0 || !std::isfinite(size)) {
     // A non-finite position: the direct sum propagates it as the caller expects.

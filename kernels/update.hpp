@@ -88,19 +88,4 @@ void headings(ExecutionSpace const& space, Kokkos::View<const double*, MemorySpa
       });
 }
 
-/// How many swimmers have a NaN or infinite position (the step checks before the neighbours and
-/// the flow, which run concurrently and are undefined there).
-template <class ExecutionSpace, class MemorySpace>
-int count_non_finite(ExecutionSpace const& space, Kokkos::View<const double*, MemorySpace> x,
-                     Kokkos::View<const double*, MemorySpace> y) {
-  int count = 0;
-  Kokkos::parallel_reduce(
-      "shoal::update::count_non_finite", Kokkos::RangePolicy<ExecutionSpace>(space, 0, x.extent(0)),
-      KOKKOS_LAMBDA(const int i, int& c) {
-        if (!Kokkos::Experimental::isfinite(x(i)) || !Kokkos::Experimental::isfinite(y(i))) ++c;
-      },
-      count);
-  return count;
-}
-
 }  // namespace shoal

@@ -58,11 +58,7 @@ void check_agrees(bool given, double option, double in_file, const char* name,
 
 /// The flow method the options ask for, `auto` resolved for n swimmers: "direct" or "fmm".
 std::string flow_for(const RunOptions& o, std::int64_t n) {
-  FlowMethod asked;
-  asked.kind = o.flow == "direct" ? FlowMethod::direct
-               : o.flow == "fmm"  ? FlowMethod::fmm
-                                  : FlowMethod::automatic;
-  return asked.uses_fmm(n) ? "fmm" : "direct";
+  return FlowMethod::named(o.flow, o.flow_tol).uses_fmm(n) ? "fmm" : "direct";
 }
 
 Plan plan_restart(const RunOptions& o) {
@@ -215,9 +211,7 @@ class Progress {
 
 template <class ExecutionSpace>
 int run_on(const ExecutionSpace& space, const RunOptions& o, Plan& plan) {
-  FlowMethod flow;
-  flow.kind = plan.info.flow == "fmm" ? FlowMethod::fmm : FlowMethod::direct;
-  flow.tolerance = plan.info.flow_tol;
+  const FlowMethod flow = FlowMethod::named(plan.info.flow, plan.info.flow_tol);  // resolved
   const Overlap overlap = o.overlap == "on"    ? Overlap::on
                           : o.overlap == "off" ? Overlap::off
                                                : Overlap::automatic;

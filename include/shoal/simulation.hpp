@@ -49,6 +49,12 @@ struct FlowMethod {
   bool uses_fmm(std::int64_t n) const {
     return kind == fmm || (kind == automatic && n >= fmm_auto_crossover);
   }
+
+  /// The method a name gives (`--flow` and the trajectory's `flow`): "direct", "fmm", and
+  /// anything else (`auto`, or no record) the automatic choice.
+  static FlowMethod named(const std::string& name, double tolerance) {
+    return {name == "direct" ? direct : name == "fmm" ? fmm : automatic, tolerance};
+  }
 };
 
 /// \brief Whether a step finds the neighbours (host Delaunay, on a thread of its own) while the

@@ -170,11 +170,8 @@ class ActualVelocities {
   using Memory = Space::memory_space;
 
   explicit ActualVelocities(const RunInfo& info) : I_f_(info.params.I_f) {
-    FlowMethod method;
-    method.kind = info.flow == "fmm"      ? FlowMethod::fmm
-                  : info.flow == "direct" ? FlowMethod::direct
-                                          : FlowMethod::automatic;
-    if (info.flow_tol > 0) method.tolerance = info.flow_tol;
+    const FlowMethod method =
+        FlowMethod::named(info.flow, info.flow_tol > 0 ? info.flow_tol : FlowMethod{}.tolerance);
     if (method.uses_fmm(info.N))
       fmm_ = std::make_unique<FmmFlow<Space>>(FmmParameters{method.tolerance});
   }
