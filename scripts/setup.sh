@@ -17,7 +17,7 @@ jobs=$(nproc)
 sudo=""
 [[ $(id -u) -eq 0 ]] || sudo=sudo
 
-packages=(build-essential cmake ninja-build pkg-config
+packages=(build-essential cmake ninja-build pkg-config ccache
   libcgal-dev libgmp-dev libmpfr-dev libboost-dev libeigen3-dev
   libhdf5-dev hdf5-tools libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libfftw3-dev)
