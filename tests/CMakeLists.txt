@@ -39,7 +39,7 @@ foreach(backend IN LISTS shoal_backends)
     file(WRITE ${generated}.in
       "#define SHOAL_TEST_SPACE Kokkos::${backend}\n"
       "#define SHOAL_TEST_SUITE ${backend}\n"
-      "#include \"${CMAKE_CURRENT_SOURCE_DIR}/test_${topic}.hpp\"\n")
+      "#include \"test_${topic}.hpp\"\n")  # found through tests/ on the include path
     configure_file(${generated}.in ${generated} COPYONLY)
     list(APPEND kernel_sources ${generated})
   endforeach()
@@ -50,8 +50,11 @@ target_link_libraries(shoal_kernel_tests PRIVATE shoal_core shoal_analysis GTest
 
 foreach(t shoal_host_tests shoal_kernel_tests)
   target_include_directories(${t} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_compile_definitions(${t} PRIVATE SHOAL_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 endforeach()
+# The build's absolute paths go into two small files only, so that ccache shares every other
+# object between clones of the project.
+set_source_files_properties(helpers.cpp PROPERTIES
+  COMPILE_DEFINITIONS SHOAL_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 
 add_test(NAME host COMMAND shoal_host_tests)
 set_tests_properties(host PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false" LABELS unit)
@@ -67,15 +70,14 @@ set_tests_properties(physics PROPERTIES
   ENVIRONMENT "OMP_NUM_THREADS=2;OMP_PROC_BIND=false" LABELS physics TIMEOUT 1800)
 
 # The executable end to end (needs h5diff from hdf5-tools).
-add_executable(shoal_cli_tests test_cli.cpp)
+add_executable(shoal_cli_tests test_cli.cpp cli_executable.cpp)
 target_link_libraries(shoal_cli_tests PRIVATE shoal_io HDF5::HDF5 GTest::gtest_main)
-target_compile_definitions(shoal_cli_tests PRIVATE SHOAL_EXECUTABLE="$<TARGET_FILE:shoal>")
+set_source_files_properties(cli_executable.cpp PROPERTIES
+  COMPILE_DEFINITIONS SHOAL_EXECUTABLE="$<TARGET_FILE:shoal>")
 add_dependencies(shoal_cli_tests shoal)
-add_executable(shoal_cli_analyze_tests test_cli_analyze.cpp helpers.cpp)
+add_executable(shoal_cli_analyze_tests test_cli_analyze.cpp helpers.cpp cli_executable.cpp)
 target_link_libraries(shoal_cli_analyze_tests PRIVATE shoal_io HDF5::HDF5 GTest::gtest_main
                       nlohmann_json::nlohmann_json)
-target_compile_definitions(shoal_cli_analyze_tests PRIVATE SHOAL_EXECUTABLE="$<TARGET_FILE:shoal>"
-                           SHOAL_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 target_include_directories(shoal_cli_analyze_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(shoal_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 add_dependencies(shoal_cli_analyze_tests shoal)

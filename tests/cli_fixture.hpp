@@ -18,10 +18,13 @@ struct Result {
   std::string output;  // stdout and stderr together
 };
 
-/// The shoal under test: the one built beside this binary, or SHOAL_EXECUTABLE (the GPU bundle's).
+/// The shoal this build made (tests/cli_executable.cpp).
+const char* built_shoal_executable();
+
+/// The shoal under test: the one this build made, or SHOAL_EXECUTABLE (the GPU bundle's).
 inline const char* shoal_executable() {
   const char* moved = std::getenv("SHOAL_EXECUTABLE");
-  return moved ? moved : SHOAL_EXECUTABLE;
+  return moved ? moved : built_shoal_executable();
 }
 
 /// A fresh directory per test, removed afterwards.
