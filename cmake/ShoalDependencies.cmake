@@ -21,7 +21,7 @@ find_package(KokkosKernels REQUIRED CONFIG)  # gemm for the turning delays
 find_package(CGAL REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(HDF5 REQUIRED COMPONENTS C)
-find_package(CLI11 REQUIRED CONFIG)
+find_package(tomlplusplus 3 REQUIRED CONFIG)  # config and study files
 find_package(Threads REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(nlohmann_json 3 REQUIRED CONFIG)

@@ -4,18 +4,22 @@
 add_library(shoal_neighbours delaunay.cpp)
 target_link_libraries(shoal_neighbours PUBLIC Kokkos::kokkos PRIVATE CGAL::CGAL OpenMP::OpenMP_CXX)
 
-add_library(shoal_io trajectory.cpp ordered_file_driver.cpp atomic_file.cpp)
+add_library(shoal_io trajectory.cpp ordered_file_driver.cpp atomic_file.cpp output_file.cpp)
 target_link_libraries(shoal_io PRIVATE HDF5::HDF5)
 
-add_library(shoal_core simulation.cpp initial_condition.cpp run.cpp version.cpp)
-target_link_libraries(shoal_core PUBLIC shoal_neighbours shoal_io Kokkos::kokkos)
+# The options model (options/): one description of every command's options, and the one TOML
+# reader; run's options belong to the core, analyze's and the config files' to shoal_analysis.
+add_library(shoal_core simulation.cpp initial_condition.cpp run.cpp version.cpp interrupt.cpp
+            options/option.cpp options/toml.cpp options/run_options.cpp)
+target_link_libraries(shoal_core PUBLIC shoal_neighbours shoal_io Kokkos::kokkos
+                      tomlplusplus::tomlplusplus)
 target_compile_definitions(shoal_core PRIVATE SHOAL_VERSION_STRING="${PROJECT_VERSION}")
 add_library(shoal::shoal ALIAS shoal_core)
 
 # The analyses of trajectories: `shoal analyze` (its pair sums are Kokkos kernels).
 add_library(shoal_analysis analysis/hdbscan.cpp analysis/school_measures.cpp
             analysis/time_series.cpp analysis/correlation.cpp analysis/analysis_file.cpp
-            analysis/turn.cpp analysis/analyze.cpp)
+            analysis/turn.cpp analysis/analyze.cpp options/analyze_options.cpp options/config.cpp)
 target_link_libraries(shoal_analysis PUBLIC shoal_core
                       PRIVATE OpenMP::OpenMP_CXX CGAL::CGAL Eigen3::Eigen HDF5::HDF5
                               PkgConfig::FFTW3 nlohmann_json::nlohmann_json Kokkos::kokkoskernels)
@@ -40,5 +44,5 @@ foreach(lib shoal_neighbours shoal_io shoal_core shoal_analysis)
 endforeach()
 
 add_executable(shoal main.cpp cli.cpp)
-target_link_libraries(shoal PRIVATE shoal_analysis CLI11::CLI11)
+target_link_libraries(shoal PRIVATE shoal_analysis)
 set_target_properties(shoal PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

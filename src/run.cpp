@@ -3,15 +3,15 @@
 #include <unistd.h>
 
 #include <cmath>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <string>
 
 #include <Kokkos_Core.hpp>
 
-#include "kernels/fmm.hpp"
 #include "shoal/initial_condition.hpp"
+#include "shoal/interrupt.hpp"
+#include "shoal/output_file.hpp"
 #include "shoal/simulation.hpp"
 #include "shoal/trajectory.hpp"
 #include "shoal/version.hpp"
@@ -20,21 +20,7 @@ namespace shoal {
 
 namespace {
 
-volatile std::sig_atomic_t interrupt_requested = 0;
-extern "C" void request_interrupt(int) { interrupt_requested = 1; }
-
-std::string format_number(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
-
-/// The number of steps that reach time T (T a multiple of dt up to round-off).
-std::int64_t steps_to(double T, double dt) {
-  const double n = T / dt;
-  const double nearest = std::round(n);
-  return std::int64_t(std::abs(n - nearest) <= 1e-9 * std::max(1.0, n) ? nearest : std::floor(n));
-}
+std::string format_number(double v) { return options::exact(v); }
 
 /// What a run starts from and where it writes, worked out and checked before any file is touched.
 struct Plan {
@@ -47,9 +33,9 @@ struct Plan {
   std::int64_t frames = 0;  // frames already in the file (restart)
 };
 
-void check_agrees(bool given, double option, double in_file, const char* name,
+void check_agrees(const RunOptions& o, double option, double in_file, const char* name,
                   const std::string& path) {
-  if (given && option != in_file) {
+  if (o.was_given(name) && option != in_file) {
     throw UsageError("--" + std::string(name) + " " + format_number(option) +
                      " disagrees with the restart file '" + path + "', which has " +
                      format_number(in_file));
@@ -65,10 +51,15 @@ Plan plan_restart(const RunOptions& o) {
   Plan plan;
   plan.restart = true;
   plan.path = o.restart;
-  if (o.given_out) throw UsageError("--restart appends to its own file: do not also give --out");
+  // A restart appends to its own file; a config.toml that names it as --out may come along.
+  if (o.was_given("out") && !(std::filesystem::exists(o.out) &&
+                              std::filesystem::equivalent(o.out, o.restart))) {
+    throw UsageError("--restart appends to its own file: do not also give --out");
+  }
   if (!std::filesystem::exists(o.restart)) {
     throw UsageError("restart file '" + o.restart + "' does not exist");
   }
+  check_output_path(o.restart, "--restart");
   try {
     plan.info = read_run_info(o.restart);
     Checkpoint checkpoint = read_checkpoint(o.restart);
@@ -84,37 +75,43 @@ Plan plan_restart(const RunOptions& o) {
     throw UsageError(e.what());
   }
   const RunInfo& f = plan.info;
-  check_agrees(o.given_N, double(o.N), double(f.N), "N", o.restart);
-  check_agrees(o.given_I_a, o.params.I_a, f.params.I_a, "Ia", o.restart);
-  check_agrees(o.given_I_n, o.params.I_n, f.params.I_n, "In", o.restart);
-  check_agrees(o.given_I_f, o.params.I_f, f.params.I_f, "If", o.restart);
-  check_agrees(o.given_gamma, o.params.gamma, f.params.gamma, "gamma", o.restart);
-  check_agrees(o.given_dt, o.params.dt, f.params.dt, "dt", o.restart);
-  check_agrees(o.given_seed, double(o.seed), double(f.seed), "seed", o.restart);
-  check_agrees(o.given_save_every, double(o.save_every), double(f.save_every), "save-every",
+  check_agrees(o, double(o.N), double(f.N), "N", o.restart);
+  check_agrees(o, o.params.I_a, f.params.I_a, "Ia", o.restart);
+  check_agrees(o, o.params.I_n, f.params.I_n, "In", o.restart);
+  check_agrees(o, o.params.I_f, f.params.I_f, "If", o.restart);
+  check_agrees(o, o.params.gamma, f.params.gamma, "gamma", o.restart);
+  check_agrees(o, o.params.dt, f.params.dt, "dt", o.restart);
+  check_agrees(o, double(o.seed), double(f.seed), "seed", o.restart);
+  check_agrees(o, double(o.save_every), double(f.save_every), "save-every",
                o.restart);
   // The flow method changes the numbers (the FMM agrees with the direct sum to its tolerance), so
   // a restart sums the flow as the run did. A file that predates the record takes the options.
   if (f.flow.empty()) {
     plan.info.flow = flow_for(o, f.N);
     plan.info.flow_tol = o.flow_tol;
-  } else if (o.given_flow && flow_for(o, f.N) != f.flow) {
+  } else if (o.was_given("flow") && flow_for(o, f.N) != f.flow) {
     throw UsageError("--flow " + o.flow + " disagrees with the restart file '" + o.restart +
                      "', whose run sums the flow by " + f.flow);
   } else if (f.flow == "fmm") {
-    check_agrees(o.given_flow_tol, o.flow_tol, f.flow_tol, "flow-tol", o.restart);
+    check_agrees(o, o.flow_tol, f.flow_tol, "flow-tol", o.restart);
   }
   plan.save_every = f.save_every;
-  plan.checkpoint_every = o.given_checkpoint_every ? o.checkpoint_every : f.checkpoint_every;
+  plan.checkpoint_every = o.was_given("checkpoint-every") ? o.checkpoint_every : f.checkpoint_every;
   if (std::int64_t(plan.initial.size()) != f.N) {
     throw UsageError("restart file '" + o.restart + "' is malformed: its checkpoint holds " +
                      std::to_string(plan.initial.size()) + " swimmers, its N is " +
                      std::to_string(f.N));
   }
   // Without --T a restart finishes the run to the end it was started with.
-  plan.T = o.given_T ? o.T : f.T;
+  plan.T = o.was_given("T") ? o.T : f.T;
   const double T = plan.T;
-  plan.total_steps = steps_to(T, f.params.dt);
+  plan.total_steps = steps_to_reach(T, f.params.dt);
+  if (plan.total_steps < 0) {
+    const double below = std::floor(T / f.params.dt) * f.params.dt;
+    throw UsageError("--T " + format_number(T) + " is not a multiple of the restart file's dt " +
+                     format_number(f.params.dt) + ": give --T " + format_number(below) + " or " +
+                     format_number(below + f.params.dt));
+  }
   if (plan.total_steps < plan.initial.step) {
     throw UsageError("--T " + format_number(T) + " is before the restart file's checkpoint at t = " +
                      format_number(plan.initial.time));
@@ -125,6 +122,7 @@ Plan plan_restart(const RunOptions& o) {
 Plan plan_new_run(const RunOptions& o) {
   Plan plan;
   plan.path = o.out;
+  check_output_path(o.out, "--out");
   if (std::filesystem::exists(o.out) && !o.overwrite) {
     throw UsageError("output file '" + o.out + "' exists; pass --overwrite to replace it");
   }
@@ -140,7 +138,7 @@ Plan plan_new_run(const RunOptions& o) {
     // A new run from a saved state starts its own clock.
     plan.initial.step = 0;
     plan.initial.time = 0.0;
-    if (o.given_N && std::int64_t(plan.initial.size()) != o.N) {
+    if (o.was_given("N") && std::int64_t(plan.initial.size()) != o.N) {
       throw UsageError("--N " + std::to_string(o.N) + " disagrees with the init file '" + o.init +
                        "', which holds " + std::to_string(plan.initial.size()) + " swimmers");
     }
@@ -161,7 +159,7 @@ Plan plan_new_run(const RunOptions& o) {
   plan.info.flow = flow_for(o, plan.info.N);
   plan.info.flow_tol = o.flow_tol;
   plan.info.delaunay = o.delaunay;
-  plan.total_steps = steps_to(o.T, o.params.dt);
+  plan.total_steps = steps_to_reach(o.T, o.params.dt);  // validate_options: a whole number
   return plan;
 }
 
@@ -228,8 +226,9 @@ int run_on(const ExecutionSpace& space, const RunOptions& o, Plan& plan) {
     // so the file ends as if the run had never stopped.
     const std::int64_t on_grid = plan.initial.step / plan.save_every + 1;
     if (plan.total_steps == plan.initial.step) {
-      std::fprintf(stderr, "shoal: '%s' already reaches t = %g; nothing to do\n",
-                   plan.path.c_str(), sim.time());
+      if (!o.quiet)
+        std::fprintf(stderr, "shoal: '%s' already reaches t = %s; nothing to do\n",
+                     plan.path.c_str(), format_number(sim.time()).c_str());
       return 0;
     }
     truncate_frames(plan.path, std::min(on_grid, plan.frames));
@@ -243,8 +242,7 @@ int run_on(const ExecutionSpace& space, const RunOptions& o, Plan& plan) {
   std::int64_t frames = count_frames(plan.path);
   output_seconds += wall.seconds();
 
-  std::signal(SIGINT, request_interrupt);
-  std::signal(SIGTERM, request_interrupt);
+  const StopOnSignals stop_on_signals;
   Progress progress(o.quiet, sim.step_count(), plan.total_steps);
   const std::int64_t first_step = sim.step_count();
   Kokkos::Timer stepping;
@@ -254,7 +252,7 @@ int run_on(const ExecutionSpace& space, const RunOptions& o, Plan& plan) {
       sim.step();
       const std::int64_t s = sim.step_count();
       const bool last = s == plan.total_steps;
-      const bool stop = interrupt_requested != 0;
+      const bool stop = StopOnSignals::received() != 0;
       const bool frame = last || s % plan.save_every == 0;
       const bool checkpoint = frame || stop || s % plan.checkpoint_every == 0;
       if (frame || checkpoint) {
@@ -275,10 +273,11 @@ int run_on(const ExecutionSpace& space, const RunOptions& o, Plan& plan) {
       if (stop && !last) {
         progress.finish();
         std::fprintf(stderr,
-                     "shoal: interrupted at step %lld (t = %g); checkpoint written: continue "
-                     "with `shoal run --restart %s`\n",
-                     static_cast<long long>(s), sim.time(), plan.path.c_str());
-        return 130;
+                     "shoal: interrupted (%s) at step %lld (t = %s); checkpoint written: "
+                     "continue with `shoal run --restart %s`\n",
+                     StopOnSignals::name(), static_cast<long long>(s),
+                     format_number(sim.time()).c_str(), plan.path.c_str());
+        return StopOnSignals::stop_status();
       }
     }
   } catch (const NonFiniteState& e) {
@@ -296,6 +295,7 @@ int run_on(const ExecutionSpace& space, const RunOptions& o, Plan& plan) {
   }
   if (status != 0) return status;
   progress.finish();
+  if (o.quiet) return 0;
 
   const StepTimings& t = sim.timings();
   const std::int64_t steps = sim.step_count() - first_step;
@@ -318,57 +318,6 @@ int run_on(const ExecutionSpace& space, const RunOptions& o, Plan& plan) {
 }
 
 }  // namespace
-
-void validate_options(const RunOptions& o) {
-  auto finite_nonnegative = [](double v, const char* name) {
-    if (!std::isfinite(v) || v < 0) {
-      throw UsageError("--" + std::string(name) + " must be finite and not negative (got " +
-                       format_number(v) + ")");
-    }
-  };
-  if (o.N < 1) throw UsageError("--N must be at least 1 (got " + std::to_string(o.N) + ")");
-  if (!std::isfinite(o.params.I_a)) throw UsageError("--Ia must be finite");
-  finite_nonnegative(o.params.I_n, "In");
-  finite_nonnegative(o.params.I_f, "If");
-  finite_nonnegative(o.params.dt, "dt");
-  finite_nonnegative(o.T, "T");
-  if (o.params.dt == 0) throw UsageError("--dt must be positive");
-  if (!(o.params.gamma >= 0 && o.params.gamma <= 1)) {
-    throw UsageError("--gamma must lie in [0, 1] (got " + format_number(o.params.gamma) + ")");
-  }
-  if (o.params.dt > o.T) {
-    throw UsageError("--dt " + format_number(o.params.dt) + " is larger than --T " +
-                     format_number(o.T));
-  }
-  if (o.save_every < 1) throw UsageError("--save-every must be at least 1");
-  if (o.given_checkpoint_every && o.checkpoint_every < 1) {
-    throw UsageError("--checkpoint-every must be at least 1");
-  }
-  if (!o.init.empty() && !o.restart.empty()) {
-    throw UsageError("--init and --restart exclude each other");
-  }
-  if (o.flow != "direct" && o.flow != "fmm" && o.flow != "auto") {
-    throw UsageError("--flow must be one of direct, fmm, auto (got '" + o.flow + "')");
-  }
-  if (!std::isfinite(o.flow_tol) || !(o.flow_tol > 0) || o.flow_tol >= 1) {
-    throw UsageError("--flow-tol must lie in (0, 1) (got " + format_number(o.flow_tol) + ")");
-  }
-  if (fmm_order_for(o.flow_tol, fmm_default_theta(o.flow_tol)) < 0) {
-    throw UsageError("--flow-tol " + format_number(o.flow_tol) +
-                     " is below what the FMM reaches in double precision");
-  }
-  if (o.backend != "default" && o.backend != "serial" && o.backend != "openmp" &&
-      o.backend != "cuda") {
-    throw UsageError("--backend must be one of default, serial, openmp, cuda (got '" + o.backend +
-                     "')");
-  }
-  if (o.delaunay != "repair" && o.delaunay != "rebuild") {
-    throw UsageError("--delaunay must be repair or rebuild (got '" + o.delaunay + "')");
-  }
-  if (o.overlap != "auto" && o.overlap != "on" && o.overlap != "off") {
-    throw UsageError("--overlap must be one of auto, on, off (got '" + o.overlap + "')");
-  }
-}
 
 int run(const RunOptions& options) {
   validate_options(options);

@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -368,6 +369,261 @@ TEST_F(Cli, existing_output_is_kept_unless_overwrite) {
   r = shoal("run --N 10 --T 0.1 --out keep.h5 --overwrite --quiet");
   EXPECT_EQ(r.status, 0) << r.output;
   EXPECT_EQ(shoal::read_run_info(path("keep.h5")).N, 10);
+}
+
+
+// Issue 14, part 1: the defects and the polish of the command line, each checked as a user meets it.
+
+/// Runs shoal with OMP_PROC_BIND and OMP_PLACES unset (as a user's shell has them).
+Result shoal_unbound(const std::string& dir, const std::string& args) {
+  const std::string log = dir + "/unbound.log";
+  const std::string cmd = "cd '" + dir + "' && env -u OMP_PROC_BIND -u OMP_PLACES " +
+                          std::string(shoal_executable()) + " " + args + " > '" + log + "' 2>&1";
+  const int raw = std::system(cmd.c_str());
+  std::ifstream in(log);
+  std::stringstream text;
+  text << in.rdbuf();
+  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, text.str()};
+}
+
+int lines_of(const std::string& text) { return int(std::count(text.begin(), text.end(), '\n')); }
+
+TEST_F(Cli, config_booleans_work_as_documented) {  // defect 1
+  std::ofstream(path("run.toml")) << "N = 30\nT = 0.1\noverwrite = true\nquiet = true\n";
+  std::ofstream(path("shoal-run.h5")) << "an old file";
+  Result r = shoal("run --config run.toml");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(r.output, "");  // quiet
+  EXPECT_EQ(shoal::read_run_info(path("shoal-run.h5")).N, 30);  // overwritten
+  // Under [run], and false as well as true; a flag still wins over the file.
+  std::ofstream(path("run2.toml")) << "[run]\nN = 20\nT = 0.1\noverwrite = false\n";
+  r = shoal("run --config run2.toml --quiet");
+  EXPECT_EQ(r.status, 2) << r.output;  // not overwritten
+  EXPECT_NE(r.output.find("--overwrite"), std::string::npos) << r.output;
+  EXPECT_EQ(shoal::read_run_info(path("shoal-run.h5")).N, 30);
+  r = shoal("run --config run2.toml --overwrite --quiet");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(shoal::read_run_info(path("shoal-run.h5")).N, 20);
+}
+
+TEST_F(Cli, seeds_out_of_range_are_refused) {  // defect 3
+  for (const char* seed : {"-1", "18446744073709551615", "18446744073709551616",
+                           "99999999999999999999999"}) {
+    const Result r = shoal(std::string("run --N 10 --T 0.01 --out s.h5 --seed ") + seed);
+    EXPECT_EQ(r.status, 2) << seed << "\n" << r.output;
+    EXPECT_EQ(r.output, std::string("shoal: error: --seed must be from 0 to 9223372036854775807 (got ") +
+                            seed + ")\n");
+    EXPECT_FALSE(fs::exists(path("s.h5")));
+  }
+  const Result r = shoal("run --N 10 --T 0.01 --out s.h5 --quiet --seed 9223372036854775807");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(shoal::read_run_info(path("s.h5")).seed, 9223372036854775807ull);
+}
+
+TEST_F(Cli, an_output_in_a_missing_or_read_only_folder_is_one_line_before_any_work) {  // defect 9
+  Result r = shoal("run --N 10 --T 0.01 --out nodir/a.h5");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.output, "shoal: error: cannot write --out 'nodir/a.h5': no such folder 'nodir'\n");
+  ASSERT_EQ(shoal("run --N 10 --T 0.01 --out a.h5 --quiet").status, 0);
+  r = shoal("analyze a.h5 --out nodir/a.analysis.h5");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.output,
+            "shoal: error: cannot write --out 'nodir/a.analysis.h5': no such folder 'nodir'\n");
+  r = shoal("analyze a.h5 --json nodir/a.json");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.output, "shoal: error: cannot write --json 'nodir/a.json': no such folder 'nodir'\n");
+  EXPECT_FALSE(fs::exists(path("a.analysis.h5")));
+  fs::create_directory(path("ro"));
+  fs::permissions(path("ro"), fs::perms::owner_read | fs::perms::owner_exec);
+  if (geteuid() == 0) GTEST_SKIP() << "root writes into a read-only folder";
+  r = shoal("run --N 10 --T 0.01 --out ro/a.h5");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.output, "shoal: error: cannot write --out 'ro/a.h5': Permission denied in folder 'ro'\n");
+  r = shoal("analyze a.h5 --out ro/a.analysis.h5 --json ro/a.json");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(lines_of(r.output), 1) << r.output;
+  EXPECT_NE(r.output.find("'ro/a.analysis.h5': Permission denied"), std::string::npos) << r.output;
+}
+
+TEST_F(Cli, a_T_that_is_not_a_multiple_of_dt_is_refused) {  // defect 10
+  Result r = shoal("run --N 10 --T 0.016 --out t.h5");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.output, "shoal: error: --T 0.016 is not a multiple of --dt 0.01 (1.6 steps): give "
+                      "--T 0.01 or 0.02\n");
+  EXPECT_FALSE(fs::exists(path("t.h5")));
+  // Decimal round-off is not a remainder: 0.3 / 0.1 = 2.9999999999999996 is 3 steps.
+  r = shoal("run --N 10 --dt 0.1 --T 0.3 --save-every 1 --out t.h5 --quiet");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(shoal::read_last_frame(path("t.h5")).step, 3);
+  EXPECT_EQ(shoal::read_run_info(path("t.h5")).T, 0.3);
+  ASSERT_EQ(shoal("run --N 10 --T 0.04 --out four.h5 --quiet").status, 0);
+  r = shoal("run --restart four.h5 --T 0.045");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.output, "shoal: error: --T 0.045 is not a multiple of the restart file's dt 0.01: "
+                      "give --T 0.04 or 0.05\n");
+  EXPECT_EQ(shoal::read_run_info(path("four.h5")).T, 0.04);
+}
+
+TEST_F(Cli, no_kokkos_warning_and_quiet_means_nothing_but_errors) {
+  Result r = shoal_unbound(dir_.string(), "run --N 20 --T 0.05 --out w.h5");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(r.output.find("OMP_PROC_BIND"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("WARNING"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("wrote 'w.h5'"), std::string::npos) << r.output;
+  r = shoal_unbound(dir_.string(), "run --N 20 --T 0.05 --out q.h5 --quiet");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(r.output, "");
+  r = shoal_unbound(dir_.string(), "run --restart q.h5 --quiet");  // nothing to do
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(r.output, "");
+  r = shoal_unbound(dir_.string(), "analyze q.h5 --quiet");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(r.output, "");
+  r = shoal_unbound(dir_.string(), "--version");
+  EXPECT_EQ(lines_of(r.output), 1) << r.output;
+  // --kokkos-threads is ours to check and Kokkos's to use.
+  r = shoal_unbound(dir_.string(), "run --N 20 --T 0.05 --out k.h5 --quiet --kokkos-threads=1");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(r.output, "");
+  EXPECT_TRUE(identical(path("q.h5"), path("k.h5")));
+}
+
+TEST_F(Cli, unknown_options_and_keys_name_the_nearest_known_one) {
+  Result r = shoal("run --n 500");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.output, "shoal: error: unknown option --n; did you mean --N? (shoal run --help)\n");
+  r = shoal("analyze run.h5 --min-cluster 3");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.output, "shoal: error: unknown option --min-cluster; did you mean "
+                      "--min-cluster-size? (shoal analyze --help)\n");
+  std::ofstream(path("typo.toml")) << "N = 20\nsave_every = 5\n";
+  r = shoal("run --config typo.toml");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.output, "shoal: error: unknown key 'save_every' in config file 'typo.toml'; did you "
+                      "mean 'save-every'?\n");
+  std::ofstream(path("twice.toml")) << "N = 20\n[run]\nN = 30\n";
+  r = shoal("run --config twice.toml");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.output, "shoal: error: key 'N' given twice in config file 'twice.toml': at the top "
+                      "level and in [run]\n");
+  std::ofstream(path("type.toml")) << "N = \"20\"\n";
+  r = shoal("run --config type.toml");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.output, "shoal: error: key 'N' in config file 'type.toml' must be an integer (got '20')\n");
+  r = shoal("run --N 10 --N 20");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.output, "shoal: error: --N given twice (shoal run --help)\n");
+  r = shoal("rnu");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.output, "shoal: error: unknown command 'rnu'; did you mean 'run'? (shoal --help)\n");
+  EXPECT_FALSE(fs::exists(path("shoal-run.h5")));
+}
+
+TEST_F(Cli, a_bare_shoal_prints_the_help_and_exits_2) {
+  const Result r = shoal("");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.output.rfind("Usage: shoal COMMAND [OPTIONS]", 0), 0u) << r.output;
+  EXPECT_NE(r.output.find("run"), std::string::npos);
+  EXPECT_NE(r.output.find("analyze"), std::string::npos);
+}
+
+TEST_F(Cli, help_names_the_command_with_units_ranges_and_no_artefacts) {
+  for (const std::string command : {"run", "analyze"}) {
+    const Result r = shoal(command + " --help");
+    EXPECT_EQ(r.status, 0);
+    EXPECT_EQ(r.output.rfind("Usage: shoal " + command, 0), 0u) << r.output;
+    for (const char* artefact : {"{false}", "{true}", "BOOLEAN", "=1", "TEXT:", "[Option"})
+      EXPECT_EQ(r.output.find(artefact), std::string::npos) << artefact << "\n" << r.output;
+    EXPECT_NE(r.output.find("--kokkos-threads"), std::string::npos);
+    EXPECT_NE(r.output.find("--config FILE"), std::string::npos);
+  }
+  const std::string help = shoal("run --help").output;
+  // Each physical option with its units and its range.
+  for (const char* line : {"--Ia REAL", "--In REAL", "--If REAL", "--dt REAL", "--T REAL"}) {
+    const std::size_t at = help.find(line);
+    ASSERT_NE(at, std::string::npos) << line;
+    const std::string row = help.substr(at, help.find('\n', at) - at);
+    EXPECT_NE(row.find("time)"), std::string::npos) << row;
+  }
+  EXPECT_NE(help.find("time step (time); in (0, 1]; default 0.01"), std::string::npos) << help;
+  EXPECT_NE(help.find("alignment intensity I_a (1/time); at least 0; default 9"), std::string::npos);
+  EXPECT_NE(help.find("frontal bias of the visual weight; in [0, 1]; default 1"), std::string::npos);
+  EXPECT_NE(shoal("analyze --help").output.find("--no-clusters"), std::string::npos);
+}
+
+TEST_F(Cli, one_range_rule_for_every_parameter) {
+  for (const char* bad : {"--Ia -1", "--In -1", "--If -1", "--dt 1000", "--dt 0", "--gamma 2",
+                          "--N 0", "--N 3000000000", "--save-every 0", "--flow-tol 1"}) {
+    const Result r = shoal(std::string("run --out r.h5 ") + bad);
+    EXPECT_EQ(r.status, 2) << bad << "\n" << r.output;
+    const std::string flag = std::string(bad).substr(0, std::string(bad).find(' '));
+    EXPECT_EQ(r.output.rfind("shoal: error: " + flag + " must be ", 0), 0u) << r.output;
+    EXPECT_FALSE(fs::exists(path("r.h5")));
+  }
+  ASSERT_EQ(shoal("run --N 10 --T 0.01 --out a.h5 --quiet").status, 0);
+  const Result r = shoal("analyze a.h5 --turn 0:0.01 --turn-max-lag 0");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.output, "shoal: error: --turn-max-lag must be positive (got 0)\n");
+}
+
+/// Starts `shoal run` with args, sends signal after delay_ms, and returns its exit status.
+int run_and_signal(const std::vector<std::string>& args, int signal, int delay_ms) {
+  const pid_t child = fork();
+  if (child == 0) {
+    setenv("OMP_PROC_BIND", "false", 1);
+    std::vector<char*> argv{const_cast<char*>(shoal_executable()), const_cast<char*>("run")};
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(shoal_executable(), argv.data());
+    _exit(127);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
+  kill(child, signal);
+  int status = 0;
+  waitpid(child, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
+}
+
+TEST_F(Cli, sigterm_checkpoints_and_exits_143_like_ctrl_c_exits_130) {
+  const std::string args = " --N 1000 --save-every 5 --seed 4 --quiet";
+  ASSERT_EQ(shoal("run --T 4 --out straight.h5" + args).status, 0);
+  for (const int signal : {SIGTERM, SIGINT}) {
+    const std::string file = path(signal == SIGTERM ? "term.h5" : "int.h5");
+    int status = -1;
+    for (int delay = 1500; delay <= 6000 && status != 128 + signal; delay *= 2) {
+      fs::remove(file);
+      status = run_and_signal({"--T", "4", "--out", file, "--N", "1000", "--save-every", "5",
+                               "--seed", "4", "--quiet"}, signal, delay);
+      if (status == 0) break;  // finished before the signal: a busy machine is faster than that?
+    }
+    ASSERT_EQ(status, 128 + signal) << "signal " << signal;
+    EXPECT_LT(shoal::read_checkpoint(file).state.step, 400);
+    const Result r = shoal("run --restart " + file + " --quiet");
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_TRUE(identical(path("straight.h5"), file, "/frames"));
+  }
+}
+
+TEST_F(Cli, one_config_file_holds_run_and_analyze_tables) {
+  std::ofstream(path("both.toml")) << "[run]\nN = 40\nT = 0.2\nsave-every = 5\nquiet = true\n"
+                                      "[analyze]\nevery = 2\nclusters = false\nquiet = true\n";
+  Result r = shoal("run --config both.toml");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(shoal::read_run_info(path("shoal-run.h5")).N, 40);
+  r = shoal("analyze shoal-run.h5 --config both.toml");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(r.output, "");
+  std::ifstream json(path("shoal-run.summary.json"));
+  std::stringstream summary;
+  summary << json.rdbuf();
+  EXPECT_NE(summary.str().find("\"frames_analysed\": 3"), std::string::npos) << summary.str();  // 0, 0.1, 0.2 of 5 frames
+  EXPECT_NE(summary.str().find("\"clusters\": false"), std::string::npos) << summary.str();
+  // Each command checks the other's table too, and names it.
+  std::ofstream(path("bad.toml")) << "N = 40\n[analyze]\nevry = 2\n";
+  r = shoal("run --config bad.toml");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.output, "shoal: error: unknown key 'evry' in [analyze] of config file 'bad.toml'; did "
+                      "you mean 'every'?\n");
 }
 
 }  // namespace

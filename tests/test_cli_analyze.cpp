@@ -242,7 +242,7 @@ TEST_F(Analyze, bad_input_is_refused_with_status_2_and_no_output) {
       {"analyze run.h5 --corr-bin-width 0", "--corr-bin-width"},
       {"analyze run.h5 --bogus", "--bogus"},
       {"analyze run.h5 --every two", "--every"},
-      {"analyze", "input"},
+      {"analyze", "no trajectory given"},
       {"analyze run.h5 --json taken.json", "--overwrite"},
   };
   for (const Case& c : cases) {

@@ -22,6 +22,8 @@
 #include "shoal/analysis/time_series.hpp"
 #include "shoal/analysis/turn.hpp"
 #include "shoal/delaunay.hpp"
+#include "shoal/options/analyze_options.hpp"
+#include "shoal/output_file.hpp"
 #include "shoal/run.hpp"
 #include "shoal/simulation.hpp"
 #include "shoal/trajectory.hpp"
@@ -56,30 +58,7 @@ std::string number(double v) {
 
 void validate(const AnalyzeOptions& o) {
   if (o.input.empty()) throw UsageError("no trajectory given (shoal analyze RUN.h5)");
-  if (std::isnan(o.from) || std::isnan(o.to)) throw UsageError("--from and --to must be numbers");
-  if (o.from > o.to)
-    throw UsageError("--from " + number(o.from) + " is past --to " + number(o.to) +
-                     ": the window is empty");
-  if (o.every < 1) throw UsageError("--every must be at least 1 (got " + std::to_string(o.every) + ")");
-  if (o.hdbscan.min_cluster_size < 2)
-    throw UsageError("--min-cluster-size must be at least 2 (got " +
-                     std::to_string(o.hdbscan.min_cluster_size) + ")");
-  if (o.hdbscan.min_samples < 0)
-    throw UsageError("--min-samples must be at least 1, or 0 for the minimum cluster size (got " +
-                     std::to_string(o.hdbscan.min_samples) + ")");
-  if (!(o.corr_bin_width > 0.0) || !std::isfinite(o.corr_bin_width))
-    throw UsageError("--corr-bin-width must be positive (got " + number(o.corr_bin_width) + ")");
-  if (!(o.corr_min_polarization >= 0.0 && o.corr_min_polarization <= 1.0))
-    throw UsageError("--corr-min-polarization must be in [0, 1]");
-  if (o.corr_min_size < 2) throw UsageError("--corr-min-size must be at least 2");
-  if (o.turn) {
-    if (std::isnan(o.turn_from) || std::isnan(o.turn_to) || o.turn_from >= o.turn_to)
-      throw UsageError("--turn T0:T1 needs T0 < T1 (got " + number(o.turn_from) + ":" +
-                       number(o.turn_to) + ")");
-    if (!(o.turn_fit > 0.0 && o.turn_fit <= 1.0)) throw UsageError("--turn-fit must be in (0, 1]");
-    for (const int i : o.turn_fish)
-      if (i < 0) throw UsageError("--turn-fish: fish indices start at 0 (got " + std::to_string(i) + ")");
-  }
+  validate_analyze_options(o);  // the options' ranges and their combinations
 }
 
 /// Fish turning together: more than this and the n x n delay matrices no longer fit in memory.
@@ -341,6 +320,8 @@ int analyze(const AnalyzeOptions& o) {
   if (out == o.input || json_path == o.input)
     throw UsageError("the output would replace the trajectory '" + o.input + "'");
   if (out == json_path) throw UsageError("--out and --json name the same file '" + out + "'");
+  check_output_path(out, o.out.empty() ? "the analysis" : "--out");
+  check_output_path(json_path, o.json.empty() ? "the summary" : "--json");
   for (const std::string& path : {out, json_path})
     if (!o.overwrite && exists(path))
       throw UsageError("'" + path + "' exists; pass --overwrite to replace it");
