@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Installs what shoal needs on Debian bookworm, idempotently:
-#   1. Debian packages (CGAL, Eigen, HDF5, GoogleTest, Google Benchmark, CLI11, toml++, ...);
+#   1. Debian packages (CGAL, Eigen, HDF5, GoogleTest, Google Benchmark, toml++, ...);
 #   2. Kokkos and Kokkos Kernels 3.4.1 with the OpenMP and Serial backends, built from Debian's
 #      trilinos source package into a fixed prefix (Debian's binary Kokkos is Serial-only).
 # Each part is skipped at once when it is already there.
@@ -20,7 +20,7 @@ sudo=""
 packages=(build-essential cmake ninja-build pkg-config ccache
   libcgal-dev libgmp-dev libmpfr-dev libboost-dev libeigen3-dev
   libhdf5-dev hdf5-tools libgtest-dev libgmock-dev libbenchmark-dev
-  libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libfftw3-dev)
+  libtomlplusplus-dev nlohmann-json3-dev libfftw3-dev)
 
 missing=()
 for p in "${packages[@]}"; do
