@@ -3,6 +3,7 @@ project(shoal VERSION 0.1.0 LANGUAGES C CXX)  # C: FindHDF5 probes with a C comp
 
 option(SHOAL_ENABLE_TESTS "Build the GoogleTest suite" ON)
 option(SHOAL_ENABLE_BENCHMARKS "Build the benchmarks in perf/" ON)
+option(SHOAL_ENABLE_MPI "Build `shoal sweep` with MPI where an MPI is found" ON)
 option(SHOAL_NATIVE "Compile for the building machine's CPU (-march=native)" OFF)
 set(SHOAL_REQUIRE_BACKENDS "OpenMP;Serial" CACHE STRING
     "Kokkos backends that the Kokkos found must have (configure fails otherwise)")

@@ -25,6 +25,11 @@ find_package(tomlplusplus 3 REQUIRED CONFIG)  # config and study files
 find_package(Threads REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(nlohmann_json 3 REQUIRED CONFIG)
+# MPI is optional: `mpirun -n R shoal sweep` shares a study's runs among ranks where it is in
+# (`shoal --version` says whether).
+if(SHOAL_ENABLE_MPI)
+  find_package(MPI COMPONENTS CXX)
+endif()
 # FFTW for the analyses' spectra; Debian's FFTW3Config.cmake is incomplete, its pkg-config file works.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)

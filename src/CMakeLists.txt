@@ -34,7 +34,18 @@ if(CMAKE_CXX_COMPILER MATCHES "nvcc_wrapper$")
   target_compile_definitions(shoal_analysis PRIVATE CGAL_DO_NOT_USE_BOOST_MP)
 endif()
 
-foreach(lib shoal_neighbours shoal_io shoal_core shoal_analysis)
+# Studies: `shoal sweep` (child processes of this shoal; Slurm job arrays; MPI where found).
+add_library(shoal_study study/study.cpp study/options_bridge.cpp study/run_folder.cpp
+            study/sweep.cpp study/sweep_command.cpp study/summary.cpp study/cost.cpp study/slurm.cpp study/sweep_mpi.cpp)
+target_link_libraries(shoal_study PUBLIC shoal_analysis
+                      PRIVATE shoal_io tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json
+                              HDF5::HDF5 Threads::Threads)
+if(MPI_CXX_FOUND)
+  target_link_libraries(shoal_study PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(shoal_study PRIVATE SHOAL_HAVE_MPI)
+endif()
+
+foreach(lib shoal_neighbours shoal_io shoal_core shoal_analysis shoal_study)
   target_include_directories(${lib} PUBLIC
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
@@ -44,5 +55,5 @@ foreach(lib shoal_neighbours shoal_io shoal_core shoal_analysis)
 endforeach()
 
 add_executable(shoal main.cpp cli.cpp)
-target_link_libraries(shoal PRIVATE shoal_analysis)
+target_link_libraries(shoal PRIVATE shoal_analysis shoal_study)
 set_target_properties(shoal PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

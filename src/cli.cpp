@@ -9,6 +9,7 @@
 #include "shoal/analysis/analyze.hpp"
 #include "shoal/options/config.hpp"
 #include "shoal/run.hpp"
+#include "shoal/study/sweep.hpp"
 #include "shoal/version.hpp"
 
 namespace shoal {
@@ -19,6 +20,8 @@ namespace {
 const Command commands[] = {
     {"run", "simulate a school and write its trajectory", run_command},
     {"analyze", "measure a trajectory: the paper's analyses, to HDF5 and JSON", analyze_command},
+    {"sweep", "run a study: its runs and their analyses, resumably; on Slurm or under MPI",
+     study::sweep_command},
 };
 
 std::string top_help() {
@@ -31,7 +34,7 @@ std::string top_help() {
   }
   text +=
       "\n  shoal COMMAND --help   the options of a command\n"
-      "  shoal --version        shoal, Kokkos and its backends\n";
+      "  shoal --version        shoal, Kokkos and its backends, MPI or not\n";
   return text;
 }
 
@@ -171,7 +174,8 @@ int main_cli(int argc, char** argv) {
       return 0;
     }
     if (name == "--version") {
-      std::cout << "shoal " << version() << ", " << kokkos_configuration() << "\n";
+      std::cout << "shoal " << version() << ", " << kokkos_configuration()
+                << (study::built_with_mpi() ? ", MPI" : ", no MPI") << "\n";
       return 0;
     }
     std::vector<std::string> names;

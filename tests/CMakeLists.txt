@@ -85,3 +85,23 @@ add_test(NAME cli COMMAND shoal_cli_tests)
 add_test(NAME cli.analyze COMMAND shoal_cli_analyze_tests)
 set_tests_properties(cli.analyze PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false" LABELS cli TIMEOUT 900)
 set_tests_properties(cli PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false" LABELS cli TIMEOUT 900)
+
+# Studies: the study file and its expansion (test_study.cpp); `shoal sweep` end to end, killed and
+# resumed, with a failing run, under MPI (test_study_cli.cpp); against a real Slurm (label slurm).
+add_executable(shoal_study_tests test_study.cpp)
+target_link_libraries(shoal_study_tests PRIVATE shoal_study GTest::gtest_main)
+target_compile_definitions(shoal_study_tests PRIVATE SHOAL_STUDIES="${PROJECT_SOURCE_DIR}/studies")
+add_test(NAME study COMMAND shoal_study_tests)
+set_tests_properties(study PROPERTIES LABELS unit)
+
+add_executable(shoal_study_cli_tests test_study_cli.cpp cli_executable.cpp)
+target_link_libraries(shoal_study_cli_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
+target_include_directories(shoal_study_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+set_source_files_properties(test_study_cli.cpp PROPERTIES COMPILE_DEFINITIONS
+  "SHOAL_STUDIES=\"${PROJECT_SOURCE_DIR}/studies\";SHOAL_SLURM_CLUSTER=\"${PROJECT_SOURCE_DIR}/scripts/slurm-cluster.sh\"")
+add_dependencies(shoal_study_cli_tests shoal)
+add_test(NAME study.cli COMMAND shoal_study_cli_tests --gtest_filter=-*Slurm*)
+set_tests_properties(study.cli PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false" LABELS cli TIMEOUT 900)
+add_test(NAME study.slurm COMMAND shoal_study_cli_tests --gtest_filter=*Slurm*)
+set_tests_properties(study.slurm PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false" LABELS "cli;slurm"
+                     TIMEOUT 600 RUN_SERIAL TRUE)

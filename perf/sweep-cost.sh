@@ -1,0 +1,59 @@
+#!/usr/bin/env bash
+# The cost model of `shoal sweep --dry-run` (src/study/cost.cpp), measured on this machine in CPU
+# N = 100 ... 20,000 on one thread (ms per step, direct sum below 2,500 fish, FMM from there), their
+# analyses (s per frame) and a process's start; then the least-squares fit of the model's terms.
+#   perf/sweep-cost.sh [build] [scratch]     # prints a table and the fitted constants
+set -euo pipefail
+build=${1:-build}
+scratch=${2:-$(mktemp -d)}
+shoal=$(realpath "$build/shoal")
+mkdir -p "$scratch"
+cd "$scratch"
+export OMP_NUM_THREADS=1 OMP_PROC_BIND=false
+# CPU seconds (user + system) of each process: on one thread that is its time on an idle core,
+# and it holds on a machine that others share (wall times there are anyone's guess).
+cpu() {  # cpu COMMAND...: runs it, prints its CPU seconds
+  /usr/bin/time -f '%U %S' -o cpu.txt "$@" > /dev/null 2>&1
+  awk '{print $1 + $2}' cpu.txt
+}
+echo "N,steps,frames,run_cpu_s,analyze_cpu_s" > cost.csv
+# A process's start: a run of one step of 10 fish, and its analysis.
+start_run=$(cpu "$shoal" run --N 10 --T 0.01 --out start.h5 --overwrite --quiet)
+start_analyze=$(cpu "$shoal" analyze start.h5 --overwrite --quiet)
+for spec in 100:50 300:20 1000:6 2000:3 3000:3 10000:1 20000:0.4; do
+  N=${spec%%:*}; T=${spec##*:}
+  steps=$(awk -v T="$T" 'BEGIN {printf "%d", T / 0.01 + 0.5}')
+  run=$(cpu "$shoal" run --N "$N" --T "$T" --save-every 25 --out "cost-$N.h5" --overwrite --quiet)
+  analyze=$(cpu "$shoal" analyze "cost-$N.h5" --overwrite --quiet)
+  echo "$N,$steps,$((steps / 25 + 1)),$run,$analyze" >> cost.csv
+done
+column -s, -t cost.csv
+/usr/bin/python3 - "$start_run" "$start_analyze" <<'PY'
+import csv, sys
+import numpy as np
+start_run, start_analyze = float(sys.argv[1]), float(sys.argv[2])
+rows = list(csv.DictReader(open("cost.csv")))
+N = np.array([float(r["N"]) for r in rows])
+steps = np.array([float(r["steps"]) for r in rows])
+frames = np.array([float(r["frames"]) for r in rows])
+step = (np.array([float(r["run_cpu_s"]) for r in rows]) - start_run) / steps  # frames' output in it
+frame = (np.array([float(r["analyze_cpu_s"]) for r in rows]) - start_analyze) / frames
+direct = N < 2500
+# Least squares on the relative errors. The direct sum's step: a + c N^2 (a linear term came out
+# negative: the Delaunay and the kernels are a small part of a here); the FMM's: f N.
+def fit(columns, y):
+    A = np.column_stack(columns)
+    return np.linalg.lstsq(A / y[:, None], np.ones_like(y), rcond=None)[0]
+a, c = fit([np.ones(direct.sum()), N[direct] ** 2], step[direct])
+b = 0.0
+(f,) = fit([N[~direct]], step[~direct])
+d, e = fit([N, N * N / 2], frame)
+print(f"start_s = {start_run + start_analyze:.3g}  (a run's and an analysis's start)")
+print(f"direct: step_fixed_s = {a:.3g}, step_per_fish_s = {b:.3g}, step_per_pair_s = {c:.3g}")
+print(f"fmm: step_per_fish_fmm_s = {f:.3g}")
+print(f"analysis_per_fish_s = {d:.3g}, analysis_per_pair_s = {e:.3g}")
+for n, s, f_ in zip(N, step, frame):
+    model = a + b * n + c * n * n if n < 2500 else f * n
+    print(f"N = {int(n):6d}: step {s*1e3:8.3f} ms, model {model*1e3:8.3f} ms; "
+          f"analysis {f_*1e3:8.2f} ms/frame, model {(d*n + e*n*n/2)*1e3:8.2f}")
+PY

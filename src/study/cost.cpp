@@ -1,0 +1,81 @@
+// The cost model of `shoal sweep --dry-run` and of the sweep's ETA: seconds of one run on one
+// thread, fitted to measured runs (perf/sweep-cost.sh; README "Studies").
+#include <algorithm>
+#include <cstdio>
+#include <queue>
+#include <vector>
+
+#include "shoal/simulation.hpp"
+#include "src/study/sweep_internal.hpp"
+
+namespace shoal::study::detail {
+
+namespace {
+
+// Fitted by perf/sweep-cost.sh on this project's 2-core machine, in CPU seconds of one thread
+// (README "Studies"): a step with the direct flow sum costs a + c N^2 (the Delaunay repair and
+// the other kernels are a small part of a at these sizes), with the FMM f N (a frame's output
+// every 25 steps included); a frame's analysis d N + e N^2 / 2 (C(r)'s pairs).
+constexpr double start_s = 0.14;                // a run's and an analysis's process start
+constexpr double step_fixed_s = 1.1e-4;         // a
+constexpr double step_per_pair_s = 6.9e-10;     // c: the direct sum
+constexpr double step_per_fish_fmm_s = 1.11e-6; // f
+constexpr double analysis_per_fish_s = 9.4e-6;  // d: hull, Delaunay, HDBSCAN, ...
+constexpr double analysis_per_pair_s = 6.9e-9;  // e: C(r)
+
+template <class T>
+const T& option(const Run& run, const char* key) {
+  const auto it = run.run.find(key);
+  if (it != run.run.end()) return std::get<T>(it->second);
+  return std::get<T>(run.analyze.at(key));
+}
+
+}  // namespace
+
+double estimated_seconds(const Run& run) {
+  const double n = double(run.N);
+  const std::string& flow = option<std::string>(run, "flow");
+  const bool fmm = flow == "fmm" || (flow == "auto" && run.N >= fmm_auto_crossover);
+  const double step =
+      fmm ? step_per_fish_fmm_s * n : step_fixed_s + step_per_pair_s * n * n;
+  const auto every = run.analyze.find("every");
+  const double analysed =
+      double(run.frames) / double(every == run.analyze.end() ? 1 : std::get<std::int64_t>(every->second));
+  const bool correlation = option<bool>(run, "correlation");
+  const double frame_analysis =
+      analysis_per_fish_s * n + (correlation ? analysis_per_pair_s * n * n / 2 : 0.0);
+  return start_s + double(run.steps) * step + analysed * frame_analysis;
+}
+
+double estimated_wall(const std::vector<Run>& runs, int jobs, int threads) {
+  // Largest first onto the slot that frees first (as the sweep does). Threads beyond one are
+  // counted at the 2-thread efficiency measured for a step (1.75x for 2: README, whole step).
+  std::vector<double> costs;
+  for (const Run& r : runs) costs.push_back(estimated_seconds(r));
+  std::sort(costs.rbegin(), costs.rend());
+  const double speedup = threads <= 1 ? 1.0 : 0.875 * threads;
+  std::priority_queue<double, std::vector<double>, std::greater<>> slots;
+  for (int s = 0; s < std::max(1, jobs); ++s) slots.push(0.0);
+  double wall = 0;
+  for (double c : costs) {
+    const double t = slots.top() + c / speedup;
+    slots.pop();
+    slots.push(t);
+    wall = std::max(wall, t);
+  }
+  return wall;
+}
+
+std::string clock_time(double seconds) {
+  const long s = long(seconds + 0.5);
+  char buf[48];
+  if (s >= 86400)
+    std::snprintf(buf, sizeof buf, "%ldd %ld:%02ld:%02ld", s / 86400, s / 3600 % 24, s / 60 % 60, s % 60);
+  else if (s >= 3600)
+    std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", s / 3600, s / 60 % 60, s % 60);
+  else
+    std::snprintf(buf, sizeof buf, "%ld:%02ld", s / 60, s % 60);
+  return buf;
+}
+
+}  // namespace shoal::study::detail

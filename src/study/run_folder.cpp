@@ -1,0 +1,316 @@
+// A run's folder: its state (from the trajectory file), its lock, its child processes, its record.
+#include <fcntl.h>
+#include <sched.h>
+#include <signal.h>
+#include <sys/file.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <set>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "shoal/trajectory.hpp"
+#include "src/atomic_file.hpp"
+#include "src/study/options_bridge.hpp"
+#include "src/study/sweep_internal.hpp"
+
+namespace shoal::study::detail {
+
+namespace {
+
+std::string read_text(const fs::path& file) {
+  std::ifstream in(file);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+void write_text(const fs::path& file, const std::string& text) {
+  shoal::detail::write_atomically(file.string(), [&](const std::string& temporary) {
+    std::ofstream out(temporary, std::ios::binary);
+    out << text;
+    out.close();
+    if (!out) throw std::runtime_error("cannot write '" + temporary + "'");
+  });
+}
+
+const char* marker_name = "sweep.json";
+
+}  // namespace
+
+RunState run_state(const fs::path& folder) {
+  const fs::path trajectory = folder / "run.h5";
+  if (!fs::exists(trajectory)) return RunState::absent;
+  try {
+    const RunInfo info = read_run_info(trajectory.string());
+    const Checkpoint last = read_checkpoint(trajectory.string());
+    const double n = info.T / info.params.dt;
+    const std::int64_t steps = std::int64_t(
+        std::abs(n - std::round(n)) <= 1e-9 * std::max(1.0, n) ? std::round(n) : std::floor(n));
+    if (last.state.step < steps || count_frames(trajectory.string()) < last.frame_count)
+      return RunState::partial;
+  } catch (const TrajectoryError&) {
+    return RunState::partial;  // the restart says what is wrong with it
+  }
+  const fs::path summary = folder / "run.summary.json";
+  if (!fs::exists(folder / "run.analysis.h5") || !fs::exists(summary)) return RunState::simulated;
+  try {
+    const nlohmann::json j = nlohmann::json::parse(read_text(summary));
+    if (!j.value("run_complete", false)) return RunState::simulated;
+  } catch (const nlohmann::json::exception&) {
+    return RunState::simulated;
+  }
+  return RunState::complete;
+}
+
+void open_study_folder(const fs::path& out, const Study& study, const std::vector<Run>& runs,
+                       bool create) {
+  const fs::path marker = out / marker_name;
+  if (fs::exists(out)) {
+    if (!fs::is_directory(out)) throw StudyError("output '" + out.string() + "' is not a folder");
+    if (fs::exists(marker)) {
+      std::string name;
+      try {
+        name = nlohmann::json::parse(read_text(marker)).value("study", "");
+      } catch (const nlohmann::json::exception&) {
+      }
+      if (name != study.name)
+        throw StudyError("output folder '" + out.string() + "' holds the runs of study '" + name +
+                         "', not of '" + study.name + "': give another --out");
+    } else if (!fs::is_empty(out)) {
+      throw StudyError("output folder '" + out.string() +
+                       "' exists and is not a study's folder (no " + marker_name +
+                       "): give another --out");
+    }
+  }
+  // Every run folder already there must hold this run: the same options, exactly.
+  for (const Run& run : runs) {
+    const fs::path config = out / run.name / "config.toml";
+    if (!fs::exists(out / run.name)) continue;
+    if (!fs::exists(config)) {
+      if (fs::exists(out / run.name / "run.h5"))
+        throw StudyError("run folder '" + (out / run.name).string() +
+                         "' holds a run.h5 but no config.toml: move it away");
+      continue;
+    }
+    if (read_text(config) == config_text(run)) continue;
+    Options run_read, analyze_read;
+    read_config(config, run_read, analyze_read);
+    const Options &run_options = run_read, &analyze_options = analyze_read;
+    for (const auto& [mine, theirs, section] :
+         {std::tuple{&run.run, &run_options, "run"}, std::tuple{&run.analyze, &analyze_options, "analyze"}}) {
+      std::set<std::string> keys;
+      for (const auto& [k, v] : *mine) keys.insert(k);
+      for (const auto& [k, v] : *theirs) keys.insert(k);
+      for (const std::string& k : keys) {
+        const auto a = mine->find(k), b = theirs->find(k);
+        const std::string want = a == mine->end() ? "(unset)" : format_value(a->second);
+        const std::string have = b == theirs->end() ? "(unset)" : format_value(b->second);
+        if (a == mine->end() || b == theirs->end() || !(a->second == b->second))
+          throw StudyError("run folder '" + (out / run.name).string() + "' holds another run: its " +
+                           "config.toml has [" + section + "] " + k + " = " + have +
+                           ", the study says " + want + " (move it away, or give another --out)");
+      }
+    }
+  }
+  if (!create) return;
+  fs::create_directories(out);
+  if (!fs::exists(marker)) {
+    nlohmann::ordered_json j;
+    j["format"] = "shoal-sweep";
+    j["format_version"] = 1;
+    j["study"] = study.name;
+    write_text(marker, j.dump(2) + "\n");
+  }
+}
+
+int lock_run(const fs::path& folder, const Run& run) {
+  fs::create_directories(folder);
+  const fs::path config = folder / "config.toml";
+  if (!fs::exists(config)) write_text(config, config_text(run));
+  const int fd = ::open(config.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw std::runtime_error("cannot open '" + config.string() + "': " + std::strerror(errno));
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    std::fprintf(stderr, "sweep: %s is in use by another process (an earlier sweep's run still "
+                         "stopping?); waiting for it\n", run.name.c_str());
+    while (::flock(fd, LOCK_EX) != 0 && errno == EINTR) {
+    }
+  }
+  // What a killed writer left: temporary files no one will rename.
+  for (const fs::directory_entry& e : fs::directory_iterator(folder))
+    if (e.path().filename().string().find(".tmp-") != std::string::npos) fs::remove(e.path());
+  return fd;
+}
+
+void unlock_run(int fd) { ::close(fd); }
+
+long log_size(const fs::path& folder) {
+  std::error_code ec;
+  const auto size = fs::file_size(folder / "run.log", ec);
+  return ec ? 0 : long(size);
+}
+
+std::string last_log_line(const fs::path& folder, long from) {
+  std::ifstream in(folder / "run.log");
+  in.seekg(from);
+  // The child's own error line if it printed one (Kokkos may print more after it), else its last.
+  std::string line, last, error;
+  while (std::getline(in, line)) {
+    if (line.find_first_not_of(" \r\t") != std::string::npos) last = line;
+    if (line.rfind("shoal: error", 0) == 0) error = line;
+  }
+  return error.empty() ? last : error;
+}
+
+int spawn(const std::vector<std::string>& args, const fs::path& folder, const Placement& p,
+          int lock_fd) {
+  // Everything the child needs is made here: between fork and exec a child of a threaded process
+  // may only make system calls.
+  static const std::string self = fs::read_symlink("/proc/self/exe").string();
+  std::vector<std::string> argv_text{self};
+  argv_text.insert(argv_text.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& a : argv_text) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  std::vector<std::string> env_text;
+  for (char** e = environ; *e != nullptr; ++e) {
+    const std::string entry = *e;
+    if (entry.rfind("OMP_NUM_THREADS=", 0) != 0) env_text.push_back(entry);
+  }
+  env_text.push_back("OMP_NUM_THREADS=" + std::to_string(p.threads));
+  // Pinned runs bind their threads within their CPUs; unpinned ones must not bind at all, or
+  // every run would crowd onto the first CPUs. A binding the user chose is kept.
+  if (!std::getenv("OMP_PROC_BIND")) {
+    env_text.push_back(p.cpus.empty() ? "OMP_PROC_BIND=false" : "OMP_PROC_BIND=close");
+    if (!p.cpus.empty() && !std::getenv("OMP_PLACES")) env_text.push_back("OMP_PLACES=threads");
+  }
+  std::vector<char*> envp;
+  for (std::string& e : env_text) envp.push_back(e.data());
+  envp.push_back(nullptr);
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  for (int c : p.cpus) CPU_SET(c, &set);
+  const std::string log = (folder / "run.log").string();
+  const std::string dir = folder.string();
+  const pid_t parent = ::getpid();
+  sigset_t none;
+  sigemptyset(&none);
+
+  const pid_t pid = ::fork();
+  if (pid < 0) throw std::runtime_error(std::string("cannot start a run: ") + std::strerror(errno));
+  if (pid > 0) return pid;
+  // The child: a process group of its own (a terminal's Ctrl-C reaches the sweep alone), killed
+  // with the sweep, holding this run's lock. Runs are stopped by SIGKILL, not SIGTERM: a run's
+  // SIGTERM checkpoints off its grid and the restart then fills the file's two checkpoint slots
+  // in another turn than a run never stopped, whereas after kill -9 it resumes from its last grid
+  // checkpoint and ends with the same file bit for bit (at most checkpoint-every steps redone).
+  ::setpgid(0, 0);
+  ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+  if (::getppid() != parent) ::_exit(130);
+  ::sigprocmask(SIG_SETMASK, &none, nullptr);
+  if (lock_fd >= 0) ::fcntl(lock_fd, F_SETFD, 0);
+  const int out = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+  if (out < 0 || ::chdir(dir.c_str()) != 0) ::_exit(127);
+  ::dup2(out, STDOUT_FILENO);
+  ::dup2(out, STDERR_FILENO);
+  const int in = ::open("/dev/null", O_RDONLY);
+  if (in >= 0) ::dup2(in, STDIN_FILENO);
+  if (!p.cpus.empty()) ::sched_setaffinity(0, sizeof set, &set);
+  ::execve(self.c_str(), argv.data(), envp.data());
+  ::_exit(127);
+}
+
+int exit_status_of(int status) {
+  if (WIFEXITED(status)) return WEXITSTATUS(status);
+  if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
+  return 1;
+}
+
+void write_outcome(const fs::path& folder, const Outcome& o) {
+  nlohmann::ordered_json j;
+  j["status"] = o.ok ? "complete" : "failed";
+  if (!o.ok) {
+    j["stage"] = o.stage;
+    j["exit_status"] = o.exit_status;
+    j["message"] = o.message;
+  }
+  j["wall_s"] = o.wall_s < 0 ? nlohmann::json() : nlohmann::json(std::round(o.wall_s * 1000) / 1000);
+  write_text(folder / "status.json", j.dump(2) + "\n");
+}
+
+Outcome execute(const fs::path& out, const Run& run, const Placement& p,
+                const std::atomic<bool>* stop, ChildRegistry* children) {
+  const fs::path folder = out / run.name;
+  const int lock = lock_run(folder, run);
+  Outcome o;
+  const auto started = std::chrono::steady_clock::now();
+  const RunState state = run_state(folder);
+  if (state == RunState::complete) {
+    // Complete, but the sweep that finished it may have died before its record.
+    if (!fs::exists(folder / "status.json")) {
+      o.ok = true;
+      o.wall_s = -1;  // unknown
+      write_outcome(folder, o);
+    }
+    unlock_run(lock);
+    o.ok = true;
+    o.skipped = true;
+    return o;
+  }
+  fs::remove(folder / "status.json");
+  auto stage = [&](const std::vector<std::string>& args, const char* name) {
+    if (stop && *stop) {
+      o.interrupted = true;
+      return false;
+    }
+    const long from = log_size(folder);
+    const int pid = spawn(args, folder, p, lock);
+    if (children) children->add(pid);
+    int status = 0;
+    while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    }
+    if (children) children->remove(pid);
+    o.exit_status = exit_status_of(status);
+    if (o.exit_status != 0) {
+      o.stage = name;
+      o.message = last_log_line(folder, from);
+      o.interrupted = o.exit_status == 130 || (stop && *stop);
+    }
+    return o.exit_status == 0;
+  };
+  bool ok = true;
+  if (state == RunState::absent) ok = stage(run_arguments(run), "run");
+  else if (state == RunState::partial) ok = stage(restart_arguments(run), "run");
+  if (ok) ok = stage(analyze_arguments(run), "analyze");
+  o.ok = ok;
+  o.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  if (!o.interrupted) write_outcome(folder, o);
+  unlock_run(lock);
+  return o;
+}
+
+void ChildRegistry::add(int pid) {
+  std::lock_guard<std::mutex> hold(mutex_);
+  pids_.insert(pid);
+}
+void ChildRegistry::remove(int pid) {
+  std::lock_guard<std::mutex> hold(mutex_);
+  pids_.erase(pid);
+}
+void ChildRegistry::terminate() {
+  std::lock_guard<std::mutex> hold(mutex_);
+  for (int pid : pids_) ::kill(pid, SIGKILL);
+}
+
+}  // namespace shoal::study::detail

@@ -1,0 +1,102 @@
+#pragma once
+// The parts of `shoal sweep` that its local, MPI and Slurm drivers share.
+#include <atomic>
+#include <filesystem>
+#include <mutex>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "shoal/study/study.hpp"
+#include "shoal/study/sweep.hpp"
+
+namespace shoal::study::detail {
+
+namespace fs = std::filesystem;
+
+/// Where a run stands, read from its folder (the trajectory file itself decides).
+enum class RunState {
+  absent,     // no run.h5: start it
+  partial,    // run.h5 short of its end (killed, or failed): finish it with --restart
+  simulated,  // run.h5 complete, its analysis missing or stale: analyse it
+  complete    // run.h5 complete and analysed
+};
+RunState run_state(const fs::path& folder);
+
+/// The record a finished attempt leaves in the run's folder (status.json).
+struct Outcome {
+  bool ok = false;
+  std::string stage;        // "run" or "analyze": where it stopped
+  int exit_status = 0;      // the child's exit status, or 128 + signal
+  std::string message;      // the last line the child printed, on failure
+  double wall_s = 0;        // this attempt's wall time, run and analysis
+  bool interrupted = false; // stopped by SIGINT/SIGTERM: not recorded, resumable
+  bool skipped = false;     // it was complete already
+};
+
+/// How a run's child processes run: threads, CPUs (empty: unpinned), the shoal executable.
+struct Placement {
+  int threads = 1;
+  std::vector<int> cpus;
+};
+
+/// The output folder: checked (another study's folder, or a run folder whose config.toml differs
+/// from the run's, is a StudyError) and created with its marker if new.
+void open_study_folder(const fs::path& out, const Study& study, const std::vector<Run>& runs,
+                       bool create);
+
+/// Locks a run's folder (flock on config.toml, writing config.toml first if new) for this process
+/// and the children it starts; removes what killed writers left (*.tmp-*). Returns the fd.
+int lock_run(const fs::path& folder, const Run& run);
+void unlock_run(int fd);
+
+/// A child process of this shoal (args after the executable) in `folder`, its output appended to
+/// folder/run.log, holding lock_fd, placed as asked. Returns its pid.
+int spawn(const std::vector<std::string>& args, const fs::path& folder, const Placement& p,
+          int lock_fd);
+/// The status of a child as the sweep records it: exit status, or 128 + the signal.
+int exit_status_of(int wait_status);
+/// The last non-empty line of folder/run.log from byte `from` on.
+std::string last_log_line(const fs::path& folder, long from);
+long log_size(const fs::path& folder);
+
+/// The children running now, so that a stop can be passed on to them (SIGKILL: see spawn).
+class ChildRegistry {
+ public:
+  void add(int pid);
+  void remove(int pid);
+  void terminate();
+
+ private:
+  std::mutex mutex_;
+  std::set<int> pids_;
+};
+
+/// Takes one run as far as it goes, blocking, in child processes: lock its folder, start it or
+/// finish it (--restart), analyse it, record the outcome (status.json). With *stop set, starts
+/// nothing more and reports an interruption (not recorded).
+Outcome execute(const fs::path& out, const Run& run, const Placement& p,
+                const std::atomic<bool>* stop = nullptr, ChildRegistry* children = nullptr);
+void write_outcome(const fs::path& folder, const Outcome& o);
+
+/// summary.csv, summary.json and table.md over every run of the study (complete or not).
+void write_summary(const fs::path& out, const Study& study, const std::vector<Run>& runs);
+
+/// The estimated cost of a run on one thread of this machine, in seconds (cost.cpp).
+double estimated_seconds(const Run& run);
+/// The wall time of runs on `jobs` slots of `threads` each, largest first.
+double estimated_wall(const std::vector<Run>& runs, int jobs, int threads);
+std::string clock_time(double seconds);
+
+/// Slurm: the job array script and its task list; --task runs one task's runs.
+int write_slurm(const fs::path& out, const Study& study, const std::vector<Run>& runs,
+                const SweepOptions& options);
+std::vector<std::string> slurm_task_runs(const fs::path& out, long task);
+
+/// MPI: true if this process runs under mpirun with more than one rank.
+bool under_mpi();
+/// Shares the runs among the ranks (rank 0 hands them out); returns the exit status (all ranks).
+int sweep_mpi(const fs::path& out, const Study& study, const std::vector<Run>& all,
+              const std::vector<Run>& todo, const SweepOptions& options);
+
+}  // namespace shoal::study::detail

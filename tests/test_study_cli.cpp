@@ -1,0 +1,394 @@
+// `shoal sweep` end to end: the dry run, a study and its summary, resumption after kills at random
+// moments (the same files as an uninterrupted sweep), a failing run among good ones, folders that
+// hold other runs, MPI (2 ranks) and a real single-node Slurm against the local sweep.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <fstream>
+#include <random>
+#include <set>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_fixture.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+using shoal::test::Result;
+using shoal::test::shoal_executable;
+
+std::string read(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+std::vector<std::string> lines(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) out.push_back(line);
+  return out;
+}
+
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> cells;
+  std::string cell;
+  std::istringstream in(line);
+  while (std::getline(in, cell, ',')) cells.push_back(cell);
+  if (!line.empty() && line.back() == ',') cells.push_back("");
+  return cells;
+}
+
+/// summary.csv without its wall_s column (the one thing a clock decides).
+std::string csv_without_wall(const fs::path& file) {
+  std::string out;
+  std::size_t wall = std::string::npos;
+  for (const std::string& line : lines(read(file))) {
+    std::vector<std::string> cells = split(line);
+    if (wall == std::string::npos)
+      wall = std::size_t(std::find(cells.begin(), cells.end(), "wall_s") - cells.begin());
+    if (wall < cells.size()) cells.erase(cells.begin() + std::ptrdiff_t(wall));
+    for (const std::string& c : cells) out += c + ",";
+    out += "\n";
+  }
+  return out;
+}
+
+const char* small_study = R"(name = "small"
+[run]
+T = 4
+save-every = 50
+[[grid]]
+N = [40, 80]
+seeds = 2
+[[grid]]
+N = 60
+Ia = [5, 9]
+)";
+
+class Sweep : public shoal::test::CliFixture {
+ protected:
+  void write(const std::string& name, const std::string& text) const {
+    std::ofstream(path(name)) << text;
+  }
+  void copy_study(const std::string& name) const {
+    fs::copy_file(fs::path(SHOAL_STUDIES) / name, path(name), fs::copy_options::overwrite_existing);
+  }
+
+  /// Every file of study folder `a` is in `b` with the same content (HDF5 files by h5diff, which
+  /// compares every dataset and attribute bit for bit), and `b` holds no other file; run.log
+  /// (the runs' own output, with timings) and wall_s are left out.
+  void expect_same_files(const fs::path& a, const fs::path& b) const {
+    std::set<std::string> in_a, in_b;
+    for (const auto& e : fs::recursive_directory_iterator(a))
+      if (e.is_regular_file()) in_a.insert(fs::relative(e.path(), a).string());
+    for (const auto& e : fs::recursive_directory_iterator(b))
+      if (e.is_regular_file()) in_b.insert(fs::relative(e.path(), b).string());
+    EXPECT_EQ(in_a, in_b);
+    int compared = 0;
+    for (const std::string& f : in_a) {
+      if (!in_b.count(f)) continue;
+      const fs::path name = fs::path(f).filename();
+      if (name == "run.log") continue;
+      ++compared;
+      if (name.extension() == ".h5") {
+        EXPECT_TRUE(identical((a / f).string(), (b / f).string())) << f;
+      } else if (name == "summary.csv") {
+        EXPECT_EQ(csv_without_wall(a / f), csv_without_wall(b / f)) << f;
+      } else if (name == "status.json" || name == "summary.json") {
+        auto without_wall = [](nlohmann::json j) {
+          if (j.contains("wall_s")) j.erase("wall_s");
+          if (j.contains("runs"))
+            for (auto& r : j["runs"]) r.erase("wall_s");
+          return j;
+        };
+        EXPECT_EQ(without_wall(nlohmann::json::parse(read(a / f))),
+                  without_wall(nlohmann::json::parse(read(b / f))))
+            << f;
+      } else {
+        EXPECT_EQ(read(a / f), read(b / f)) << f;
+      }
+    }
+    EXPECT_GT(compared, 0);
+  }
+
+  /// The summary.csv rows as maps column -> cell.
+  std::vector<std::map<std::string, std::string>> summary_rows(const fs::path& csv) const {
+    const std::vector<std::string> all = lines(read(csv));
+    std::vector<std::map<std::string, std::string>> rows;
+    if (all.empty()) return rows;
+    const std::vector<std::string> header = split(all[0]);
+    for (std::size_t i = 1; i < all.size(); ++i) {
+      const std::vector<std::string> cells = split(all[i]);
+      std::map<std::string, std::string> row;
+      for (std::size_t c = 0; c < header.size() && c < cells.size(); ++c) row[header[c]] = cells[c];
+      rows.push_back(row);
+    }
+    return rows;
+  }
+
+  /// Starts `shoal args` in the test's folder without waiting; its output goes to `log`.
+  pid_t start(const std::string& args, const std::string& log) const {
+    const pid_t pid = fork();
+    if (pid == 0) {
+      if (chdir(dir_.c_str()) != 0) _exit(127);
+      const std::string command = "exec " + std::string(shoal_executable()) + " " + args +
+                                  " >> '" + path(log) + "' 2>&1";
+      execl("/bin/sh", "sh", "-c", command.c_str(), nullptr);
+      _exit(127);
+    }
+    return pid;
+  }
+};
+
+TEST_F(Sweep, dry_run_lists_every_run_and_its_cost_and_writes_nothing) {
+  copy_study("quick.toml");
+  const Result r = shoal("sweep quick.toml --dry-run");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::vector<std::string> out = lines(r.output);
+  ASSERT_EQ(out.size(), 14u) << r.output;
+  EXPECT_EQ(out.back().rfind("13 runs, ", 0), 0u) << out.back();
+  EXPECT_NE(out.back().find("about"), std::string::npos);
+  EXPECT_NE(out[0].find("quick/N"), std::string::npos) << out[0];
+  EXPECT_FALSE(fs::exists(path("quick")));
+  // --only narrows it.
+  const Result only = shoal("sweep quick.toml --dry-run --only N=100");
+  ASSERT_EQ(only.status, 0) << only.output;
+  EXPECT_EQ(lines(only.output).back().rfind("9 runs, ", 0), 0u) << only.output;
+}
+
+TEST_F(Sweep, bad_input_exits_2_names_the_problem_and_writes_nothing) {
+  write("bad.toml", "name = 'bad'\n[[grid]]\nN = [100, 0]\n");
+  Result r = shoal("sweep bad.toml");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("grid 1 (N = 0): --N must be at least 1"), std::string::npos) << r.output;
+  write("bad2.toml", "name = 'bad'\n[[grid]]\nN = 10\nvelocity = 3\n");
+  r = shoal("sweep bad2.toml");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("bad2.toml:4: grid 1: unknown key 'velocity'"), std::string::npos)
+      << r.output;
+  r = shoal("sweep missing.toml");
+  EXPECT_EQ(r.status, 2) << r.output;
+  write("ok.toml", small_study);
+  r = shoal("sweep ok.toml --only N=1234");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("matches none"), std::string::npos) << r.output;
+  r = shoal("sweep ok.toml --submit");
+  EXPECT_EQ(r.status, 2) << r.output;
+  for (const char* f : {"bad", "bad2", "ok"}) EXPECT_FALSE(fs::exists(path(f))) << f;
+}
+
+TEST_F(Sweep, quick_end_to_end_then_again_skips_everything) {
+  copy_study("quick.toml");
+  const Result r = shoal("sweep quick.toml --jobs 2");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const fs::path out = path("quick");
+  const auto rows = summary_rows(out / "summary.csv");
+  ASSERT_EQ(rows.size(), 13u);
+  std::set<std::string> folders;
+  for (const auto& row : rows) {
+    EXPECT_EQ(row.at("status"), "complete") << row.at("run");
+    folders.insert(row.at("run"));
+    for (const char* f : {"config.toml", "run.h5", "run.analysis.h5", "run.summary.json"})
+      EXPECT_TRUE(fs::exists(out / row.at("run") / f)) << row.at("run") << "/" << f;
+    EXPECT_EQ(row.at("steps"), "3000");
+    EXPECT_EQ(row.at("T"), "30.0");
+    const double P = std::stod(row.at("polarization_mean_last80"));
+    EXPECT_GT(P, 0.0);
+    EXPECT_LT(P, 1.0);
+    EXPECT_GT(std::stod(row.at("wall_s")), 0.0);
+    // The row's P is the run's own summary's.
+    const auto summary = nlohmann::json::parse(read(out / row.at("run") / "run.summary.json"));
+    EXPECT_EQ(std::stod(row.at("polarization_mean_last80")),
+              summary["polarization_mean_last80"].get<double>());
+  }
+  EXPECT_TRUE(folders.count("N50_seed1") && folders.count("N100_Ia5_seed1") &&
+              folders.count("N100_In0.3_seed1") && folders.count("N100_If0_seed1"));
+  const auto row = std::find_if(rows.begin(), rows.end(),
+                                [](const auto& r) { return r.at("run") == "N100_In0.7_seed1"; });
+  ASSERT_NE(row, rows.end());
+  EXPECT_EQ(row->at("In"), "0.7");
+  EXPECT_EQ(row->at("N"), "100");
+  EXPECT_EQ(row->at("seed"), "1");
+  // summary.json holds the same rows, and the fits.
+  const auto document = nlohmann::json::parse(read(out / "summary.json"));
+  EXPECT_EQ(document["runs"].size(), 13u);
+  EXPECT_EQ(document["study"], "quick");
+  EXPECT_EQ(document["fits"]["order_vs_Ia_over_In"]["points"].get<int>(), 10);  // at I_f = 0.01
+  const std::string table = read(out / "table.md");
+  EXPECT_NE(table.find("| 1 N | 9 | 0.5 | 0.01 | 50, 100, 200 | 30 | 2 | 6 | 6 |"), std::string::npos)
+      << table;
+  EXPECT_NE(table.find("1/(1 − P)"), std::string::npos);
+
+  // Again: nothing to do, nothing rewritten but the summary.
+  const auto stamp = fs::last_write_time(out / "N50_seed1" / "run.h5");
+  const Result again = shoal("sweep quick.toml");
+  EXPECT_EQ(again.status, 0) << again.output;
+  EXPECT_EQ(fs::last_write_time(out / "N50_seed1" / "run.h5"), stamp);
+  EXPECT_NE(again.output.find("13 of 13 runs complete already"), std::string::npos) << again.output;
+}
+
+TEST_F(Sweep, killed_at_random_moments_and_resumed_ends_with_the_same_files) {
+  write("study.toml", small_study);
+  ASSERT_EQ(shoal("sweep study.toml --out reference --quiet").status, 0);
+  // Kill the sweep (kill -9: its runs stop through their parent-death signal, checkpointing) or
+  // one of its runs (kill -9) at random moments, and start it again, until it completes.
+  std::mt19937 random(20261216);
+  int kills = 0, status = -1;
+  for (int attempt = 0; attempt < 40 && status != 0; ++attempt) {
+    const pid_t sweep = start("sweep study.toml --out resumed --jobs 2", "resumed.log");
+    int raw = 0;
+    if (kills < 8) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100 + random() % 900));
+      if (waitpid(sweep, &raw, WNOHANG) == 0) {
+        ++kills;
+        pid_t child = 0;
+        std::ifstream children("/proc/" + std::to_string(sweep) + "/task/" +
+                               std::to_string(sweep) + "/children");
+        if (random() % 3 == 0 && (children >> child)) {
+          kill(child, SIGKILL);  // one of its runs; the sweep records it and goes on
+        } else {
+          kill(sweep, SIGKILL);
+        }
+      }
+    }
+    waitpid(sweep, &raw, 0);
+    status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  }
+  ASSERT_EQ(status, 0) << read(path("resumed.log"));
+  EXPECT_EQ(kills, 8);
+  expect_same_files(path("reference"), path("resumed"));
+}
+
+TEST_F(Sweep, a_failing_run_is_recorded_and_the_others_finish) {
+  // I_f = 1.7e308 overflows the flow: that run stops non-finite (status 1) at its first step.
+  write("study.toml", "name = 'failing'\n[run]\nT = 2\n[[grid]]\nN = 30\nIf = [0.01, 1.7e308, 0.02]\n");
+  const Result r = shoal("sweep study.toml --jobs 1 --threads-per-run 1");
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("1 run failed"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("N30_If1.7e+308_seed1 (run, exit status 1"), std::string::npos) << r.output;
+  const fs::path out = path("study");
+  const auto rows = summary_rows(out / "summary.csv");
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[0].at("status"), "complete");
+  EXPECT_EQ(rows[1].at("status"), "failed");
+  EXPECT_EQ(rows[2].at("status"), "complete");
+  const auto status = nlohmann::json::parse(read(out / "N30_If1.7e+308_seed1" / "status.json"));
+  EXPECT_EQ(status["status"], "failed");
+  EXPECT_EQ(status["exit_status"], 1);
+  EXPECT_NE(status["message"].get<std::string>().find("non-finite"), std::string::npos) << status;
+  // Again: the failed run is tried again (and fails again), the others are not redone.
+  const Result again = shoal("sweep study.toml");
+  EXPECT_EQ(again.status, 1);
+  EXPECT_NE(again.output.find("2 of 3 runs complete already"), std::string::npos) << again.output;
+  EXPECT_NE(again.output.find("N30_If1.7e+308_seed1 FAILED"), std::string::npos) << again.output;
+}
+
+TEST_F(Sweep, a_folder_holding_other_runs_is_refused_and_left_alone) {
+  write("study.toml", small_study);
+  ASSERT_EQ(shoal("sweep study.toml --only N=40 --quiet").status, 0);
+  const std::string before = read(path("study/summary.csv"));
+  // Another study into the same folder.
+  write("other.toml", "name = 'other'\n[[grid]]\nN = 40\n");
+  Result r = shoal("sweep other.toml --out study");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("holds the runs of study 'small', not of 'other'"), std::string::npos)
+      << r.output;
+  // The same study with another T: its runs' folders hold runs of other parameters.
+  std::string changed = small_study;
+  changed.replace(changed.find("T = 4"), 5, "T = 5");
+  write("study.toml", changed);
+  r = shoal("sweep study.toml");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("holds another run: its config.toml has [run] T = 4, the study says 5"),
+            std::string::npos)
+      << r.output;
+  EXPECT_EQ(read(path("study/summary.csv")), before);
+  EXPECT_FALSE(fs::exists(path("study/N80_seed1")));
+  // A folder that is no study's.
+  fs::create_directories(path("notes"));
+  write("notes/readme.txt", "mine");
+  r = shoal("sweep other.toml --out notes");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("is not a study's folder"), std::string::npos) << r.output;
+}
+
+TEST_F(Sweep, summary_only_reports_what_is_complete) {
+  write("study.toml", small_study);
+  ASSERT_EQ(shoal("sweep study.toml --only N=80,seed=2 --quiet").status, 0);
+  ASSERT_EQ(shoal("sweep study.toml --summary-only").status, 0);
+  const auto rows = summary_rows(path("study/summary.csv"));
+  ASSERT_EQ(rows.size(), 6u);
+  int complete = 0, pending = 0;
+  for (const auto& row : rows) {
+    complete += row.at("status") == "complete";
+    pending += row.at("status") == "pending";
+  }
+  EXPECT_EQ(complete, 1);
+  EXPECT_EQ(pending, 5);
+}
+
+TEST_F(Sweep, mpi_two_ranks_give_the_same_files_as_a_local_sweep) {
+  const Result version = shoal("--version");
+  if (version.output.find(", MPI") == std::string::npos || std::system("command -v mpirun >/dev/null") != 0)
+    GTEST_SKIP() << "this shoal was built without MPI, or there is no mpirun";
+  write("study.toml", small_study);
+  ASSERT_EQ(shoal("sweep study.toml --out local --quiet").status, 0);
+  const std::string cmd = "cd '" + dir_.string() + "' && mpirun --allow-run-as-root --oversubscribe -n 2 " +
+                          shoal_executable() + " sweep study.toml --out mpi > mpi.log 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << read(path("mpi.log"));
+  const std::string log = read(path("mpi.log"));
+  EXPECT_NE(log.find("on rank 0"), std::string::npos) << log;
+  EXPECT_NE(log.find("on rank 1"), std::string::npos) << log;
+  expect_same_files(path("local"), path("mpi"));
+}
+
+TEST_F(Sweep, Slurm_single_node_cluster_gives_the_same_files_as_a_local_sweep) {
+  if (geteuid() != 0 || std::system("command -v slurmctld slurmd munged sbatch >/dev/null") != 0)
+    GTEST_SKIP() << "needs root and Debian's slurm-wlm and munge (.ci/run installs them)";
+  write("study.toml", small_study);
+  ASSERT_EQ(shoal("sweep study.toml --out local --quiet").status, 0);
+  // The cluster's folder: short, since munge's socket path must fit in 108 bytes.
+  char scratch[] = "/tmp/shoal-slurm-XXXXXX";
+  ASSERT_NE(mkdtemp(scratch), nullptr);
+  const std::string cluster = scratch;
+  const std::string up = std::string(SHOAL_SLURM_CLUSTER) + " start '" + cluster + "' > '" +
+                         path("cluster.log") + "' 2>&1";
+  struct Down {
+    std::string cmd;
+    ~Down() { std::system(cmd.c_str()); }
+  } down{std::string(SHOAL_SLURM_CLUSTER) + " stop '" + cluster + "' >> '" + path("cluster.log") +
+         "' 2>&1; rm -rf '" + cluster + "'"};
+  ASSERT_EQ(std::system(up.c_str()), 0) << read(path("cluster.log"));
+  const std::string env = ". '" + cluster + "/env.sh' && ";
+  const std::string cmd = "cd '" + dir_.string() + "' && " + env + shoal_executable() +
+                          " sweep study.toml --out slurm --slurm --submit > submit.log 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << read(path("submit.log"));
+  const std::string submit = read(path("submit.log"));
+  const std::size_t at = submit.find("submitted job ");
+  ASSERT_NE(at, std::string::npos) << submit;
+  const std::string job = submit.substr(at + 14, submit.find('\n', at) - at - 14);
+  // Wait for the array to leave the queue (at most 4 minutes).
+  bool gone = false;
+  for (int i = 0; i < 480 && !gone; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    const std::string q = env + "squeue -h -j " + job + " > '" + path("queue.txt") + "' 2>&1";
+    std::system(q.c_str());
+    const std::string queue = read(path("queue.txt"));
+    gone = queue.find_first_not_of(" \n") == std::string::npos ||
+           queue.find("Invalid job id") != std::string::npos;
+  }
+  ASSERT_TRUE(gone) << read(path("queue.txt")) << read(path("cluster.log"));
+  for (const auto& e : fs::directory_iterator(path("slurm/slurm")))
+    if (e.path().extension() == ".log") EXPECT_EQ(read(e.path()).find("error"), std::string::npos) << read(e.path());
+  fs::remove_all(path("slurm/slurm"));  // the job script and logs: what only a Slurm sweep has
+  expect_same_files(path("local"), path("slurm"));
+}
+
+}  // namespace
