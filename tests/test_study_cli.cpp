@@ -167,7 +167,7 @@ TEST_F(Sweep, bad_input_exits_2_names_the_problem_and_writes_nothing) {
   write("bad.toml", "name = 'bad'\n[[grid]]\nN = [100, 0]\n");
   Result r = shoal("sweep bad.toml");
   EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.output.find("grid 1 (N = 0): --N must be at least 1"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("grid 1 (N = 0): key 'N' in this run must be from 1"), std::string::npos) << r.output;
   write("bad2.toml", "name = 'bad'\n[[grid]]\nN = 10\nvelocity = 3\n");
   r = shoal("sweep bad2.toml");
   EXPECT_EQ(r.status, 2);
@@ -225,6 +225,14 @@ TEST_F(Sweep, quick_end_to_end_then_again_skips_everything) {
   EXPECT_NE(table.find("| 1 N | 9 | 0.5 | 0.01 | 50, 100, 200 | 30 | 2 | 6 | 6 |"), std::string::npos)
       << table;
   EXPECT_NE(table.find("1/(1 − P)"), std::string::npos);
+
+  // A run's config.toml is exactly what it ran with: run from it again, the same file.
+  const fs::path one = out / "N100_In0.7_seed1";
+  const std::string again_cmd = "cd '" + one.string() + "' && OMP_PROC_BIND=false " +
+                                shoal_executable() + " run --config config.toml --out again.h5 --quiet";
+  ASSERT_EQ(std::system(again_cmd.c_str()), 0);
+  EXPECT_TRUE(identical((one / "run.h5").string(), (one / "again.h5").string()));
+  fs::remove(one / "again.h5");
 
   // Again: nothing to do, nothing rewritten but the summary.
   const auto stamp = fs::last_write_time(out / "N50_seed1" / "run.h5");

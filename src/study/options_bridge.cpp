@@ -16,9 +16,9 @@ toml::table to_table(const Options& options) {
 /// The options of a run as `shoal run` and `shoal analyze` hold them: over the defaults, each key
 /// checked (type, range) and the whole (dt <= T, T a multiple of dt, ...). Throws UsageError.
 std::pair<RunOptions, analysis::AnalyzeOptions> resolve(const Run& run) {
-  RunOptions r = run_options_from(to_table(run.run), "the run");
+  RunOptions r = run_options_from(to_table(run.run), "this run");
   r.out = "run.h5";  // as the sweep runs it, in the run's folder
-  return {r, analyze_options_from(to_table(run.analyze), "the run")};
+  return {r, analyze_options_from(to_table(run.analyze), "this run")};
 }
 
 template <class O>
