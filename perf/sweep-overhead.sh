@@ -19,20 +19,23 @@ T = 10
 [[grid]]
 seeds = 100
 TOML
-now() { date +%s.%N; }
-a=$(now)
-"$shoal" sweep overhead.toml --jobs 1 --threads-per-run 1 --quiet
-b=$(now)
+# Wall and CPU seconds (user + system, the children's included): on a machine others share, the
+# CPU seconds are the figure to trust.
+timed() {  # timed LABEL COMMAND...
+  /usr/bin/time -f "$1 %e %U %S" -a -o times.txt "${@:2}"
+}
+: > times.txt
+timed sweep "$shoal" sweep overhead.toml --jobs 1 --threads-per-run 1 --quiet
 mkdir loop
-for s in $(seq 100); do
-  "$shoal" run --N 100 --T 10 --seed "$s" --out "loop/run$s.h5" --quiet 2>/dev/null
-  "$shoal" analyze "loop/run$s.h5" --quiet
-done
-c=$(now)
-"$shoal" sweep overhead.toml --summary-only
-d=$(now)
-"$shoal" sweep overhead.toml --quiet   # every run complete: the sweep's bookkeeping alone
-e=$(now)
-awk -v a="$a" -v b="$b" -v c="$c" -v d="$d" -v e="$e" 'BEGIN {
-  printf "sweep of 100 runs: %.2f s; shell loop: %.2f s; overhead %.1f ms per run\n", b - a, c - b, (b - a - (c - b)) * 10
-  printf "summary of 100 runs: %.3f s; a sweep with nothing left to run: %.3f s (%.1f ms per run)\n", d - c, e - d, (e - d) * 10 }'
+timed loop bash -c 'for s in $(seq 100); do
+  "$0" run --N 100 --T 10 --seed "$s" --out "loop/run$s.h5" --quiet
+  "$0" analyze "loop/run$s.h5" --quiet
+done' "$shoal"
+timed summary "$shoal" sweep overhead.toml --summary-only
+timed nothing-left "$shoal" sweep overhead.toml --quiet
+awk '{wall[$1] = $2; cpu[$1] = $3 + $4}
+  END {
+    printf "100 runs of N = 100, T = 10 (1,000 steps, 11 frames) and their analyses, one at a time:\n"
+    printf "  shoal sweep: %.2f s wall, %.2f s CPU; a shell loop: %.2f s wall, %.2f s CPU\n", wall["sweep"], cpu["sweep"], wall["loop"], cpu["loop"]
+    printf "  the sweep beside the loop: %+.1f ms wall, %+.1f ms CPU per run\n", (wall["sweep"] - wall["loop"]) * 10, (cpu["sweep"] - cpu["loop"]) * 10
+    printf "  --summary-only over the 100: %.3f s wall, %.3f s CPU; a sweep with nothing left: %.3f s wall, %.3f s CPU\n", wall["summary"], cpu["summary"], wall["nothing-left"], cpu["nothing-left"] }' times.txt
