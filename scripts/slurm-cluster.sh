@@ -5,6 +5,8 @@
 #   scripts/slurm-cluster.sh start DIR   # munged, slurmctld, slurmd; waits until the node is idle
 #   . DIR/env.sh                         # SLURM_CONF for sbatch, squeue, ...
 #   scripts/slurm-cluster.sh stop DIR    # stops all three
+# A watchdog stops them after SHOAL_SLURM_LIFETIME seconds (default 600) if no one has, so that a
+# test killed by its timeout leaves no daemons behind.
 set -euo pipefail
 action=${1:?start or stop}
 dir=$(realpath -m "${2:?a scratch folder}")
@@ -20,6 +22,7 @@ stop_pid() {  # the daemon whose pid file is $1, if it runs
 }
 
 if [[ $action == stop ]]; then
+  stop_pid "$dir/watchdog.pid"
   stop_pid "$dir/slurmd.pid"
   stop_pid "$dir/slurmctld.pid"
   stop_pid "$dir/munged.pid"
@@ -76,6 +79,8 @@ echo "export SLURM_CONF='$dir/slurm.conf'" > "$dir/env.sh"
 export SLURM_CONF=$dir/slurm.conf
 slurmctld -f "$SLURM_CONF"
 slurmd -f "$SLURM_CONF"
+setsid bash -c 'sleep "$1" & echo $! > "$2/watchdog.pid"; wait $! && "$0" stop "$2"' \
+  "$(realpath "$0")" "${SHOAL_SLURM_LIFETIME:-600}" "$dir" </dev/null >/dev/null 2>&1 &
 for _ in $(seq 60); do
   state=$(sinfo -h -o '%T' 2>/dev/null | head -1 || true)
   [[ $state == idle* ]] && { echo "slurm-cluster: node $host idle ($dir)"; exit 0; }

@@ -35,7 +35,7 @@ if(CMAKE_CXX_COMPILER MATCHES "nvcc_wrapper$")
 endif()
 
 # Studies: `shoal sweep` (child processes of this shoal; Slurm job arrays; MPI where found).
-add_library(shoal_study study/study.cpp study/options_bridge.cpp study/run_folder.cpp
+add_library(shoal_study study/study.cpp study/run_folder.cpp
             study/sweep.cpp study/sweep_command.cpp study/summary.cpp study/cost.cpp study/slurm.cpp study/sweep_mpi.cpp)
 target_link_libraries(shoal_study PUBLIC shoal_analysis
                       PRIVATE shoal_io tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json

@@ -73,7 +73,7 @@ set_tests_properties(physics PROPERTIES
 add_executable(shoal_cli_tests test_cli.cpp cli_executable.cpp)
 target_link_libraries(shoal_cli_tests PRIVATE shoal_io HDF5::HDF5 GTest::gtest_main)
 set_source_files_properties(cli_executable.cpp PROPERTIES
-  COMPILE_DEFINITIONS SHOAL_EXECUTABLE="$<TARGET_FILE:shoal>")
+  COMPILE_DEFINITIONS "SHOAL_EXECUTABLE=\"$<TARGET_FILE:shoal>\";SHOAL_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\"")
 add_dependencies(shoal_cli_tests shoal)
 add_executable(shoal_cli_analyze_tests test_cli_analyze.cpp helpers.cpp cli_executable.cpp)
 target_link_libraries(shoal_cli_analyze_tests PRIVATE shoal_io HDF5::HDF5 GTest::gtest_main
@@ -88,20 +88,17 @@ set_tests_properties(cli PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false" LABELS cli
 
 # Studies: the study file and its expansion (test_study.cpp); `shoal sweep` end to end, killed and
 # resumed, with a failing run, under MPI (test_study_cli.cpp); against a real Slurm (label slurm).
-add_executable(shoal_study_tests test_study.cpp)
+add_executable(shoal_study_tests test_study.cpp cli_executable.cpp)
 target_link_libraries(shoal_study_tests PRIVATE shoal_study GTest::gtest_main)
-target_compile_definitions(shoal_study_tests PRIVATE SHOAL_STUDIES="${PROJECT_SOURCE_DIR}/studies")
 add_test(NAME study COMMAND shoal_study_tests)
 set_tests_properties(study PROPERTIES LABELS unit)
 
 add_executable(shoal_study_cli_tests test_study_cli.cpp cli_executable.cpp)
 target_link_libraries(shoal_study_cli_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
 target_include_directories(shoal_study_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-set_source_files_properties(test_study_cli.cpp PROPERTIES COMPILE_DEFINITIONS
-  "SHOAL_STUDIES=\"${PROJECT_SOURCE_DIR}/studies\";SHOAL_SLURM_CLUSTER=\"${PROJECT_SOURCE_DIR}/scripts/slurm-cluster.sh\"")
 add_dependencies(shoal_study_cli_tests shoal)
 add_test(NAME study.cli COMMAND shoal_study_cli_tests --gtest_filter=-*Slurm*)
 set_tests_properties(study.cli PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false" LABELS cli TIMEOUT 900)
 add_test(NAME study.slurm COMMAND shoal_study_cli_tests --gtest_filter=*Slurm*)
 set_tests_properties(study.slurm PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false" LABELS "cli;slurm"
-                     TIMEOUT 600 RUN_SERIAL TRUE)
+                     TIMEOUT 300 RUN_SERIAL TRUE)

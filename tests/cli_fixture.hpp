@@ -20,6 +20,8 @@ struct Result {
 
 /// The shoal this build made (tests/cli_executable.cpp).
 const char* built_shoal_executable();
+/// The project's source folder (tests/cli_executable.cpp): studies/, scripts/.
+const char* source_folder();
 
 /// The shoal under test: the one this build made, or SHOAL_EXECUTABLE (the GPU bundle's).
 inline const char* shoal_executable() {

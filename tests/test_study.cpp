@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_fixture.hpp"
 #include "shoal/study/study.hpp"
 
 namespace {
@@ -216,7 +217,7 @@ TEST(StudyFilter, only_selects_runs_by_their_options_and_grids) {
 }
 
 TEST(StudyTableS1, expands_to_the_count_its_comments_explain) {
-  const Study s1 = read_study(SHOAL_STUDIES "/table-s1.toml");
+  const Study s1 = read_study(std::string(shoal::test::source_folder()) + "/studies/table-s1.toml");
   const std::vector<shoal::study::Run> runs = expand(s1);
   ASSERT_EQ(s1.grids.size(), 30u);
   // Per grid: 16 + 84 + 375 + 30 + 42 + 9 = 556 runs named, 17 of them twice.
@@ -243,7 +244,7 @@ TEST(StudyTableS1, expands_to_the_count_its_comments_explain) {
 }
 
 TEST(StudyQuick, expands_and_every_run_is_short) {
-  const std::vector<shoal::study::Run> runs = expand(read_study(SHOAL_STUDIES "/quick.toml"));
+  const std::vector<shoal::study::Run> runs = expand(read_study(std::string(shoal::test::source_folder()) + "/studies/quick.toml"));
   EXPECT_EQ(runs.size(), 6u + 2 + 2 + 3);
   for (const shoal::study::Run& r : runs) EXPECT_LE(r.N, 200);
 }

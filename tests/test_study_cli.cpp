@@ -72,13 +72,16 @@ N = 60
 Ia = [5, 9]
 )";
 
+/// The project's script that starts and stops a single-node Slurm.
+std::string slurm_cluster() { return std::string(shoal::test::source_folder()) + "/scripts/slurm-cluster.sh"; }
+
 class Sweep : public shoal::test::CliFixture {
  protected:
   void write(const std::string& name, const std::string& text) const {
     std::ofstream(path(name)) << text;
   }
   void copy_study(const std::string& name) const {
-    fs::copy_file(fs::path(SHOAL_STUDIES) / name, path(name), fs::copy_options::overwrite_existing);
+    fs::copy_file(fs::path(shoal::test::source_folder()) / "studies" / name, path(name), fs::copy_options::overwrite_existing);
   }
 
   /// Every file of study folder `a` is in `b` with the same content (HDF5 files by h5diff, which
@@ -244,23 +247,35 @@ TEST_F(Sweep, quick_end_to_end_then_again_skips_everything) {
 
 TEST_F(Sweep, killed_at_random_moments_and_resumed_ends_with_the_same_files) {
   write("study.toml", small_study);
-  ASSERT_EQ(shoal("sweep study.toml --out reference --quiet").status, 0);
-  // Kill the sweep (kill -9: its runs stop through their parent-death signal, checkpointing) or
-  // one of its runs (kill -9) at random moments, and start it again, until it completes.
+  const auto began = std::chrono::steady_clock::now();
+  ASSERT_EQ(shoal("sweep study.toml --out reference --quiet --jobs 2").status, 0);
+  // The moments: 3 % to 15 % of an uninterrupted sweep's time after each start, so that eight
+  // kills fall within the sweep however fast this machine is, and their sum leaves it unfinished.
+  const double whole_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - began).count();
+  // Kill the sweep (kill -9: its runs die with it, through their parent-death signal) or one of
+  // its runs (kill -9: the sweep records it as failed and goes on) at random moments, and start
+  // it again, until it completes.
   std::mt19937 random(20261216);
-  int kills = 0, status = -1;
+  std::uniform_real_distribution<double> fraction(0.03, 0.15);
+  int kills = 0, run_kills = 0, status = -1;
   for (int attempt = 0; attempt < 40 && status != 0; ++attempt) {
     const pid_t sweep = start("sweep study.toml --out resumed --jobs 2", "resumed.log");
     int raw = 0;
     if (kills < 8) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(100 + random() % 900));
+      std::this_thread::sleep_for(
+          std::chrono::milliseconds(std::max(20L, long(fraction(random) * whole_ms))));
       if (waitpid(sweep, &raw, WNOHANG) == 0) {
         ++kills;
-        pid_t child = 0;
-        std::ifstream children("/proc/" + std::to_string(sweep) + "/task/" +
-                               std::to_string(sweep) + "/children");
-        if (random() % 3 == 0 && (children >> child)) {
-          kill(child, SIGKILL);  // one of its runs; the sweep records it and goes on
+        // The runs are children of the sweep's worker threads: look in every thread's list.
+        std::vector<pid_t> runs;
+        for (const auto& task : fs::directory_iterator("/proc/" + std::to_string(sweep) + "/task")) {
+          std::ifstream children(task.path() / "children");
+          for (pid_t child; children >> child;) runs.push_back(child);
+        }
+        if (random() % 3 == 0 && !runs.empty()) {
+          kill(runs[random() % runs.size()], SIGKILL);
+          ++run_kills;
         } else {
           kill(sweep, SIGKILL);
         }
@@ -270,7 +285,8 @@ TEST_F(Sweep, killed_at_random_moments_and_resumed_ends_with_the_same_files) {
     status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
   }
   ASSERT_EQ(status, 0) << read(path("resumed.log"));
-  EXPECT_EQ(kills, 8);
+  EXPECT_EQ(kills, 8) << "an uninterrupted sweep took " << whole_ms << " ms";
+  EXPECT_GE(run_kills, 1);
   expect_same_files(path("reference"), path("resumed"));
 }
 
@@ -348,8 +364,10 @@ TEST_F(Sweep, mpi_two_ranks_give_the_same_files_as_a_local_sweep) {
     GTEST_SKIP() << "this shoal was built without MPI, or there is no mpirun";
   write("study.toml", small_study);
   ASSERT_EQ(shoal("sweep study.toml --out local --quiet").status, 0);
-  const std::string cmd = "cd '" + dir_.string() + "' && mpirun --allow-run-as-root --oversubscribe -n 2 " +
-                          shoal_executable() + " sweep study.toml --out mpi > mpi.log 2>&1";
+  // timeout: a rank that never starts or never ends fails the test instead of hanging CI.
+  const std::string cmd = "cd '" + dir_.string() + "' && timeout -k 10 120 mpirun " +
+                          "--allow-run-as-root --oversubscribe -n 2 " + shoal_executable() +
+                          " sweep study.toml --out mpi > mpi.log 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << read(path("mpi.log"));
   const std::string log = read(path("mpi.log"));
   EXPECT_NE(log.find("on rank 0"), std::string::npos) << log;
@@ -366,27 +384,28 @@ TEST_F(Sweep, Slurm_single_node_cluster_gives_the_same_files_as_a_local_sweep) {
   char scratch[] = "/tmp/shoal-slurm-XXXXXX";
   ASSERT_NE(mkdtemp(scratch), nullptr);
   const std::string cluster = scratch;
-  const std::string up = std::string(SHOAL_SLURM_CLUSTER) + " start '" + cluster + "' > '" +
+  const std::string up = "timeout -k 5 60 " + slurm_cluster() + " start '" + cluster + "' > '" +
                          path("cluster.log") + "' 2>&1";
   struct Down {
     std::string cmd;
     ~Down() { std::system(cmd.c_str()); }
-  } down{std::string(SHOAL_SLURM_CLUSTER) + " stop '" + cluster + "' >> '" + path("cluster.log") +
+  } down{slurm_cluster() + " stop '" + cluster + "' >> '" + path("cluster.log") +
          "' 2>&1; rm -rf '" + cluster + "'"};
   ASSERT_EQ(std::system(up.c_str()), 0) << read(path("cluster.log"));
   const std::string env = ". '" + cluster + "/env.sh' && ";
-  const std::string cmd = "cd '" + dir_.string() + "' && " + env + shoal_executable() +
+  const std::string cmd = "cd '" + dir_.string() + "' && " + env + "timeout 60 " +
+                          shoal_executable() +
                           " sweep study.toml --out slurm --slurm --submit > submit.log 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << read(path("submit.log"));
   const std::string submit = read(path("submit.log"));
   const std::size_t at = submit.find("submitted job ");
   ASSERT_NE(at, std::string::npos) << submit;
   const std::string job = submit.substr(at + 14, submit.find('\n', at) - at - 14);
-  // Wait for the array to leave the queue (at most 4 minutes).
+  // Wait for the array to leave the queue (at most 2 minutes; it takes seconds).
   bool gone = false;
-  for (int i = 0; i < 480 && !gone; ++i) {
+  for (int i = 0; i < 240 && !gone; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
-    const std::string q = env + "squeue -h -j " + job + " > '" + path("queue.txt") + "' 2>&1";
+    const std::string q = env + "timeout 10 squeue -h -j " + job + " > '" + path("queue.txt") + "' 2>&1";
     std::system(q.c_str());
     const std::string queue = read(path("queue.txt"));
     gone = queue.find_first_not_of(" \n") == std::string::npos ||

@@ -20,9 +20,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "shoal/options/config.hpp"
+#include "shoal/output_file.hpp"
 #include "shoal/trajectory.hpp"
-#include "src/atomic_file.hpp"
-#include "src/study/options_bridge.hpp"
 #include "src/study/sweep_internal.hpp"
 
 namespace shoal::study::detail {
@@ -36,16 +36,31 @@ std::string read_text(const fs::path& file) {
   return text.str();
 }
 
-void write_text(const fs::path& file, const std::string& text) {
-  shoal::detail::write_atomically(file.string(), [&](const std::string& temporary) {
-    std::ofstream out(temporary, std::ios::binary);
-    out << text;
-    out.close();
-    if (!out) throw std::runtime_error("cannot write '" + temporary + "'");
-  });
-}
-
 const char* marker_name = "sweep.json";
+
+/// A run folder's config.toml, read back (by the reader of every config file) into the keys a
+/// study sets. Throws StudyError.
+void read_config(const fs::path& file, Options& run, Options& analyze) {
+  try {
+    const ConfigTables tables = read_config_file(file.string());
+    const std::string origin = "config file '" + file.string() + "'";
+    run.clear();
+    analyze.clear();
+    const auto& run_list = run_options();
+    for (const options::Assignment& a :
+         options::read_table(options::specs_of(run_list), tables.run, origin))
+      if (find_key(run_list[a.option].spec.key)) run[run_list[a.option].spec.key] = a.value;
+    const auto& analyze_list = analyze_options();
+    for (const options::Assignment& a :
+         options::read_table(options::specs_of(analyze_list), tables.analyze, origin))
+      if (find_key(analyze_list[a.option].spec.key))
+        analyze[analyze_list[a.option].spec.key] = a.value;
+  } catch (const StudyError&) {
+    throw;
+  } catch (const UsageError& e) {
+    throw StudyError(e.what());
+  }
+}
 
 }  // namespace
 
@@ -55,10 +70,7 @@ RunState run_state(const fs::path& folder) {
   try {
     const RunInfo info = read_run_info(trajectory.string());
     const Checkpoint last = read_checkpoint(trajectory.string());
-    const double n = info.T / info.params.dt;
-    const std::int64_t steps = std::int64_t(
-        std::abs(n - std::round(n)) <= 1e-9 * std::max(1.0, n) ? std::round(n) : std::floor(n));
-    if (last.state.step < steps || count_frames(trajectory.string()) < last.frame_count)
+    if (last.state.step < steps_to_reach(info.T, info.params.dt) || count_frames(trajectory.string()) < last.frame_count)
       return RunState::partial;
   } catch (const TrajectoryError&) {
     return RunState::partial;  // the restart says what is wrong with it
@@ -115,8 +127,8 @@ void open_study_folder(const fs::path& out, const Study& study, const std::vecto
       for (const auto& [k, v] : *theirs) keys.insert(k);
       for (const std::string& k : keys) {
         const auto a = mine->find(k), b = theirs->find(k);
-        const std::string want = a == mine->end() ? "(unset)" : format_value(a->second);
-        const std::string have = b == theirs->end() ? "(unset)" : format_value(b->second);
+        const std::string want = a == mine->end() ? "(unset)" : options::display(a->second);
+        const std::string have = b == theirs->end() ? "(unset)" : options::display(b->second);
         if (a == mine->end() || b == theirs->end() || !(a->second == b->second))
           throw StudyError("run folder '" + (out / run.name).string() + "' holds another run: its " +
                            "config.toml has [" + section + "] " + k + " = " + have +
@@ -131,14 +143,14 @@ void open_study_folder(const fs::path& out, const Study& study, const std::vecto
     j["format"] = "shoal-sweep";
     j["format_version"] = 1;
     j["study"] = study.name;
-    write_text(marker, j.dump(2) + "\n");
+    write_text_file(marker.string(), j.dump(2) + "\n");
   }
 }
 
 int lock_run(const fs::path& folder, const Run& run) {
   fs::create_directories(folder);
   const fs::path config = folder / "config.toml";
-  if (!fs::exists(config)) write_text(config, config_text(run));
+  if (!fs::exists(config)) write_text_file(config.string(), config_text(run));
   const int fd = ::open(config.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) throw std::runtime_error("cannot open '" + config.string() + "': " + std::strerror(errno));
   if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
@@ -246,7 +258,7 @@ void write_outcome(const fs::path& folder, const Outcome& o) {
     j["message"] = o.message;
   }
   j["wall_s"] = o.wall_s < 0 ? nlohmann::json() : nlohmann::json(std::round(o.wall_s * 1000) / 1000);
-  write_text(folder / "status.json", j.dump(2) + "\n");
+  write_text_file((folder / "status.json").string(), j.dump(2) + "\n");
 }
 
 Outcome execute(const fs::path& out, const Run& run, const Placement& p,
@@ -290,9 +302,14 @@ Outcome execute(const fs::path& out, const Run& run, const Placement& p,
     return o.exit_status == 0;
   };
   bool ok = true;
-  if (state == RunState::absent) ok = stage(run_arguments(run), "run");
-  else if (state == RunState::partial) ok = stage(restart_arguments(run), "run");
-  if (ok) ok = stage(analyze_arguments(run), "analyze");
+  // In the run's folder: its config.toml holds every option (config_text).
+  if (state == RunState::absent)
+    ok = stage({"run", "--config", "config.toml", "--out", "run.h5", "--quiet"}, "run");
+  else if (state == RunState::partial)
+    ok = stage({"run", "--restart", "run.h5", "--quiet"}, "run");
+  if (ok)
+    ok = stage({"analyze", "run.h5", "--config", "config.toml", "--overwrite", "--quiet"},
+               "analyze");
   o.ok = ok;
   o.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   if (!o.interrupted) write_outcome(folder, o);

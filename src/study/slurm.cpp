@@ -4,21 +4,12 @@
 #include <fstream>
 #include <sstream>
 
-#include "src/atomic_file.hpp"
+#include "shoal/output_file.hpp"
 #include "src/study/sweep_internal.hpp"
 
 namespace shoal::study::detail {
 
 namespace {
-
-void write_text(const fs::path& file, const std::string& text) {
-  shoal::detail::write_atomically(file.string(), [&](const std::string& temporary) {
-    std::ofstream out(temporary, std::ios::binary);
-    out << text;
-    out.close();
-    if (!out) throw std::runtime_error("cannot write '" + temporary + "'");
-  });
-}
 
 std::string quoted(const std::string& s) {
   std::string q = "'";
@@ -63,7 +54,7 @@ int write_slurm(const fs::path& out, const Study& study, const std::vector<Run>&
     for (std::size_t i = 0; i < task.size(); ++i) list << (i ? " " : "") << task[i]->name;
     list << "\n";
   }
-  write_text(dir / "tasks.txt", list.str());
+  write_text_file((dir / "tasks.txt").string(), list.str());
 
   // Time: the fullest task at the estimate, doubled for a slower node, plus ten minutes.
   const double longest = load.empty() ? 0.0 : *std::max_element(load.begin(), load.end());
@@ -85,7 +76,7 @@ int write_slurm(const fs::path& out, const Study& study, const std::vector<Run>&
          << " --out " << quoted(fs::absolute(out).string())
          << " --threads-per-run " << threads << " --task \"$SLURM_ARRAY_TASK_ID\"\n";
   const fs::path sbatch = dir / "sweep.sbatch";
-  write_text(sbatch, script.str());
+  write_text_file(sbatch.string(), script.str());
   fs::permissions(sbatch, fs::perms::owner_exec | fs::perms::group_exec, fs::perm_options::add);
   std::printf("%s: %zu runs in %zu array tasks, %d thread%s and %ld min each\n",
               sbatch.string().c_str(), runs.size(), tasks.size(), threads, threads == 1 ? "" : "s",

@@ -9,17 +9,87 @@
 
 #include <toml++/toml.h>
 
+#include "shoal/options/config.hpp"
 #include "shoal/options/toml.hpp"
-#include "src/study/options_bridge.hpp"
+#include "src/study/sweep_internal.hpp"
 
 namespace shoal::study {
 
 namespace fs = std::filesystem;
-using detail::Kind;
 using detail::KeyInfo;
 using detail::Section;
+using options::Kind;
+
+namespace detail {
 
 namespace {
+
+template <class O>
+void add_keys(std::vector<KeyInfo>& keys, const std::vector<options::Option<O>>& list,
+              Section section) {
+  const O defaults{};
+  for (const options::Option<O>& o : list)
+    if (o.spec.in_config && !managed_key(o.spec.key) && o.spec.key != "seed")
+      keys.push_back({o.spec.key, section, o.spec.kind, o.get(defaults)});
+}
+
+toml::table to_table(const Options& options) {
+  toml::table t;
+  for (const auto& [key, value] : options)
+    std::visit([&, k = key](const auto& v) { t.insert(k, v); }, value);
+  return t;
+}
+
+}  // namespace
+
+const std::vector<KeyInfo>& study_keys() {
+  static const std::vector<KeyInfo> keys = [] {
+    std::vector<KeyInfo> k;
+    add_keys(k, run_options(), Section::run);
+    add_keys(k, analyze_options(), Section::analyze);
+    k.push_back({"seed", Section::run, Kind::integer, Value(std::int64_t(RunOptions{}.seed))});
+    return k;
+  }();
+  return keys;
+}
+
+const KeyInfo* find_key(const std::string& key) {
+  for (const KeyInfo& k : study_keys())
+    if (k.key == key) return &k;
+  return nullptr;
+}
+
+bool managed_key(const std::string& key) {
+  for (const char* k : {"out", "overwrite", "quiet", "restart", "init", "config", "input", "json"})
+    if (key == k) return true;
+  return false;
+}
+
+std::pair<RunOptions, analysis::AnalyzeOptions> resolve(const Run& run) {
+  RunOptions r = run_options_from(to_table(run.run), "this run");
+  r.out = "run.h5";
+  return {r, analyze_options_from(to_table(run.analyze), "this run")};
+}
+
+std::string config_text(const Run& run) {
+  const auto [r, a] = resolve(run);
+  return config_toml(r, a);
+}
+
+Options baseline(const Study& study, Section section) {
+  Options o;
+  for (const KeyInfo& k : study_keys())
+    if (k.section == section && k.default_value) o[k.key] = *k.default_value;
+  for (const auto& [key, value] : (section == Section::run ? study.run : study.analyze))
+    o[key] = value;
+  return o;
+}
+
+}  // namespace detail
+
+namespace {
+
+using options::display;
 
 std::string where(const fs::path& file, const toml::source_region& at) {
   return file.string() + ":" + std::to_string(at.begin.line);
@@ -68,8 +138,8 @@ std::vector<Value> values_of(const toml::node& node, const KeyInfo& k, const std
   }
   std::set<std::string> seen;
   for (const Value& v : values)
-    if (!seen.insert(format_value(v)).second)
-      throw StudyError(context + ": key '" + k.key + "' lists " + format_value(v) + " twice");
+    if (!seen.insert(display(v)).second)
+      throw StudyError(context + ": key '" + k.key + "' lists " + display(v) + " twice");
   return values;
 }
 
@@ -108,7 +178,7 @@ Grid read_grid(const toml::table& table, int index, const fs::path& file) {
     if (key == "label" || key == "paper_P") {
       std::string text;
       if (const auto* s = node.as_string()) text = s->get();
-      else if (node.is_number()) text = format_value(node.is_integer() ? Value(*node.value<std::int64_t>())
+      else if (node.is_number()) text = display(node.is_integer() ? Value(*node.value<std::int64_t>())
                                                                        : Value(*node.value<double>()));
       else throw StudyError(at + ": key '" + key + "' must be a string");
       (key == "label" ? grid.label : grid.paper_P) = text;
@@ -140,7 +210,7 @@ Grid read_grid(const toml::table& table, int index, const fs::path& file) {
   }
   if (axes.empty()) throw StudyError(context + " sets no option: an empty grid");
   // The option list's order, so that a folder's name does not depend on how the file is written.
-  for (const KeyInfo& k : detail::option_keys())
+  for (const KeyInfo& k : detail::study_keys())
     for (Axis& a : axes)
       if (a.key == k.key) grid.axes.push_back(std::move(a));
   return grid;
@@ -149,14 +219,14 @@ Grid read_grid(const toml::table& table, int index, const fs::path& file) {
 /// The name of a run: its options that differ from the study's fixed ones, then its seed.
 std::string run_name(const Options& resolved, const Options& baseline) {
   std::string name;
-  for (const KeyInfo& k : detail::option_keys()) {
+  for (const KeyInfo& k : detail::study_keys()) {
     const auto it = resolved.find(k.key);
     const auto base = baseline.find(k.key);
     const bool seed = k.key == "seed";
     if (!seed && (it == resolved.end() || (base != baseline.end() && base->second == it->second)))
       continue;
     if (it == resolved.end()) continue;
-    std::string value = format_value(it->second);
+    std::string value = display(it->second);
     for (char& c : value)
       if (c == '/' || c == ' ' || c == ':' || c == ',') c = '-';
     name += (name.empty() ? "" : "_") + k.key + value;
@@ -164,32 +234,10 @@ std::string run_name(const Options& resolved, const Options& baseline) {
   return name;
 }
 
-/// The defaults, then the study's fixed options: a run before its grid's values.
-Options baseline(const Study& study, Section section) {
-  Options o;
-  for (const KeyInfo& k : detail::option_keys())
-    if (k.section == section && k.default_value) o[k.key] = *k.default_value;
-  for (const auto& [key, value] : (section == Section::run ? study.run : study.analyze))
-    o[key] = value;
-  return o;
-}
-
 }  // namespace
 
 /// A parsed study file -> the study (read_study and parse_study).
 Study study_from(const toml::table& root, const fs::path& file);
-
-std::string format_value(const Value& v) {
-  if (const auto* i = std::get_if<std::int64_t>(&v)) return std::to_string(*i);
-  if (const auto* b = std::get_if<bool>(&v)) return *b ? "true" : "false";
-  if (const auto* s = std::get_if<std::string>(&v)) return *s;
-  const double d = std::get<double>(v);
-  if (std::isnan(d)) return "nan";
-  if (std::isinf(d)) return d > 0 ? "inf" : "-inf";
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, d);
-  return std::string(buf, r.ptr);
-}
 
 std::vector<Value> parse_range(const std::string& text, bool integer) {
   const auto bad = [&](const std::string& why) {
@@ -296,8 +344,8 @@ Study read_study(const fs::path& file) {
 }
 
 std::vector<Run> expand(const Study& study) {
-  const Options run_base = baseline(study, Section::run);
-  const Options analyze_base = baseline(study, Section::analyze);
+  const Options run_base = detail::baseline(study, Section::run);
+  const Options analyze_base = detail::baseline(study, Section::analyze);
   std::vector<Run> runs;
   std::map<std::string, std::size_t> by_name;
   for (const Grid& grid : study.grids) {
@@ -311,12 +359,17 @@ std::vector<Run> expand(const Study& study) {
         const KeyInfo& k = *detail::find_key(axis.key);
         (k.section == Section::run ? run.run : run.analyze)[axis.key] = axis.values[at[a]];
       }
-      const std::string problem = detail::validate(run);
+      std::string problem;
+      try {
+        detail::resolve(run);
+      } catch (const UsageError& e) {
+        problem = e.what();
+      }
       if (!problem.empty()) {
         std::string values;
         for (std::size_t a = 0; a < grid.axes.size(); ++a)
           values += (a ? ", " : "") + grid.axes[a].key + " = " +
-                    format_value(grid.axes[a].values[at[a]]);
+                    display(grid.axes[a].values[at[a]]);
         throw StudyError(study.file.string() + ":" + std::to_string(grid.line) + ": grid " +
                          std::to_string(grid.index) + " (" + values + "): " + problem);
       }
@@ -327,11 +380,8 @@ std::vector<Run> expand(const Study& study) {
       run.name = run_name(named, base);
       run.grids = {grid.index};
       run.N = std::get<std::int64_t>(run.run.at("N"));
-      const double T = std::get<double>(run.run.at("T")), dt = std::get<double>(run.run.at("dt"));
-      const double n = T / dt;
-      run.steps = std::int64_t(std::abs(n - std::round(n)) <= 1e-9 * std::max(1.0, n)
-                                   ? std::round(n)
-                                   : std::floor(n));
+      run.steps = steps_to_reach(std::get<double>(run.run.at("T")),
+                                 std::get<double>(run.run.at("dt")));  // whole: validated
       const std::int64_t every = std::get<std::int64_t>(run.run.at("save-every"));
       run.frames = run.steps / every + 1 + (run.steps % every != 0);
       const auto found = by_name.find(run.name);
@@ -397,8 +447,8 @@ bool Filter::accepts(const Run& run) const {
     if (const auto* i = std::get_if<std::int64_t>(&it->second)) have = double(*i);
     else if (const auto* d = std::get_if<double>(&it->second)) have = *d;
     else {
-      const std::string text = format_value(it->second);
-      const std::string want = format_value(c.value);
+      const std::string text = display(it->second);
+      const std::string want = display(c.value);
       if (c.op == "=" ? text != want : c.op == "!=" ? text == want : true) return false;
       continue;
     }

@@ -14,8 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "shoal/analysis/correlation.hpp"
-#include "src/atomic_file.hpp"
-#include "src/study/options_bridge.hpp"
+#include "shoal/output_file.hpp"
 #include "src/study/sweep_internal.hpp"
 
 namespace shoal::study::detail {
@@ -37,18 +36,9 @@ json read_json(const fs::path& file) {
 
 json to_json(const Value& v) {
   if (const auto* i = std::get_if<std::int64_t>(&v)) return *i;
-  if (const auto* d = std::get_if<double>(&v)) return std::isfinite(*d) ? json(*d) : json(format_value(v));
+  if (const auto* d = std::get_if<double>(&v)) return std::isfinite(*d) ? json(*d) : json(options::display(v));
   if (const auto* b = std::get_if<bool>(&v)) return *b;
   return std::get<std::string>(v);
-}
-
-void write_text(const fs::path& file, const std::string& text) {
-  shoal::detail::write_atomically(file.string(), [&](const std::string& temporary) {
-    std::ofstream out(temporary, std::ios::binary);
-    out << text;
-    out.close();
-    if (!out) throw std::runtime_error("cannot write '" + temporary + "'");
-  });
 }
 
 std::string csv_cell(const json& v) {
@@ -104,7 +94,7 @@ std::string number(double v, int digits = 3) {
 std::string column(const Grid& grid, const Options& base, const std::string& key) {
   for (const Axis& a : grid.axes) {
     if (a.key != key) continue;
-    if (a.values.size() == 1) return format_value(a.values[0]);
+    if (a.values.size() == 1) return options::display(a.values[0]);
     std::vector<double> v;
     for (const Value& x : a.values)
       v.push_back(std::holds_alternative<std::int64_t>(x) ? double(std::get<std::int64_t>(x))
@@ -114,14 +104,14 @@ std::string column(const Grid& grid, const Options& base, const std::string& key
     for (std::size_t i = 2; even && i < v.size(); ++i)
       even = std::abs((v[i] - v[i - 1]) - (v[1] - v[0])) <= 1e-9 * std::abs(v[1] - v[0]);
     if (even && v[1] > v[0])
-      return format_value(a.values.front()) + "–" + format_value(a.values.back()) + " (" +
+      return options::display(a.values.front()) + "–" + options::display(a.values.back()) + " (" +
              number(v[1] - v[0], 6) + ")";
     std::string s;
-    for (const Value& x : a.values) s += (s.empty() ? "" : ", ") + format_value(x);
+    for (const Value& x : a.values) s += (s.empty() ? "" : ", ") + options::display(x);
     return s;
   }
   const auto it = base.find(key);
-  return it == base.end() ? "" : format_value(it->second);
+  return it == base.end() ? "" : options::display(it->second);
 }
 
 }  // namespace
@@ -138,7 +128,7 @@ void write_summary(const fs::path& out, const Study& study, const std::vector<Ru
   } unlock{lock};
   // One row per run: its folder, status, options, steps, wall time, then its summary's values.
   std::vector<std::string> option_columns;
-  for (const KeyInfo& k : option_keys())
+  for (const KeyInfo& k : study_keys())
     if (k.section == Section::run) option_columns.push_back(k.key);
   std::vector<json> rows;
   std::vector<std::string> summary_columns;
@@ -231,13 +221,7 @@ void write_summary(const fs::path& out, const Study& study, const std::vector<Ru
   document["fits"] = fits;
 
   // table.md: one row per grid, like Table S1.
-  const Options base = [&] {
-    Options o;
-    for (const KeyInfo& k : option_keys())
-      if (k.section == Section::run && k.default_value) o[k.key] = *k.default_value;
-    for (const auto& [k, v] : study.run) o[k] = v;
-    return o;
-  }();
+  const Options base = baseline(study, Section::run);
   std::size_t complete = 0;
   for (const json& row : rows) complete += row["status"] == "complete";
   std::ostringstream md;
@@ -263,7 +247,7 @@ void write_summary(const fs::path& out, const Study& study, const std::vector<Ru
       Options point = run.run;
       point.erase("seed");
       std::string key;
-      for (const auto& [k, v] : point) key += k + "=" + format_value(v) + ";";
+      for (const auto& [k, v] : point) key += k + "=" + options::display(v) + ";";
       by_point[key].push_back(p->second);
     }
     double lo = INFINITY, hi = -INFINITY;
@@ -283,7 +267,7 @@ void write_summary(const fs::path& out, const Study& study, const std::vector<Ru
   }
   md << "\nFits over the study's complete runs (`summary.json` → `fits`):\n\n";
   md << "| fit | over | slope | intercept | R² | points | paper |\n|---|---|---|---|---|---|---|\n";
-  md << "| 1/(1 − P) = a I_a/I_n + b | the runs at the study's I_f (" << format_value(base.at("If"))
+  md << "| 1/(1 − P) = a I_a/I_n + b | the runs at the study's I_f (" << options::display(base.at("If"))
      << "), I_n > 0 | " << number(p_fit.slope) << " | " << number(p_fit.intercept) << " | "
      << number(p_fit.r2) << " | " << p_fit.points << " | 1.23, 3.23, R² 0.964 |\n";
   md << "| ξ = a L + b | every polarized cluster (P > corr-min-polarization, ≥ corr-min-size fish) "
@@ -291,9 +275,9 @@ void write_summary(const fs::path& out, const Study& study, const std::vector<Ru
      << number(xi_fit.intercept) << " | " << number(xi_fit.r2) << " | " << xi_fit.points
      << " | slope ≈ 0.3–0.37 |\n";
 
-  write_text(out / "summary.csv", csv.str());
-  write_text(out / "summary.json", document.dump(2) + "\n");
-  write_text(out / "table.md", md.str());
+  write_text_file((out / "summary.csv").string(), csv.str());
+  write_text_file((out / "summary.json").string(), document.dump(2) + "\n");
+  write_text_file((out / "table.md").string(), md.str());
 }
 
 }  // namespace shoal::study::detail

@@ -13,7 +13,6 @@
 #include <mutex>
 #include <thread>
 
-#include "src/study/options_bridge.hpp"
 #include "src/study/sweep_internal.hpp"
 
 namespace shoal::study {
@@ -56,11 +55,11 @@ Placement placement(const std::vector<int>& cpus, int slot, int jobs, int thread
 
 std::string describe(const Run& run) {
   std::string text;
-  for (const KeyInfo& k : option_keys()) {
+  for (const KeyInfo& k : study_keys()) {
     const Options& o = k.section == Section::run ? run.run : run.analyze;
     const auto it = o.find(k.key);
     if (it != o.end() && (k.key == "seed" || k.default_value != std::optional<Value>(it->second)))
-      text += " " + k.key + "=" + format_value(it->second);
+      text += " " + k.key + "=" + options::display(it->second);
   }
   return text;
 }

@@ -3,16 +3,45 @@
 #include <atomic>
 #include <filesystem>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "shoal/analysis/analyze.hpp"
+#include "shoal/options/run_options.hpp"
 #include "shoal/study/study.hpp"
 #include "shoal/study/sweep.hpp"
 
 namespace shoal::study::detail {
 
 namespace fs = std::filesystem;
+
+/// The keys a study may set: the config keys of `shoal run` and `shoal analyze` (their one
+/// description, run_options() and analyze_options()), less the paths and flags the sweep sets
+/// itself; in the options' order, `seed` last (the order of folder names and summary columns).
+enum class Section { run, analyze };
+struct KeyInfo {
+  std::string key;
+  Section section;
+  options::Kind kind;
+  std::optional<Value> default_value;  // none: absent unless set (e.g. analyze's `from`)
+};
+const std::vector<KeyInfo>& study_keys();
+/// The key's entry, or nullptr.
+const KeyInfo* find_key(const std::string& key);
+/// Keys the sweep sets itself (out, overwrite, quiet, restart, init, ...): a study may not.
+bool managed_key(const std::string& key);
+
+/// A run's options as `shoal run` and `shoal analyze` hold them, each key checked and the whole
+/// validated by their own code (run_options_from, analyze_options_from); out = run.h5, as the
+/// sweep runs it in the run's folder. Throws UsageError.
+std::pair<RunOptions, analysis::AnalyzeOptions> resolve(const Run& run);
+/// The run's config.toml (config_toml of resolve(run)): every option it runs with.
+std::string config_text(const Run& run);
+/// A section's options before a grid's values: the defaults, then the study's [run] or [analyze].
+Options baseline(const Study& study, Section section);
 
 /// Where a run stands, read from its folder (the trajectory file itself decides).
 enum class RunState {

@@ -81,9 +81,6 @@ std::vector<Run> expand(const Study& study);
 /// Throws StudyError naming the text.
 std::vector<Value> parse_range(const std::string& text, bool integer);
 
-/// A value as the folder names, the summary and the messages write it (shortest round trip).
-std::string format_value(const Value& v);
-
 /// A run filter for --only: comma-separated conditions KEY=V, KEY!=V, KEY<V, KEY<=V, KEY>V,
 /// KEY>=V over the runs' options (`grid=K` picks the runs of grid K). Throws StudyError.
 class Filter {
