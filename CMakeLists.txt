@@ -28,6 +28,7 @@ endif()
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(ShoalDependencies)
 
+add_subdirectory(python)
 add_subdirectory(src)
 if(SHOAL_ENABLE_TESTS)
   enable_testing()

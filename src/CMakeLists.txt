@@ -4,7 +4,7 @@
 add_library(shoal_neighbours delaunay.cpp)
 target_link_libraries(shoal_neighbours PUBLIC Kokkos::kokkos PRIVATE CGAL::CGAL OpenMP::OpenMP_CXX)
 
-add_library(shoal_io trajectory.cpp ordered_file_driver.cpp atomic_file.cpp output_file.cpp)
+add_library(shoal_io trajectory.cpp ordered_file_driver.cpp atomic_file.cpp output_file.cpp xdmf.cpp)
 target_link_libraries(shoal_io PRIVATE HDF5::HDF5)
 
 # The options model (options/): one description of every command's options, and the one TOML
@@ -54,6 +54,11 @@ foreach(lib shoal_neighbours shoal_io shoal_core shoal_analysis shoal_study)
   endif()
 endforeach()
 
-add_executable(shoal main.cpp cli.cpp)
+add_executable(shoal main.cpp cli.cpp plot_command.cpp)
 target_link_libraries(shoal PRIVATE shoal_analysis shoal_study)
 set_target_properties(shoal PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+# shoal plot and shoal movie run this python3 on build/python/shoal (python/CMakeLists.txt).
+set_source_files_properties(plot_command.cpp PROPERTIES COMPILE_DEFINITIONS
+                            "SHOAL_PYTHON=\"${SHOAL_PYTHON}\";SHOAL_INSTALL_PYTHONDIR=\"../lib/shoal/python\"")
+add_dependencies(shoal shoal_python)
+install(TARGETS shoal RUNTIME DESTINATION bin)

@@ -8,6 +8,7 @@
 
 #include "shoal/analysis/analyze.hpp"
 #include "shoal/options/config.hpp"
+#include "shoal/plot_command.hpp"
 #include "shoal/run.hpp"
 #include "shoal/study/sweep.hpp"
 #include "shoal/version.hpp"
@@ -22,6 +23,9 @@ const Command commands[] = {
     {"analyze", "measure a trajectory: the paper's analyses, to HDF5 and JSON", analyze_command},
     {"sweep", "run a study: its runs and their analyses, resumably; on Slurm or under MPI",
      study::sweep_command},
+    {"plot", "the paper's figures from a run, its analysis or a study (Python)", plot_command},
+    {"movie", "the snapshot figure frame after frame, as an H.264 movie (ffmpeg)", movie_command},
+    {"xdmf", "(re)write RUN.xdmf beside a trajectory, for ParaView and VisIt", xdmf_command},
 };
 
 std::string top_help() {

@@ -14,6 +14,7 @@
 #include "shoal/output_file.hpp"
 #include "shoal/simulation.hpp"
 #include "shoal/trajectory.hpp"
+#include "shoal/xdmf.hpp"
 #include "shoal/version.hpp"
 
 namespace shoal {
@@ -233,9 +234,11 @@ int run_on(const ExecutionSpace& space, const RunOptions& o, Plan& plan) {
     }
     truncate_frames(plan.path, std::min(on_grid, plan.frames));
     if (plan.info.T != plan.T) set_end_time(plan.path, plan.T);
+    refresh_xdmf(plan.path);  // its frames as the trajectory's now
   } else {
     const double p0 = sim.polarization();
     create_trajectory(plan.path, plan.info, plan.initial, p0, o.overwrite);  // checkpoints frame 0
+    refresh_xdmf(plan.path);
     polarization_sum += p0;
     ++polarization_count;
   }
@@ -262,6 +265,7 @@ int run_on(const ExecutionSpace& space, const RunOptions& o, Plan& plan) {
         if (frame) {
           const double p = sim.polarization();
           append_frame(plan.path, state, p);
+          add_frame_to_xdmf(plan.path, frames, state.time, plan.info.N);
           ++frames;
           polarization_sum += p;
           ++polarization_count;

@@ -1,0 +1,26 @@
+# The Python package shoal (python/shoal: shoal.io, shoal.plot, shoal.movie), copied into
+# build/python at every build: `PYTHONPATH=build/python` imports it, and `build/shoal plot|movie`
+# finds it beside the executable. The core's compiled bindings will be built into the same
+# package folder, beside these modules.
+if(EXISTS /usr/bin/python3)
+  set(shoal_default_python /usr/bin/python3)  # Debian's, which sees python3-matplotlib & co.
+else()
+  find_package(Python3 REQUIRED COMPONENTS Interpreter)
+  set(shoal_default_python ${Python3_EXECUTABLE})
+endif()
+set(SHOAL_PYTHON ${shoal_default_python} CACHE FILEPATH
+    "the python3 that shoal plot and shoal movie run (needs numpy, h5py, matplotlib)")
+
+file(GLOB shoal_python_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shoal/*.py)
+set(shoal_python_outputs)
+foreach(source IN LISTS shoal_python_sources)
+  get_filename_component(name ${source} NAME)
+  set(output ${PROJECT_BINARY_DIR}/python/shoal/${name})
+  add_custom_command(OUTPUT ${output} COMMAND ${CMAKE_COMMAND} -E copy ${source} ${output}
+                     DEPENDS ${source} COMMENT "python/shoal/${name}")
+  list(APPEND shoal_python_outputs ${output})
+endforeach()
+add_custom_target(shoal_python ALL DEPENDS ${shoal_python_outputs})
+
+# Installed beside the executable's prefix: bin/shoal finds lib/shoal/python.
+install(FILES ${shoal_python_sources} DESTINATION lib/shoal/python/shoal)

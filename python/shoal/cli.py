@@ -1,0 +1,188 @@
+"""`shoal plot` and `shoal movie` (the C++ `shoal` runs `python3 -m shoal ...` on this package).
+
+Bad input (a missing or foreign file, an unknown kind, a time outside the run, an analysis a
+figure needs but lacks, an option the kind does not take) exits with status 2 and a message
+naming the problem, and writes nothing; outputs are written under a temporary name and renamed
+into place.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+
+KINDS = ("snapshot", "series", "clusters", "correlation", "turn", "study")
+FORMATS = ("png", "pdf", "svg")
+# The options each kind takes beyond --out, --size and --dpi.
+KIND_OPTIONS = {"snapshot": {"analysis", "time", "max_markers"}, "series": set(),
+                "clusters": {"labels"}, "correlation": {"times"}, "turn": set(),
+                "study": set()}
+
+
+class UsageError(Exception):
+    """Bad input: exit status 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # argparse's own errors: status 2, our prefix
+        raise UsageError(f"{self.prog}: {message}")
+
+
+def _size(text: str):
+    try:
+        w, h = (int(v) for v in text.lower().split("x"))
+        if w < 16 or h < 16 or w > 20000 or h > 20000:
+            raise ValueError
+        return w, h
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--size must be WIDTHxHEIGHT in pixels, 16 to 20000 "
+                                         f"(got '{text}')") from None
+
+
+def _positive_int(text: str):
+    try:
+        v = int(text)
+        if v < 1:
+            raise ValueError
+        return v
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a whole number >= 1 (got '{text}')") from None
+
+
+def _times(text: str):
+    try:
+        return [float(v) for v in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be times separated by commas (got '{text}')") \
+            from None
+
+
+def _stem(path: str) -> str:
+    for suffix in (".analysis.h5", ".h5", ".csv"):
+        if path.endswith(suffix):
+            return path[: -len(suffix)]
+    return path
+
+
+def plot_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="shoal plot", description="the paper's figures from shoal's files")
+    p.add_argument("kind", help="one of " + ", ".join(KINDS))
+    p.add_argument("files", nargs="+", metavar="FILE",
+                   help="snapshot: RUN.h5; series, correlation, turn: A.h5; clusters: A.h5...; "
+                        "study: SUMMARY.csv")
+    p.add_argument("--out", help="figure to write, .png, .pdf or .svg (default: beside the "
+                                 "first file, FILE.KIND.png)")
+    p.add_argument("--size", type=_size, help="WIDTHxHEIGHT in pixels (default: the kind's)")
+    p.add_argument("--dpi", type=_positive_int, default=100, help="pixels per inch (default 100)")
+    p.add_argument("--analysis", help="snapshot: the run's analysis (clusters, <v>)")
+    p.add_argument("--time", type=float, help="snapshot: the frame's time (default: the last)")
+    p.add_argument("--max-markers", type=_positive_int, default=20000,
+                   help="snapshot: beyond this many fish draw a density image (default 20000)")
+    p.add_argument("--times", type=_times, help="correlation: frames of C(r), t1,t2,...")
+    p.add_argument("--labels", help="clusters: legend entries, one per file, comma-separated")
+    return p
+
+
+def _atomic_save(write, out: str):
+    directory = os.path.dirname(os.path.abspath(out))
+    if not os.path.isdir(directory):
+        raise UsageError(f"cannot write '{out}': no directory '{directory}'")
+    temporary = os.path.join(directory, f".{os.path.basename(out)}.tmp{os.getpid()}")
+    try:
+        write(temporary)
+        os.replace(temporary, out)
+    finally:
+        if os.path.exists(temporary):
+            os.remove(temporary)
+
+
+def plot_main(argv) -> int:
+    args = plot_parser().parse_args(argv)
+    if args.kind not in KINDS:
+        raise UsageError(f"unknown kind '{args.kind}': one of {', '.join(KINDS)}")
+    defaults = vars(plot_parser().parse_args([args.kind, "x"]))
+    for name, value in vars(args).items():
+        if name in ("kind", "files", "out", "size", "dpi") or value == defaults[name]:
+            continue
+        if name not in KIND_OPTIONS[args.kind]:
+            raise UsageError(f"--{name.replace('_', '-')} does not apply to '{args.kind}'")
+    if args.kind != "clusters" and len(args.files) != 1:
+        raise UsageError(f"'{args.kind}' takes one file (got {len(args.files)})")
+    out = args.out or f"{_stem(args.files[0])}.{args.kind}.png"
+    fmt = os.path.splitext(out)[1].lstrip(".").lower()
+    if fmt not in FORMATS:
+        raise UsageError(f"--out '{out}': the format must be .png, .pdf or .svg")
+    labels = args.labels.split(",") if args.labels else None
+    if labels and len(labels) != len(args.files):
+        raise UsageError(f"--labels gives {len(labels)} entries for {len(args.files)} files")
+
+    from . import plot  # matplotlib only once the arguments are good
+
+    draw = getattr(plot, args.kind)
+    if args.kind == "snapshot":
+        figure = draw(args.files[0], analysis=args.analysis, time=args.time,
+                      max_markers=args.max_markers).figure
+    elif args.kind == "clusters":
+        figure = draw(args.files, labels=labels)
+    elif args.kind == "correlation":
+        figure = draw(args.files[0], times=args.times)
+    else:
+        figure = draw(args.files[0])
+    if args.size:
+        figure.set_size_inches(args.size[0] / args.dpi, args.size[1] / args.dpi)
+    _atomic_save(lambda path: figure.savefig(path, format=fmt, dpi=args.dpi), out)
+    print(f"shoal: wrote '{out}'", file=sys.stderr)
+    return 0
+
+
+def movie_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="shoal movie", description="the snapshot figure, frame after frame, as an "
+                                                 "H.264 movie (ffmpeg)")
+    p.add_argument("run", metavar="RUN.h5")
+    p.add_argument("--analysis", help="the run's analysis: clusters and <v> (the movie then "
+                                      "shows the analysed frames)")
+    p.add_argument("--from", dest="t0", type=float, help="first time (default: the first frame)")
+    p.add_argument("--to", dest="t1", type=float, help="last time (default: the last frame)")
+    p.add_argument("--every", type=_positive_int, default=1, help="every K-th frame (default 1)")
+    p.add_argument("--fps", type=_positive_int, default=30, help="frames per second (default 30)")
+    p.add_argument("--out", help="movie to write, .mp4 (default: RUN.mp4)")
+    p.add_argument("--size", type=_size, default=(960, 960),
+                   help="WIDTHxHEIGHT in pixels, even (default 960x960)")
+    p.add_argument("--jobs", type=_positive_int, default=os.cpu_count() or 1,
+                   help="frames rendered at once (default: the cores)")
+    p.add_argument("--max-markers", type=_positive_int, default=20000,
+                   help="beyond this many fish draw a density image (default 20000)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    return p
+
+
+def movie_main(argv) -> int:
+    args = movie_parser().parse_args(argv)
+    out = args.out or f"{_stem(args.run)}.mp4"
+    if os.path.splitext(out)[1].lower() != ".mp4":
+        raise UsageError(f"--out '{out}': the movie must be .mp4")
+    if args.size[0] % 2 or args.size[1] % 2:
+        raise UsageError(f"--size {args.size[0]}x{args.size[1]}: H.264 in yuv420p needs even sizes")
+    from . import movie
+
+    movie.make(args.run, out, analysis=args.analysis, t0=args.t0, t1=args.t1, every=args.every,
+               fps=args.fps, size=args.size, jobs=args.jobs, max_markers=args.max_markers,
+               progress=not args.quiet, save=_atomic_save)
+    return 0
+
+
+def main(argv=None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    from .io import ShoalFileError
+
+    try:
+        if argv[:1] == ["plot"]:
+            return plot_main(argv[1:])
+        if argv[:1] == ["movie"]:
+            return movie_main(argv[1:])
+        raise UsageError("usage: python3 -m shoal plot|movie ... (see shoal plot --help)")
+    except (UsageError, ShoalFileError) as e:
+        print(f"shoal: error: {e}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return 130

@@ -1,0 +1,282 @@
+"""Read shoal's files into numpy arrays, read-only: a trajectory (``shoal run``), an analysis
+file (``shoal analyze``) and a study's summary (``shoal sweep``). The layouts are the README's.
+
+Every reader checks the file's ``format`` attribute and raises :class:`ShoalFileError`, whose
+message names the file and the problem, on a missing, foreign or malformed file.
+"""
+from __future__ import annotations
+
+import csv
+import math
+import os
+from dataclasses import dataclass, field
+
+import h5py
+import numpy as np
+
+TRAJECTORY_FORMAT = "shoal-trajectory"
+ANALYSIS_FORMAT = "shoal-analysis"
+
+
+class ShoalFileError(ValueError):
+    """A file that is missing, not of the expected kind, or malformed."""
+
+
+def _value(v):
+    """An HDF5 attribute as a plain Python value (h5py gives bytes or str for strings)."""
+    if isinstance(v, bytes):
+        return v.decode("utf-8", "replace")
+    if isinstance(v, np.ndarray):
+        if v.dtype.kind in "SO":
+            return [_value(x) for x in v.tolist()]
+        return v
+    if isinstance(v, np.generic):
+        return v.item()
+    return v
+
+
+def _open(path: str, expected_format: str) -> h5py.File:
+    if not os.path.exists(path):
+        raise ShoalFileError(f"'{path}' does not exist")
+    try:
+        f = h5py.File(path, "r")
+    except OSError:
+        raise ShoalFileError(f"'{path}' is not an HDF5 file") from None
+    kind = _value(f.attrs.get("format", ""))
+    if kind != expected_format:
+        f.close()
+        found = f"format '{kind}'" if kind else "no format attribute"
+        raise ShoalFileError(f"'{path}' is not a {expected_format} file ({found})")
+    return f
+
+
+def _attrs(obj) -> dict:
+    return {k: _value(v) for k, v in obj.attrs.items()}
+
+
+def _row_stored(dataset: h5py.Dataset, row: int) -> bool:
+    """Whether the chunks holding `row` are in the chunk index (a killed append may leave a last
+    row out of it: such a frame is not complete). Mirrors src/trajectory.cpp's row_stored."""
+    chunks = dataset.chunks
+    if chunks is None:
+        return True
+    offset = [row - row % chunks[0]] + [0] * (dataset.ndim - 1)
+    columns = range(0, dataset.shape[1], chunks[1]) if dataset.ndim == 2 else [0]
+    for column in columns:
+        if dataset.ndim == 2:
+            offset[1] = column
+        info = dataset.id.get_chunk_info_by_coord(tuple(offset))
+        if info.byte_offset is None:
+            return False
+    return True
+
+
+@dataclass(frozen=True)
+class Frame:
+    """One state of the school: positions and headings (N each), and what an analysis adds.
+
+    ``labels``: the HDBSCAN cluster of each fish (-1: noise); ``velocity``: the school's mean
+    velocity <v> = mean of p + U; ``clusters``: per cluster (one row each) its ``label``,
+    ``size``, ``speed`` and ``heading`` (the angle of its mean velocity)."""
+
+    x: np.ndarray
+    y: np.ndarray
+    theta: np.ndarray
+    time: float = math.nan
+    labels: np.ndarray | None = None
+    velocity: tuple[float, float] | None = None
+    clusters: dict | None = None
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """A trajectory's root attributes and per-frame series; frames are read on demand."""
+
+    path: str
+    attrs: dict
+    step: np.ndarray
+    time: np.ndarray
+    polarization: np.ndarray
+
+    @property
+    def N(self) -> int:
+        return int(self.attrs["N"])
+
+    @property
+    def frame_count(self) -> int:
+        return len(self.time)
+
+    def index_at(self, t: float) -> int:
+        """The frame at time t (the nearest, within half a frame spacing)."""
+        return _index_at(self.time, t, self.path, "frames")
+
+    def frame(self, index: int) -> Frame:
+        if not 0 <= index < self.frame_count:
+            raise ShoalFileError(f"'{self.path}' has no frame {index} (it has {self.frame_count})")
+        with h5py.File(self.path, "r") as f:
+            return Frame(x=f["frames/x"][index], y=f["frames/y"][index],
+                         theta=f["frames/theta"][index], time=float(self.time[index]))
+
+
+def _index_at(times: np.ndarray, t: float, path: str, what: str) -> int:
+    if len(times) == 0:
+        raise ShoalFileError(f"'{path}' has no {what}")
+    spacing = np.min(np.diff(times)) if len(times) > 1 else 0.0
+    i = int(np.argmin(np.abs(times - t)))
+    if not math.isfinite(t) or abs(times[i] - t) > 0.5 * spacing + 1e-9 * max(1.0, abs(t)):
+        raise ShoalFileError(f"time {t:g} is not a time of the {what} of '{path}' "
+                             f"(they run from {times[0]:g} to {times[-1]:g}, every {spacing:g})")
+    return i
+
+
+def read_trajectory(path: str) -> Trajectory:
+    """The root attributes, /frames/step, /frames/time and /frames/polarization of the complete
+    frames of a shoal trajectory (a killed run's incomplete last frame is left out)."""
+    with _open(path, TRAJECTORY_FORMAT) as f:
+        try:
+            names = ["step", "time", "x", "y", "theta", "polarization"]
+            sets = [f["frames/" + n] for n in names]
+            count = min(s.shape[0] for s in sets)
+            while count > 0 and not all(_row_stored(s, count - 1) for s in sets):
+                count -= 1
+            return Trajectory(path=path, attrs=_attrs(f), step=sets[0][:count],
+                              time=sets[1][:count], polarization=sets[5][:count])
+        except KeyError as e:
+            raise ShoalFileError(f"'{path}' lacks a dataset of /frames ({e})") from None
+
+
+@dataclass(frozen=True)
+class Analysis:
+    """An analysis file: its root attributes (every option and summary value) and datasets.
+
+    ``series``: name -> array over the analysed frames (``/series/...``); ``table``: name ->
+    array over the cluster table's rows (``/clusters/table/...``); ``correlation`` (``r``,
+    ``velocity``, ``speed``) and ``turn`` are None where the analysis skipped them."""
+
+    path: str
+    attrs: dict
+    index: np.ndarray
+    step: np.ndarray
+    time: np.ndarray
+    series: dict
+    offsets: np.ndarray | None = None
+    table: dict | None = None
+    count_distribution: np.ndarray | None = None
+    size_distribution: np.ndarray | None = None
+    correlation: dict | None = None
+    turn: dict | None = None
+    run_attrs: dict = field(default_factory=dict)
+
+    @property
+    def N(self) -> int:
+        return int(self.attrs["N"])
+
+    @property
+    def has_clusters(self) -> bool:
+        return self.table is not None
+
+    def frame_at(self, t: float) -> int:
+        """The analysed frame at time t."""
+        return _index_at(self.time, t, self.path, "analysed frames")
+
+    def labels(self, k: int) -> np.ndarray:
+        """The cluster labels of analysed frame k (N, -1 for noise)."""
+        with h5py.File(self.path, "r") as f:
+            return f["clusters/labels"][k]
+
+    def clusters_of(self, k: int) -> dict:
+        """The cluster table's rows of analysed frame k."""
+        rows = slice(int(self.offsets[k]), int(self.offsets[k + 1]))
+        return {name: column[rows] for name, column in self.table.items()}
+
+    def run_parameter(self, name: str):
+        """A parameter of the analysed run (from the analysis or, failing that, its trajectory)."""
+        return self.attrs.get(name, self.run_attrs.get(name))
+
+
+def _group(f: h5py.File, name: str) -> dict | None:
+    if name not in f:
+        return None
+    return {k: v[()] for k, v in f[name].items() if isinstance(v, h5py.Dataset)}
+
+
+def read_analysis(path: str) -> Analysis:
+    """Everything of an analysis file but the per-fish cluster labels (read per frame with
+    Analysis.labels). The analysed run's attributes are read too where its trajectory (the
+    ``source`` attribute, beside the analysis file) is there."""
+    with _open(path, ANALYSIS_FORMAT) as f:
+        try:
+            attrs = _attrs(f)
+            series = _group(f, "series")
+            if series is None:
+                raise KeyError("/series")
+            clusters = "clusters/table" in f
+            correlation = _group(f, "correlation")
+            analysis = dict(
+                path=path, attrs=attrs, index=f["frames/index"][()], step=f["frames/step"][()],
+                time=f["frames/time"][()], series=series, correlation=correlation,
+                turn=_group(f, "turn"))
+            if clusters:
+                analysis.update(offsets=f["clusters/offsets"][()], table=_group(f, "clusters/table"),
+                                count_distribution=f["clusters/count_distribution"][()],
+                                size_distribution=f["clusters/size_distribution"][()])
+        except KeyError as e:
+            raise ShoalFileError(f"'{path}' lacks {e}") from None
+    source = attrs.get("source")
+    if isinstance(source, str) and source:
+        run = source if os.path.isabs(source) else os.path.join(os.path.dirname(path), source)
+        try:
+            with _open(run, TRAJECTORY_FORMAT) as f:
+                analysis["run_attrs"] = _attrs(f)
+        except ShoalFileError:
+            pass  # the caption then names fewer parameters
+    return Analysis(**analysis)
+
+
+def analysis_frame(trajectory: Trajectory, analysis: Analysis | None, index: int) -> Frame:
+    """Trajectory frame `index` with, where the analysis covers it, its clusters and <v>."""
+    frame = trajectory.frame(index)
+    if analysis is None:
+        return frame
+    hits = np.nonzero(analysis.index == index)[0]
+    if len(hits) == 0:
+        return frame
+    k = int(hits[0])
+    s = analysis.series
+    return Frame(x=frame.x, y=frame.y, theta=frame.theta, time=frame.time,
+                 labels=analysis.labels(k) if analysis.has_clusters else None,
+                 velocity=(float(s["mean_velocity_x"][k]), float(s["mean_velocity_y"][k])),
+                 clusters=analysis.clusters_of(k) if analysis.has_clusters else None)
+
+
+def check_pair(trajectory: Trajectory, analysis: Analysis) -> None:
+    """Raises ShoalFileError where the analysis is not of this trajectory."""
+    if analysis.N != trajectory.N:
+        raise ShoalFileError(f"'{analysis.path}' analyses {analysis.N} fish, "
+                             f"'{trajectory.path}' has {trajectory.N}")
+    if len(analysis.index) and (analysis.index.max() >= trajectory.frame_count or
+                                not np.allclose(trajectory.time[analysis.index], analysis.time)):
+        raise ShoalFileError(f"'{analysis.path}' analyses frames that '{trajectory.path}' "
+                             f"does not have at those times: not its analysis")
+
+
+def read_study(path: str) -> dict:
+    """A study's summary.csv: column -> array (float where every value is a number or empty,
+    else str). Needs the columns ``run`` and ``status``."""
+    if not os.path.exists(path):
+        raise ShoalFileError(f"'{path}' does not exist")
+    try:
+        with open(path, newline="", encoding="utf-8") as f:
+            rows = list(csv.DictReader(f))
+    except (UnicodeDecodeError, csv.Error) as e:
+        raise ShoalFileError(f"'{path}' is not a CSV file ({e})") from None
+    if not rows or "run" not in rows[0] or "status" not in rows[0]:
+        raise ShoalFileError(f"'{path}' is not a study summary (no rows with columns run, status)")
+    table = {}
+    for name in rows[0]:
+        values = [r[name] if r[name] is not None else "" for r in rows]
+        try:
+            table[name] = np.array([float(v) if v.strip() else math.nan for v in values])
+        except ValueError:
+            table[name] = np.array(values)
+    return table

@@ -1,0 +1,187 @@
+"""Movies: the snapshot figure frame after frame, rendered in parallel and encoded by ffmpeg.
+
+Each worker process opens the files once and keeps one Figure, whose School it redraws for every
+frame it is handed (no figure is rebuilt); the frames come back in order as raw RGB and go down a
+pipe into ``ffmpeg`` (H.264, yuv420p: plays in any browser). The view follows the school's centre
+with one half-width for the whole movie (the largest the frames need), so that scale is constant.
+"""
+from __future__ import annotations
+
+import multiprocessing
+import os
+import shutil
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+from . import io
+
+FFMPEG = "ffmpeg"
+
+
+def frames_of(trajectory: io.Trajectory, analysis: io.Analysis | None, t0, t1, every):
+    """The trajectory frame indices of the movie: every K-th frame with t0 <= t <= t1 (of the
+    analysed frames, where an analysis is given)."""
+    indices = analysis.index if analysis is not None else np.arange(trajectory.frame_count)
+    times = trajectory.time[indices]
+    first = times[0] if t0 is None else t0
+    last = times[-1] if t1 is None else t1
+    what = "analysed frames" if analysis is not None else "frames"
+    source = analysis.path if analysis is not None else trajectory.path
+    if t0 is not None and not times[0] - 1e-9 <= t0 <= times[-1] + 1e-9:
+        raise io.ShoalFileError(f"--from {t0:g} is outside the {what} of '{source}' "
+                                f"({times[0]:g} to {times[-1]:g})")
+    if t1 is not None and not times[0] - 1e-9 <= t1 <= times[-1] + 1e-9:
+        raise io.ShoalFileError(f"--to {t1:g} is outside the {what} of '{source}' "
+                                f"({times[0]:g} to {times[-1]:g})")
+    if last < first:
+        raise io.ShoalFileError(f"--from {first:g} is after --to {last:g}")
+    chosen = indices[(times >= first - 1e-9) & (times <= last + 1e-9)][::every]
+    return [int(i) for i in chosen]
+
+
+def half_width(trajectory: io.Trajectory, indices, margin=0.06) -> float:
+    """The largest half-width the frames need about their centres (read in blocks of frames)."""
+    import h5py
+
+    half = 1.0
+    with h5py.File(trajectory.path, "r") as f:
+        x, y = f["frames/x"], f["frames/y"]
+        block = max(1, int(2e7 // max(trajectory.N, 1)))
+        for start in range(0, len(indices), block):
+            rows = indices[start:start + block]
+            xs, ys = x[rows], y[rows]
+            dx = np.abs(xs - xs.mean(axis=1, keepdims=True)).max()
+            dy = np.abs(ys - ys.mean(axis=1, keepdims=True)).max()
+            half = max(half, float(dx), float(dy))
+    return half * (1 + margin)
+
+
+class _Renderer:
+    """One worker's files and Figure."""
+
+    def __init__(self, run, analysis, size, half, max_markers):
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+        from . import plot
+
+        self.trajectory = io.read_trajectory(run)
+        self.analysis = io.read_analysis(analysis) if analysis else None
+        dpi = 100
+        self.figure = plot._new_figure(size[0] / dpi, size[1] / dpi)
+        self.figure.set_dpi(dpi)
+        self.canvas = FigureCanvasAgg(self.figure)
+        self.ax = self.figure.add_subplot()
+        self.school = plot.School(self.ax, max_markers=max_markers, arrow_scale=0.3 * half)
+        self.half = half
+        self.figure.text(0.005, 0.005, plot.caption(self.trajectory.attrs), fontsize="x-small",
+                         color="0.3")
+        self.size = size
+
+    def render(self, index: int) -> bytes:
+        frame = io.analysis_frame(self.trajectory, self.analysis, index)
+        cx, cy = float(np.mean(frame.x)), float(np.mean(frame.y))
+        self.school.draw(frame, view=(cx, cy, self.half, self.half))
+        self.canvas.draw()
+        rgba = np.asarray(self.canvas.buffer_rgba())
+        if rgba.shape[:2] != (self.size[1], self.size[0]):
+            raise RuntimeError(f"rendered {rgba.shape[1]}x{rgba.shape[0]}, not {self.size}")
+        return rgba[:, :, :3].tobytes()
+
+
+_worker: _Renderer | None = None
+
+
+def _start_worker(*args):
+    global _worker
+    _worker = _Renderer(*args)
+
+
+def _render(index: int) -> bytes:
+    return _worker.render(index)
+
+
+class Progress:
+    """A progress bar with the rate and an ETA on stderr (one line at the end when not a tty)."""
+
+    def __init__(self, total: int, enabled: bool):
+        self.total, self.enabled = total, enabled
+        self.tty = enabled and sys.stderr.isatty()
+        self.start = time.monotonic()
+        self.shown = 0.0
+
+    def update(self, done: int):
+        now = time.monotonic()
+        if not self.tty or (now - self.shown < 0.2 and done < self.total):
+            return
+        self.shown = now
+        rate = done / max(now - self.start, 1e-9)
+        eta = (self.total - done) / rate if rate > 0 else float("inf")
+        bar = "#" * int(30 * done / self.total)
+        sys.stderr.write(f"\rshoal movie [{bar:<30}] {done}/{self.total} frames, "
+                         f"{rate:.1f} frames/s, ETA {eta:.0f} s ")
+        sys.stderr.flush()
+
+    def finish(self, out: str):
+        seconds = time.monotonic() - self.start
+        if self.tty:
+            sys.stderr.write("\n")
+        if self.enabled:
+            print(f"shoal: {self.total} frames in {seconds:.1f} s "
+                  f"({self.total / max(seconds, 1e-9):.2f} frames/s); wrote '{out}'",
+                  file=sys.stderr)
+        return seconds
+
+
+def _encoder(path: str, size, fps: int):
+    if shutil.which(FFMPEG) is None:
+        raise RuntimeError("shoal movie needs ffmpeg (Debian's ffmpeg package; scripts/setup.sh "
+                           "installs it)")
+    command = [FFMPEG, "-nostdin", "-loglevel", "error", "-y", "-f", "rawvideo",
+               "-pix_fmt", "rgb24", "-s", f"{size[0]}x{size[1]}", "-r", str(fps), "-i", "-",
+               "-c:v", "libx264", "-preset", "veryfast", "-crf", "20", "-pix_fmt", "yuv420p",
+               "-movflags", "+faststart", "-f", "mp4", path]
+    return subprocess.Popen(command, stdin=subprocess.PIPE)
+
+
+def make(run: str, out: str, *, analysis: str | None = None, t0=None, t1=None, every: int = 1,
+         fps: int = 30, size=(960, 960), jobs: int | None = None, max_markers: int = 20000,
+         progress: bool = True, save=None) -> dict:
+    """Writes the movie of a run to out (an .mp4). Returns frames, seconds and frames_per_second
+    (the rendering and encoding together). save(write, out) writes through a temporary name (the
+    CLI's); without it the movie is written to out directly."""
+    trajectory = io.read_trajectory(run)
+    a = io.read_analysis(analysis) if analysis else None
+    if a is not None:
+        io.check_pair(trajectory, a)
+    if trajectory.frame_count == 0:
+        raise io.ShoalFileError(f"'{run}' has no complete frame")
+    indices = frames_of(trajectory, a, t0, t1, every)
+    half = half_width(trajectory, indices)
+    jobs = max(1, min(jobs or os.cpu_count() or 1, len(indices)))
+    bar = Progress(len(indices), progress)
+    result = {}
+
+    def write(path):
+        encoder = _encoder(path, size, fps)
+        context = multiprocessing.get_context("fork")
+        try:
+            with context.Pool(jobs, _start_worker, (run, analysis, size, half, max_markers)) as pool:
+                for done, rgb in enumerate(pool.imap(_render, indices, chunksize=1), start=1):
+                    encoder.stdin.write(rgb)
+                    bar.update(done)
+            encoder.stdin.close()
+            if encoder.wait() != 0:
+                raise RuntimeError(f"ffmpeg failed (exit status {encoder.returncode})")
+        finally:
+            if encoder.poll() is None:
+                encoder.kill()
+                encoder.wait()
+        seconds = bar.finish(out)
+        result.update(frames=len(indices), seconds=seconds,
+                      frames_per_second=len(indices) / max(seconds, 1e-9))
+
+    (save or (lambda w, o: w(o)))(write, out)
+    return result

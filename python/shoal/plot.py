@@ -1,0 +1,523 @@
+"""The paper's figures, one function per figure.
+
+Each function takes shoal's data (the objects of :mod:`shoal.io`, or a file name) and keyword-only
+options, draws into the Axes it is given (``ax=``, or ``axes=`` for a figure of several panels)
+or into a new figure, passes ``**kwargs`` on to the matplotlib call that draws the data, and
+returns the Axes (the Figure for several panels). None of them shows or saves: compose, restyle
+and save as you like (``shoal plot`` saves them).
+
+Units are the model's (``docs/MODEL.md``): swimming speed U = 1 and attraction intensity 1 set the
+units of length and time. Every figure names the run's parameters in a caption line.
+"""
+from __future__ import annotations
+
+import math
+
+import matplotlib
+import numpy as np
+from matplotlib.collections import PolyCollection
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from matplotlib.transforms import Affine2D
+
+from . import io
+
+LENGTH = "(model units)"
+TIME = "t (model units)"
+NOISE_COLOR = "#b4b4b4"   # noise fish (HDBSCAN label -1)
+PLAIN_COLOR = "#3b3b3b"   # fish of a frame without clusters
+SCHOOL_ARROW = "tab:blue"
+CLUSTER_ARROW = "tab:green"
+# Cycled over the clusters of a frame: tab10 less its blue, green and grey (the arrows, noise).
+CLUSTER_COLORS = [c for i, c in enumerate(matplotlib.colormaps["tab10"].colors) if i not in (0, 2, 7)]
+
+
+def _new_figure(width=6.4, height=4.8) -> Figure:
+    # Not pyplot: a Figure of its own needs no GUI backend and is never shown by accident.
+    return Figure(figsize=(width, height), layout="constrained")
+
+
+def _new_axes(ax):
+    return ax if ax is not None else _new_figure(6.4, 6.4).add_subplot()
+
+
+def _new_panels(axes, rows, cols, width, height, **subplot_kw):
+    if axes is not None:
+        axes = np.asarray(axes, dtype=object).reshape(-1)
+        if len(axes) != rows * cols:
+            raise ValueError(f"axes: {rows * cols} Axes needed, {len(axes)} given")
+        return axes[0].figure, list(axes)
+    fig = _new_figure(width, height)
+    return fig, list(np.asarray(fig.subplots(rows, cols, **subplot_kw)).reshape(-1))
+
+
+def caption(attrs: dict) -> str:
+    """The run's parameters, as a caption line."""
+    parts = []
+    for key, name in (("N", "N"), ("I_a", "I_a"), ("I_n", "I_n"), ("I_f", "I_f"),
+                      ("gamma", "γ"), ("dt", "dt"), ("seed", "seed")):
+        if attrs.get(key) is not None:
+            parts.append(f"{name} = {attrs[key]:g}" if key != "seed" else f"seed {attrs[key]}")
+    return ", ".join(parts) + ("; " if parts else "") + "model units: U = 1, attraction 1"
+
+
+def _caption_of(analysis: io.Analysis) -> str:
+    attrs = dict(analysis.run_attrs)
+    attrs.update({k: analysis.attrs[k] for k in ("N",) if k in analysis.attrs})
+    source = analysis.attrs.get("source")
+    return (f"{source}: " if source else "") + caption(attrs)
+
+
+def _signed(v: float) -> str:
+    return f"{'+' if v >= 0 else '−'} {abs(v):.3g}"
+
+
+def _analysis(source) -> io.Analysis:
+    return source if isinstance(source, io.Analysis) else io.read_analysis(str(source))
+
+
+def _trajectory(source) -> io.Trajectory:
+    return source if isinstance(source, io.Trajectory) else io.read_trajectory(str(source))
+
+
+# --- snapshot ------------------------------------------------------------------------------------
+
+def cluster_colors(labels: np.ndarray) -> np.ndarray:
+    """RGB per fish: noise grey, the clusters in tab10's colours by order of label."""
+    rgb = np.empty((len(labels), 3))
+    rgb[:] = matplotlib.colors.to_rgb(NOISE_COLOR)
+    clusters = np.unique(labels[labels >= 0])
+    palette = np.array(CLUSTER_COLORS)
+    rank = np.searchsorted(clusters, labels[labels >= 0])
+    rgb[labels >= 0] = palette[rank % len(palette)]
+    return rgb
+
+
+def view_of(x: np.ndarray, y: np.ndarray, margin: float = 0.06):
+    """Centre and half-widths (x, y) of the bounding box of the fish, with a margin."""
+    x0, x1, y0, y1 = float(np.min(x)), float(np.max(x)), float(np.min(y)), float(np.max(y))
+    half = max(x1 - x0, y1 - y0, 2.0) * margin / 2
+    return (x0 + x1) / 2, (y0 + y1) / 2, (x1 - x0) / 2 + half, (y1 - y0) / 2 + half
+
+
+def typical_spacing(x: np.ndarray, y: np.ndarray, view) -> float:
+    """The fish's mean spacing, from the area they occupy: the cells of a 64 x 64 grid over the
+    view that hold a fish (clusters are denser than their bounding box)."""
+    cx, cy, hx, hy = view
+    cells = 64
+    ix = np.clip(((x - cx + hx) / (2 * hx) * cells).astype(int), 0, cells - 1)
+    iy = np.clip(((y - cy + hy) / (2 * hy) * cells).astype(int), 0, cells - 1)
+    occupied = len(np.unique(iy * cells + ix))
+    return math.sqrt(occupied * (2 * hx / cells) * (2 * hy / cells) / len(x))
+
+
+class School:
+    """The fish of one frame in an Axes, redrawable frame after frame (the movie does so).
+
+    Up to ``max_markers`` fish each is a triangle pointing along its heading, of a size in points
+    that follows the fish per unit of the view; beyond that the fish become a density image, one
+    texel per pixel of the Axes, coloured by the cluster of a fish in it and more opaque where
+    more fish are (a million triangles would be one blot, and slow)."""
+
+    def __init__(self, ax, *, max_markers: int = 20000, marker_size: float | None = None,
+                 arrow_scale: float | None = None, **kwargs):
+        self.ax, self.max_markers, self.marker_size = ax, max_markers, marker_size
+        self.arrow_scale, self.kwargs = arrow_scale, kwargs
+        self.fish = self.image = self.school_arrow = self.cluster_arrows = None
+        self.key = None
+        ax.set_xlabel("x " + LENGTH)
+        ax.set_ylabel("y " + LENGTH)
+
+    def _triangles(self, theta: np.ndarray, size_pt: float) -> np.ndarray:
+        # A triangle along +x, in points (scaled to pixels by the collection's transform).
+        base = np.array([[1.0, 0.0], [-0.5, 0.38], [-0.5, -0.38]]) * (size_pt / 1.5)
+        c, s = np.cos(theta)[:, None], np.sin(theta)[:, None]
+        return np.stack([c * base[:, 0] - s * base[:, 1], s * base[:, 0] + c * base[:, 1]], axis=-1)
+
+    def _axes_pixels(self):
+        fig = self.ax.figure
+        w, h = fig.get_size_inches() * fig.dpi
+        pos = self.ax.get_position()
+        return max(int(w * pos.width), 16), max(int(h * pos.height), 16)
+
+    def draw(self, frame: io.Frame, view=None):
+        ax, n = self.ax, len(frame.x)
+        view = view if view is not None else view_of(frame.x, frame.y)
+        cx, cy, hx, hy = view
+        # Equal aspect: the Axes' box shrinks along the shorter side of the view.
+        ax.set_aspect("equal", adjustable="box")
+        ax.set_xlim(cx - hx, cx + hx)
+        ax.set_ylim(cy - hy, cy + hy)
+        half = max(hx, hy)
+        rgb = (cluster_colors(frame.labels) if frame.labels is not None
+               else np.tile(matplotlib.colors.to_rgb(PLAIN_COLOR), (n, 1)))
+        if n <= self.max_markers:
+            self._draw_markers(frame, rgb, view)
+        else:
+            self._draw_density(frame, rgb, (cx - hx, cx + hx, cy - hy, cy + hy))
+        self._draw_arrows(frame, half)
+        p = float(np.hypot(np.mean(np.cos(frame.theta)), np.mean(np.sin(frame.theta))))
+        title = f"t = {frame.time:g}, P = {p:.3f}" if math.isfinite(frame.time) else f"P = {p:.3f}"
+        if frame.labels is not None:
+            title += f", {len(np.unique(frame.labels[frame.labels >= 0]))} clusters"
+        ax.set_title(title, pad=24)
+
+    def _draw_markers(self, frame, rgb, view):
+        ax = self.ax
+        size = self.marker_size
+        if size is None:  # 1.5 spacings of the fish, in points, within 1.5 and 12 points
+            points_per_unit = self._axes_pixels()[0] * 72.0 / ax.figure.dpi / (2 * max(view[2:]))
+            spacing = typical_spacing(frame.x, frame.y, view) * points_per_unit
+            size = float(np.clip(1.5 * spacing, 1.5, 12.0))
+        verts = self._triangles(frame.theta, size)
+        offsets = np.column_stack([frame.x, frame.y])
+        if self.fish is None:
+            options = dict(linewidths=0, zorder=2)
+            options.update(self.kwargs)
+            self.fish = PolyCollection(verts, offsets=offsets, offset_transform=ax.transData,
+                                       facecolors=rgb, **options)
+            self.fish.set_transform(Affine2D().scale(ax.figure.dpi / 72.0))
+            ax.add_collection(self.fish)
+        else:
+            self.fish.set_verts(verts)
+            self.fish.set_offsets(offsets)
+            self.fish.set_facecolor(rgb)
+
+    def _draw_density(self, frame, rgb, extent):
+        w, h = self._axes_pixels()
+        x0, x1, y0, y1 = extent
+        ix = np.floor((frame.x - x0) / (x1 - x0) * w).astype(np.int64)
+        iy = np.floor((frame.y - y0) / (y1 - y0) * h).astype(np.int64)
+        inside = (ix >= 0) & (ix < w) & (iy >= 0) & (iy < h)
+        cell = iy[inside] * w + ix[inside]
+        count = np.bincount(cell, minlength=w * h).astype(float)
+        image = np.zeros((w * h, 4))
+        image[cell, :3] = rgb[inside]  # the colour of one fish of the pixel (the last written)
+        full = np.percentile(count[count > 0], 95) if np.any(count > 0) else 1.0
+        image[:, 3] = np.where(count > 0, np.clip(0.25 + 0.75 * count / full, 0, 1), 0)
+        image = image.reshape(h, w, 4)
+        if self.image is None:
+            options = dict(interpolation="nearest", zorder=2)
+            options.update(self.kwargs)
+            self.image = self.ax.imshow(image, extent=extent, origin="lower", **options)
+        else:
+            self.image.set_data(image)
+            self.image.set_extent(extent)
+
+    def _draw_arrows(self, frame, half):
+        ax = self.ax
+        # To scale: every arrow is its velocity times the same length per unit speed.
+        scale = self.arrow_scale if self.arrow_scale is not None else 0.15 * half
+        cx, cy = float(np.mean(frame.x)), float(np.mean(frame.y))
+        if frame.velocity is not None:
+            v = frame.velocity
+        else:  # no analysis, so no flow: the mean heading <p>
+            v = (float(np.mean(np.cos(frame.theta))), float(np.mean(np.sin(frame.theta))))
+        quiver = dict(angles="xy", scale_units="xy", scale=1.0 / scale, width=0.007, zorder=4,
+                      edgecolor="white", linewidth=0.6)
+        if self.school_arrow is None:
+            self.school_arrow = ax.quiver([cx], [cy], [v[0]], [v[1]], color=SCHOOL_ARROW,
+                                          **quiver)
+            self.key = ax.quiverkey(self.school_arrow, 0.9, 1.035, 1.0, "speed 1",
+                                    labelpos="W", coordinates="axes", fontproperties={"size": 8})
+        else:
+            self.school_arrow.set_offsets([[cx, cy]])
+            self.school_arrow.set_UVC([v[0]], [v[1]])
+        if self.cluster_arrows is not None:
+            self.cluster_arrows.remove()
+            self.cluster_arrows = None
+        legend = [Line2D([], [], color=SCHOOL_ARROW, lw=2,
+                         label="school ⟨v⟩" if frame.velocity is not None
+                         else "school ⟨p⟩ (no analysis)")]
+        c = frame.clusters
+        if c is not None and frame.labels is not None and len(c["label"]):
+            centres = np.array([[np.mean(frame.x[frame.labels == k]),
+                                 np.mean(frame.y[frame.labels == k])] for k in c["label"]])
+            u = c["speed"] * np.cos(c["heading"])
+            w = c["speed"] * np.sin(c["heading"])
+            self.cluster_arrows = ax.quiver(centres[:, 0], centres[:, 1], u, w,
+                                            color=CLUSTER_ARROW, **quiver)
+            legend.append(Line2D([], [], color=CLUSTER_ARROW, lw=2, label="cluster ⟨v⟩"))
+            legend.append(Line2D([], [], color=NOISE_COLOR, marker="^", ls="", label="noise"))
+        # Above the Axes (beside the key), where it hides no fish.
+        ax.legend(handles=legend, loc="lower left", bbox_to_anchor=(0, 1.0), ncol=3,
+                  fontsize="small", frameon=False, borderaxespad=0.2)
+
+
+def _frame_of(source, analysis, time):
+    """(Frame, caption) from a Frame, a Trajectory or a file name, and an optional analysis."""
+    if isinstance(source, io.Frame):
+        return source, None
+    trajectory = _trajectory(source)
+    if analysis is not None:
+        analysis = _analysis(analysis)
+        io.check_pair(trajectory, analysis)
+    if time is None:
+        index = int(analysis.index[-1]) if analysis is not None else trajectory.frame_count - 1
+        if index < 0:
+            raise io.ShoalFileError(f"'{trajectory.path}' has no complete frame")
+    else:
+        index = trajectory.index_at(time)
+        if analysis is not None and index not in analysis.index:
+            raise io.ShoalFileError(f"time {time:g} is a frame of '{trajectory.path}' that "
+                                    f"'{analysis.path}' did not analyse")
+    return io.analysis_frame(trajectory, analysis, index), caption(trajectory.attrs)
+
+
+def snapshot(source, *, analysis=None, time=None, ax=None, max_markers=20000, marker_size=None,
+             arrow_scale=None, **kwargs):
+    """The school at one time: each fish a triangle along its heading, coloured by its cluster
+    (noise grey), the school's mean velocity ⟨v⟩ (blue arrow, at the centre of mass) and each
+    cluster's (green, at the cluster's centre), all to one scale (the key: speed 1).
+
+    source: an io.Frame, an io.Trajectory or a trajectory file; analysis: its analysis (an
+    io.Analysis or file) for the clusters and ⟨v⟩ (without it: no clusters, and the arrow is the
+    mean heading ⟨p⟩); time: the frame (default: the last, or the last analysed). Beyond
+    max_markers fish the school is drawn as a density image (see School). kwargs go to the
+    fish's PolyCollection (or image). Returns the Axes."""
+    frame, text = _frame_of(source, analysis, time)
+    if ax is None:  # a figure of the view's shape
+        _, _, hx, hy = view_of(frame.x, frame.y)
+        ax = _new_figure(6.4, 1.2 + 5.0 * float(np.clip(hy / hx, 0.5, 1.6))).add_subplot()
+    School(ax, max_markers=max_markers, marker_size=marker_size, arrow_scale=arrow_scale,
+           **kwargs).draw(frame)
+    if text:
+        ax.annotate(text, xy=(0, 0), xycoords="figure fraction", xytext=(4, 3),
+                    textcoords="offset points", fontsize="x-small", color="0.3")
+    return ax
+
+
+# --- series --------------------------------------------------------------------------------------
+
+def series(analysis, *, axes=None, **kwargs) -> Figure:
+    """P(t) and cos∠⟨v⟩(t) (the paper's Fig. 2D–E) and the number of clusters, over the analysed
+    frames, in three panels sharing t. kwargs go to each plot. Returns the Figure."""
+    a = _analysis(analysis)
+    fig, panels = _new_panels(axes, 3, 1, 6.4, 6.4, sharex=True)
+    t, s = a.time, a.series
+    rows = [("polarization", "P", (0, 1.02)), ("cos_orientation", "cos∠⟨v⟩", (-1.02, 1.02)),
+            ("cluster_count", "clusters", None)]
+    for ax, (name, label, limits) in zip(panels, rows):
+        if name == "cluster_count" and not a.has_clusters:
+            ax.text(0.5, 0.5, "no clusters (analysed with --no-clusters)", ha="center",
+                    va="center", transform=ax.transAxes)
+        else:
+            options = dict(lw=1.2)
+            options.update(kwargs)
+            if name == "cluster_count":
+                options.setdefault("drawstyle", "steps-mid")
+            ax.plot(t, s[name], **options)
+        ax.set_ylabel(label)
+        if limits:
+            ax.set_ylim(*limits)
+        ax.grid(alpha=0.3)
+    panels[-1].set_xlabel(TIME)
+    panels[0].set_title(f"polarization, orientation of ⟨v⟩ and clusters over {len(t)} frames")
+    fig.supxlabel(_caption_of(a), fontsize="x-small", color="0.3")
+    return fig
+
+
+# --- clusters ------------------------------------------------------------------------------------
+
+def clusters(analyses, *, labels=None, axes=None, **kwargs) -> Figure:
+    """The distributions of the number of clusters per frame and of fish per cluster (the
+    paper's Fig. 2F–G), as probabilities on log scales, one line per analysis (several runs
+    overlaid). labels: one legend entry per analysis (default: the run's file). Returns the
+    Figure."""
+    if isinstance(analyses, (str, io.Analysis)) or not hasattr(analyses, "__iter__"):
+        analyses = [analyses]
+    analyses = [_analysis(a) for a in analyses]
+    for a in analyses:
+        if not a.has_clusters:
+            raise io.ShoalFileError(f"'{a.path}' has no clusters (analysed with --no-clusters)")
+    labels = labels or [a.attrs.get("source") or a.path for a in analyses]
+    fig, (left, right) = _new_panels(axes, 1, 2, 9.6, 4.4)
+    for a, label in zip(analyses, labels):
+        options = dict(marker="o", ms=3, lw=1)
+        options.update(kwargs)
+        for ax, dist in ((left, a.count_distribution), (right, a.size_distribution)):
+            p = dist / max(dist.sum(), 1)
+            k = np.nonzero(dist)[0]
+            ax.plot(k, p[k], label=label, **options)
+    left.set_xlabel("number of clusters in a frame")
+    left.set_ylabel("fraction of frames")
+    left.set_yscale("log")
+    right.set_xlabel("fish in a cluster")
+    right.set_ylabel("fraction of clusters")
+    right.set_xscale("log")
+    right.set_yscale("log")
+    for ax in (left, right):
+        ax.grid(alpha=0.3, which="both")
+    left.legend(fontsize="small")
+    fig.supxlabel("; ".join(_caption_of(a) for a in analyses[:3]), fontsize="x-small", color="0.3")
+    return fig
+
+
+# --- correlation ---------------------------------------------------------------------------------
+
+def _chosen_frames(a: io.Analysis, times, count=4):
+    if times is not None:
+        return [a.frame_at(t) for t in times]
+    finite = np.nonzero(np.isfinite(a.series["xi"]))[0]
+    pool = finite if len(finite) else np.arange(len(a.time))
+    picks = np.unique(np.round(np.linspace(0, len(pool) - 1, min(count, len(pool)))).astype(int))
+    return [int(pool[i]) for i in picks]
+
+
+def correlation(analysis, *, times=None, axes=None, bins=20, **kwargs) -> Figure:
+    """The paper's Fig. 3C–G: C(r) of the velocity fluctuations at chosen frames (times; default
+    four spread over the run) with ξ marked, the speed correlation likewise, ξ against the
+    cluster's length L over the polarized clusters with the fit ξ = a L + b, and the joint density
+    of (L, ξ) as a heat map (bins per axis). kwargs go to the C(r) lines. Returns the Figure."""
+    a = _analysis(analysis)
+    if a.correlation is None:
+        raise io.ShoalFileError(f"'{a.path}' has no correlation (analysed with --no-correlation)")
+    fig, (cv, cs, fit, joint) = _new_panels(axes, 2, 2, 9.6, 8.0)
+    r = a.correlation["r"]
+    frames = _chosen_frames(a, times)
+    colors = matplotlib.colormaps["viridis"](np.linspace(0, 0.85, len(frames)))
+    for k, color in zip(frames, colors):
+        options = dict(color=color, lw=1.2, label=f"t = {a.time[k]:g}")
+        options.update(kwargs)
+        cv.plot(r, a.correlation["velocity"][k], **options)
+        cs.plot(r, a.correlation["speed"][k], **options)
+        xi = a.series["xi"][k]
+        if np.isfinite(xi):
+            cv.plot([xi], [0.0], "o", color=color, ms=5)
+    for ax, what in ((cv, "velocity"), (cs, "speed")):
+        ax.axhline(0, color="0.5", lw=0.8)
+        ax.set_xlabel("r " + LENGTH)
+        ax.set_ylabel(f"C(r), {what} fluctuations")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize="small")
+    cv.set_title("velocity correlation (dots: ξ)")
+    cs.set_title("speed correlation")
+
+    table = a.table or {}
+    xi = table.get("xi", np.array([]))
+    good = np.isfinite(xi)
+    length, xi = table.get("group_length", np.array([]))[good], xi[good]
+    fit.scatter(length, xi, s=8, color="tab:blue", alpha=0.6, label="polarized clusters")
+    slope, intercept = a.attrs.get("xi_vs_L_slope"), a.attrs.get("xi_vs_L_intercept")
+    if len(length) and slope is not None and np.isfinite(slope):
+        grid = np.linspace(0, length.max() * 1.05, 50)
+        r2 = a.attrs.get("xi_vs_L_r2", math.nan)
+        fit.plot(grid, slope * grid + intercept, color="tab:red",
+                 label=f"ξ = {slope:.3g} L {_signed(intercept)}, R² = {r2:.3f}")
+    fit.set_xlabel("L " + LENGTH)
+    fit.set_ylabel("ξ " + LENGTH)
+    fit.set_title("correlation length against cluster length")
+    fit.grid(alpha=0.3)
+    fit.legend(fontsize="small")
+    if len(length):
+        *_, image = joint.hist2d(length, xi, bins=bins, cmap="magma_r", cmin=1)
+        fig.colorbar(image, ax=joint, label="clusters")
+    else:
+        joint.text(0.5, 0.5, "no polarized cluster", ha="center", va="center",
+                   transform=joint.transAxes)
+    joint.set_xlabel("L " + LENGTH)
+    joint.set_ylabel("ξ " + LENGTH)
+    joint.set_title("joint density of (L, ξ)")
+    fig.supxlabel(_caption_of(a), fontsize="x-small", color="0.3")
+    return fig
+
+
+# --- turn ----------------------------------------------------------------------------------------
+
+def turn(analysis, *, axes=None, **kwargs) -> Figure:
+    """Information transfer in a turn (the paper's Fig. 4): the curvature κ_i(t) of each fish
+    and the delays τ_ij, fish sorted by rank; the turning time against rank; the distance
+    d = sqrt(rank/ρ) against the turning time with the fitted information speed c. kwargs go to
+    the scatter plots. Returns the Figure."""
+    a = _analysis(analysis)
+    if a.turn is None:
+        raise io.ShoalFileError(f"'{a.path}' has no turn (analyse with --turn T0:T1)")
+    tr = a.turn
+    order = np.argsort(tr["rank"], kind="stable")
+    fig, (kappa, tau, ranks, speed) = _new_panels(axes, 2, 2, 9.6, 8.0)
+    t = tr["time"]
+    curvature = tr["curvature"][order]
+    limit = np.nanpercentile(np.abs(curvature), 99) or 1.0
+    image = kappa.imshow(curvature, aspect="auto", origin="lower", cmap="RdBu_r",
+                         vmin=-limit, vmax=limit, extent=(t[0], t[-1], 0.5, len(order) + 0.5),
+                         interpolation="nearest")
+    fig.colorbar(image, ax=kappa, label="κ (1/model length)")
+    kappa.set_xlabel(TIME)
+    kappa.set_ylabel("fish, by rank")
+    kappa.set_title("curvature")
+    delays = tr["tau"][np.ix_(order, order)]
+    limit = np.nanmax(np.abs(delays)) or 1.0
+    image = tau.imshow(delays, origin="lower", cmap="PuOr", vmin=-limit, vmax=limit,
+                       extent=(0.5, len(order) + 0.5, 0.5, len(order) + 0.5),
+                       interpolation="nearest")
+    fig.colorbar(image, ax=tau, label="τ_ij (model time; < 0: i turns first)")
+    tau.set_xlabel("fish j, by rank")
+    tau.set_ylabel("fish i, by rank")
+    tau.set_title("delays")
+    options = dict(s=8, color="tab:blue")
+    options.update(kwargs)
+    ranks.scatter(tr["rank"], tr["turning_time"], **options)
+    ranks.set_xlabel("rank")
+    ranks.set_ylabel("turning time " + TIME)
+    ranks.set_title("turning order")
+    ranks.grid(alpha=0.3)
+    speed.scatter(tr["turning_time"], tr["distance"], **options)
+    c, d0 = a.attrs.get("information_speed"), a.attrs.get("information_speed_intercept")
+    if c is not None and np.isfinite(c):
+        grid = np.linspace(np.min(tr["turning_time"]), np.max(tr["turning_time"]), 50)
+        r2 = a.attrs.get("information_speed_r2", math.nan)
+        speed.plot(grid, c * grid + d0, color="tab:red",
+                   label=f"d = c t {_signed(d0)}, c = {c:.3g}, R² = {r2:.3f}")
+        speed.legend(fontsize="small")
+    speed.set_xlabel("turning time " + TIME)
+    speed.set_ylabel("d = sqrt(rank/ρ) " + LENGTH)
+    speed.set_title("information speed")
+    speed.grid(alpha=0.3)
+    fig.supxlabel(_caption_of(a), fontsize="x-small", color="0.3")
+    return fig
+
+
+# --- study ---------------------------------------------------------------------------------------
+
+POLARIZATION = "polarization_mean_last80"
+
+
+def study(summary, *, axes=None, **kwargs) -> Figure:
+    """A study's polarization (the paper's Figs. S-IaIn and Table S1): 1/(1 − P) against
+    I_a/I_n with a least-squares line, P against N and P against I_f, over the runs whose P is
+    known (P: the mean over the last 80 %). summary: the dict of io.read_study or a summary.csv.
+    kwargs go to the scatter plots. Returns the Figure."""
+    table = summary if isinstance(summary, dict) else io.read_study(str(summary))
+    missing = [c for c in ("Ia", "In", "If", "N", POLARIZATION) if c not in table]
+    if missing:
+        raise io.ShoalFileError(f"the study summary lacks the column(s) {', '.join(missing)}")
+    p = table[POLARIZATION].astype(float)
+    known = np.isfinite(p)
+    if not np.any(known):
+        raise io.ShoalFileError("the study summary has no run with a polarization yet")
+    fig, (ratio, by_n, by_f) = _new_panels(axes, 1, 3, 12.0, 4.2)
+    options = dict(s=18, color="tab:blue")
+    options.update(kwargs)
+    x = (table["Ia"] / table["In"])[known]
+    y = 1.0 / (1.0 - p[known])
+    ratio.scatter(x, y, **options)
+    if len(np.unique(x)) >= 2:
+        slope, intercept = np.polyfit(x, y, 1)
+        grid = np.linspace(0, x.max() * 1.05, 50)
+        ratio.plot(grid, slope * grid + intercept, color="tab:red",
+                   label=f"{slope:.3g} I_a/I_n {_signed(intercept)}")
+        ratio.legend(fontsize="small")
+    ratio.set_xlabel("I_a / I_n")
+    ratio.set_ylabel("1 / (1 − P)")
+    by_n.scatter(table["N"][known], p[known], **options)
+    by_n.set_xscale("log")
+    by_n.set_xlabel("N")
+    by_f.scatter(table["If"][known], p[known], **options)
+    by_f.set_xlabel("I_f")
+    for ax in (by_n, by_f):
+        ax.set_ylabel("P (mean over the last 80 %)")
+    for ax in (ratio, by_n, by_f):
+        ax.grid(alpha=0.3)
+    fig.supxlabel(f"{int(known.sum())} of {len(p)} runs with P; model units: U = 1, "
+                  "attraction 1", fontsize="x-small", color="0.3")
+    return fig
