@@ -102,3 +102,11 @@ set_tests_properties(study.cli PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false" LABE
 add_test(NAME study.slurm COMMAND shoal_study_cli_tests --gtest_filter=*Slurm*)
 set_tests_properties(study.slurm PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false" LABELS "cli;slurm"
                      TIMEOUT 300 RUN_SERIAL TRUE)
+
+# The Python package (python/tests: shoal plot, movie, xdmf, ParaView's reader) on small runs that
+# the tests make with this build's shoal.
+add_test(NAME python COMMAND ${SHOAL_PYTHON} -m pytest -q -p no:cacheprovider
+         ${PROJECT_SOURCE_DIR}/python/tests)
+set_tests_properties(python PROPERTIES
+  ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;SHOAL_EXECUTABLE=$<TARGET_FILE:shoal>;PYTHONDONTWRITEBYTECODE=1;MPLBACKEND=Agg;OMP_PROC_BIND=false"
+  LABELS python TIMEOUT 1200)

@@ -124,7 +124,6 @@ class School:
         self.ax, self.max_markers, self.marker_size = ax, max_markers, marker_size
         self.arrow_scale, self.kwargs = arrow_scale, kwargs
         self.fish = self.image = self.school_arrow = self.cluster_arrows = None
-        self.key = None
         ax.set_xlabel("x " + LENGTH)
         ax.set_ylabel("y " + LENGTH)
 
@@ -160,7 +159,7 @@ class School:
         title = f"t = {frame.time:g}, P = {p:.3f}" if math.isfinite(frame.time) else f"P = {p:.3f}"
         if frame.labels is not None:
             title += f", {len(np.unique(frame.labels[frame.labels >= 0]))} clusters"
-        ax.set_title(title, pad=24)
+        ax.set_title(title, pad=36)
 
     def _draw_markers(self, frame, rgb, view):
         ax = self.ax
@@ -207,19 +206,17 @@ class School:
     def _draw_arrows(self, frame, half):
         ax = self.ax
         # To scale: every arrow is its velocity times the same length per unit speed.
-        scale = self.arrow_scale if self.arrow_scale is not None else 0.15 * half
+        scale = self.arrow_scale if self.arrow_scale is not None else 0.25 * half
         cx, cy = float(np.mean(frame.x)), float(np.mean(frame.y))
         if frame.velocity is not None:
             v = frame.velocity
         else:  # no analysis, so no flow: the mean heading <p>
             v = (float(np.mean(np.cos(frame.theta))), float(np.mean(np.sin(frame.theta))))
-        quiver = dict(angles="xy", scale_units="xy", scale=1.0 / scale, width=0.007, zorder=4,
-                      edgecolor="white", linewidth=0.6)
+        quiver = dict(angles="xy", scale_units="xy", scale=1.0 / scale, width=0.012, zorder=4,
+                      edgecolor="white", linewidth=0.5)
         if self.school_arrow is None:
             self.school_arrow = ax.quiver([cx], [cy], [v[0]], [v[1]], color=SCHOOL_ARROW,
                                           **quiver)
-            self.key = ax.quiverkey(self.school_arrow, 0.9, 1.035, 1.0, "speed 1",
-                                    labelpos="W", coordinates="axes", fontproperties={"size": 8})
         else:
             self.school_arrow.set_offsets([[cx, cy]])
             self.school_arrow.set_UVC([v[0]], [v[1]])
@@ -239,9 +236,10 @@ class School:
                                             color=CLUSTER_ARROW, **quiver)
             legend.append(Line2D([], [], color=CLUSTER_ARROW, lw=2, label="cluster ⟨v⟩"))
             legend.append(Line2D([], [], color=NOISE_COLOR, marker="^", ls="", label="noise"))
-        # Above the Axes (beside the key), where it hides no fish.
-        ax.legend(handles=legend, loc="lower left", bbox_to_anchor=(0, 1.0), ncol=3,
-                  fontsize="small", frameon=False, borderaxespad=0.2)
+        # Above the Axes, where it hides no fish; its title gives the arrows' scale.
+        ax.legend(handles=legend, loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=3,
+                  fontsize="x-small", title_fontsize="x-small", frameon=False,
+                  borderaxespad=0.2, title=f"arrows to scale: speed 1 = {scale:.3g} length units")
 
 
 def _frame_of(source, analysis, time):
@@ -268,7 +266,7 @@ def snapshot(source, *, analysis=None, time=None, ax=None, max_markers=20000, ma
              arrow_scale=None, **kwargs):
     """The school at one time: each fish a triangle along its heading, coloured by its cluster
     (noise grey), the school's mean velocity ⟨v⟩ (blue arrow, at the centre of mass) and each
-    cluster's (green, at the cluster's centre), all to one scale (the key: speed 1).
+    cluster's (green, at the cluster's centre), all to one scale (given in the legend).
 
     source: an io.Frame, an io.Trajectory or a trajectory file; analysis: its analysis (an
     io.Analysis or file) for the clusters and ⟨v⟩ (without it: no clusters, and the arrow is the

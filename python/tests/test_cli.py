@@ -1,0 +1,67 @@
+"""`shoal plot`: every kind writes the requested file; bad input exits 2, names the problem and
+writes nothing."""
+import matplotlib.image
+import numpy as np
+import pytest
+
+from conftest import shoal
+from test_plot import write_study
+
+
+def not_blank(png):
+    pixels = matplotlib.image.imread(png)[..., :3]
+    return pixels.std() > 0.02 and (pixels < 0.5).mean() > 0.002  # something dark was drawn
+
+
+@pytest.mark.parametrize("kind, file", [("snapshot", "h5"), ("series", "analysis"),
+                                        ("clusters", "analysis"), ("correlation", "analysis"),
+                                        ("turn", "analysis"), ("study", None)])
+def test_every_kind_writes_its_png(run, tmp_path, kind, file):
+    source = run[file] if file else write_study(tmp_path / "summary.csv")
+    out = tmp_path / f"{kind}.png"
+    shoal("plot", kind, source, "--out", out, "--size", "900x700")
+    assert matplotlib.image.imread(out).shape[:2] == (700, 900)
+    assert not_blank(out)
+
+
+def test_snapshot_with_analysis_and_time_and_the_other_formats(run, tmp_path):
+    shoal("plot", "snapshot", run["h5"], "--analysis", run["analysis"], "--time", 3,
+          "--out", tmp_path / "s.pdf")
+    assert (tmp_path / "s.pdf").read_bytes()[:5] == b"%PDF-"
+    shoal("plot", "series", run["analysis"], "--out", tmp_path / "s.svg")
+    assert b"<svg" in (tmp_path / "s.svg").read_bytes()[:500]
+
+
+def test_default_output_is_beside_the_file(run):
+    shoal("plot", "series", run["analysis"])
+    assert (run["folder"] / "school.series.png").exists()
+
+
+@pytest.mark.parametrize("args, message", [
+    (["snapshot", "{folder}/none.h5"], "none.h5' does not exist"),
+    (["series", "{h5}"], "is not a shoal-analysis file"),
+    (["snapshot", "{analysis}"], "is not a shoal-trajectory file"),
+    (["scatter", "{h5}"], "unknown kind 'scatter'"),
+    (["snapshot", "{h5}", "--time", "99"], "time 99 is not a time of the frames"),
+    (["snapshot", "{h5}", "--analysis", "{bare}", "--time", "0.25"], "did not analyse"),
+    (["correlation", "{bare}"], "has no correlation"),
+    (["turn", "{bare}"], "has no turn"),
+    (["clusters", "{bare}"], "has no clusters"),
+    (["series", "{analysis}", "--time", "1"], "--time does not apply to 'series'"),
+    (["series", "{analysis}", "--out", "{folder}/x.jpg"], "must be .png, .pdf or .svg"),
+    (["series", "{analysis}", "{analysis}"], "'series' takes one file"),
+    (["series", "{analysis}", "--size", "big"], "--size must be WIDTHxHEIGHT"),
+    (["study", "{h5}"], "not a"),
+])
+def test_bad_input_exits_2_and_writes_nothing(run, tmp_path, args, message):
+    out = tmp_path / "out.png"
+    args = [a.format(**run) for a in args]
+    if "--out" not in args:
+        args += ["--out", str(out)]
+    before = sorted(p.name for p in run["folder"].iterdir())
+    result = shoal("plot", *args, check=False)
+    assert result.returncode == 2, result.stderr
+    assert message in result.stderr
+    assert not out.exists() and not (run["folder"] / "x.jpg").exists()
+    assert sorted(p.name for p in run["folder"].iterdir()) == before
+    assert "Traceback" not in result.stderr

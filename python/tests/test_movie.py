@@ -1,0 +1,56 @@
+"""`shoal movie`: an H.264 movie that ffprobe reads with the frames asked for."""
+import json
+import subprocess
+
+import pytest
+
+from conftest import shoal
+from shoal import io
+
+
+def probe(path):
+    out = subprocess.run(["ffprobe", "-v", "error", "-count_frames", "-select_streams", "v:0",
+                          "-show_entries", "stream=codec_name,pix_fmt,width,height,nb_read_frames,"
+                          "avg_frame_rate:format=duration", "-of", "json", str(path)],
+                         capture_output=True, text=True, check=True).stdout
+    return json.loads(out)
+
+
+def test_movie_of_the_analysed_frames(run, tmp_path):
+    out = tmp_path / "school.mp4"
+    result = shoal("movie", run["h5"], "--analysis", run["analysis"], "--from", 1, "--to", 5,
+                   "--every", 2, "--fps", 10, "--size", "480x360", "--out", out)
+    a = io.read_analysis(str(run["analysis"]))
+    frames = len([t for t in a.time if 1 - 1e-9 <= t <= 5 + 1e-9][::2])
+    p = probe(out)
+    stream = p["streams"][0]
+    assert stream["codec_name"] == "h264" and stream["pix_fmt"] == "yuv420p"
+    assert (stream["width"], stream["height"]) == (480, 360)
+    assert int(stream["nb_read_frames"]) == frames == 9
+    assert stream["avg_frame_rate"] == "10/1"
+    assert float(p["format"]["duration"]) == pytest.approx(frames / 10, abs=0.051)
+    assert "frames/s" in result.stderr
+
+
+def test_movie_of_every_frame(run, tmp_path):
+    out = tmp_path / "all.mp4"
+    shoal("movie", run["h5"], "--size", "320x320", "--out", out, "--quiet")
+    assert int(probe(out)["streams"][0]["nb_read_frames"]) == 25
+
+
+@pytest.mark.parametrize("args, message", [
+    (["{h5}", "--from", "7"], "--from 7 is outside"),
+    (["{h5}", "--from", "4", "--to", "2"], "is after --to"),
+    (["{h5}", "--out", "{folder}/m.avi"], "must be .mp4"),
+    (["{h5}", "--size", "321x320"], "even sizes"),
+    (["{analysis}"], "is not a shoal-trajectory file"),
+    (["{h5}", "--analysis", "{h5}"], "is not a shoal-analysis file"),
+    (["{h5}", "--every", "0"], "--every"),
+])
+def test_bad_movie_input(run, args, message):
+    args = [a.format(**run) for a in args]
+    before = sorted(p.name for p in run["folder"].iterdir())
+    result = shoal("movie", *args, check=False)
+    assert result.returncode == 2, result.stderr
+    assert message in result.stderr
+    assert sorted(p.name for p in run["folder"].iterdir()) == before

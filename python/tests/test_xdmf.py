@@ -1,0 +1,100 @@
+"""RUN.xdmf: written by `shoal run`, kept as frames are appended and after a restart, rewritten
+with the clusters by `shoal xdmf`; read by ParaView's own Xdmf Reader (pvpython, offscreen)."""
+import json
+import os
+import shutil
+import subprocess
+import xml.etree.ElementTree as ET
+
+import h5py
+import matplotlib.image
+import numpy as np
+import pytest
+
+from conftest import shoal
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+
+
+def grids(xdmf):
+    """(time, hyperslab start row, the cluster slab's row or None) per grid."""
+    root = ET.parse(xdmf).getroot()
+    out = []
+    for g in root.iter("Grid"):
+        if g.get("GridType") != "Uniform":
+            continue
+        slab = g.find("Geometry/DataItem/DataItem").text.split()
+        cluster = g.find("Attribute[@Name='cluster']/DataItem/DataItem")
+        out.append((float(g.find("Time").get("Value")), int(slab[0]),
+                    None if cluster is None else int(cluster.text.split()[0])))
+    return out
+
+
+def test_run_writes_and_keeps_the_xdmf(tmp_path):
+    h5 = tmp_path / "r.h5"
+    shoal("run", "--N", 60, "--T", 1, "--save-every", 20, "--out", h5, "--quiet")
+    with h5py.File(h5, "r") as f:
+        times = f["frames/time"][()]
+    assert [g[:2] for g in grids(tmp_path / "r.xdmf")] == [(t, i) for i, t in enumerate(times)]
+    # A restart to a later end time: the frames it appends are added to the same file.
+    shoal("run", "--restart", h5, "--T", 2, "--quiet")
+    with h5py.File(h5, "r") as f:
+        times = f["frames/time"][()]
+    assert len(times) == 11
+    assert [g[:2] for g in grids(tmp_path / "r.xdmf")] == [(t, i) for i, t in enumerate(times)]
+    # A damaged XDMF is rewritten whole at the next append.
+    (tmp_path / "r.xdmf").write_text("<Xdmf>")
+    shoal("run", "--restart", h5, "--T", 2.4, "--quiet")
+    with h5py.File(h5, "r") as f:
+        times = f["frames/time"][()]
+    assert [g[:2] for g in grids(tmp_path / "r.xdmf")] == [(t, i) for i, t in enumerate(times)]
+
+
+def test_xdmf_with_the_analysis(run, tmp_path):
+    for name in ("h5", "analysis"):
+        shutil.copy(run[name], tmp_path)
+    h5, analysis = tmp_path / "school.h5", tmp_path / "school.analysis.h5"
+    shoal("xdmf", h5, "--analysis", analysis)
+    with h5py.File(analysis, "r") as f:
+        index, time = f["frames/index"][()], f["frames/time"][()]
+    assert grids(tmp_path / "school.xdmf") == [(t, int(i), k)
+                                               for k, (i, t) in enumerate(zip(index, time))]
+    before = (tmp_path / "school.xdmf").read_bytes()
+    for args, message in ((["--analysis", run["bare"]], "has no cluster labels"),
+                          (["--analysis", run["h5"]], "is not a shoal analysis file")):
+        result = shoal("xdmf", h5, *map(str, args), check=False)
+        assert result.returncode == 2 and message in result.stderr
+    result = shoal("xdmf", tmp_path / "none.h5", check=False)
+    assert result.returncode == 2 and "none.h5" in result.stderr
+    assert (tmp_path / "school.xdmf").read_bytes() == before  # nothing written
+
+
+def test_paraview_reads_the_frames(run, tmp_path):
+    for name in ("h5", "analysis"):
+        shutil.copy(run[name], tmp_path)
+    h5 = tmp_path / "school.h5"
+    shoal("xdmf", h5, "--analysis", tmp_path / "school.analysis.h5")
+    shot = tmp_path / "shot.png"
+    # Debian's ParaView renders through X only: a virtual X server (Xvfb) for the screenshot.
+    result = subprocess.run(["xvfb-run", "-a", "-s", "-screen 0 1024x768x24", "pvpython",
+                             os.path.join(HERE, "paraview_check.py"), str(tmp_path / "school.xdmf"),
+                             str(shot)], capture_output=True, text=True, timeout=300)
+    lines = [l for l in result.stdout.splitlines() if l.startswith("RESULT ")]
+    assert result.returncode == 0 and lines, result.stdout + result.stderr
+    got = json.loads(lines[0][len("RESULT "):])
+    with h5py.File(h5, "r") as f, h5py.File(tmp_path / "school.analysis.h5", "r") as a:
+        index = a["frames/index"][()]
+        np.testing.assert_allclose(got["times"], f["frames/time"][()][index], rtol=0, atol=0)
+        assert len(got["steps"]) == len(index)
+        for step, i, k in zip(got["steps"], index, range(len(index))):
+            assert step["points"] == f.attrs["N"]
+            np.testing.assert_array_equal(step["x"], f["frames/x"][i])
+            np.testing.assert_array_equal(step["y"], f["frames/y"][i])
+            theta = f["frames/theta"][i]
+            np.testing.assert_allclose(step["heading"], np.column_stack([np.cos(theta),
+                                                                         np.sin(theta)]),
+                                       atol=1e-15)
+            np.testing.assert_array_equal(step["cluster"], a["clusters/labels"][k])
+    pixels = matplotlib.image.imread(shot)[..., :3]
+    assert pixels.shape[:2] == (300, 400)
+    assert (np.abs(pixels - pixels[0, 0]).sum(axis=-1) > 0.1).sum() > 100  # points were drawn
