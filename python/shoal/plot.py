@@ -206,13 +206,15 @@ class School:
     def _draw_arrows(self, frame, half):
         ax = self.ax
         # To scale: every arrow is its velocity times the same length per unit speed.
-        scale = self.arrow_scale if self.arrow_scale is not None else 0.25 * half
+        scale = self.arrow_scale if self.arrow_scale is not None else 0.2 * half
         cx, cy = float(np.mean(frame.x)), float(np.mean(frame.y))
         if frame.velocity is not None:
             v = frame.velocity
         else:  # no analysis, so no flow: the mean heading <p>
             v = (float(np.mean(np.cos(frame.theta))), float(np.mean(np.sin(frame.theta))))
-        quiver = dict(angles="xy", scale_units="xy", scale=1.0 / scale, width=0.012, zorder=4,
+        # Lengths in data units (to scale), shafts 2.5 points wide whatever the Axes' size.
+        quiver = dict(angles="xy", scale_units="xy", scale=1.0 / scale, units="dots",
+                      width=2.5 * ax.figure.dpi / 72, headwidth=3.5, zorder=4,
                       edgecolor="white", linewidth=0.5)
         if self.school_arrow is None:
             self.school_arrow = ax.quiver([cx], [cy], [v[0]], [v[1]], color=SCHOOL_ARROW,
@@ -300,7 +302,7 @@ def series(analysis, *, axes=None, **kwargs) -> Figure:
             ax.text(0.5, 0.5, "no clusters (analysed with --no-clusters)", ha="center",
                     va="center", transform=ax.transAxes)
         else:
-            options = dict(lw=1.2)
+            options = dict(lw=1.2, marker="o" if len(t) <= 100 else None, ms=3)
             options.update(kwargs)
             if name == "cluster_count":
                 options.setdefault("drawstyle", "steps-mid")
