@@ -9,8 +9,11 @@
 #include "shoal/xdmf.hpp"
 
 #include <hdf5.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -258,11 +261,20 @@ void write_xdmf(const std::string& trajectory, const std::string& analysis) {
     }
   }
   text += tail;
+  const std::string xdmf = xdmf_path(trajectory);
   try {
-    write_whole(xdmf_path(trajectory), text);
+    write_whole(xdmf, text);
   } catch (const detail::Problem& problem) {
-    throw std::runtime_error("cannot write '" + xdmf_path(trajectory) + "': " + problem.what());
+    throw std::runtime_error("cannot write '" + xdmf + "': " + problem.what());
   }
+  // RUN.xdmf2 -> RUN.xdmf: ParaView opens .xdmf and .xmf with its Xdmf3 reader, which crashes on
+  // coordinates given by hyperslabs, while .xdmf2 is claimed by its Xdmf Reader alone, which
+  // reads them; through this name ParaView opens the run with that reader, without asking.
+  const std::string link = xdmf + "2";
+  struct stat existing {};
+  if (::lstat(link.c_str(), &existing) != 0 && ::symlink(base_name(xdmf).c_str(), link.c_str()) != 0)
+    std::fprintf(stderr, "shoal: warning: cannot link '%s' to '%s': %s\n", link.c_str(),
+                 base_name(xdmf).c_str(), std::strerror(errno));
 }
 
 void refresh_xdmf(const std::string& trajectory) noexcept {

@@ -6,8 +6,10 @@
 /// cluster labels (a hyperslab of its /clusters/labels). Each frame's hyperslabs name the
 /// datasets as (frame + 1) x N, which stays true as frames are appended.
 ///
-/// XDMF version 2: ParaView's "Xdmf Reader" (XDMFReader) reads it; its Xdmf3 readers crash on
-/// point coordinates given by hyperslabs (ParaView 5.11, tested), so pick the Xdmf Reader.
+/// XDMF version 2: ParaView's "Xdmf Reader" (XDMFReader) reads it; its Xdmf3 readers, which
+/// ParaView takes for .xdmf and .xmf, crash on point coordinates given by hyperslabs (ParaView
+/// 5.11, tested). So a link RUN.xdmf2 -> RUN.xdmf goes beside it: ParaView opens .xdmf2 with its
+/// Xdmf Reader alone, without asking (python/tests/test_xdmf.py).
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -18,7 +20,8 @@ namespace shoal {
 std::string xdmf_path(const std::string& trajectory);
 
 /// (Re)writes the XDMF beside a trajectory, under a temporary name renamed into place: every
-/// complete frame or, with an analysis file, the analysed frames with their cluster labels.
+/// complete frame or, with an analysis file, the analysed frames with their cluster labels; and
+/// links RUN.xdmf2 to it where no RUN.xdmf2 is there.
 /// Throws TrajectoryError (bad trajectory), std::invalid_argument (an analysis that is not of this
 /// trajectory) or std::runtime_error (cannot write).
 void write_xdmf(const std::string& trajectory, const std::string& analysis = {});

@@ -1,16 +1,18 @@
-"""Run by pvpython (ParaView's Python): opens RUN.xdmf with ParaView's Xdmf Reader (XDMFReader)
-and prints, as JSON, its time steps, each step's point count, coordinates and arrays, and saves a
-screenshot. Usage: xvfb-run -a -s "-screen 0 1024x768x24" pvpython paraview_check.py RUN.xdmf SHOT.png"""
+"""Run by pvpython (ParaView's Python): opens a file with the reader ParaView picks for it
+(OpenDataFile, as the GUI's File > Open does where one reader claims the name) and prints, as
+JSON, that reader, its time steps, each step's point count, coordinates and arrays, and saves a
+screenshot. Usage: xvfb-run -a -s "-screen 0 1024x768x24" pvpython paraview_check.py RUN.xdmf2 SHOT.png"""
 import json
 import sys
 
 from paraview import servermanager
-from paraview.simple import (ColorBy, GetActiveViewOrCreate, Render, ResetCamera,
-                             SaveScreenshot, Show, XDMFReader)
+from paraview.simple import (ColorBy, GetActiveViewOrCreate, OpenDataFile, Render, ResetCamera,
+                             SaveScreenshot, Show)
 from paraview.vtk.numpy_interface import dataset_adapter as dsa
 
 xdmf, shot = sys.argv[1], sys.argv[2]
-reader = XDMFReader(FileNames=[xdmf])
+reader = OpenDataFile(xdmf)
+name = reader.GetXMLName()  # XdmfReader: the "Xdmf Reader"; Xdmf3ReaderS/T: the Xdmf3 readers
 times = list(reader.TimestepValues) if reader.TimestepValues else [0.0]
 steps = []
 for t in times:
@@ -35,4 +37,4 @@ view.ViewTime = times[-1]
 ResetCamera(view)
 Render(view)
 SaveScreenshot(shot, view, ImageResolution=[400, 300])
-print("RESULT " + json.dumps({"times": times, "steps": steps}))
+print("RESULT " + json.dumps({"reader": name, "times": times, "steps": steps}))

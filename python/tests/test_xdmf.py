@@ -1,5 +1,6 @@
 """RUN.xdmf: written by `shoal run`, kept as frames are appended and after a restart, rewritten
-with the clusters by `shoal xdmf`; read by ParaView's own Xdmf Reader (pvpython, offscreen)."""
+with the clusters by `shoal xdmf`; RUN.xdmf2, a link to it, opened by ParaView (pvpython under
+Xvfb) with the reader it picks for that name: its Xdmf Reader."""
 import json
 import os
 import shutil
@@ -36,6 +37,7 @@ def test_run_writes_and_keeps_the_xdmf(tmp_path):
     with h5py.File(h5, "r") as f:
         times = f["frames/time"][()]
     assert [g[:2] for g in grids(tmp_path / "r.xdmf")] == [(t, i) for i, t in enumerate(times)]
+    assert os.readlink(tmp_path / "r.xdmf2") == "r.xdmf"  # the name ParaView opens unasked
     # A restart to a later end time: the frames it appends are added to the same file.
     shoal("run", "--restart", h5, "--T", 2, "--quiet")
     with h5py.File(h5, "r") as f:
@@ -74,14 +76,22 @@ def test_paraview_reads_the_frames(run, tmp_path):
         shutil.copy(run[name], tmp_path)
     h5 = tmp_path / "school.h5"
     shoal("xdmf", h5, "--analysis", tmp_path / "school.analysis.h5")
+    assert os.readlink(tmp_path / "school.xdmf2") == "school.xdmf"
     shot = tmp_path / "shot.png"
     # Debian's ParaView renders through X only: a virtual X server (Xvfb) for the screenshot.
-    result = subprocess.run(["xvfb-run", "-a", "-s", "-screen 0 1024x768x24", "pvpython",
-                             os.path.join(HERE, "paraview_check.py"), str(tmp_path / "school.xdmf"),
-                             str(shot)], capture_output=True, text=True, timeout=300)
+    # xvfb-run -a may pick a display that another xvfb-run takes at the same moment ("bad X
+    # server connection"): then once more.
+    for attempt in range(2):
+        result = subprocess.run(["xvfb-run", "-a", "-s", "-screen 0 1024x768x24", "pvpython",
+                                 os.path.join(HERE, "paraview_check.py"),
+                                 str(tmp_path / "school.xdmf2"), str(shot)],
+                                capture_output=True, text=True, timeout=300)
+        if "bad X server connection" not in result.stdout + result.stderr:
+            break
     lines = [l for l in result.stdout.splitlines() if l.startswith("RESULT ")]
     assert result.returncode == 0 and lines, result.stdout + result.stderr
     got = json.loads(lines[0][len("RESULT "):])
+    assert got["reader"] == "XdmfReader"  # what ParaView opens .xdmf2 with, unasked
     with h5py.File(h5, "r") as f, h5py.File(tmp_path / "school.analysis.h5", "r") as a:
         index = a["frames/index"][()]
         np.testing.assert_allclose(got["times"], f["frames/time"][()][index], rtol=0, atol=0)
