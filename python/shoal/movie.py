@@ -62,7 +62,7 @@ def half_width(trajectory: io.Trajectory, indices, margin=0.06) -> float:
 class _Renderer:
     """One worker's files and Figure."""
 
-    def __init__(self, run, analysis, size, half, max_markers):
+    def __init__(self, run, analysis, size, half, max_markers, first):
         from matplotlib.backends.backend_agg import FigureCanvasAgg
 
         from . import plot
@@ -79,12 +79,18 @@ class _Renderer:
         self.figure.text(0.005, 0.005, plot.caption(self.trajectory.attrs), fontsize="x-small",
                          color="0.3")
         self.size = size
+        # Every worker lays its figure out on the same frame, the movie's first, and keeps that
+        # layout (render): the Axes then stays put from frame to frame and worker to worker.
+        self.render(first)
 
     def render(self, index: int) -> bytes:
         frame = io.analysis_frame(self.trajectory, self.analysis, index)
         cx, cy = float(np.mean(frame.x)), float(np.mean(frame.y))
         self.school.draw(frame, view=(cx, cy, self.half, self.half))
         self.canvas.draw()
+        if self.figure.get_layout_engine() is not None:
+            # Half of a frame's drawing time was the layout.
+            self.figure.set_layout_engine("none")
         rgba = np.asarray(self.canvas.buffer_rgba())
         if rgba.shape[:2] != (self.size[1], self.size[0]):
             raise RuntimeError(f"rendered {rgba.shape[1]}x{rgba.shape[0]}, not {self.size}")
@@ -165,10 +171,16 @@ def make(run: str, out: str, *, analysis: str | None = None, t0=None, t1=None, e
     result = {}
 
     def write(path):
+        # matplotlib imported here once, not in every worker (they are forked from this process).
+        from matplotlib.backends import backend_agg  # noqa: F401
+
+        from . import plot  # noqa: F401
+
         encoder = _encoder(path, size, fps)
         context = multiprocessing.get_context("fork")
         try:
-            with context.Pool(jobs, _start_worker, (run, analysis, size, half, max_markers)) as pool:
+            with context.Pool(jobs, _start_worker, (run, analysis, size, half, max_markers,
+                                                      indices[0])) as pool:
                 for done, rgb in enumerate(pool.imap(_render, indices, chunksize=1), start=1):
                     encoder.stdin.write(rgb)
                     bar.update(done)

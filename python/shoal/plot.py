@@ -12,6 +12,7 @@ units of length and time. Every figure names the run's parameters in a caption l
 from __future__ import annotations
 
 import math
+import os
 
 import matplotlib
 import numpy as np
@@ -111,6 +112,25 @@ def typical_spacing(x: np.ndarray, y: np.ndarray, view) -> float:
     return math.sqrt(occupied * (2 * hx / cells) * (2 * hy / cells) / len(x))
 
 
+def arrows_of(frame: io.Frame):
+    """(origins, vectors), one row per arrow: first the school's (at its centre of mass: ⟨v⟩,
+    or the mean heading ⟨p⟩ without an analysis), then each cluster's (at its centre: its mean
+    velocity)."""
+    if frame.velocity is not None:
+        v = frame.velocity
+    else:  # no analysis, so no flow: the mean heading <p>
+        v = (float(np.mean(np.cos(frame.theta))), float(np.mean(np.sin(frame.theta))))
+    origins = [[float(np.mean(frame.x)), float(np.mean(frame.y))]]
+    vectors = [list(v)]
+    c = frame.clusters
+    if c is not None and frame.labels is not None:
+        for k, speed, heading in zip(c["label"], c["speed"], c["heading"]):
+            members = frame.labels == k
+            origins.append([np.mean(frame.x[members]), np.mean(frame.y[members])])
+            vectors.append([speed * np.cos(heading), speed * np.sin(heading)])
+    return np.array(origins, dtype=float), np.array(vectors, dtype=float)
+
+
 class School:
     """The fish of one frame in an Axes, redrawable frame after frame (the movie does so).
 
@@ -124,6 +144,12 @@ class School:
         self.ax, self.max_markers, self.marker_size = ax, max_markers, marker_size
         self.arrow_scale, self.kwargs = arrow_scale, kwargs
         self.fish = self.image = self.school_arrow = self.cluster_arrows = None
+        if ax is not None:
+            self.attach(ax)
+
+    def attach(self, ax):
+        """Draw into ax from now on (a School made with ax=None computes views only)."""
+        self.ax = ax
         ax.set_xlabel("x " + LENGTH)
         ax.set_ylabel("y " + LENGTH)
 
@@ -139,22 +165,37 @@ class School:
         pos = self.ax.get_position()
         return max(int(w * pos.width), 16), max(int(h * pos.height), 16)
 
+    def view(self, frame: io.Frame):
+        """(view, arrow scale) of a frame: the fish's box widened to hold the arrows' tips, and
+        the arrows' length per unit speed (arrow_scale, or 0.2 of the fish box's half-width)."""
+        view = view_of(frame.x, frame.y)
+        scale = self.arrow_scale if self.arrow_scale is not None else 0.2 * max(view[2:])
+        origins, vectors = arrows_of(frame)
+        tips = origins + scale * vectors
+        x = np.concatenate([[view[0] - view[2], view[0] + view[2]], tips[:, 0]])
+        y = np.concatenate([[view[1] - view[3], view[1] + view[3]], tips[:, 1]])
+        return view_of(x, y, margin=0.03), scale
+
     def draw(self, frame: io.Frame, view=None):
+        """Draws the frame; view (cx, cy, hx, hy): the region shown (default: self.view)."""
         ax, n = self.ax, len(frame.x)
-        view = view if view is not None else view_of(frame.x, frame.y)
+        if view is None:
+            view, scale = self.view(frame)
+        else:
+            scale = self.arrow_scale if self.arrow_scale is not None else 0.2 * max(view[2:])
         cx, cy, hx, hy = view
         # Equal aspect: the Axes' box shrinks along the shorter side of the view.
         ax.set_aspect("equal", adjustable="box")
         ax.set_xlim(cx - hx, cx + hx)
         ax.set_ylim(cy - hy, cy + hy)
-        half = max(hx, hy)
         rgb = (cluster_colors(frame.labels) if frame.labels is not None
                else np.tile(matplotlib.colors.to_rgb(PLAIN_COLOR), (n, 1)))
-        if n <= self.max_markers:
+        self.dense = n > self.max_markers
+        if not self.dense:
             self._draw_markers(frame, rgb, view)
         else:
             self._draw_density(frame, rgb, (cx - hx, cx + hx, cy - hy, cy + hy))
-        self._draw_arrows(frame, half)
+        self._draw_arrows(frame, scale)
         p = float(np.hypot(np.mean(np.cos(frame.theta)), np.mean(np.sin(frame.theta))))
         title = f"t = {frame.time:g}, P = {p:.3f}" if math.isfinite(frame.time) else f"P = {p:.3f}"
         if frame.labels is not None:
@@ -203,15 +244,11 @@ class School:
             self.image.set_data(image)
             self.image.set_extent(extent)
 
-    def _draw_arrows(self, frame, half):
+    def _draw_arrows(self, frame, scale):
+        """To scale: every arrow is its velocity times `scale` (length per unit speed)."""
         ax = self.ax
-        # To scale: every arrow is its velocity times the same length per unit speed.
-        scale = self.arrow_scale if self.arrow_scale is not None else 0.2 * half
-        cx, cy = float(np.mean(frame.x)), float(np.mean(frame.y))
-        if frame.velocity is not None:
-            v = frame.velocity
-        else:  # no analysis, so no flow: the mean heading <p>
-            v = (float(np.mean(np.cos(frame.theta))), float(np.mean(np.sin(frame.theta))))
+        origins, vectors = arrows_of(frame)
+        (cx, cy), v = origins[0], vectors[0]
         # Lengths in data units (to scale), shafts 2.5 points wide whatever the Axes' size.
         quiver = dict(angles="xy", scale_units="xy", scale=1.0 / scale, units="dots",
                       width=2.5 * ax.figure.dpi / 72, headwidth=3.5, zorder=4,
@@ -228,18 +265,17 @@ class School:
         legend = [Line2D([], [], color=SCHOOL_ARROW, lw=2,
                          label="school ⟨v⟩" if frame.velocity is not None
                          else "school ⟨p⟩ (no analysis)")]
-        c = frame.clusters
-        if c is not None and frame.labels is not None and len(c["label"]):
-            centres = np.array([[np.mean(frame.x[frame.labels == k]),
-                                 np.mean(frame.y[frame.labels == k])] for k in c["label"]])
-            u = c["speed"] * np.cos(c["heading"])
-            w = c["speed"] * np.sin(c["heading"])
-            self.cluster_arrows = ax.quiver(centres[:, 0], centres[:, 1], u, w,
-                                            color=CLUSTER_ARROW, **quiver)
+        if len(origins) > 1:
+            self.cluster_arrows = ax.quiver(origins[1:, 0], origins[1:, 1], vectors[1:, 0],
+                                            vectors[1:, 1], color=CLUSTER_ARROW, **quiver)
             legend.append(Line2D([], [], color=CLUSTER_ARROW, lw=2, label="cluster ⟨v⟩"))
-            legend.append(Line2D([], [], color=NOISE_COLOR, marker="^", ls="", label="noise"))
+            legend.append(Line2D([], [], color=NOISE_COLOR, marker="s" if self.dense else "^",
+                                 ls="", label="noise"))
+        if self.dense:
+            legend.append(Line2D([], [], color=PLAIN_COLOR, marker="s", ls="", alpha=0.6,
+                                 label=f"{len(frame.x):,} fish: opacity = fish per pixel"))
         # Above the Axes, where it hides no fish; its title gives the arrows' scale.
-        ax.legend(handles=legend, loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=3,
+        ax.legend(handles=legend, loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=4,
                   fontsize="x-small", title_fontsize="x-small", frameon=False,
                   borderaxespad=0.2, title=f"arrows to scale: speed 1 = {scale:.3g} length units")
 
@@ -276,11 +312,13 @@ def snapshot(source, *, analysis=None, time=None, ax=None, max_markers=20000, ma
     max_markers fish the school is drawn as a density image (see School). kwargs go to the
     fish's PolyCollection (or image). Returns the Axes."""
     frame, text = _frame_of(source, analysis, time)
+    school = School(None, max_markers=max_markers, marker_size=marker_size,
+                    arrow_scale=arrow_scale, **kwargs)
     if ax is None:  # a figure of the view's shape
-        _, _, hx, hy = view_of(frame.x, frame.y)
+        _, _, hx, hy = school.view(frame)[0]
         ax = _new_figure(6.4, 1.2 + 5.0 * float(np.clip(hy / hx, 0.5, 1.6))).add_subplot()
-    School(ax, max_markers=max_markers, marker_size=marker_size, arrow_scale=arrow_scale,
-           **kwargs).draw(frame)
+    school.attach(ax)
+    school.draw(frame)
     if text:
         ax.annotate(text, xy=(0, 0), xycoords="figure fraction", xytext=(4, 3),
                     textcoords="offset points", fontsize="x-small", color="0.3")
@@ -319,37 +357,62 @@ def series(analysis, *, axes=None, **kwargs) -> Figure:
 
 # --- clusters ------------------------------------------------------------------------------------
 
+def size_bins(largest: int) -> np.ndarray:
+    """Edges of logarithmic bins of cluster sizes 1..largest: 2^(k/2) rounded down (1, 2, 4, 5,
+    8, 11, 16, 22, ...; about seven bins per factor of 10), a bin holding the sizes s with
+    edge[i] <= s < edge[i + 1]."""
+    edges = np.unique(np.floor(2.0 ** np.arange(0, math.log2(max(largest, 1) + 1) + 0.5, 0.5)))
+    edges = edges[edges <= largest]
+    return np.append(edges, largest + 1).astype(int)
+
+
 def clusters(analyses, *, labels=None, axes=None, **kwargs) -> Figure:
     """The distributions of the number of clusters per frame and of fish per cluster (the
-    paper's Fig. 2F–G), as probabilities on log scales, one line per analysis (several runs
-    overlaid). labels: one legend entry per analysis (default: the run's file). Returns the
-    Figure."""
+    paper's Fig. 2F–G), one step line per analysis (several runs overlaid): the fraction of
+    frames with k clusters, and the fraction of clusters with s fish, averaged over logarithmic
+    bins of s (size_bins; the fraction of the bin's clusters divided by the number of sizes in
+    it), on log scales. labels: one legend entry per analysis (default: the run's file). kwargs go
+    to the step lines (``Axes.stairs``). Returns the Figure."""
     if isinstance(analyses, (str, io.Analysis)) or not hasattr(analyses, "__iter__"):
         analyses = [analyses]
     analyses = [_analysis(a) for a in analyses]
     for a in analyses:
         if not a.has_clusters:
             raise io.ShoalFileError(f"'{a.path}' has no clusters (analysed with --no-clusters)")
-    labels = labels or [a.attrs.get("source") or a.path for a in analyses]
+    labels = labels or [os.path.basename(str(a.attrs.get("source") or a.path)) for a in analyses]
     fig, (left, right) = _new_panels(axes, 1, 2, 9.6, 4.4)
-    for a, label in zip(analyses, labels):
-        options = dict(marker="o", ms=3, lw=1)
+    colors = matplotlib.colormaps["tab10"].colors
+    styles = ("-", "--", ":", "-.")  # runs whose lines coincide stay apart
+    for i, (a, label) in enumerate(zip(analyses, labels)):
+        options = dict(lw=1.8, baseline=None, color=colors[i % len(colors)],
+                       ls=styles[i % len(styles)])
         options.update(kwargs)
-        for ax, dist in ((left, a.count_distribution), (right, a.size_distribution)):
-            p = dist / max(dist.sum(), 1)
-            k = np.nonzero(dist)[0]
-            ax.plot(k, p[k], label=label, **options)
-    left.set_xlabel("number of clusters in a frame")
+        counts = a.count_distribution / max(a.count_distribution.sum(), 1)
+        frames = len(a.time)
+        left.stairs(np.where(counts > 0, counts, np.nan), np.arange(len(counts) + 1) - 0.5,
+                    label=f"{label} ({frames} frames)", **options)
+        sizes = a.size_distribution
+        total = max(sizes.sum(), 1)
+        edges = size_bins(len(sizes) - 1)
+        per_bin = np.add.reduceat(sizes, edges[:-1]) / total / np.diff(edges)
+        right.stairs(np.where(per_bin > 0, per_bin, np.nan), edges,
+                     label=f"{label} ({int(sizes.sum())} clusters)", **options)
+    left.set_xlabel("clusters in a frame")
     left.set_ylabel("fraction of frames")
     left.set_yscale("log")
-    right.set_xlabel("fish in a cluster")
-    right.set_ylabel("fraction of clusters")
+    left.xaxis.get_major_locator().set_params(integer=True)
+    right.set_xlabel("fish in a cluster (logarithmic bins)")
+    right.set_ylabel("fraction of clusters, per fish of size")
     right.set_xscale("log")
     right.set_yscale("log")
     for ax in (left, right):
         ax.grid(alpha=0.3, which="both")
-    left.legend(fontsize="small")
-    fig.supxlabel("; ".join(_caption_of(a) for a in analyses[:3]), fontsize="x-small", color="0.3")
+        ax.legend(fontsize="small")
+    left.set_title("number of clusters")
+    right.set_title("cluster sizes")
+    fig.supxlabel("\n".join(_caption_of(a) for a in analyses[:4]) +
+                  (f"\nand {len(analyses) - 4} more" if len(analyses) > 4 else ""),
+                  fontsize="x-small", color="0.3")
     return fig
 
 
@@ -480,44 +543,116 @@ def turn(analysis, *, axes=None, **kwargs) -> Figure:
 # --- study ---------------------------------------------------------------------------------------
 
 POLARIZATION = "polarization_mean_last80"
+# The paper's Fig. S-IaIn C: 1/(1 - P) = 1.23 I_a/I_n + 3.23, R² = 0.964 (the line shoal sweep's
+# table.md compares with).
+PAPER_ORDER_FIT = (1.23, 3.23, 0.964)
+
+
+def _most_common(rows) -> tuple:
+    """The most frequent row of a list of tuples (ties: the first in sorted order)."""
+    values, counts = np.unique(np.asarray(rows, dtype=float), axis=0, return_counts=True)
+    return tuple(values[int(np.argmax(counts))])
+
+
+def _fixed(names, values) -> str:
+    return ", ".join(f"{n} = {v:g}" for n, v in zip(names, values))
+
+
+def _means_by(x, y):
+    """The distinct x and the mean and standard deviation of y at each."""
+    keys = np.unique(x)
+    return keys, np.array([y[x == k].mean() for k in keys]), np.array([y[x == k].std() for k in keys])
 
 
 def study(summary, *, axes=None, **kwargs) -> Figure:
-    """A study's polarization (the paper's Figs. S-IaIn and Table S1): 1/(1 − P) against
-    I_a/I_n with a least-squares line, P against N and P against I_f, over the runs whose P is
-    known (P: the mean over the last 80 %). summary: the dict of io.read_study or a summary.csv.
-    kwargs go to the scatter plots. Returns the Figure."""
+    """A study's polarization (the paper's Figs. S-IaIn and Table S1), from the summary.csv of
+    ``shoal sweep`` (columns ``run``, ``status``, the run options by config key ``N``, ``Ia``,
+    ``In``, ``If``, ..., and the runs' summary values, P being ``polarization_mean_last80``, the
+    mean over the last 80 % of a run), over its complete runs:
+
+    - 1/(1 − P) against I_a/I_n over the runs at the study's I_f (the I_f most runs have, as
+      shoal sweep's fit), with the least-squares line and the paper's (dashed);
+    - P against N at the study's (I_a, I_n, I_f) (the set most runs have): each run, and the mean
+      over its seeds with their standard deviation;
+    - P against I_f at the study's (I_a, I_n), one line per N (means over seeds).
+
+    summary: the dict of io.read_study or a summary.csv. kwargs go to the scatter plots. Returns
+    the Figure."""
     table = summary if isinstance(summary, dict) else io.read_study(str(summary))
-    missing = [c for c in ("Ia", "In", "If", "N", POLARIZATION) if c not in table]
+    name = "the study summary" if isinstance(summary, dict) else f"'{summary}'"
+    missing = [c for c in ("N", "Ia", "In", "If") if c not in table]
     if missing:
-        raise io.ShoalFileError(f"the study summary lacks the column(s) {', '.join(missing)}")
-    p = table[POLARIZATION].astype(float)
-    known = np.isfinite(p)
-    if not np.any(known):
-        raise io.ShoalFileError("the study summary has no run with a polarization yet")
-    fig, (ratio, by_n, by_f) = _new_panels(axes, 1, 3, 12.0, 4.2)
-    options = dict(s=18, color="tab:blue")
+        raise io.ShoalFileError(f"{name} lacks the column(s) {', '.join(missing)}")
+    if POLARIZATION not in table:  # shoal sweep adds the summary's columns once a run is complete
+        raise io.ShoalFileError(f"{name} has no complete run with a polarization yet")
+    try:
+        columns = {c: np.asarray(table[c], dtype=float) for c in ("N", "Ia", "In", "If", POLARIZATION)}
+    except ValueError:
+        raise io.ShoalFileError(f"{name} has a value of N, Ia, In, If or {POLARIZATION} that is "
+                                f"not a number") from None
+    status = np.asarray(table["status"]).astype(str)
+    p = columns[POLARIZATION]
+    done = (status == "complete") & np.isfinite(p)
+    if not np.any(done):
+        raise io.ShoalFileError(f"{name} has no complete run with a polarization yet")
+    n, ia, i_n, i_f, p = (columns[c][done] for c in ("N", "Ia", "In", "If", POLARIZATION))
+    base_f = _most_common([(v,) for v in i_f])[0]
+    base_a, base_n = _most_common([(a_, b) for a_, b, f in zip(ia, i_n, i_f) if f == base_f])
+    fig, (ratio, by_n, by_f) = _new_panels(axes, 1, 3, 13.5, 4.6)
+    options = dict(s=18, color="tab:blue", zorder=3)
     options.update(kwargs)
-    x = (table["Ia"] / table["In"])[known]
-    y = 1.0 / (1.0 - p[known])
-    ratio.scatter(x, y, **options)
+
+    at_f = (i_f == base_f) & (i_n > 0) & (p < 1)
+    x, y = ia[at_f] / i_n[at_f], 1.0 / (1.0 - p[at_f])
+    ratio.scatter(x, y, label=f"runs ({len(x)})", **options)
+    grid = np.linspace(0, (x.max() if len(x) else 1) * 1.05, 50)
     if len(np.unique(x)) >= 2:
         slope, intercept = np.polyfit(x, y, 1)
-        grid = np.linspace(0, x.max() * 1.05, 50)
+        r2 = 1 - np.sum((y - (slope * x + intercept)) ** 2) / np.sum((y - y.mean()) ** 2)
         ratio.plot(grid, slope * grid + intercept, color="tab:red",
-                   label=f"{slope:.3g} I_a/I_n {_signed(intercept)}")
-        ratio.legend(fontsize="small")
-    ratio.set_xlabel("I_a / I_n")
+                   label=f"fit: {slope:.3g} I_a/I_n {_signed(intercept)}, R² = {r2:.3f}")
+    a_, b_, r2_ = PAPER_ORDER_FIT
+    ratio.plot(grid, a_ * grid + b_, color="0.4", ls="--", lw=1,
+               label=f"paper: {a_:g} I_a/I_n + {b_:g}, R² = {r2_:g}")
+    ratio.set_xlabel("I_a / I_n (1/√time)")
     ratio.set_ylabel("1 / (1 − P)")
-    by_n.scatter(table["N"][known], p[known], **options)
-    by_n.set_xscale("log")
-    by_n.set_xlabel("N")
-    by_f.scatter(table["If"][known], p[known], **options)
-    by_f.set_xlabel("I_f")
+    ratio.set_title(f"1/(1 − P) against I_a/I_n, at I_f = {base_f:g}", fontsize="medium")
+    ratio.legend(fontsize="small")
+
+    at_base = (ia == base_a) & (i_n == base_n) & (i_f == base_f)
+    by_n.scatter(n[at_base], p[at_base], alpha=0.5, label="runs", **options)
+    keys, mean, std = _means_by(n[at_base], p[at_base])
+    by_n.errorbar(keys, mean, yerr=std, color="tab:red", lw=1.2, marker="o", ms=4, capsize=3,
+                  label="mean ± s.d. over seeds", zorder=4)
+    if len(keys) and keys.max() / max(keys.min(), 1) >= 10:
+        by_n.set_xscale("log")
+    by_n.set_xlabel("N (fish)")
+    by_n.set_title(f"P against N, at {_fixed(('I_a', 'I_n', 'I_f'), (base_a, base_n, base_f))}",
+                   fontsize="medium")
+    by_n.legend(fontsize="small")
+
+    at_an = (ia == base_a) & (i_n == base_n)
+    sizes = np.unique(n[at_an])
+    colors = matplotlib.colormaps["viridis"](np.linspace(0, 0.85, max(len(sizes), 1)))
+    for size, color in zip(sizes, colors):
+        these = at_an & (n == size)
+        keys, mean, _ = _means_by(i_f[these], p[these])
+        by_f.plot(keys, mean, color=color, marker="o", ms=4, lw=1.2, label=f"N = {size:g}")
+    positive = i_f[at_an][i_f[at_an] > 0]
+    if len(positive) and positive.max() / positive.min() >= 10:
+        if np.any(i_f[at_an] == 0):  # I_f = 0 (no flow) on a linear stretch about 0
+            by_f.set_xscale("symlog", linthresh=positive.min(), linscale=0.5)
+        else:
+            by_f.set_xscale("log")
+    by_f.set_xlabel("I_f (length³/time)")
+    by_f.set_title(f"P against I_f, at {_fixed(('I_a', 'I_n'), (base_a, base_n))}",
+                   fontsize="medium")
+    by_f.legend(fontsize="small", ncol=2 if len(sizes) > 4 else 1)
     for ax in (by_n, by_f):
         ax.set_ylabel("P (mean over the last 80 %)")
     for ax in (ratio, by_n, by_f):
         ax.grid(alpha=0.3)
-    fig.supxlabel(f"{int(known.sum())} of {len(p)} runs with P; model units: U = 1, "
-                  "attraction 1", fontsize="x-small", color="0.3")
+    fig.supxlabel(f"{name}: {int(done.sum())} of {len(status)} runs complete; P: the mean "
+                  "polarization over the last 80 % of each run; model units: U = 1, attraction 1",
+                  fontsize="x-small", color="0.3")
     return fig

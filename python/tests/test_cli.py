@@ -65,3 +65,19 @@ def test_bad_input_exits_2_and_writes_nothing(run, tmp_path, args, message):
     assert not out.exists() and not (run["folder"] / "x.jpg").exists()
     assert sorted(p.name for p in run["folder"].iterdir()) == before
     assert "Traceback" not in result.stderr
+
+
+def test_study_of_a_sweep_without_a_complete_run(tmp_path):
+    import csv
+    from test_plot import SWEEP_SUMMARY
+    with open(SWEEP_SUMMARY, newline="") as f:
+        header = next(csv.reader(f))
+    first = header.index("format")
+    empty = tmp_path / "summary.csv"  # what shoal sweep writes before any run is complete
+    empty.write_text(",".join(header[:first]) + "\nN30_seed1,pending,30,9.0,0.5,0.01" +
+                     "," * (first - 6) + "\n")
+    for source, message in ((empty, "has no complete run with a polarization yet"),
+                            (tmp_path / "none.csv", "none.csv' does not exist")):
+        result = shoal("plot", "study", source, "--out", tmp_path / "s.png", check=False)
+        assert result.returncode == 2 and message in result.stderr, result.stderr
+        assert not (tmp_path / "s.png").exists()

@@ -1,4 +1,8 @@
 """Each figure draws the file's data: read back from the Figure's artists."""
+import csv
+import json
+import os
+
 import matplotlib
 import numpy as np
 import pytest
@@ -51,6 +55,7 @@ def test_snapshot_of_many_fish_is_a_density_image(run):
     ax.figure.canvas.draw()
     assert image[..., 3].max() > 0 and (image[..., 3] > 0).sum() <= t.N
     assert not [c for c in ax.collections if type(c) is PolyCollection]
+    assert any("fish per pixel" in t.get_text() for t in ax.get_legend().get_texts())
 
 
 def test_series_lines_are_the_series(run):
@@ -65,15 +70,30 @@ def test_series_lines_are_the_series(run):
 def test_clusters_are_the_distributions(run):
     a = io.read_analysis(str(run["analysis"]))
     fig = plot.clusters([a, str(run["analysis"])], labels=["one", "two"])
-    for ax, dist in zip(fig.axes, (a.count_distribution, a.size_distribution)):
-        lines = _lines(ax) or ax.get_lines()
-        assert len(lines) == 2
-        k = np.nonzero(dist)[0]
-        for line in lines:
-            np.testing.assert_array_equal(line.get_xdata(), k)
-            np.testing.assert_allclose(line.get_ydata(), dist[k] / dist.sum())
+    left, right = fig.axes
+    counts = a.count_distribution / a.count_distribution.sum()
+    sizes = a.size_distribution / a.size_distribution.sum()
+    for ax in (left, right):
+        assert [t.get_text().split(" (")[0] for t in ax.get_legend().get_texts()] == ["one", "two"]
+    for patch in left.patches:  # fraction of frames with k clusters, a step centred on k
+        values, edges, _ = patch.get_data()
+        np.testing.assert_array_equal(edges, np.arange(len(counts) + 1) - 0.5)
+        np.testing.assert_allclose(np.nan_to_num(values), counts)
+    for patch in right.patches:  # per log bin: its clusters' fraction over the sizes it holds
+        values, edges, _ = patch.get_data()
+        assert edges[0] == 1 and edges[-1] == len(sizes)
+        assert np.all(np.diff(edges) >= 1) and len(edges) < 0.5 * len(sizes)
+        np.testing.assert_allclose(np.nan_to_num(values) * np.diff(edges),
+                                   [sizes[lo:hi].sum() for lo, hi in zip(edges[:-1], edges[1:])])
+        assert np.nansum(values * np.diff(edges)) == pytest.approx(1)
+    assert len(left.patches) == len(right.patches) == 2
     with pytest.raises(io.ShoalFileError, match="no clusters"):
         plot.clusters([str(run["bare"])])
+
+
+def test_size_bins():
+    np.testing.assert_array_equal(plot.size_bins(40), [1, 2, 4, 5, 8, 11, 16, 22, 32, 41])
+    np.testing.assert_array_equal(plot.size_bins(1), [1, 2])
 
 
 def test_correlation_lines_are_c_of_r(run):
@@ -114,36 +134,76 @@ def test_turn_panels_are_the_turn(run):
         plot.turn(str(run["bare"]))
 
 
-def write_study(path):
-    """A summary.csv in the shape `shoal sweep` writes, with P = 1 - 1/(0.5 Ia/In + 1)."""
-    ia = [1, 2, 4, 9, 9, 9, 9]
-    ins = [0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5]
-    n = [100, 100, 100, 100, 1000, 100, 100]
-    f = [0.01, 0.01, 0.01, 0.01, 0.01, 0.0, 0.1]
-    rows = ["run,status,N,Ia,In,If,gamma,dt,T,seed,steps,wall_s,polarization_mean_last80,"
-            "polarization_std_last80"]
-    for i, (a_, b, c, d) in enumerate(zip(ia, ins, n, f)):
-        p = 1 - 1 / (0.5 * a_ / b + 1)
-        rows.append(f"runs/{i},complete,{c},{a_},{b},{d},1,0.01,100,1,10000,12.5,{p!r},0.01")
-    rows.append("runs/late,pending,100,9,0.5,0.01,1,0.01,100,2,,,,")
-    path.write_text("\n".join(rows) + "\n")
+DATA = os.path.join(os.path.dirname(os.path.abspath(__file__)), "data")
+# What `shoal sweep data/sweep-tiny.toml` wrote (13 runs of 30 and 60 fish to T = 4): its
+# summary.csv (columns run, status, the run options by config key, steps, wall_s, the runs'
+# summary values) and summary.json (its fits).
+SWEEP_SUMMARY = os.path.join(DATA, "sweep-summary.csv")
+
+
+def write_study(path, pending=("N60_seed2",)):
+    """The sweep's summary.csv with the runs `pending` made pending (their summary cells empty, as
+    shoal sweep writes a run not yet complete)."""
+    with open(SWEEP_SUMMARY, newline="") as f:
+        rows = list(csv.reader(f))
+    first = rows[0].index("format")  # the first of the summary's columns
+    for row in rows[1:]:
+        if row[0] in pending:
+            row[1] = "pending"
+            row[rows[0].index("wall_s")] = ""
+            row[first:] = [""] * (len(row) - first)
+    with open(path, "w", newline="") as f:
+        csv.writer(f, lineterminator="\n").writerows(rows)
     return path
 
 
-def test_study_points_and_fit(tmp_path):
-    path = write_study(tmp_path / "summary.csv")
-    fig = plot.study(str(path))
+def test_study_points_and_fit_of_a_sweep():
+    fig = plot.study(SWEEP_SUMMARY)
     ratio, by_n, by_f = fig.axes
-    s = io.read_study(str(path))
-    known = np.isfinite(s["polarization_mean_last80"])
-    p = s["polarization_mean_last80"][known]
+    s = io.read_study(SWEEP_SUMMARY)
+    p = s["polarization_mean_last80"]
+    at_f = s["If"] == 0.01  # the study's I_f: shoal sweep's fit is over these runs
     np.testing.assert_allclose(ratio.collections[0].get_offsets(),
-                               np.column_stack([(s["Ia"] / s["In"])[known], 1 / (1 - p)]))
-    (line,) = _lines(ratio)
-    slope = np.diff(line.get_ydata())[0] / np.diff(line.get_xdata())[0]
-    assert slope == pytest.approx(0.5, rel=1e-9)  # 1/(1-P) = 0.5 Ia/In + 1 exactly
-    np.testing.assert_array_equal(by_n.collections[0].get_offsets()[:, 0], s["N"][known])
-    np.testing.assert_array_equal(by_f.collections[0].get_offsets()[:, 0], s["If"][known])
+                               np.column_stack([(s["Ia"] / s["In"])[at_f], 1 / (1 - p[at_f])]))
+    fit_line, paper_line = _lines(ratio)
+    slope = np.diff(fit_line.get_ydata())[0] / np.diff(fit_line.get_xdata())[0]
+    with open(os.path.join(DATA, "sweep-summary.json")) as f:
+        fit = json.load(f)["fits"]["order_vs_Ia_over_In"]
+    x, y = (s["Ia"] / s["In"])[at_f], 1 / (1 - p[at_f])
+    exact = np.polyfit(x, y, 1)
+    assert slope == pytest.approx(exact[0], rel=1e-9)
+    assert fit_line.get_ydata()[0] == pytest.approx(exact[1], rel=1e-12)  # at I_a/I_n = 0
+    # The same points as shoal sweep's fit; its numbers agree to 1e-6 only, as the sweep of
+    # this file read each P in single precision (summary.cpp: value(..., NAN) is a float).
+    assert fit["points"] == at_f.sum() == 8
+    assert exact == pytest.approx([fit["slope"], fit["intercept"]], rel=1e-6)
+    assert np.diff(paper_line.get_ydata())[0] / np.diff(paper_line.get_xdata())[0] == \
+        pytest.approx(1.23)
+    # P against N at (9, 0.5, 0.01): every run, and the means over the seeds.
+    base = (s["Ia"] == 9) & (s["In"] == 0.5) & (s["If"] == 0.01)
+    np.testing.assert_array_equal(by_n.collections[0].get_offsets(),
+                                  np.column_stack([s["N"][base], p[base]]))
+    means = by_n.containers[0].lines[0]  # the errorbar's data line
+    np.testing.assert_array_equal(means.get_xdata(), [30, 60])
+    np.testing.assert_allclose(means.get_ydata(), [p[base & (s["N"] == n)].mean() for n in (30, 60)])
+    # P against I_f at (9, 0.5): a line per N.
+    n30, n60 = _lines(by_f)
+    np.testing.assert_array_equal(n30.get_xdata(), [0, 0.001, 0.01, 0.1])
+    np.testing.assert_array_equal(n60.get_xdata(), [0, 0.01, 0.1])
+    at = (s["N"] == 60) & (s["Ia"] == 9) & (s["In"] == 0.5)
+    np.testing.assert_allclose(n60.get_ydata(), [p[at & (s["If"] == f)].mean() for f in (0, 0.01, 0.1)])
+    assert "13 of 13 runs complete" in fig._supxlabel.get_text()
+
+
+def test_study_leaves_out_what_is_not_complete(tmp_path):
+    fig = plot.study(str(write_study(tmp_path / "summary.csv")))
+    ratio, by_n, _ = fig.axes
+    assert len(ratio.collections[0].get_offsets()) == 7
+    assert len(by_n.collections[0].get_offsets()) == 3
+    assert "12 of 13 runs complete" in fig._supxlabel.get_text()
+    everything = [r for r in io.read_study(SWEEP_SUMMARY)["run"]]
+    with pytest.raises(io.ShoalFileError, match="no complete run"):
+        plot.study(str(write_study(tmp_path / "none.csv", pending=everything)))
 
 
 def test_figures_compose_into_given_axes(run):
