@@ -1,5 +1,7 @@
 """`shoal plot`: every kind writes the requested file; bad input exits 2, names the problem and
 writes nothing."""
+import os
+
 import matplotlib.image
 import numpy as np
 import pytest
@@ -81,3 +83,21 @@ def test_study_of_a_sweep_without_a_complete_run(tmp_path):
         result = shoal("plot", "study", source, "--out", tmp_path / "s.png", check=False)
         assert result.returncode == 2 and message in result.stderr, result.stderr
         assert not (tmp_path / "s.png").exists()
+
+
+def test_study_of_a_sweep_made_now(tmp_path):
+    """shoal sweep's summary.csv as this build writes it (the study of data/sweep-summary.csv)."""
+    import shutil
+    from test_plot import DATA
+    study = tmp_path / "tiny.toml"
+    shutil.copy(os.path.join(DATA, "sweep-tiny.toml"), study)
+    shoal("sweep", study, "--jobs", 2, "--quiet")
+    out = tmp_path / "study.png"
+    shoal("plot", "study", tmp_path / "tiny" / "summary.csv", "--out", out)
+    assert not_blank(out)
+    from shoal import io
+    made, kept = (io.read_study(str(p)) for p in (tmp_path / "tiny" / "summary.csv",
+                                                  os.path.join(DATA, "sweep-summary.csv")))
+    assert list(made) == list(kept)  # the same columns, in the same order
+    for key in ("run", "status", "N", "Ia", "In", "If", "seed"):
+        np.testing.assert_array_equal(made[key], kept[key])
