@@ -96,6 +96,16 @@ def _atomic_save(write, out: str):
             os.remove(temporary)
 
 
+def save_figure(figure, path: str, fmt: str, dpi: int):
+    """savefig, the same bytes for the same figure: no creation date in PDF and SVG, and SVG's
+    ids from a fixed salt rather than a random one."""
+    import matplotlib
+
+    metadata = {"pdf": {"CreationDate": None}, "svg": {"Date": None}}.get(fmt)
+    with matplotlib.rc_context({"svg.hashsalt": "shoal"}):
+        figure.savefig(path, format=fmt, dpi=dpi, metadata=metadata)
+
+
 def plot_main(argv) -> int:
     args = plot_parser().parse_args(argv)
     if args.kind not in KINDS:
@@ -130,7 +140,7 @@ def plot_main(argv) -> int:
         figure = draw(args.files[0])
     if args.size:
         figure.set_size_inches(args.size[0] / args.dpi, args.size[1] / args.dpi)
-    _atomic_save(lambda path: figure.savefig(path, format=fmt, dpi=args.dpi), out)
+    _atomic_save(lambda path: save_figure(figure, path, fmt, args.dpi), out)
     print(f"shoal: wrote '{out}'", file=sys.stderr)
     return 0
 

@@ -76,8 +76,7 @@ class _Renderer:
         self.ax = self.figure.add_subplot()
         self.school = plot.School(self.ax, max_markers=max_markers, arrow_scale=0.3 * half)
         self.half = half
-        self.figure.text(0.005, 0.005, plot.caption(self.trajectory.attrs), fontsize="x-small",
-                         color="0.3")
+        self.figure.supxlabel(plot.caption(self.trajectory.attrs), fontsize="x-small", color="0.3")
         self.size = size
         # Every worker lays its figure out on the same frame, the movie's first, and keeps that
         # layout (render): the Axes then stays put from frame to frame and worker to worker.

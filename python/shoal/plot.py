@@ -135,9 +135,9 @@ class School:
     """The fish of one frame in an Axes, redrawable frame after frame (the movie does so).
 
     Up to ``max_markers`` fish each is a triangle pointing along its heading, of a size in points
-    that follows the fish per unit of the view; beyond that the fish become a density image, one
-    texel per pixel of the Axes, coloured by the cluster of a fish in it and more opaque where
-    more fish are (a million triangles would be one blot, and slow)."""
+    that follows the fish per unit of the view; beyond that the fish become a density image
+    (_draw_density: cells of k x k pixels, coloured by the cluster most of their fish belong to
+    and more opaque where more fish are; a million triangles would be one blot, and slow)."""
 
     def __init__(self, ax, *, max_markers: int = 20000, marker_size: float | None = None,
                  arrow_scale: float | None = None, **kwargs):
@@ -199,7 +199,8 @@ class School:
         p = float(np.hypot(np.mean(np.cos(frame.theta)), np.mean(np.sin(frame.theta))))
         title = f"t = {frame.time:g}, P = {p:.3f}" if math.isfinite(frame.time) else f"P = {p:.3f}"
         if frame.labels is not None:
-            title += f", {len(np.unique(frame.labels[frame.labels >= 0]))} clusters"
+            count = len(np.unique(frame.labels[frame.labels >= 0]))
+            title += f", {count} cluster{'' if count == 1 else 's'}"
         ax.set_title(title, pad=36)
 
     def _draw_markers(self, frame, rgb, view):
@@ -224,15 +225,34 @@ class School:
             self.fish.set_facecolor(rgb)
 
     def _draw_density(self, frame, rgb, extent):
+        """The fish as an image of k x k-pixel cells, k such that a cell holds about four fish
+        where the school is (one pixel where they are that dense): each cell has the colour of
+        the cluster most of its fish belong to and is the more opaque the more fish it holds."""
         w, h = self._axes_pixels()
         x0, x1, y0, y1 = extent
+        view = ((x0 + x1) / 2, (y0 + y1) / 2, (x1 - x0) / 2, (y1 - y0) / 2)
+        spacing_px = typical_spacing(frame.x, frame.y, view) * w / (x1 - x0)
+        self.cell_pixels = k = max(1, int(math.ceil(2 * spacing_px)))
+        w, h = max(w // k, 1), max(h // k, 1)
         ix = np.floor((frame.x - x0) / (x1 - x0) * w).astype(np.int64)
         iy = np.floor((frame.y - y0) / (y1 - y0) * h).astype(np.int64)
         inside = (ix >= 0) & (ix < w) & (iy >= 0) & (iy < h)
         cell = iy[inside] * w + ix[inside]
         count = np.bincount(cell, minlength=w * h).astype(float)
         image = np.zeros((w * h, 4))
-        image[cell, :3] = rgb[inside]  # the colour of one fish of the pixel (the last written)
+        if frame.labels is None:
+            image[cell, :3] = rgb[inside]
+        else:  # per cell the most frequent label (ties: the smallest), and that fish's colour
+            labels = frame.labels[inside].astype(np.int64)
+            fish = np.nonzero(inside)[0]
+            pairs, first, votes = np.unique(cell * (labels.max() + 2) + labels + 1,
+                                            return_index=True, return_counts=True)
+            cells = pairs // (labels.max() + 2)
+            order = np.lexsort((-votes, cells))  # by cell, most votes first
+            lead = np.ones(len(order), dtype=bool)
+            lead[1:] = cells[order][1:] != cells[order][:-1]
+            winners = order[lead]
+            image[cells[winners], :3] = rgb[fish[first[winners]]]
         full = np.percentile(count[count > 0], 95) if np.any(count > 0) else 1.0
         image[:, 3] = np.where(count > 0, np.clip(0.25 + 0.75 * count / full, 0, 1), 0)
         image = image.reshape(h, w, 4)
@@ -273,7 +293,9 @@ class School:
                                  ls="", label="noise"))
         if self.dense:
             legend.append(Line2D([], [], color=PLAIN_COLOR, marker="s", ls="", alpha=0.6,
-                                 label=f"{len(frame.x):,} fish: opacity = fish per pixel"))
+                                 label=f"{len(frame.x):,} fish: opacity = fish per "
+                                       + ("pixel" if self.cell_pixels == 1 else
+                                          f"{self.cell_pixels}×{self.cell_pixels} pixels")))
         # Above the Axes, where it hides no fish; its title gives the arrows' scale.
         ax.legend(handles=legend, loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=4,
                   fontsize="x-small", title_fontsize="x-small", frameon=False,
@@ -319,9 +341,8 @@ def snapshot(source, *, analysis=None, time=None, ax=None, max_markers=20000, ma
         ax = _new_figure(6.4, 1.2 + 5.0 * float(np.clip(hy / hx, 0.5, 1.6))).add_subplot()
     school.attach(ax)
     school.draw(frame)
-    if text:
-        ax.annotate(text, xy=(0, 0), xycoords="figure fraction", xytext=(4, 3),
-                    textcoords="offset points", fontsize="x-small", color="0.3")
+    if text:  # below everything, where the layout keeps room for it
+        ax.figure.supxlabel(text, fontsize="x-small", color="0.3")
     return ax
 
 

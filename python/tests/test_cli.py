@@ -101,3 +101,13 @@ def test_study_of_a_sweep_made_now(tmp_path):
     assert list(made) == list(kept)  # the same columns, in the same order
     for key in ("run", "status", "N", "Ia", "In", "If", "seed"):
         np.testing.assert_array_equal(made[key], kept[key])
+
+
+@pytest.mark.parametrize("fmt", ["png", "pdf", "svg"])
+def test_the_same_files_give_the_same_image(run, tmp_path, fmt):
+    images = []
+    for name in ("a", "b"):
+        out = tmp_path / f"{name}.{fmt}"
+        shoal("plot", "snapshot", run["h5"], "--analysis", run["analysis"], "--out", out)
+        images.append(out.read_bytes())
+    assert images[0] == images[1]

@@ -55,7 +55,7 @@ def test_snapshot_of_many_fish_is_a_density_image(run):
     ax.figure.canvas.draw()
     assert image[..., 3].max() > 0 and (image[..., 3] > 0).sum() <= t.N
     assert not [c for c in ax.collections if type(c) is PolyCollection]
-    assert any("fish per pixel" in t.get_text() for t in ax.get_legend().get_texts())
+    assert any("150 fish: opacity = fish per" in t.get_text() for t in ax.get_legend().get_texts())
 
 
 def test_series_lines_are_the_series(run):
@@ -213,3 +213,25 @@ def test_figures_compose_into_given_axes(run):
     assert all(_lines(ax)[0].get_color() == "k" for ax in axes[:3])
     ax = fig.add_subplot(4, 1, 4)
     assert plot.snapshot(str(run["h5"]), ax=ax, alpha=0.5) is ax
+
+
+def test_density_cells_take_the_colour_of_most_of_their_fish():
+    rng = np.random.default_rng(2)
+    spots = {(0.0, 0.0): [0] * 30 + [-1] * 10, (10.0, 10.0): [1] * 25 + [0] * 5,
+             (10.0, 0.0): [-1] * 30}
+    xy, labels = [], []
+    for (x, y), members in spots.items():
+        xy.append(np.array([x, y]) + rng.uniform(-1e-3, 1e-3, size=(len(members), 2)))
+        labels += members
+    xy, labels = np.concatenate(xy), np.array(labels)
+    frame = io.Frame(x=xy[:, 0], y=xy[:, 1], theta=np.zeros(len(labels)), labels=labels)
+    ax = plot.snapshot(frame, max_markers=10)
+    image = ax.get_images()[0]
+    pixels, (x0, x1, y0, y1) = image.get_array(), image.get_extent()
+    rgb = plot.cluster_colors(np.array([0, 1, -1]))
+    for (x, y), colour in zip(spots, rgb):
+        row = int((y - y0) / (y1 - y0) * pixels.shape[0])
+        column = int((x - x0) / (x1 - x0) * pixels.shape[1])
+        np.testing.assert_allclose(pixels[row, column, :3], colour)
+        assert pixels[row, column, 3] > 0.8  # 30 or 40 fish: near the 95th percentile
+    assert (pixels[..., 3] > 0).sum() == 3  # three cells hold fish
