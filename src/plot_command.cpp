@@ -68,13 +68,14 @@ int run_python(const std::string& command, const std::vector<std::string>& words
 }
 
 const char* xdmf_help =
-    "Usage: shoal xdmf RUN.h5 [--analysis A.h5]\n\n"
+    "Usage: shoal xdmf RUN.h5 [--analysis A.h5] [--quiet]\n\n"
     "(Re)write RUN.xdmf beside a trajectory, for ParaView (open it with its \"Xdmf Reader\") and\n"
     "VisIt: every frame's points, theta and heading as hyperslabs of the HDF5 (no data copied).\n"
     "shoal run writes it and keeps it as frames are appended.\n\n"
     "Options:\n"
     "  --analysis A.h5   the run's analysis (shoal analyze): its analysed frames, with the\n"
-    "                    cluster labels as the array 'cluster'\n";
+    "                    cluster labels as the array 'cluster'\n"
+    "  --quiet           nothing but errors\n";
 
 }  // namespace
 
@@ -84,6 +85,7 @@ int movie_command(const std::vector<std::string>& args) { return run_python("mov
 
 int xdmf_command(const std::vector<std::string>& args) {
   std::string run, analysis;
+  bool quiet = false;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     if (a == "-h" || a == "--help") {
@@ -91,6 +93,10 @@ int xdmf_command(const std::vector<std::string>& args) {
       return 0;
     }
     if (a.rfind("--kokkos-", 0) == 0) continue;
+    if (a == "--quiet") {
+      quiet = true;
+      continue;
+    }
     if (a == "--analysis" || a.rfind("--analysis=", 0) == 0) {
       if (!analysis.empty()) throw UsageError("--analysis given twice (shoal xdmf --help)");
       if (a != "--analysis") {
@@ -115,7 +121,7 @@ int xdmf_command(const std::vector<std::string>& args) {
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   }
-  std::fprintf(stderr, "shoal: wrote '%s'\n", xdmf_path(run).c_str());
+  if (!quiet) std::fprintf(stderr, "shoal: wrote '%s'\n", xdmf_path(run).c_str());
   return 0;
 }
 

@@ -13,7 +13,7 @@ import sys
 
 KINDS = ("snapshot", "series", "clusters", "correlation", "turn", "study")
 FORMATS = ("png", "pdf", "svg")
-# The options each kind takes beyond --out, --size and --dpi.
+# The options each kind takes beyond --out, --size, --dpi and --quiet.
 KIND_OPTIONS = {"snapshot": {"analysis", "time", "max_markers"}, "series": set(),
                 "clusters": {"labels"}, "correlation": {"times"}, "turn": set(),
                 "study": set()}
@@ -80,6 +80,7 @@ def plot_parser() -> argparse.ArgumentParser:
                    help="snapshot: beyond this many fish draw a density image (default 20000)")
     p.add_argument("--times", type=_times, help="correlation: frames of C(r), t1,t2,...")
     p.add_argument("--labels", help="clusters: legend entries, one per file, comma-separated")
+    p.add_argument("--quiet", action="store_true", help="nothing but errors")
     return p
 
 
@@ -112,7 +113,7 @@ def plot_main(argv) -> int:
         raise UsageError(f"unknown kind '{args.kind}': one of {', '.join(KINDS)}")
     defaults = vars(plot_parser().parse_args([args.kind, "x"]))
     for name, value in vars(args).items():
-        if name in ("kind", "files", "out", "size", "dpi") or value == defaults[name]:
+        if name in ("kind", "files", "out", "size", "dpi", "quiet") or value == defaults[name]:
             continue
         if name not in KIND_OPTIONS[args.kind]:
             raise UsageError(f"--{name.replace('_', '-')} does not apply to '{args.kind}'")
@@ -141,7 +142,8 @@ def plot_main(argv) -> int:
     if args.size:
         figure.set_size_inches(args.size[0] / args.dpi, args.size[1] / args.dpi)
     _atomic_save(lambda path: save_figure(figure, path, fmt, args.dpi), out)
-    print(f"shoal: wrote '{out}'", file=sys.stderr)
+    if not args.quiet:
+        print(f"shoal: wrote '{out}'", file=sys.stderr)
     return 0
 
 

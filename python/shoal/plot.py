@@ -15,6 +15,7 @@ import math
 import os
 
 import matplotlib
+import matplotlib.ticker
 import numpy as np
 from matplotlib.collections import PolyCollection
 from matplotlib.figure import Figure
@@ -495,7 +496,9 @@ def correlation(analysis, *, times=None, axes=None, bins=20, **kwargs) -> Figure
     fit.legend(fontsize="small")
     if len(length):
         *_, image = joint.hist2d(length, xi, bins=bins, cmap="magma_r", cmin=1)
-        fig.colorbar(image, ax=joint, label="clusters")
+        bar = fig.colorbar(image, ax=joint, label="clusters")
+        bar.locator = matplotlib.ticker.MaxNLocator(integer=True)  # counts
+        bar.update_ticks()
     else:
         joint.text(0.5, 0.5, "no polarized cluster", ha="center", va="center",
                    transform=joint.transAxes)
@@ -518,7 +521,7 @@ def turn(analysis, *, axes=None, **kwargs) -> Figure:
         raise io.ShoalFileError(f"'{a.path}' has no turn (analyse with --turn T0:T1)")
     tr = a.turn
     order = np.argsort(tr["rank"], kind="stable")
-    fig, (kappa, tau, ranks, speed) = _new_panels(axes, 2, 2, 9.6, 8.0)
+    fig, (kappa, tau, ranks, speed) = _new_panels(axes, 2, 2, 10.4, 8.0)  # room for 2 colorbars
     t = tr["time"]
     curvature = tr["curvature"][order]
     limit = np.nanpercentile(np.abs(curvature), 99) or 1.0
@@ -600,7 +603,9 @@ def study(summary, *, axes=None, **kwargs) -> Figure:
     summary: the dict of io.read_study or a summary.csv. kwargs go to the scatter plots. Returns
     the Figure."""
     table = summary if isinstance(summary, dict) else io.read_study(str(summary))
-    name = "the study summary" if isinstance(summary, dict) else f"'{summary}'"
+    # The file by its folder (the study's) and name, wherever the folder is.
+    name = ("the study summary" if isinstance(summary, dict) else
+            "'" + os.path.join(*os.path.normpath(os.path.abspath(str(summary))).split(os.sep)[-2:]) + "'")
     missing = [c for c in ("N", "Ia", "In", "If") if c not in table]
     if missing:
         raise io.ShoalFileError(f"{name} lacks the column(s) {', '.join(missing)}")

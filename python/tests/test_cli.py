@@ -1,6 +1,7 @@
 """`shoal plot`: every kind writes the requested file; bad input exits 2, names the problem and
 writes nothing."""
 import os
+import shutil
 
 import matplotlib.image
 import numpy as np
@@ -111,3 +112,12 @@ def test_the_same_files_give_the_same_image(run, tmp_path, fmt):
         shoal("plot", "snapshot", run["h5"], "--analysis", run["analysis"], "--out", out)
         images.append(out.read_bytes())
     assert images[0] == images[1]
+
+
+def test_quiet_prints_nothing(run, tmp_path):
+    result = shoal("plot", "series", run["analysis"], "--out", tmp_path / "s.png", "--quiet")
+    assert result.stderr == "" and result.stdout == "" and (tmp_path / "s.png").exists()
+    for name in ("h5", "analysis"):
+        shutil.copy(run[name], tmp_path)
+    result = shoal("xdmf", tmp_path / "school.h5", "--quiet")
+    assert result.stderr == "" and result.stdout == "" and (tmp_path / "school.xdmf").exists()

@@ -46,13 +46,19 @@ def synthetic_analysis():
 FIGURES = {
     "snapshot": lambda: plot.snapshot(synthetic_frame()).figure,
     "series": lambda: plot.series(synthetic_analysis()),
+    # A sweep's summary, committed (data/): fixed numbers too.
+    "study": lambda: plot.study(os.path.join(os.path.dirname(BASELINE), "data",
+                                             "sweep-summary.csv")),
 }
+
+
+SIZES = {"study": (12.0, 4.4)}
 
 
 @pytest.mark.parametrize("name", sorted(FIGURES))
 def test_figure_matches_its_baseline(name, tmp_path):
     figure = FIGURES[name]()
-    figure.set_size_inches(6.4, 5.0)
+    figure.set_size_inches(*SIZES.get(name, (6.4, 5.0)))
     actual = tmp_path / f"{name}.png"
     figure.savefig(actual, dpi=80)
     expected = os.path.join(BASELINE, f"{name}.png")
