@@ -1,7 +1,7 @@
 """Movies: the snapshot figure frame after frame, rendered in parallel and encoded by ffmpeg.
 
 Each worker process opens the files once and keeps one Figure, whose School it redraws for every
-frame it is handed (no figure is rebuilt); the frames come back in order as raw RGB and go down a
+frame it is handed (no figure is rebuilt); the frames come back in order as raw RGBA and go down a
 pipe into ``ffmpeg`` (H.264, yuv420p: plays in any browser). The view follows the school's centre
 with one half-width for the whole movie (the largest the frames need), so that scale is constant.
 """
@@ -93,7 +93,7 @@ class _Renderer:
         rgba = np.asarray(self.canvas.buffer_rgba())
         if rgba.shape[:2] != (self.size[1], self.size[0]):
             raise RuntimeError(f"rendered {rgba.shape[1]}x{rgba.shape[0]}, not {self.size}")
-        return rgba[:, :, :3].tobytes()
+        return rgba.tobytes()  # all four channels: one memcpy (ffmpeg drops alpha)
 
 
 _worker: _Renderer | None = None
@@ -145,7 +145,7 @@ def _encoder(path: str, size, fps: int):
         raise RuntimeError("shoal movie needs ffmpeg (Debian's ffmpeg package; scripts/setup.sh "
                            "installs it)")
     command = [FFMPEG, "-nostdin", "-loglevel", "error", "-y", "-f", "rawvideo",
-               "-pix_fmt", "rgb24", "-s", f"{size[0]}x{size[1]}", "-r", str(fps), "-i", "-",
+               "-pix_fmt", "rgba", "-s", f"{size[0]}x{size[1]}", "-r", str(fps), "-i", "-",
                "-c:v", "libx264", "-preset", "veryfast", "-crf", "20", "-pix_fmt", "yuv420p",
                "-movflags", "+faststart", "-f", "mp4", path]
     return subprocess.Popen(command, stdin=subprocess.PIPE)

@@ -20,6 +20,7 @@ import numpy as np
 from matplotlib.collections import PolyCollection
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
+from matplotlib.path import Path
 from matplotlib.transforms import Affine2D
 
 from . import io
@@ -144,7 +145,7 @@ class School:
                  arrow_scale: float | None = None, **kwargs):
         self.ax, self.max_markers, self.marker_size = ax, max_markers, marker_size
         self.arrow_scale, self.kwargs = arrow_scale, kwargs
-        self.fish = self.image = self.school_arrow = self.cluster_arrows = None
+        self.fish = self.image = self.school_arrow = self.cluster_arrows = self._verts = None
         if ax is not None:
             self.attach(ax)
 
@@ -216,14 +217,22 @@ class School:
         if self.fish is None:
             options = dict(linewidths=0, zorder=2)
             options.update(self.kwargs)
-            self.fish = PolyCollection(verts, offsets=offsets, offset_transform=ax.transData,
+            self.fish = PolyCollection([], offsets=offsets, offset_transform=ax.transData,
                                        facecolors=rgb, **options)
             self.fish.set_transform(Affine2D().scale(ax.figure.dpi / 72.0))
             ax.add_collection(self.fish)
-        else:
-            self.fish.set_verts(verts)
-            self.fish.set_offsets(offsets)
-            self.fish.set_facecolor(rgb)
+        if self._verts is None or len(self._verts) != len(verts):
+            # One Path per fish, each a view of one (n, 4, 2) array that every redraw fills in
+            # place: building n Paths was most of a movie frame's drawing time at 10^4 fish.
+            self._verts = np.zeros((len(verts), 4, 2))
+            codes = np.array([Path.MOVETO, Path.LINETO, Path.LINETO, Path.CLOSEPOLY],
+                             dtype=Path.code_type)
+            self.fish._paths = [Path(v, codes) for v in self._verts]  # (set_paths: set_verts)
+        self._verts[:, :3] = verts
+        self._verts[:, 3] = verts[:, 0]
+        self.fish.set_offsets(offsets)
+        self.fish.set_facecolor(rgb)
+        self.fish.stale = True
 
     def _draw_density(self, frame, rgb, extent):
         """The fish as an image of k x k-pixel cells, k such that a cell holds about four fish

@@ -235,3 +235,25 @@ def test_density_cells_take_the_colour_of_most_of_their_fish():
         np.testing.assert_allclose(pixels[row, column, :3], colour)
         assert pixels[row, column, 3] > 0.8  # 30 or 40 fish: near the 95th percentile
     assert (pixels[..., 3] > 0).sum() == 3  # three cells hold fish
+
+
+def test_a_redrawn_school_is_the_new_frame(run):
+    """The movie redraws one School frame after frame (its triangles rewritten in place): the
+    pixels equal those of a School that draws the second frame alone."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    t = io.read_trajectory(str(run["h5"]))
+    first, second = t.frame(3), t.frame(t.frame_count - 1)
+    view = plot.view_of(second.x, second.y)
+
+    def pixels(frames):
+        fig = matplotlib.figure.Figure(figsize=(4, 4), dpi=80)
+        school = plot.School(fig.add_subplot(), arrow_scale=1.0)
+        for frame in frames:
+            school.draw(frame, view=view)
+        FigureCanvasAgg(fig).draw()
+        return np.asarray(fig.canvas.buffer_rgba()).copy()
+
+    redrawn, fresh = pixels([first, second]), pixels([second])
+    np.testing.assert_array_equal(redrawn, fresh)
+    assert not np.array_equal(pixels([first]), fresh)
