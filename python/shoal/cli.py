@@ -160,8 +160,8 @@ def movie_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", help="movie to write, .mp4 (default: RUN.mp4)")
     p.add_argument("--size", type=_size, default=(960, 960),
                    help="WIDTHxHEIGHT in pixels, even (default 960x960)")
-    p.add_argument("--jobs", type=_positive_int, default=os.cpu_count() or 1,
-                   help="frames rendered at once (default: the cores)")
+    p.add_argument("--jobs", type=_positive_int, default=None,
+                   help="frames rendered at once (default: the cores this process may use)")
     p.add_argument("--max-markers", type=_positive_int, default=20000,
                    help="beyond this many fish draw a density image (default 20000)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")

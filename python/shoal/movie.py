@@ -21,6 +21,14 @@ from . import io
 FFMPEG = "ffmpeg"
 
 
+def usable_cores() -> int:
+    """The cores this process may run on (its affinity: a Slurm job's or taskset's share)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):
+        return os.cpu_count() or 1
+
+
 def frames_of(trajectory: io.Trajectory, analysis: io.Analysis | None, t0, t1, every):
     """The trajectory frame indices of the movie: every K-th frame with t0 <= t <= t1 (of the
     analysed frames, where an analysis is given)."""
@@ -165,7 +173,7 @@ def make(run: str, out: str, *, analysis: str | None = None, t0=None, t1=None, e
         raise io.ShoalFileError(f"'{run}' has no complete frame")
     indices = frames_of(trajectory, a, t0, t1, every)
     half = half_width(trajectory, indices)
-    jobs = max(1, min(jobs or os.cpu_count() or 1, len(indices)))
+    jobs = max(1, min(jobs or usable_cores(), len(indices)))
     bar = Progress(len(indices), progress)
     result = {}
 
