@@ -223,16 +223,16 @@ int run_on(const ExecutionSpace& space, const RunOptions& o, Plan& plan) {
   Kokkos::Timer wall;
 
   if (plan.restart) {
-    // Keep the frames on the save grid up to the checkpoint; the steps after it are redone,
-    // so the file ends as if the run had never stopped.
-    const std::int64_t on_grid = plan.initial.step / plan.save_every + 1;
+    // Keep every frame up to the checkpoint, an off-grid final frame of a finished run included
+    // (the grid goes on after it). Only frames appended after the checkpoint (a kill between a
+    // frame and its checkpoint) are cut, and the steps after it redo them bit for bit.
     if (plan.total_steps == plan.initial.step) {
       if (!o.quiet)
         std::fprintf(stderr, "shoal: '%s' already reaches t = %s; nothing to do\n",
                      plan.path.c_str(), format_number(sim.time()).c_str());
       return 0;
     }
-    truncate_frames(plan.path, std::min(on_grid, plan.frames));
+    if (count_frames(plan.path) > plan.frames) truncate_frames(plan.path, plan.frames);
     if (plan.info.T != plan.T) set_end_time(plan.path, plan.T);
     refresh_xdmf(plan.path);  // its frames as the trajectory's now
   } else {
@@ -270,7 +270,11 @@ int run_on(const ExecutionSpace& space, const RunOptions& o, Plan& plan) {
           polarization_sum += p;
           ++polarization_count;
         }
-        if (checkpoint) write_checkpoint(plan.path, Checkpoint{std::move(state), frames});
+        // A checkpoint that only the interrupt asks for is marked, so that the next one replaces
+        // it and the slots end as an uninterrupted run leaves them.
+        const bool interrupted = stop && !frame && s % plan.checkpoint_every != 0;
+        if (checkpoint)
+          write_checkpoint(plan.path, Checkpoint{std::move(state), frames, interrupted});
         output_seconds += output.seconds();
       }
       progress.update(sim, last);

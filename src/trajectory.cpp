@@ -285,6 +285,12 @@ void write_attribute(hid_t object, const char* name, const std::string& value) {
   write_attribute(object, name, type.get(), type.get(), &text);
 }
 
+/// The two string attributes every dataset carries: its units and a one-line description.
+void describe(hid_t dataset, const char* units, const char* description) {
+  write_attribute(dataset, "units", std::string(units));
+  write_attribute(dataset, "description", std::string(description));
+}
+
 Id open_attribute(hid_t object, const char* name) {
   if (H5Aexists(object, name) <= 0) fail(std::string("no attribute '") + name + "'");
   Id attribute = checked(H5Aopen(object, name, H5P_DEFAULT), H5Aclose,
@@ -351,9 +357,17 @@ std::string read_string(hid_t object, const char* name) {
 struct FrameDataset {
   const char* name;
   std::size_t rank;
+  const char* units;  // "model length" = U / attraction rate, "model time" = 1 / attraction rate
+  const char* description;
 };
-constexpr std::array<FrameDataset, 6> frame_datasets = {
-    {{"step", 1}, {"time", 1}, {"polarization", 1}, {"x", 2}, {"y", 2}, {"theta", 2}}};
+constexpr std::array<FrameDataset, 6> frame_datasets = {{
+    {"step", 1, "1", "step number of each frame (time = step * dt)"},
+    {"time", 1, "model time", "time of each frame"},
+    {"polarization", 1, "1", "polarization P = |sum of headings| / N of each frame"},
+    {"x", 2, "model length", "x position of each swimmer, frame x swimmer"},
+    {"y", 2, "model length", "y position of each swimmer, frame x swimmer"},
+    {"theta", 2, "rad", "heading angle of each swimmer in (-pi, pi], frame x swimmer"},
+}};
 constexpr std::size_t step_index = 0, time_index = 1, polarization_index = 2, x_index = 3;
 
 /// Whether the chunks that hold `row` are in the dataset's chunk index. After a kill while frames
@@ -405,8 +419,8 @@ Frames open_frames(hid_t file, FramesUse use = FramesUse::all) {
   std::array<std::vector<hsize_t>, frame_datasets.size()> dims;
   const Id dapl = uncached_access();
   for (std::size_t i = 0; i < frame_datasets.size(); ++i) {
-    const auto [name, rank] = frame_datasets[i];
-    const std::string path = frames_path(name);
+    const std::size_t rank = frame_datasets[i].rank;
+    const std::string path = frames_path(frame_datasets[i].name);
     if (use == FramesUse::init && rank == 1 &&
         (i == polarization_index || !has_object(file, path)))
       continue;
@@ -504,6 +518,10 @@ void write_slot(hid_t file, std::size_t slot, const Checkpoint& checkpoint) {
   write_attribute(group.get(), "step", checkpoint.state.step);
   write_attribute(group.get(), "time", checkpoint.state.time);
   write_attribute(group.get(), "frame_count", checkpoint.frame_count);
+  // Files from before the attribute lack it: there nothing is added (an interrupted checkpoint
+  // then takes the older slot, as it always did).
+  if (H5Aexists(group.get(), "interrupted") > 0)
+    write_attribute(group.get(), "interrupted", std::int64_t{checkpoint.interrupted});
   flush(file);
   write_attribute(group.get(), "checksum", checksum(checkpoint));
 }
@@ -522,6 +540,8 @@ Checkpoint read_slot(hid_t file, std::size_t slot) {
   checkpoint.state.step = read_int64(group.get(), "step");
   checkpoint.state.time = read_double(group.get(), "time");
   checkpoint.frame_count = read_int64(group.get(), "frame_count");
+  if (H5Aexists(group.get(), "interrupted") > 0)
+    checkpoint.interrupted = read_int64(group.get(), "interrupted") != 0;
   if (read_uint64(group.get(), "checksum") != checksum(checkpoint))
     fail(group_name + ": checksum mismatch");
   return checkpoint;
@@ -572,14 +592,14 @@ Id create_frame_dataset(hid_t file, const std::string& name, hid_t type, hid_t f
 
 /// A checkpoint dataset: fixed size, contiguous, its storage allocated now, so that a checkpoint
 /// is written in place and allocates nothing.
-void create_slot_dataset(hid_t file, const std::string& name, hsize_t n) {
+Id create_slot_dataset(hid_t file, const std::string& name, hsize_t n) {
   const Id dcpl = object_properties(H5P_DATASET_CREATE);
   check(H5Pset_layout(dcpl.get(), H5D_CONTIGUOUS), "cannot set the layout of " + name);
   check(H5Pset_alloc_time(dcpl.get(), H5D_ALLOC_TIME_EARLY), "cannot set allocation of " + name);
   const Id space = checked(H5Screate_simple(1, &n, nullptr), H5Sclose, "cannot make a dataspace");
-  checked(H5Dcreate2(file, name.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT, dcpl.get(),
-                     H5P_DEFAULT),
-          H5Dclose, "cannot create " + name);
+  return checked(H5Dcreate2(file, name.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT,
+                            dcpl.get(), H5P_DEFAULT),
+                 H5Dclose, "cannot create " + name);
 }
 
 void write_new_file(const std::string& path, const RunInfo& info, const HostState& initial,
@@ -608,31 +628,48 @@ void write_new_file(const std::string& path, const RunInfo& info, const HostStat
       write_attribute(root.get(), "flow_tol", info.flow_tol);
     }
     if (!info.delaunay.empty()) write_attribute(root.get(), "delaunay", info.delaunay);
+    if (!info.seed_origin.empty()) write_attribute(root.get(), "seed_origin", info.seed_origin);
+    if (!info.init.file.empty()) {
+      write_attribute(root.get(), "init_file", info.init.file);
+      write_attribute(root.get(), "init_frame", info.init.frame);
+      write_attribute(root.get(), "init_step", info.init.step);
+      write_attribute(root.get(), "init_time", info.init.time);
+      if (info.init.has_seed) write_attribute(root.get(), "init_seed", info.init.seed);
+    }
 
     create_group(file.get(), frames_group);
     const double nan = std::numeric_limits<double>::quiet_NaN();
     const std::int64_t no_step = -1;
     for (std::size_t i = 0; i < frame_datasets.size(); ++i) {
-      const auto [name, rank] = frame_datasets[i];
+      const auto [name, rank, units, description] = frame_datasets[i];
       const bool is_step = i == step_index;
-      create_frame_dataset(file.get(), frames_path(name), is_step ? H5T_STD_I64LE : H5T_IEEE_F64LE,
-                           is_step ? H5T_NATIVE_INT64 : H5T_NATIVE_DOUBLE,
-                           is_step ? static_cast<const void*>(&no_step) : &nan,
-                           rank == 1 ? std::vector<hsize_t>{1} : std::vector<hsize_t>{1, n},
-                           rank == 1 ? std::vector<hsize_t>{series_chunk}
-                                     : std::vector<hsize_t>{1, chunk_swimmers(n)});
+      const Id dataset = create_frame_dataset(
+          file.get(), frames_path(name), is_step ? H5T_STD_I64LE : H5T_IEEE_F64LE,
+          is_step ? H5T_NATIVE_INT64 : H5T_NATIVE_DOUBLE,
+          is_step ? static_cast<const void*>(&no_step) : &nan,
+          rank == 1 ? std::vector<hsize_t>{1} : std::vector<hsize_t>{1, n},
+          rank == 1 ? std::vector<hsize_t>{series_chunk}
+                    : std::vector<hsize_t>{1, chunk_swimmers(n)});
+      describe(dataset.get(), units, description);
     }
     write_frame(open_frames(file.get()), 0, initial, polarization);
 
     create_group(file.get(), checkpoint_group);
     for (std::size_t slot = 0; slot < slot_names.size(); ++slot) {
       const Id group = create_group(file.get(), slot_path(slot));
-      for (const char* name : coordinate_names)
-        create_slot_dataset(file.get(), slot_path(slot) + "/" + name, n);
+      for (std::size_t c = 0; c < coordinate_names.size(); ++c) {
+        const Id dataset =
+            create_slot_dataset(file.get(), slot_path(slot) + "/" + coordinate_names[c], n);
+        const FrameDataset& like = frame_datasets[x_index + c];
+        describe(dataset.get(), like.units,
+                 c == 2 ? "heading angle of each swimmer at the checkpoint's step"
+                        : "position of each swimmer at the checkpoint's step");
+      }
       // An empty slot: its checksum does not hold, so it is the first one written.
       write_attribute(group.get(), "step", std::int64_t{-1});
       write_attribute(group.get(), "time", 0.0);
       write_attribute(group.get(), "frame_count", std::int64_t{0});
+      write_attribute(group.get(), "interrupted", std::int64_t{0});
       write_attribute(group.get(), "checksum", std::uint64_t{0});
     }
     write_slot(file.get(), 0, Checkpoint{initial, 1});
@@ -680,11 +717,13 @@ void write_checkpoint(const std::string& path, const Checkpoint& checkpoint) {
   guarded("write a checkpoint to", path, [&] {
     checked_size(checkpoint.state);
     Id file = open_file(path, H5F_ACC_RDWR);
-    // Replace the older slot, unless the newer one is damaged: then the older is all there is.
+    // Replace the older slot, unless the newer one is damaged (then the older is all there is)
+    // or holds an interrupted checkpoint, which the run's next checkpoint replaces: so the slots
+    // take the turns they take in a run that was never interrupted. The other slot stays valid.
     const std::size_t newer = slot_step(file.get(), 1) > slot_step(file.get(), 0) ? 1 : 0;
     std::size_t target = 1 - newer;
     try {
-      read_slot(file.get(), newer);
+      if (read_slot(file.get(), newer).interrupted) target = newer;
     } catch (const Problem&) {
       target = newer;
     }
@@ -724,6 +763,16 @@ RunInfo read_info(hid_t file) {
     info.flow_tol = read_double(root.get(), "flow_tol");
   }
   if (H5Aexists(root.get(), "delaunay") > 0) info.delaunay = read_string(root.get(), "delaunay");
+  if (H5Aexists(root.get(), "seed_origin") > 0)
+    info.seed_origin = read_string(root.get(), "seed_origin");
+  if (H5Aexists(root.get(), "init_file") > 0) {
+    info.init.file = read_string(root.get(), "init_file");
+    info.init.frame = read_int64(root.get(), "init_frame");
+    info.init.step = read_int64(root.get(), "init_step");
+    info.init.time = read_double(root.get(), "init_time");
+    info.init.has_seed = H5Aexists(root.get(), "init_seed") > 0;
+    if (info.init.has_seed) info.init.seed = read_uint64(root.get(), "init_seed");
+  }
   return info;
 }
 
@@ -793,14 +842,23 @@ void set_end_time(const std::string& path, double T) {
   });
 }
 
-HostState read_last_frame(const std::string& path) {
+HostState read_last_frame(const std::string& path) { return read_initial_frame(path).state; }
+
+InitialFrame read_initial_frame(const std::string& path) {
   return guarded("read", path, [&] {
     const Id file = open_file(path, H5F_ACC_RDONLY);
     const Frames frames = open_frames(file.get(), FramesUse::init);
     if (frames.count == 0) fail("it has no frames");
     if (frames.swimmers == 0) fail("its frames have no swimmers");
     const hsize_t last = frames.count - 1;
-    HostState state;
+    InitialFrame initial;
+    initial.source.frame = static_cast<std::int64_t>(last);
+    {
+      const Id root = open_group(file.get(), "/");
+      initial.source.has_seed = H5Aexists(root.get(), "seed") > 0;
+      if (initial.source.has_seed) initial.source.seed = read_uint64(root.get(), "seed");
+    }
+    HostState& state = initial.state;
     const auto values = coordinates(state);
     for (std::size_t c = 0; c < values.size(); ++c)
       *values[c] = read_row(frames[x_index + c], frames_path(coordinate_names[c]), last,
@@ -811,8 +869,34 @@ HostState read_last_frame(const std::string& path) {
     if (frames[time_index] >= 0)
       state.time =
           read_element<double>(frames[time_index], frames_path("time"), H5T_NATIVE_DOUBLE, last);
-    return state;
+    initial.source.step = state.step;
+    initial.source.time = state.time;
+    return initial;
   });
+}
+
+std::vector<double> read_polarization(const std::string& path, std::int64_t frames) {
+  return guarded("read", path, [&] {
+    const Id file = open_file(path, H5F_ACC_RDONLY);
+    const Frames f = open_frames(file.get());
+    if (frames < 0 || static_cast<hsize_t>(frames) > f.count)
+      fail("it has " + std::to_string(f.count) + " complete frames, not " +
+           std::to_string(frames));
+    std::vector<double> p = read_all_1d(f[polarization_index], frames_path("polarization"));
+    p.resize(static_cast<std::size_t>(frames));
+    return p;
+  });
+}
+
+std::uint64_t init_seed_for(std::uint64_t source_seed, std::int64_t source_step) {
+  // SplitMix64's finaliser (Steele, Lea and Flood 2014), applied twice.
+  const auto mix = [](std::uint64_t z) {
+    z += 0x9e3779b97f4a7c15ull;
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return z ^ (z >> 31);
+  };
+  return mix(source_seed ^ mix(static_cast<std::uint64_t>(source_step)));
 }
 
 struct TrajectoryReader::Impl {

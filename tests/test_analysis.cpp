@@ -129,6 +129,17 @@ TEST(SchoolMeasures, group_length_of_hand_made_schools) {
   EXPECT_DOUBLE_EQ(convex_hull({0.0, 1.0, 2.0}, {0.0, 1.0, 2.0}).diameter, std::sqrt(8.0));
 }
 
+TEST(SchoolMeasures, a_hull_of_one_or_two_fish_or_a_line_has_no_area) {
+  // The shoelace products of a one-vertex hull cancel only up to round-off (it gave +-1e-18, so
+  // a density of 1e18): no area at all, NaN, for fewer than three hull vertices.
+  const double x0 = -3.7123456789, y0 = 12.3456789123;
+  EXPECT_TRUE(std::isnan(convex_hull({x0}, {y0}).area));
+  EXPECT_TRUE(std::isnan(convex_hull({x0, 0.3}, {y0, -7.1}).area));
+  EXPECT_TRUE(std::isnan(convex_hull({0.0, 1.0, 2.0}, {0.0, 1.0, 2.0}).area));
+  EXPECT_DOUBLE_EQ(convex_hull({x0, 0.3}, {y0, -7.1}).diameter, std::hypot(x0 - 0.3, y0 + 7.1));
+  EXPECT_DOUBLE_EQ(convex_hull({0.0, 2.0, 0.0}, {0.0, 0.0, 1.0}).area, 1.0);
+}
+
 TEST(TimeSeries, last_fraction_statistics_are_exact) {
   const std::vector<double> v = {100, 100, 1, 2, 3, 4, 5, 6, 7, 8};
   const WindowStatistics s = last_fraction_statistics(v, 0.8);
@@ -154,8 +165,10 @@ TEST(TimeSeries, dominant_frequency_of_a_noisy_oscillating_polarization) {
   for (const double f : {0.05, 0.123, 0.31}) {
     std::vector<double> p;
     for (int i = 0; i < 2000; ++i) p.push_back(0.8 + 0.1 * std::sin(2 * pi * f * i * dt) + noise(gen));
-    const double found = dominant_frequency(derivative(p, dt), dt, 0.5);
-    EXPECT_NEAR(found, f, 0.5 / (2000 * dt)) << "f = " << f;
+    const Spectrum s = dominant_frequency_of(derivative(p, dt), dt, 0.5);
+    EXPECT_NEAR(s.frequency, f, 0.5 / (2000 * dt)) << "f = " << f;
+    EXPECT_LT(s.p_value, 1e-10) << "f = " << f;
+    EXPECT_TRUE(s.reason.empty()) << s.reason;
   }
   // Frequencies above the cut are discarded: a pure 0.8 tone with a weak 0.2 one gives 0.2.
   std::vector<double> p;
@@ -163,6 +176,63 @@ TEST(TimeSeries, dominant_frequency_of_a_noisy_oscillating_polarization) {
     p.push_back(std::sin(2 * pi * 0.8 * i * dt) + 0.1 * std::sin(2 * pi * 0.2 * i * dt));
   EXPECT_NEAR(dominant_frequency(p, dt, 0.5), 0.2, 1e-12);
   EXPECT_TRUE(std::isnan(dominant_frequency({1.0}, dt, 0.5)));
+}
+
+TEST(TimeSeries, a_period_shorter_than_the_span_is_found_over_a_trend) {
+  // A short series, as analyses of runs have: 41 frames 0.5 apart (span 20.5) of a rising P with
+  // a period of 4 and noise. The rise made the lowest bin the peak (the time came out as the
+  // span); detrended and windowed, the period is found, to the resolution 1 / 20.5.
+  std::mt19937_64 gen(11);
+  std::normal_distribution<double> noise(0.0, 0.005);
+  const double dt = 0.5, period = 4.0;
+  std::vector<double> p;
+  for (int i = 0; i < 41; ++i)
+    p.push_back(0.2 + 0.02 * i * dt + 0.05 * std::sin(2 * pi * i * dt / period) + noise(gen));
+  const Spectrum s = dominant_frequency_of(derivative(p, dt), dt, 0.5);
+  EXPECT_NEAR(s.frequency, 1.0 / period, 1.0 / (41 * dt)) << s.reason;
+  EXPECT_LT(s.p_value, 0.01);
+  // The same rise with no period: a red spectrum, whose largest bin is the lowest; no peak.
+  std::vector<double> walk = {0.2};
+  for (int i = 1; i < 41; ++i) walk.push_back(walk.back() + 0.01 + noise(gen) * 4);
+  const Spectrum red = dominant_frequency_of(walk, dt, 0.5);
+  if (!std::isnan(red.frequency)) ADD_FAILURE() << "a random walk has no period";
+  EXPECT_FALSE(red.reason.empty());
+}
+
+TEST(TimeSeries, white_noise_has_no_dominant_frequency_at_the_stated_level) {
+  // Gaussian white noise has no period: over 400 series per length, a peak is called (Fisher's
+  // g test at alpha = 0.05, lowest bin refused) in at most alpha of them, plus 3 standard
+  // errors of a binomial count (sqrt(0.05 * 0.95 / 400) = 0.011).
+  std::mt19937_64 gen(5);
+  std::normal_distribution<double> white(0.0, 1.0);
+  for (const int n : {11, 21, 64, 201, 1000}) {
+    int called = 0, lowest = 0;
+    for (int trial = 0; trial < 400; ++trial) {
+      std::vector<double> v(static_cast<std::size_t>(n));
+      for (double& x : v) x = white(gen);
+      const Spectrum s = dominant_frequency_of(v, 1.0, 0.5);
+      if (!std::isnan(s.frequency)) ++called;
+      if (s.reason.find("lowest resolved") != std::string::npos) ++lowest;
+      if (std::isnan(s.frequency)) EXPECT_FALSE(s.reason.empty());
+    }
+    EXPECT_LE(called, 0.05 * 400 + 3 * 0.011 * 400) << "n = " << n;
+    EXPECT_LT(lowest, 400 / 4) << "n = " << n;
+  }
+  // Too short to resolve two frequencies up to 0.5: no peak, and the reason says so.
+  const Spectrum s = dominant_frequency_of({0.1, 0.2, 0.1}, 1.0, 0.5);
+  EXPECT_TRUE(std::isnan(s.frequency));
+  EXPECT_NE(s.reason.find("at least two"), std::string::npos) << s.reason;
+}
+
+TEST(TimeSeries, fisher_g_test_matches_its_exact_values) {
+  // m = 2: p = 2 (1 - g) for g >= 1/2; m = 3, g = 0.6: 3 (0.4)^2 = 0.48 (only j = 1 enters).
+  EXPECT_NEAR(fisher_g_p_value(0.75, 2), 0.5, 1e-15);
+  EXPECT_NEAR(fisher_g_p_value(0.6, 3), 0.48, 1e-15);
+  // m = 3, g = 0.4: 3 (0.6)^2 - 3 (0.2)^2 = 0.96.
+  EXPECT_NEAR(fisher_g_p_value(0.4, 3), 0.96, 1e-15);
+  // Checked against the exact rational sum (Python fractions): m = 200, g = 0.05.
+  EXPECT_NEAR(fisher_g_p_value(0.05, 200), 0.007363920940769845, 1e-12);
+  EXPECT_NEAR(fisher_g_p_value(0.005, 2000), 0.08533116324435558, 1e-10);
 }
 
 /// Points on a segment [-1, 1] of the x axis, evenly spaced.

@@ -215,18 +215,75 @@ TEST_F(Cli, restart_equals_a_run_never_interrupted) {
   EXPECT_TRUE(identical(path("straight.h5"), path("resumed.h5")));
   EXPECT_EQ(shoal::count_frames(path("resumed.h5")), 11);
 
-  // A final frame off the save grid (T = 1.05) is replaced by the grid's frames on restart.
+}
+
+TEST_F(Cli, restart_keeps_an_off_grid_final_frame_and_the_grid_goes_on) {
+  // A run to T = 1.05 ends with a frame off its save grid (step 105); a restart to T = 2 keeps
+  // it and every other frame, and appends the grid's frames 120, ..., 200, equal to those of a
+  // run never stopped.
+  const std::string args = " --N 120 --save-every 20 --seed 2 --quiet";
+  ASSERT_EQ(shoal("run --T 2 --out straight.h5" + args).status, 0);
   ASSERT_EQ(shoal("run --T 1.05 --out offgrid.h5" + args).status, 0);
-  EXPECT_EQ(shoal::count_frames(path("offgrid.h5")), 7);
-  ASSERT_EQ(shoal("run --restart offgrid.h5 --T 2 --quiet").status, 0);
-  EXPECT_TRUE(identical(path("straight.h5"), path("offgrid.h5"), "/frames"));
-  // (The checkpoint slots took other turns: compare what they hold.)
+  ASSERT_EQ(shoal::count_frames(path("offgrid.h5")), 7);
+  const shoal::HostState off_grid = shoal::read_last_frame(path("offgrid.h5"));
+  const Result r = shoal("run --restart offgrid.h5 --T 2 --quiet");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const shoal::TrajectoryReader straight(path("straight.h5")), resumed(path("offgrid.h5"));
+  ASSERT_EQ(resumed.frame_count(), 12);
+  const std::vector<std::int64_t> steps = {0, 20, 40, 60, 80, 100, 105, 120, 140, 160, 180, 200};
+  for (std::int64_t f = 0; f < resumed.frame_count(); ++f) {
+    const shoal::HostState got = resumed.frame(f);
+    EXPECT_EQ(got.step, steps[std::size_t(f)]) << "frame " << f;
+    // Bit for bit: the frame the first run wrote, and the uninterrupted run's frames.
+    const shoal::HostState want = got.step == 105 ? off_grid : straight.frame(f < 6 ? f : f - 1);
+    EXPECT_EQ(got.x, want.x) << "frame " << f;
+    EXPECT_EQ(got.y, want.y) << "frame " << f;
+    EXPECT_EQ(got.theta, want.theta) << "frame " << f;
+    EXPECT_EQ(got.time, want.time) << "frame " << f;
+  }
   const shoal::Checkpoint a = shoal::read_checkpoint(path("straight.h5"));
   const shoal::Checkpoint b = shoal::read_checkpoint(path("offgrid.h5"));
   EXPECT_EQ(a.state.step, b.state.step);
-  EXPECT_EQ(a.frame_count, b.frame_count);
+  EXPECT_EQ(b.frame_count, 12);
   EXPECT_EQ(a.state.x, b.state.x);
   EXPECT_EQ(a.state.theta, b.state.theta);
+}
+
+TEST_F(Cli, interrupted_run_restarted_equals_an_uninterrupted_run_whole_file) {
+  // Ctrl-C checkpoints the step it stops at, off the save grid as a rule. After --restart the
+  // whole file, the checkpoint slots included, equals h5diff-wise that of a run never stopped.
+  const std::string args = " --N 1000 --save-every 10 --seed 6 --quiet";
+  ASSERT_EQ(shoal("run --T 4 --out straight.h5" + args).status, 0);
+  std::mt19937 gen(3);
+  int off_grid = 0;
+  for (int attempt = 0; attempt < 8 && off_grid < 2; ++attempt) {
+    const std::string file = path("stopped.h5");
+    fs::remove(file);
+    const pid_t child = fork();
+    ASSERT_GE(child, 0);
+    if (child == 0) {
+      setenv("OMP_PROC_BIND", "false", 1);
+      execl(shoal_executable(), shoal_executable(), "run", "--T", "4", "--out", file.c_str(),
+            "--N", "1000", "--save-every", "10", "--seed", "6", "--quiet",
+            static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(300 + gen() % 500));
+    kill(child, SIGINT);
+    int status = 0;
+    waitpid(child, &status, 0);
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 130) continue;  // too early, or done
+    const shoal::Checkpoint stop = shoal::read_checkpoint(file);
+    if (stop.state.step % 10 != 0) {
+      ++off_grid;
+      EXPECT_TRUE(stop.interrupted) << "step " << stop.state.step;
+    }
+    const Result r = shoal("run --restart stopped.h5 --quiet");
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_TRUE(identical(path("straight.h5"), file))
+        << "interrupted at step " << stop.state.step;
+  }
+  EXPECT_GE(off_grid, 1) << "no interrupt landed off the save grid";
 }
 
 TEST_F(Cli, killed_run_leaves_a_readable_file_that_restart_completes) {

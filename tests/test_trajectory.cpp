@@ -383,6 +383,80 @@ TEST(TrajectoryLayout, NamesRanksTypesAndChunks) {
   }
 }
 
+/// A string attribute of object `object` in file `path`, as h5py would read it: variable-length,
+/// UTF-8 (h5py gives a str; a fixed-length ASCII string comes back as bytes).
+std::string string_attribute(const std::string& path, const std::string& object, const char* name) {
+  const H5 file = open_file(path);
+  const H5 target(H5Oopen(file.get(), object.c_str(), H5P_DEFAULT), H5Oclose);
+  if (!target.ok() || H5Aexists(target.get(), name) <= 0) return "(missing)";
+  const H5 attribute(H5Aopen(target.get(), name, H5P_DEFAULT), H5Aclose);
+  const H5 type(H5Aget_type(attribute.get()), H5Tclose);
+  if (H5Tget_class(type.get()) != H5T_STRING || H5Tis_variable_str(type.get()) <= 0 ||
+      H5Tget_cset(type.get()) != H5T_CSET_UTF8)
+    return "(not a variable-length UTF-8 string)";
+  const H5 memory(H5Tcopy(type.get()), H5Tclose);
+  char* text = nullptr;
+  if (H5Aread(attribute.get(), memory.get(), &text) < 0) return "(unreadable)";
+  std::string value = text;
+  H5free_memory(text);
+  return value;
+}
+
+TEST(TrajectoryLayout, EveryDatasetHasUnitsAndADescription) {
+  ScratchDir dir;
+  const std::string path = dir.file("run.h5");
+  make_trajectory(path, 4, 2);
+  std::vector<std::string> datasets;
+  for (const std::string& name : frame_datasets) datasets.push_back("/frames/" + name);
+  for (const char* slot : {"slot0", "slot1"})
+    for (const char* name : {"x", "y", "theta"})
+      datasets.push_back(std::string("/checkpoint/") + slot + "/" + name);
+  for (const std::string& name : datasets) {
+    const std::string units = string_attribute(path, name, "units");
+    const std::string description = string_attribute(path, name, "description");
+    EXPECT_FALSE(units.empty() || units[0] == '(') << name << ": " << units;
+    EXPECT_GT(description.size(), 10u) << name << ": " << description;
+    EXPECT_EQ(description.find('\n'), std::string::npos) << name << ": one line";
+  }
+  EXPECT_EQ(string_attribute(path, "/frames/theta", "units"), "rad");
+  EXPECT_EQ(string_attribute(path, "/frames/x", "units"), "model length");
+  EXPECT_EQ(string_attribute(path, "/frames/time", "units"), "model time");
+  EXPECT_EQ(string_attribute(path, "/", "format"), "shoal-trajectory");
+}
+
+TEST(TrajectoryInit, TheSourceAndTheSeedOriginAreRecordedAndReadBack) {
+  ScratchDir dir;
+  const std::string source = dir.file("source.h5"), path = dir.file("run.h5");
+  const Written w = make_trajectory(source, 5, 3);
+  const shoal::InitialFrame initial = shoal::read_initial_frame(source);
+  EXPECT_TRUE(same_state(initial.state, w.frames.back()));
+  EXPECT_EQ(initial.source.frame, 2);
+  EXPECT_EQ(initial.source.step, w.frames.back().step);
+  EXPECT_TRUE(initial.source.has_seed);
+  EXPECT_EQ(initial.source.seed, run_info(5).seed);
+
+  RunInfo info = run_info(5);
+  info.init = initial.source;
+  info.init.file = source;
+  info.seed = shoal::init_seed_for(initial.source.seed, initial.source.step);
+  info.seed_origin = "derived";
+  shoal::create_trajectory(path, info, initial.state, 0.5, false);
+  const RunInfo back = shoal::read_run_info(path);
+  EXPECT_EQ(back.init.file, source);
+  EXPECT_EQ(back.init.frame, 2);
+  EXPECT_EQ(back.init.step, initial.source.step);
+  EXPECT_EQ(back.init.time, initial.source.time);
+  EXPECT_EQ(back.init.seed, initial.source.seed);
+  EXPECT_EQ(back.seed_origin, "derived");
+  // A file without the record (the source itself, made without --init) reads as before.
+  EXPECT_TRUE(shoal::read_run_info(source).init.file.empty());
+  // Fresh noise: the derived seed differs from the source's and from its neighbours' steps.
+  EXPECT_NE(info.seed, initial.source.seed);
+  EXPECT_NE(shoal::init_seed_for(1, 100), shoal::init_seed_for(1, 101));
+  EXPECT_NE(shoal::init_seed_for(1, 100), shoal::init_seed_for(2, 100));
+  EXPECT_EQ(shoal::init_seed_for(1, 100), shoal::init_seed_for(1, 100));
+}
+
 TEST(TrajectoryLayout, LargeNIsSplitIntoBoundedChunks) {
   ScratchDir dir;
   const std::string path = dir.file("big.h5");
@@ -550,6 +624,40 @@ TEST(TrajectoryCheckpoint, NewestValidSlotWinsAndADamagedOneIsSkipped) {
   const std::string message = error_of([&] { shoal::read_checkpoint(path); });
   EXPECT_NE(message.find(path), std::string::npos) << message;
   EXPECT_NE(message.find("no valid checkpoint"), std::string::npos) << message;
+}
+
+TEST(TrajectoryCheckpoint, AnInterruptedCheckpointIsReplacedNextSoTheSlotsTakeTheirUsualTurns) {
+  // Frame 0's checkpoint is in slot0; an uninterrupted run then writes steps 10, 20, 30 into
+  // slot1, slot0, slot1. A run interrupted at step 15 writes an extra checkpoint there; its
+  // restart's checkpoints must still land where the uninterrupted run's did.
+  ScratchDir dir;
+  const std::string straight = dir.file("straight.h5"), interrupted = dir.file("interrupted.h5");
+  const std::size_t n = 6;
+  make_trajectory(straight, n, 1);
+  make_trajectory(interrupted, n, 1);
+  std::mt19937_64 rng(4);
+  std::vector<Checkpoint> regular;
+  for (const std::int64_t step : {10, 20, 30}) regular.push_back({random_state(n, step, rng), 1});
+  Checkpoint stop{random_state(n, 15, rng), 1};
+  stop.interrupted = true;
+  for (const Checkpoint& c : regular) shoal::write_checkpoint(straight, c);
+  shoal::write_checkpoint(interrupted, regular[0]);
+  shoal::write_checkpoint(interrupted, stop);
+  EXPECT_EQ(slot_with_step(interrupted, 15), "/checkpoint/slot0") << "the older slot";
+  EXPECT_EQ(slot_with_step(interrupted, 10), "/checkpoint/slot1") << "kept: the last regular one";
+  const Checkpoint resumed = shoal::read_checkpoint(interrupted);
+  EXPECT_EQ(resumed.state.step, 15);
+  EXPECT_TRUE(resumed.interrupted);
+  shoal::write_checkpoint(interrupted, regular[1]);
+  EXPECT_EQ(slot_with_step(interrupted, 20), "/checkpoint/slot0") << "replaced the interrupted one";
+  EXPECT_EQ(slot_with_step(interrupted, 10), "/checkpoint/slot1");
+  EXPECT_FALSE(shoal::read_checkpoint(interrupted).interrupted);
+  shoal::write_checkpoint(interrupted, regular[2]);
+  for (const std::int64_t step : {20, 30})
+    EXPECT_EQ(slot_with_step(interrupted, step), slot_with_step(straight, step)) << step;
+  for (const char* slot : {"/checkpoint/slot0", "/checkpoint/slot1"})
+    EXPECT_EQ(read_attribute<std::int64_t>(interrupted, slot, "interrupted", H5T_NATIVE_INT64), 0)
+        << slot;
 }
 
 TEST(TrajectoryCheckpoint, ChangedAttributeInvalidatesTheSlot) {

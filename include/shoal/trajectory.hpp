@@ -3,11 +3,15 @@
 ///   root attributes  format = "shoal-trajectory", format_version = 1, N, I_a, I_n, I_f, gamma, dt,
 ///                    seed, shoal_version, save_every, checkpoint_every, T, and where
 ///                    written (files from before they were added lack them) flow ("direct" or
-///                    "fmm"), flow_tol, delaunay ("repair" or "rebuild")
+///                    "fmm"), flow_tol, delaunay ("repair" or "rebuild"), seed_origin, and for a
+///                    run started with --init: init_file, init_frame, init_step, init_time and,
+///                    where the source has one, init_seed
 ///   /frames/step (F, int64), /frames/time (F, float64), /frames/x, /frames/y, /frames/theta
-///                    (F x N, float64, chunked, extendible along F), /frames/polarization (F)
+///                    (F x N, float64, chunked, extendible along F), /frames/polarization (F);
+///                    every dataset has string attributes units and description (newer files)
 ///   /checkpoint      what a bit-exact restart needs (two slots written in turn, each with a
 ///                    checksum, so that a kill while one is written leaves the other intact)
+/// Each addition is optional for a reader: a file from before it is read as it always was.
 /// The file is open for writing only while a frame or a checkpoint is appended and is closed in
 /// between, and it is written through a file driver that orders HDF5's metadata writes
 /// (src/ordered_file_driver.cpp), so that a run killed at any moment leaves a readable file.
@@ -15,6 +19,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "shoal/parameters.hpp"
 #include "shoal/state.hpp"
@@ -29,6 +34,22 @@ inline constexpr std::int64_t trajectory_format_version = 1;
 struct TrajectoryError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
+
+/// \brief The state a run started from with --init: which file, which of its frames, and the
+/// source's own seed where it records one (attributes init_file, init_frame, init_step, init_time,
+/// init_seed).
+struct InitSource {
+  std::string file;  // absolute path; empty: the run did not start from a file
+  std::int64_t frame = -1, step = 0;
+  double time = 0.0;
+  bool has_seed = false;
+  std::uint64_t seed = 0;
+};
+
+/// The seed of a run from --init given no --seed: fresh noise, reproducibly, a SplitMix64 hash of
+/// the source's seed (1 where it has none) and step, so that the new run does not replay the
+/// noise that its source drew from the same seed.
+std::uint64_t init_seed_for(std::uint64_t source_seed, std::int64_t source_step);
 
 /// \brief The root attributes of a trajectory.
 struct RunInfo {
@@ -45,11 +66,19 @@ struct RunInfo {
   std::string flow;
   double flow_tol = 0.0;
   std::string delaunay;
+  // Where the seed came from: "given" (--seed or a config file), "default", or "derived" (a run
+  // from --init without a seed: init_seed_for(source seed, source step)). Empty in older files.
+  std::string seed_origin;
+  InitSource init;  // for a run started with --init; empty file otherwise
 };
 
 struct Checkpoint {
   HostState state;             // the state after state.step steps
   std::int64_t frame_count = 0;  // frames in the file when it was taken
+  // Taken because the run was interrupted, at a step where an uninterrupted run takes none: the
+  // next checkpoint replaces it (not the older slot), so that a run resumed from it ends with
+  // the slots an uninterrupted run has (slot attribute `interrupted`, absent in older files).
+  bool interrupted = false;
 };
 
 /// Creates a trajectory at path whose frame 0 is `initial`. It is written under a temporary name
@@ -61,7 +90,8 @@ void create_trajectory(const std::string& path, const RunInfo& info, const HostS
 /// Appends one frame (extends every /frames dataset by one), flushes and closes the file.
 void append_frame(const std::string& path, const HostState& state, double polarization);
 
-/// Writes a checkpoint into the older of the two slots.
+/// Writes a checkpoint into a damaged slot if there is one, else into the slot of an interrupted
+/// checkpoint, else into the older of the two.
 void write_checkpoint(const std::string& path, const Checkpoint& checkpoint);
 
 /// Checks format and format_version and reads the root attributes.
@@ -83,6 +113,16 @@ void set_end_time(const std::string& path, double T);
 /// The last complete frame, for --init. Needs only /frames/x, /frames/y, /frames/theta (step and
 /// time are read when present). Throws TrajectoryError on a missing or malformed file.
 HostState read_last_frame(const std::string& path);
+
+/// The same, with where it came from: its frame index, and the file's seed where it has one.
+struct InitialFrame {
+  HostState state;
+  InitSource source;
+};
+InitialFrame read_initial_frame(const std::string& path);
+
+/// /frames/polarization of the first `frames` frames (a restart's mean P over the whole run).
+std::vector<double> read_polarization(const std::string& path, std::int64_t frames);
 
 /// \brief Reads a trajectory frame by frame, read-only (the analyses): the file is opened once,
 /// checked as read_run_info does, and never written.

@@ -25,7 +25,10 @@ Hull convex_hull(const std::vector<double>& x, const std::vector<double>& y,
   CGAL::convex_hull_2(points.begin(), points.end(), std::back_inserter(hull));
   Hull h;
   const std::size_t m = hull.size();
-  for (std::size_t a = 0; a < m; ++a) {  // the shoelace formula, counterclockwise vertices
+  // One fish, two, or all on a line: no area, so no density (the shoelace sum of such a hull
+  // is zero only up to the round-off of its products, which made N / area 1e18).
+  if (m < 3) h.area = std::numeric_limits<double>::quiet_NaN();
+  for (std::size_t a = 0; m >= 3 && a < m; ++a) {  // the shoelace formula, counterclockwise
     const Point& p = hull[a];
     const Point& q = hull[(a + 1) % m];
     h.area += 0.5 * (p.x() * q.y() - q.x() * p.y());

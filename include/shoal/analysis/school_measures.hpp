@@ -10,7 +10,8 @@
 namespace shoal::analysis {
 
 /// \brief The convex hull of a set of points: its area and its diameter, which is the group
-/// length L = max_ij |x_i - x_j| (the farthest pair are hull vertices).
+/// length L = max_ij |x_i - x_j| (the farthest pair are hull vertices). A hull of fewer than three
+/// vertices (one or two points, or all on a line) has no area: NaN, and so has its density.
 struct Hull {
   double area = 0.0;
   double diameter = 0.0;
