@@ -5,6 +5,7 @@
 // For each lag tau >= 0 the whole matrix X(tau) = K[:, tau:] K[:, :m - tau]^T is one matrix
 // product (Kokkos Kernels' gemm); X(-tau) = X(tau)^T. The peak is refined to a fraction of a
 // frame by the parabola through it and its two neighbours. tau_ij < 0: i turns ahead of j.
+#include <functional>
 #include <limits>
 #include <string>
 
@@ -30,7 +31,8 @@ void turn_delays(ExecutionSpace const& space,
                  Kokkos::View<const double**, Kokkos::LayoutLeft,
                               Kokkos::Device<ExecutionSpace, MemorySpace>>
                      kappa,
-                 int max_lag, Kokkos::View<double**, Kokkos::Device<ExecutionSpace, MemorySpace>> tau) {
+                 int max_lag, Kokkos::View<double**, Kokkos::Device<ExecutionSpace, MemorySpace>> tau,
+                 const std::function<void(int done, int total)>& after_lag = {}) {
   using Matrix = Kokkos::View<double**, Kokkos::LayoutLeft, Kokkos::Device<ExecutionSpace, MemorySpace>>;
   using Lags = Kokkos::View<int**, Kokkos::Device<ExecutionSpace, MemorySpace>>;
   const int n = int(kappa.extent(0)), m = int(kappa.extent(1));
@@ -72,6 +74,11 @@ void turn_delays(ExecutionSpace const& space,
           }
           previous(i, j) = v;
         });
+    // The host hears of each lag done (a progress display; it may throw to stop the work).
+    if (after_lag) {
+      space.fence();
+      after_lag(lag + 1, lags + 1);
+    }
   }
   // Each ordered pair's best over tau >= 0 against its transpose's (the lags tau <= 0).
   Kokkos::parallel_for(

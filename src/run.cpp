@@ -120,9 +120,19 @@ Plan plan_restart(const RunOptions& o) {
   return plan;
 }
 
+/// True if a and b name the same existing file (through links or different spellings).
+bool same_file(const std::string& a, const std::string& b) {
+  std::error_code error;
+  return std::filesystem::equivalent(a, b, error) && !error;
+}
+
 Plan plan_new_run(const RunOptions& o) {
   Plan plan;
   plan.path = o.out;
+  if (!o.init.empty() && same_file(o.init, o.out)) {
+    throw UsageError("--out '" + o.out + "' is the init file itself: a new run from it must go "
+                     "to another file");
+  }
   check_output_path(o.out, "--out");
   if (std::filesystem::exists(o.out) && !o.overwrite) {
     throw UsageError("output file '" + o.out + "' exists; pass --overwrite to replace it");
@@ -132,7 +142,10 @@ Plan plan_new_run(const RunOptions& o) {
       throw UsageError("init file '" + o.init + "' does not exist");
     }
     try {
-      plan.initial = read_last_frame(o.init);
+      InitialFrame initial = read_initial_frame(o.init);
+      plan.initial = std::move(initial.state);
+      plan.info.init = initial.source;
+      plan.info.init.file = std::filesystem::absolute(o.init).lexically_normal().string();
     } catch (const TrajectoryError& e) {
       throw UsageError(e.what());
     }
@@ -151,6 +164,13 @@ Plan plan_new_run(const RunOptions& o) {
   plan.info.N = std::int64_t(plan.initial.size());
   plan.info.params = o.params;
   plan.info.seed = o.seed;
+  plan.info.seed_origin = o.given_seed ? "given" : "default";
+  if (!o.init.empty() && !o.given_seed) {
+    // Fresh noise, reproducibly: not the stream the source drew from its seed at steps 0, 1, ...
+    const InitSource& source = plan.info.init;
+    plan.info.seed = init_seed_for(source.has_seed ? source.seed : 1, source.step);
+    plan.info.seed_origin = "derived";
+  }
   plan.info.shoal_version = version();
   plan.info.save_every = o.save_every;
   plan.info.checkpoint_every = o.checkpoint_every > 0 ? o.checkpoint_every : o.save_every;
@@ -175,12 +195,22 @@ std::string clock_time(double seconds) {
   return buf;
 }
 
+/// Decimals that show every multiple of dt apart (dt = 0.01: 2, 0.005: 3, 0.25: 2), at least 2.
+int time_decimals(double dt) {
+  for (int d = 0; d < 9; ++d) {
+    const double scaled = dt * std::pow(10.0, d);
+    if (std::abs(scaled - std::round(scaled)) <= 1e-6 * scaled) return std::max(d, 2);
+  }
+  return 9;
+}
+
 /// The one-line progress display on stderr: redrawn in place on a terminal, a line every few
 /// seconds otherwise.
 class Progress {
  public:
-  Progress(bool quiet, std::int64_t first, std::int64_t last)
-      : quiet_(quiet), tty_(isatty(STDERR_FILENO)), first_(first), last_(last) {}
+  Progress(bool quiet, std::int64_t first, std::int64_t last, double dt)
+      : quiet_(quiet), tty_(isatty(STDERR_FILENO)), first_(first), last_(last),
+        decimals_(time_decimals(dt)) {}
 
   template <class Sim>
   void update(const Sim& sim, bool force = false) {
@@ -191,9 +221,10 @@ class Progress {
     const std::int64_t done = sim.step_count() - first_;
     const double rate = now > 0 ? done / now : 0.0;
     const double eta = rate > 0 ? (last_ - sim.step_count()) / rate : 0.0;
-    std::fprintf(stderr, "%sstep %lld/%lld  t %.2f  %.1f steps/s  ETA %s  P %.3f%s",
+    std::fprintf(stderr, "%sstep %lld/%lld  t %.*f  %.1f steps/s  ETA %s  P %.3f%s",
                  tty_ ? "\r\033[K" : "", static_cast<long long>(sim.step_count()),
-                 static_cast<long long>(last_), sim.time(), rate, clock_time(eta).c_str(),
+                 static_cast<long long>(last_), decimals_, sim.time(), rate,
+                 clock_time(eta).c_str(),
                  sim.polarization(), tty_ ? "" : "\n");
     std::fflush(stderr);
   }
@@ -204,6 +235,7 @@ class Progress {
  private:
   bool quiet_, tty_;
   std::int64_t first_, last_;
+  int decimals_;
   Kokkos::Timer timer_;
   double shown_ = -1e300;
 };
@@ -235,6 +267,9 @@ int run_on(const ExecutionSpace& space, const RunOptions& o, Plan& plan) {
     if (count_frames(plan.path) > plan.frames) truncate_frames(plan.path, plan.frames);
     if (plan.info.T != plan.T) set_end_time(plan.path, plan.T);
     refresh_xdmf(plan.path);  // its frames as the trajectory's now
+    // The summary's mean P is over the whole run, the frames before the restart included.
+    for (const double p : read_polarization(plan.path, plan.frames)) polarization_sum += p;
+    polarization_count += plan.frames;
   } else {
     const double p0 = sim.polarization();
     create_trajectory(plan.path, plan.info, plan.initial, p0, o.overwrite);  // checkpoints frame 0
@@ -246,7 +281,7 @@ int run_on(const ExecutionSpace& space, const RunOptions& o, Plan& plan) {
   output_seconds += wall.seconds();
 
   const StopOnSignals stop_on_signals;
-  Progress progress(o.quiet, sim.step_count(), plan.total_steps);
+  Progress progress(o.quiet, sim.step_count(), plan.total_steps, plan.info.params.dt);
   const std::int64_t first_step = sim.step_count();
   Kokkos::Timer stepping;
   int status = 0;
@@ -315,13 +350,14 @@ int run_on(const ExecutionSpace& space, const RunOptions& o, Plan& plan) {
   std::fprintf(stderr,
                "shoal: %lld steps of %lld swimmers in %.2f s (%.3f ms/step: delaunay %.3f, "
                "copies %.3f, vision %.3f, flow %.3f, update %.3f, output %.3f%s); flow %s; mean "
-               "P %.4f over %lld frames; wrote '%s'\n",
+               "P %.4f over %s%lld frames; %s '%s'\n",
                static_cast<long long>(steps), static_cast<long long>(plan.info.N), wall.seconds(),
                per_step_ms, ms(t.delaunay), ms(t.positions_to_host + t.graph_to_device),
                ms(t.vision), ms(t.flow), ms(t.update), ms(output_seconds), overlapped.c_str(),
                plan.info.flow.c_str(),
                polarization_count ? polarization_sum / polarization_count : 0.0,
-               static_cast<long long>(polarization_count), plan.path.c_str());
+               plan.restart ? "the whole run's " : "", static_cast<long long>(polarization_count),
+               plan.restart ? "appended to" : "wrote", plan.path.c_str());
   return 0;
 }
 

@@ -18,6 +18,10 @@ nlohmann::json load_reference(const std::string& name) {
 }
 
 
+std::string source_file(const std::string& path) {
+  return std::string(SHOAL_TEST_DATA) + "/../../" + path;  // tests/data is two folders down
+}
+
 namespace {
 constexpr double kPi = 3.141592653589793238462643383279502884;
 }

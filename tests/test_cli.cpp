@@ -336,6 +336,64 @@ TEST_F(Cli, init_starts_from_the_last_frame_of_a_file) {
   EXPECT_EQ(shoal::read_last_frame(path("again.h5")).step, 10);
 }
 
+TEST_F(Cli, init_records_its_source_draws_fresh_noise_and_spares_its_source) {
+  ASSERT_EQ(shoal("run --N 50 --T 0.3 --save-every 10 --seed 4 --quiet --out source.h5").status, 0);
+  ASSERT_EQ(shoal("run --init source.h5 --T 0.2 --quiet --out a.h5").status, 0);
+  ASSERT_EQ(shoal("run --init source.h5 --T 0.2 --quiet --out b.h5").status, 0);
+  const shoal::RunInfo a = shoal::read_run_info(path("a.h5"));
+  EXPECT_EQ(a.init.file, fs::absolute(path("source.h5")).lexically_normal().string());
+  EXPECT_EQ(a.init.frame, 3);  // frames at steps 0, 10, 20, 30
+  EXPECT_EQ(a.init.step, 30);
+  EXPECT_DOUBLE_EQ(a.init.time, 0.3);
+  EXPECT_TRUE(a.init.has_seed);
+  EXPECT_EQ(a.init.seed, 4u);
+  // Fresh noise, reproducibly: a seed derived from the source's seed and step, recorded.
+  EXPECT_EQ(a.seed_origin, "derived");
+  EXPECT_EQ(a.seed, shoal::init_seed_for(4, 30));
+  EXPECT_TRUE(identical(path("a.h5"), path("b.h5")));
+  // Given a seed, it is used: the source's own seed replays the source's noise from step 0 on.
+  ASSERT_EQ(shoal("run --init source.h5 --T 0.2 --seed 4 --quiet --out given.h5").status, 0);
+  const shoal::RunInfo given = shoal::read_run_info(path("given.h5"));
+  EXPECT_EQ(given.seed, 4u);
+  EXPECT_EQ(given.seed_origin, "given");
+  EXPECT_FALSE(identical(path("a.h5"), path("given.h5"), "/frames/theta"));
+  EXPECT_EQ(shoal::read_run_info(path("source.h5")).seed_origin, "given");
+  EXPECT_TRUE(shoal::read_run_info(path("source.h5")).init.file.empty());
+  // It refuses to overwrite its own source, however the path is spelt.
+  for (const std::string& out : {std::string("source.h5"), std::string("./source.h5")}) {
+    const Result r = shoal("run --init source.h5 --out " + out + " --overwrite --T 0.1");
+    EXPECT_EQ(r.status, 2) << r.output;
+    EXPECT_NE(r.output.find("init file itself"), std::string::npos) << r.output;
+  }
+  EXPECT_EQ(shoal::count_frames(path("source.h5")), 4);
+  EXPECT_EQ(shoal::read_last_frame(path("source.h5")).step, 30);
+}
+
+TEST_F(Cli, progress_shows_the_step_time_and_a_restart_says_appended_with_the_whole_runs_p) {
+  // dt = 0.005 needs three decimals (t 0.02 and t 0.025 differ); the final line of a restart
+  // says it appended, and its mean P is over every frame of the run, not only the new ones.
+  Result r = shoal("run --N 30 --T 0.015 --dt 0.005 --save-every 1 --out fine.h5");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("t 0.015 "), std::string::npos) << r.output;
+  ASSERT_EQ(shoal("run --N 40 --T 0.1 --save-every 5 --seed 3 --quiet --out r.h5").status, 0);
+  r = shoal("run --restart r.h5 --T 0.2");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("appended to"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("wrote"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("over the whole run's 5 frames"), std::string::npos) << r.output;
+  std::vector<double> p(5);
+  {
+    const hid_t f = H5Fopen(path("r.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    const hid_t d = H5Dopen2(f, "/frames/polarization", H5P_DEFAULT);
+    H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, p.data());
+    H5Dclose(d);
+    H5Fclose(f);
+  }
+  char expected[64];
+  std::snprintf(expected, sizeof expected, "mean P %.4f over", (p[0] + p[1] + p[2] + p[3] + p[4]) / 5);
+  EXPECT_NE(r.output.find(expected), std::string::npos) << expected << "\n" << r.output;
+}
+
 TEST_F(Cli, non_finite_state_stops_the_run_and_keeps_the_file) {
   // Two swimmers 1e-3 apart with an enormous dipole: the flow overflows at once.
   write_minimal_init(path("close.h5"), {0.0, 1e-3, 5.0}, {0.0, 0.0, 1.0}, {0.0, 1.0, 2.0});

@@ -1,15 +1,20 @@
 // `shoal analyze` end to end: hand-made trajectories with exact answers, a short simulated run,
 // a run cut short, and every bad input of the analyses' issue.
 #include <hdf5.h>
+#include <signal.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <random>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -206,16 +211,186 @@ TEST_F(Analyze, the_mean_velocity_sums_the_flow_as_the_run_did) {
 }
 
 TEST_F(Analyze, a_run_cut_short_is_analysed_to_its_last_frame_and_says_so) {
+  // A file whose last frame is short of its T: a run killed, or one still being written, which
+  // looks the same; the message and the summary say both.
   write_trajectory(path("short.h5"),
                    {lattice(6, 1.0, 0.0, 0.0, 0), lattice(6, 1.0, 0.1, 0.1, 1),
                     lattice(6, 1.0, 0.2, 0.2, 2)},
                    5.0);
-  const Result r = shoal("analyze short.h5 --quiet --no-correlation");
+  Result r = shoal("analyze short.h5 --quiet --no-correlation");
   ASSERT_EQ(r.status, 0) << r.output;
   const nlohmann::json s = summary("short.summary.json");
   EXPECT_EQ(s["run_complete"], false);
+  EXPECT_EQ(s["run_status"], "incomplete (still running, or killed)");
   EXPECT_NEAR(s["last_complete_frame_time"].get<double>(), 0.2, 1e-12);
   EXPECT_EQ(s["frames_analysed"], 3);
+  r = shoal("analyze short.h5 --no-correlation --overwrite");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("incomplete (still running, or killed)"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("cut short"), std::string::npos) << r.output;
+  EXPECT_EQ(summary("short.summary.json")["run_status"], "incomplete (still running, or killed)");
+}
+
+TEST_F(Analyze, an_interrupted_analysis_removes_its_temporary_and_says_nothing_was_written) {
+  // 21 frames of 1,000 fish, everything: seconds of work, to stop with SIGINT (Ctrl-C) and SIGTERM.
+  ASSERT_EQ(shoal("run --N 1000 --T 2 --save-every 10 --quiet --out big.h5").status, 0);
+  for (const int signal : {SIGINT, SIGTERM}) {
+    bool stopped = false;
+    for (const int delay_ms : {1500, 3000, 6000}) {
+      const pid_t child = fork();
+      ASSERT_GE(child, 0);
+      if (child == 0) {
+        const std::string cmd = "cd '" + dir_.string() + "' && OMP_PROC_BIND=false exec " +
+                                shoal::test::shoal_executable() + " analyze big.h5 > log 2>&1";
+        execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+        _exit(127);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
+      kill(child, signal);
+      int status = 0;
+      waitpid(child, &status, 0);
+      if (WIFSIGNALED(status)) continue;  // killed: too early, or a shoal that does not listen
+      ASSERT_TRUE(WIFEXITED(status));
+      if (WEXITSTATUS(status) == 0) {  // done before the signal: try again, sooner is not possible
+        fs::remove(path("big.analysis.h5"));
+        fs::remove(path("big.summary.json"));
+        continue;
+      }
+      EXPECT_EQ(WEXITSTATUS(status), 128 + signal);
+      const std::string log = bytes("log");
+      EXPECT_NE(log.find(signal == SIGINT ? "interrupted by SIGINT" : "interrupted by SIGTERM"),
+                std::string::npos)
+          << log;
+      EXPECT_NE(log.find("nothing was written"), std::string::npos) << log;
+      for (const auto& entry : fs::directory_iterator(dir_)) {
+        const std::string name = entry.path().filename().string();
+        EXPECT_TRUE(name == "big.h5" || name == "log" || name == "output.log")
+            << "left behind: " << name;
+      }
+      stopped = true;
+      break;
+    }
+    EXPECT_TRUE(stopped) << "signal " << signal << " never reached a running analysis";
+  }
+}
+
+TEST_F(Analyze, a_hull_of_one_fish_has_no_density) {
+  // N = 1 gave density_mean 1.7e18 (a hull area of round-off); now null, as N = 2 gives.
+  for (const int n : {1, 2}) {
+    const std::string name = "n" + std::to_string(n);
+    ASSERT_EQ(shoal("run --N " + std::to_string(n) + " --T 0.2 --save-every 5 --quiet --out " +
+                    name + ".h5").status, 0);
+    const Result r = shoal("analyze " + name + ".h5 --quiet");
+    ASSERT_EQ(r.status, 0) << r.output;
+    const nlohmann::json s = summary(name + ".summary.json");
+    EXPECT_TRUE(s["density_mean"].is_null()) << n << ": " << s["density_mean"];
+    for (const double area : read(name + ".analysis.h5", "/series/hull_area"))
+      EXPECT_TRUE(std::isnan(area)) << n << ": " << area;
+  }
+}
+
+/// A school of 2 x 50 fish on a fixed lattice (no flow, so v = p) whose halves head at +-phi(t),
+/// so that P(t) = cos phi(t) = p(t): frames every `spacing` in time, steps of 0.1.
+std::vector<shoal::HostState> school_with_polarization(const std::vector<double>& p,
+                                                       double spacing) {
+  std::vector<shoal::HostState> frames;
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    shoal::HostState s = lattice(10, 1.0, 0.0, double(k) * spacing,
+                                 std::int64_t(std::llround(double(k) * spacing / 0.1)));
+    const double phi = std::acos(p[k]);
+    for (std::size_t i = 0; i < s.size(); ++i) s.theta[i] = i % 2 == 0 ? phi : -phi;
+    frames.push_back(s);
+  }
+  return frames;
+}
+
+TEST_F(Analyze, splitting_merging_time_is_a_period_shorter_than_the_span_or_null) {
+  // P rises and oscillates with a period of 4 over a span of 20.5 (41 frames 0.5 apart): the
+  // time is 4, within the spectrum's resolution (f = 0.25 +- 1/20.5); it used to be the span.
+  std::mt19937_64 gen(2);
+  std::normal_distribution<double> noise(0.0, 0.003);
+  std::vector<double> periodic, drifting = {0.4};
+  for (int k = 0; k < 41; ++k) {
+    const double t = 0.5 * k;
+    periodic.push_back(0.4 + 0.01 * t + 0.1 * std::sin(2 * M_PI * t / 4.0) + noise(gen));
+    if (k > 0) drifting.push_back(drifting.back() + 0.01 + 3 * noise(gen));  // a biased walk
+  }
+  write_trajectory(path("periodic.h5"), school_with_polarization(periodic, 0.5), 20.0);
+  write_trajectory(path("drifting.h5"), school_with_polarization(drifting, 0.5), 20.0);
+  ASSERT_EQ(shoal("analyze periodic.h5 --quiet --no-correlation --no-clusters").status, 0);
+  ASSERT_EQ(shoal("analyze drifting.h5 --quiet --no-correlation --no-clusters").status, 0);
+  const nlohmann::json p = summary("periodic.summary.json");
+  ASSERT_TRUE(p["splitting_merging_time"].is_number()) << p["splitting_merging_time_reason"];
+  const double f = 1.0 / p["splitting_merging_time"].get<double>();
+  EXPECT_NEAR(f, 0.25, 1.0 / 20.5);
+  EXPECT_NEAR(p["dominant_frequency_dPdt"].get<double>(), f, 1e-12);
+  EXPECT_LT(p["dominant_frequency_dPdt_p_value"].get<double>(), 0.05);
+  EXPECT_TRUE(p["splitting_merging_time_reason"].is_null());
+  EXPECT_EQ(p["frames_in_spectrum"], 41);
+  // A drift with noise and no period: no time, and the reason.
+  const nlohmann::json d = summary("drifting.summary.json");
+  EXPECT_TRUE(d["splitting_merging_time"].is_null()) << d["splitting_merging_time"];
+  EXPECT_TRUE(d["dominant_frequency_dPdt"].is_null());
+  ASSERT_TRUE(d["splitting_merging_time_reason"].is_string());
+  EXPECT_FALSE(d["splitting_merging_time_reason"].get<std::string>().empty());
+}
+
+TEST_F(Analyze, the_summary_keeps_every_key_null_where_not_computed_and_the_readme_names_them) {
+  write_trajectory(path("run.h5"),
+                   {lattice(6, 1.0, 0.0, 0.0, 0), lattice(6, 1.0, 0.1, 0.1, 1),
+                    lattice(6, 1.0, 0.2, 0.2, 2)},
+                   0.2);
+  ASSERT_EQ(shoal("analyze run.h5 --quiet").status, 0);
+  ASSERT_EQ(shoal("analyze run.h5 --quiet --no-clusters --no-correlation --out off.h5 "
+                  "--json off.json").status, 0);
+  const nlohmann::json all = summary("run.summary.json"), off = summary("off.json");
+  std::vector<std::string> keys, option_keys;
+  for (const auto& [key, value] : all.items()) keys.push_back(key);
+  for (const auto& [key, value] : all["options"].items()) option_keys.push_back(key);
+  // The same keys whatever is switched off.
+  for (const std::string& key : keys) EXPECT_TRUE(off.contains(key)) << key;
+  EXPECT_EQ(all.size(), off.size());
+  for (const char* key : {"clusters_mean", "xi_mean", "xi_speed_mean", "xi_vs_L_slope",
+                          "xi_vs_L_intercept", "xi_vs_L_r2", "xi_vs_L_points",
+                          "information_speed", "information_speed_r2", "turn_fish"})
+    EXPECT_TRUE(off[key].is_null()) << key << " = " << off[key];
+  EXPECT_FALSE(all["clusters_mean"].is_null());
+  // Options left unset are null, not -1 or an infinity.
+  for (const char* key : {"from", "to", "turn_cluster", "turn_max_lag", "turn_from", "turn_to"})
+    EXPECT_TRUE(all["options"][key].is_null()) << key << " = " << all["options"][key];
+  // Every key, and every option, appears in the README, in backquotes (not in the GPU bundle,
+  // which runs a shoal moved elsewhere, named by SHOAL_EXECUTABLE, without the sources).
+  if (std::getenv("SHOAL_EXECUTABLE") != nullptr) return;
+  std::ifstream in(shoal::test::source_file("README.md"));
+  std::stringstream readme;
+  readme << in.rdbuf();
+  ASSERT_GT(readme.str().size(), 1000u);
+  for (const std::string& key : keys)
+    EXPECT_NE(readme.str().find("`" + key + "`"), std::string::npos) << key;
+  for (const std::string& key : option_keys)
+    EXPECT_NE(readme.str().find("`" + key + "`"), std::string::npos) << "options: " << key;
+}
+
+TEST_F(Analyze, notebooks_read_str_attributes_and_every_dataset_has_units_and_a_description) {
+  // As h5py reads them (Debian's python3-h5py, installed by scripts/setup.sh): the analysis
+  // file's string attributes came back as bytes and the trajectory's as str.
+  if (std::getenv("SHOAL_EXECUTABLE") != nullptr)
+    GTEST_SKIP() << "the GPU bundle (SHOAL_EXECUTABLE) carries no Python";
+  ASSERT_EQ(shoal("run --N 60 --T 0.4 --save-every 10 --quiet --out run.h5").status, 0);
+  const std::string t0 = "0:0.4";
+  ASSERT_EQ(shoal("analyze run.h5 --quiet --turn " + t0).status, 0);
+  const std::string script = shoal::test::source_file("tests/h5py_attributes.py");
+  const std::string cmd = "/usr/bin/python3 '" + script + "' '" + path("run.h5") + "' '" +
+                          path("run.analysis.h5") + "' 2>&1";
+  std::string output;
+  FILE* pipe = popen(cmd.c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  char buffer[512];
+  while (std::fgets(buffer, sizeof buffer, pipe) != nullptr) output += buffer;
+  const int status = pclose(pipe);
+  EXPECT_EQ(status, 0) << output;
+  const nlohmann::json s = summary("run.summary.json");
+  EXPECT_EQ(s["run_status"], "complete");
 }
 
 TEST_F(Analyze, bad_input_is_refused_with_status_2_and_no_output) {
@@ -240,6 +415,9 @@ TEST_F(Analyze, bad_input_is_refused_with_status_2_and_no_output) {
       {"analyze run.h5 --min-cluster-size 1", "--min-cluster-size"},
       {"analyze run.h5 --min-samples -1", "--min-samples"},
       {"analyze run.h5 --corr-bin-width 0", "--corr-bin-width"},
+      {"analyze run.h5 --turn 0:0.2 --turn-max-lag 0", "--turn-max-lag"},
+      {"analyze run.h5 --turn 0:0.2 --turn-max-lag -1", "--turn-max-lag"},
+      {"analyze run.h5 --turn 0:0.2 --turn-max-lag 0.01", "--turn-max-lag"},
       {"analyze run.h5 --bogus", "--bogus"},
       {"analyze run.h5 --every two", "--every"},
       {"analyze", "no trajectory given"},

@@ -9,6 +9,10 @@ namespace shoal::test {
 
 nlohmann::json load_reference(const std::string& name);
 
+/// A file of the project's sources, by its path from the project's root ("README.md"). The GPU
+/// bundle carries no sources: there the tests that need them do not ask.
+std::string source_file(const std::string& path);
+
 /// |a - b| / max(|b|, floor): relative error, absolute near zero.
 inline double rel_err(double a, double b, double floor = 1e-300) {
   return std::abs(a - b) / std::max(std::abs(b), floor);

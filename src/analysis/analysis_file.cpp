@@ -42,13 +42,33 @@ struct AnalysisFile::Impl {
   bool committed = false;
 
   void create_dataset(const std::string& name, hid_t type, const Id& space, const void* data,
-                      hid_t mem_type) {
+                      hid_t mem_type, const About& about) {
     const Id links = intermediate_groups();
     const Id set = checked(H5Dcreate2(file.get(), name.c_str(), type, space.get(), links.get(),
                                       H5P_DEFAULT, H5P_DEFAULT),
                            H5Dclose, "cannot create " + name);
     check(H5Dwrite(set.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data),
           "cannot write " + name);
+    describe(set.get(), name, about);
+  }
+
+  /// A variable-length UTF-8 string attribute of an open object.
+  void string_attribute(hid_t object, const std::string& object_name, const std::string& name,
+                        const std::string& value) {
+    const Id type = checked(H5Tcopy(H5T_C_S1), H5Tclose, "cannot make a string type");
+    check(H5Tset_size(type.get(), H5T_VARIABLE), "cannot make a string type");
+    check(H5Tset_cset(type.get(), H5T_CSET_UTF8), "cannot make a string type");
+    const Id space = checked(H5Screate(H5S_SCALAR), H5Sclose, "cannot make a dataspace");
+    const Id a = checked(H5Acreate2(object, name.c_str(), type.get(), space.get(), H5P_DEFAULT,
+                                    H5P_DEFAULT),
+                         H5Aclose, "cannot create attribute " + name + " of " + object_name);
+    const char* text = value.c_str();
+    check(H5Awrite(a.get(), type.get(), &text), "cannot write attribute " + name);
+  }
+
+  void describe(hid_t object, const std::string& name, const About& about) {
+    string_attribute(object, name, "units", about.units);
+    string_attribute(object, name, "description", about.description);
   }
 
   template <class T>
@@ -81,24 +101,27 @@ AnalysisFile::~AnalysisFile() {
   }
 }
 
-void AnalysisFile::write(const std::string& name, const std::vector<double>& values) {
+void AnalysisFile::write(const std::string& name, const std::vector<double>& values,
+                         const About& about) {
   impl_->create_dataset(name, H5T_IEEE_F64LE, simple_space({values.size()}), values.data(),
-                        H5T_NATIVE_DOUBLE);
+                        H5T_NATIVE_DOUBLE, about);
 }
 
-void AnalysisFile::write(const std::string& name, const std::vector<std::int64_t>& values) {
+void AnalysisFile::write(const std::string& name, const std::vector<std::int64_t>& values,
+                         const About& about) {
   impl_->create_dataset(name, H5T_STD_I64LE, simple_space({values.size()}), values.data(),
-                        H5T_NATIVE_INT64);
+                        H5T_NATIVE_INT64, about);
 }
 
 void AnalysisFile::write(const std::string& name, const std::vector<double>& values,
-                         std::size_t rows, std::size_t cols) {
+                         std::size_t rows, std::size_t cols, const About& about) {
   if (values.size() != rows * cols) throw std::invalid_argument(name + ": size is not rows x cols");
   impl_->create_dataset(name, H5T_IEEE_F64LE, simple_space({rows, cols}), values.data(),
-                        H5T_NATIVE_DOUBLE);
+                        H5T_NATIVE_DOUBLE, about);
 }
 
-void AnalysisFile::create_int_matrix(const std::string& name, std::size_t rows, std::size_t cols) {
+void AnalysisFile::create_int_matrix(const std::string& name, std::size_t rows, std::size_t cols,
+                                     const About& about) {
   const Id links = intermediate_groups();
   const Id space = simple_space({rows, cols});
   const Id dcpl = checked(H5Pcreate(H5P_DATASET_CREATE), H5Pclose, "cannot make a property list");
@@ -111,6 +134,7 @@ void AnalysisFile::create_int_matrix(const std::string& name, std::size_t rows, 
       checked(H5Dcreate2(impl_->file.get(), name.c_str(), H5T_STD_I32LE, space.get(), links.get(),
                          dcpl.get(), H5P_DEFAULT),
               H5Dclose, "cannot create " + name);
+  impl_->describe(impl_->matrices[name].get(), name, about);
 }
 
 void AnalysisFile::write_row(const std::string& name, std::size_t row,
@@ -137,9 +161,9 @@ void AnalysisFile::attribute(const std::string& object, const std::string& name,
 
 void AnalysisFile::attribute(const std::string& object, const std::string& name,
                              const std::string& value) {
-  const Id type = checked(H5Tcopy(H5T_C_S1), H5Tclose, "cannot make a string type");
-  check(H5Tset_size(type.get(), value.size() + 1), "cannot size a string type");
-  impl_->attribute(object, name, type.get(), value.c_str());
+  const Id target = checked(H5Oopen(impl_->file.get(), object.c_str(), H5P_DEFAULT), H5Oclose,
+                            "no object " + object);
+  impl_->string_attribute(target.get(), object, name, value);
 }
 
 void AnalysisFile::commit() {

@@ -16,17 +16,24 @@ class AnalysisFile {
   AnalysisFile(const AnalysisFile&) = delete;
   AnalysisFile& operator=(const AnalysisFile&) = delete;
 
-  /// Datasets by absolute name ("/series/polarization"); groups on the way are created.
-  void write(const std::string& name, const std::vector<double>& values);
-  void write(const std::string& name, const std::vector<std::int64_t>& values);
+  /// Datasets by absolute name ("/series/polarization"); groups on the way are created. Every
+  /// dataset gets the string attributes `units` and `description` (one line).
+  struct About {
+    const char* units;
+    std::string description;
+  };
+  void write(const std::string& name, const std::vector<double>& values, const About& about);
+  void write(const std::string& name, const std::vector<std::int64_t>& values, const About& about);
   /// A rows x cols matrix, row-major.
   void write(const std::string& name, const std::vector<double>& values, std::size_t rows,
-             std::size_t cols);
+             std::size_t cols, const About& about);
   /// A rows x cols int32 matrix (chunked by row, compressed) filled one row at a time.
-  void create_int_matrix(const std::string& name, std::size_t rows, std::size_t cols);
+  void create_int_matrix(const std::string& name, std::size_t rows, std::size_t cols,
+                         const About& about);
   void write_row(const std::string& name, std::size_t row, const std::vector<int>& values);
 
-  /// Attributes of an object ("/" or a dataset or group written before).
+  /// Attributes of an object ("/" or a dataset or group written before); strings are
+  /// variable-length UTF-8, as in the trajectory (h5py reads them as str).
   void attribute(const std::string& object, const std::string& name, double value);
   void attribute(const std::string& object, const std::string& name, std::int64_t value);
   void attribute(const std::string& object, const std::string& name, const std::string& value);

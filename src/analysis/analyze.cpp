@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <map>
 #include <memory>
@@ -56,6 +57,103 @@ std::string number(double v) {
   return text;
 }
 
+// ---- interrupts ---------------------------------------------------------------------------------
+
+volatile std::sig_atomic_t interrupt_signal = 0;
+extern "C" void note_interrupt(int signal) { interrupt_signal = signal; }
+
+/// SIGINT and SIGTERM stop the analysis where it next looks (after each frame, each read of the
+/// turn, each lag), so that its temporary file is removed and nothing is written; the previous
+/// handlers come back afterwards.
+class InterruptHandlers {
+ public:
+  InterruptHandlers() {
+    interrupt_signal = 0;
+    int_ = std::signal(SIGINT, note_interrupt);
+    term_ = std::signal(SIGTERM, note_interrupt);
+  }
+  ~InterruptHandlers() {
+    std::signal(SIGINT, int_);
+    std::signal(SIGTERM, term_);
+  }
+  InterruptHandlers(const InterruptHandlers&) = delete;
+  InterruptHandlers& operator=(const InterruptHandlers&) = delete;
+
+ private:
+  void (*int_)(int) = SIG_DFL;
+  void (*term_)(int) = SIG_DFL;
+};
+
+struct Interrupted {
+  int signal;
+};
+
+void stop_if_interrupted() {
+  if (interrupt_signal != 0) throw Interrupted{int(interrupt_signal)};
+}
+
+// ---- progress -----------------------------------------------------------------------------------
+
+std::string clock_time(double seconds) {
+  const long s = long(seconds + 0.5);
+  char text[32];
+  if (s >= 3600)
+    std::snprintf(text, sizeof text, "%ld:%02ld:%02ld", s / 3600, s / 60 % 60, s % 60);
+  else
+    std::snprintf(text, sizeof text, "%ld:%02ld", s / 60, s % 60);
+  return text;
+}
+
+/// \brief Progress on stderr, phase by phase (the frames; the turn's frames and its lags): a bar,
+/// done of total, the elapsed time and the ETA of the phase, on a line that rewrites itself on a
+/// terminal, or a line every 5 s (and at the end of each phase) otherwise.
+class Progress {
+ public:
+  explicit Progress(bool quiet) : quiet_(quiet), tty_(isatty(STDERR_FILENO) != 0) {}
+  ~Progress() { end_line(); }
+  Progress(const Progress&) = delete;
+  Progress& operator=(const Progress&) = delete;
+
+  void start(const char* phase, std::size_t total) {
+    end_line();
+    phase_ = phase;
+    total_ = total;
+    started_ = timer_.seconds();
+    shown_ = -1e300;
+  }
+  /// done of the phase's total, with a detail (the frame's time, say).
+  void update(std::size_t done, const std::string& detail = "") {
+    if (quiet_) return;
+    const double now = timer_.seconds();
+    if (done < total_ && now - shown_ < (tty_ ? 0.25 : 5.0)) return;
+    shown_ = now;
+    const double elapsed = now - started_;
+    const double eta = done > 0 ? elapsed * double(total_ - done) / double(done) : 0.0;
+    constexpr int width = 24;
+    const int filled = total_ > 0 ? int(double(width) * double(done) / double(total_)) : width;
+    const std::string bar = std::string(std::size_t(filled), '#') +
+                            std::string(std::size_t(width - filled), '.');
+    std::fprintf(stderr, "%sanalyze: %-11s [%s] %zu/%zu%s%s  %s elapsed, ETA %s%s",
+                 tty_ ? "\r\033[K" : "", phase_, bar.c_str(), done, total_,
+                 detail.empty() ? "" : "  ", detail.c_str(), clock_time(elapsed).c_str(),
+                 clock_time(eta).c_str(), tty_ ? "" : "\n");
+    std::fflush(stderr);
+    open_line_ = tty_;
+  }
+  /// Ends a line left open on a terminal, before other output.
+  void end_line() {
+    if (open_line_) std::fputc('\n', stderr);
+    open_line_ = false;
+  }
+
+ private:
+  bool quiet_, tty_, open_line_ = false;
+  const char* phase_ = "";
+  std::size_t total_ = 0;
+  double started_ = 0.0, shown_ = -1e300;
+  Kokkos::Timer timer_;
+};
+
 void validate(const AnalyzeOptions& o) {
   if (o.input.empty()) throw UsageError("no trajectory given (shoal analyze RUN.h5)");
   validate_analyze_options(o);  // the options' ranges and their combinations
@@ -84,11 +182,17 @@ std::vector<std::int64_t> turn_frames(const AnalyzeOptions& o, const std::vector
     throw UsageError("--turn " + number(o.turn_from) + ":" + number(o.turn_to) + " holds " +
                      std::to_string(frames.size()) +
                      " complete frames; a turn needs at least three");
+  const double spacing = (times[std::size_t(frames.back())] - times[std::size_t(frames.front())]) /
+                         double(frames.size() - 1);
+  if (o.turn_max_lag > 0 && std::lround(o.turn_max_lag / spacing) < 1)
+    throw UsageError("--turn-max-lag " + number(o.turn_max_lag) +
+                     " is shorter than half the turn's frame spacing " + number(spacing) +
+                     ": no lag to try");
   return frames;
 }
 
 TurnAnalysis analyse_turn_window(const AnalyzeOptions& o, const TrajectoryReader& reader,
-                                 std::vector<std::int64_t> frames) {
+                                 std::vector<std::int64_t> frames, Progress& progress) {
   TurnAnalysis a;
   a.frames = std::move(frames);
   const HostState start = reader.frame(a.frames.front());
@@ -117,8 +221,11 @@ TurnAnalysis analyse_turn_window(const AnalyzeOptions& o, const TrajectoryReader
                      std::to_string(max_turn_fish) + " (name a set with --turn-fish or --turn-cluster)");
   const std::size_t n = a.fish.size(), m = a.frames.size();
   std::vector<double> x(n * m), y(n * m);
+  progress.start("turn frames", m);
   for (std::size_t k = 0; k < m; ++k) {
+    stop_if_interrupted();
     const HostState s = k == 0 ? start : reader.frame(a.frames[k]);
+    progress.update(k + 1);
     a.time.push_back(s.time);
     for (std::size_t q = 0; q < n; ++q) {
       x[q * m + k] = s.x[std::size_t(a.fish[q])];
@@ -131,6 +238,12 @@ TurnAnalysis analyse_turn_window(const AnalyzeOptions& o, const TrajectoryReader
   const double spacing = (a.time.back() - a.time.front()) / double(m - 1);
   options.max_lag = o.turn_max_lag < 0 ? -1 : int(std::lround(o.turn_max_lag / spacing));
   options.fit_fraction = o.turn_fit;
+  const int lags = options.max_lag < 0 ? int(m) - 1 : std::min(options.max_lag, int(m) - 1);
+  progress.start("turn delays", std::size_t(lags) + 1);
+  options.after_lag = [&](int done, int) {
+    progress.update(std::size_t(done));
+    stop_if_interrupted();
+  };
   a.turn = analyse_turn(x, y, a.time, a.density, options);
   return a;
 }
@@ -258,28 +371,6 @@ struct Series {
       density, nnd, vnd, second_shell, xi, xi_speed;
 };
 
-/// Progress on stderr: a line that rewrites itself on a terminal, a line every 5 s otherwise.
-class Progress {
- public:
-  Progress(bool quiet, std::size_t total)
-      : quiet_(quiet), tty_(isatty(STDERR_FILENO) != 0), total_(total) {}
-  void update(std::size_t done, double time) {
-    if (quiet_) return;
-    const double now = timer_.seconds();
-    if (done < total_ && now - shown_ < (tty_ ? 0.5 : 5.0)) return;
-    shown_ = now;
-    std::fprintf(stderr, "%sanalyze: frame %zu/%zu  t %.2f  %.1f s%s", tty_ ? "\r\033[K" : "",
-                 done, total_, time, now, tty_ && done < total_ ? "" : "\n");
-    std::fflush(stderr);
-  }
-
- private:
-  bool quiet_, tty_;
-  std::size_t total_;
-  Kokkos::Timer timer_;
-  double shown_ = -1e300;
-};
-
 double mean_of(const std::vector<double>& v) {
   double sum = 0;
   std::size_t count = 0;
@@ -312,6 +403,43 @@ std::string default_analysis_path(const std::string& input) {
 std::string default_summary_path(const std::string& input) {
   return without_h5(input) + ".summary.json";
 }
+
+namespace {
+
+/// What the summary and the message say of a run whose last frame is short of its T: a run still
+/// being written looks the same as one that was killed.
+constexpr const char* run_incomplete = "incomplete (still running, or killed)";
+
+constexpr const char* spectrum_method =
+    "periodogram of dP/dt (FFTW) after a least-squares line is subtracted and a periodic Hann "
+    "window applied; peak: the largest bin up to max_frequency, called only above the lowest "
+    "resolved bin and when Fisher's g test rejects white noise at spectrum_alpha";
+
+/// Summary keys whose values are text: null ones become empty strings as root attributes.
+bool is_text_key(const std::string& key) {
+  const std::string suffix = "_reason";
+  return key.size() > suffix.size() &&
+         key.compare(key.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+/// The analysed frames (by their steps) on one uniform grid: the first frame, then every frame
+/// on the grid of the first two's spacing, up to the first one missing. A frame off the grid
+/// (a restart keeps a finished run's off-grid last frame) is skipped.
+std::vector<std::size_t> uniform_frames(const std::vector<std::int64_t>& steps) {
+  std::vector<std::size_t> grid;
+  if (steps.empty()) return grid;
+  grid.push_back(0);
+  if (steps.size() < 2 || steps[1] <= steps[0]) return grid;
+  const std::int64_t spacing = steps[1] - steps[0];
+  for (std::size_t f = 1; f < steps.size(); ++f) {
+    const std::int64_t next = steps[grid.back()] + spacing;
+    if (steps[f] == next) grid.push_back(f);
+    else if (steps[f] > next) break;  // a frame of the grid is missing
+  }
+  return grid;
+}
+
+}  // namespace
 
 int analyze(const AnalyzeOptions& o) {
   validate(o);
@@ -356,8 +484,14 @@ int analyze(const AnalyzeOptions& o) {
 
   const std::size_t frames = selected.size();
   const std::size_t n = std::size_t(info.N);
+  Progress progress(o.quiet);
+  const InterruptHandlers handlers;
+  try {
   AnalysisFile file(out);
-  if (o.clusters) file.create_int_matrix("/clusters/labels", frames, n);
+  if (o.clusters)
+    file.create_int_matrix("/clusters/labels", frames, n,
+                           {"1", "HDBSCAN cluster of each fish, analysed frame x fish (-1: noise); "
+                                 "clusters numbered by their smallest fish index"});
 
   Series series;
   ClusterTable table;
@@ -367,9 +501,10 @@ int analyze(const AnalyzeOptions& o) {
   DelaunayNeighbours delaunay;
   NeighbourGraph<Kokkos::HostSpace> graph;
   ActualVelocities actual_velocities(info);
-  Progress progress(o.quiet, frames);
 
+  progress.start("frames", frames);
   for (std::size_t f = 0; f < frames; ++f) {
+    stop_if_interrupted();
     const HostState s = reader->frame(selected[f]);
     const Velocities v = actual_velocities(s);
     const Motion school = group_motion(s, v, {});
@@ -451,34 +586,43 @@ int analyze(const AnalyzeOptions& o) {
       }
       cluster_offsets.push_back(std::int64_t(table.frame.size()));
     }
-    progress.update(f + 1, s.time);
+    progress.update(f + 1, "t " + number(s.time));
   }
+  stop_if_interrupted();
 
-  // Over the run. The spectra need a uniform grid: the frames up to the first uneven spacing
-  // (a killed or extended run may end off the save grid).
+  // Over the run. The spectra need a uniform grid: the frames on the grid of the first spacing,
+  // up to its first gap (an off-grid frame that a restart kept is left out).
   const WindowStatistics p_stats = last_fraction_statistics(series.polarization, o.last_fraction);
-  const double spacing = frames >= 2 ? series.time[1] - series.time[0] : nan;
-  std::size_t uniform = std::min<std::size_t>(frames, 2);
-  while (uniform < frames &&
-         std::abs(series.time[uniform] - series.time[0] - double(uniform) * spacing) <=
-             1e-6 * spacing)
-    ++uniform;
-  const std::vector<double> p_uniform(series.polarization.begin(),
-                                      series.polarization.begin() + std::ptrdiff_t(uniform));
-  const std::vector<double> cos_uniform(series.cos_orientation.begin(),
-                                        series.cos_orientation.begin() + std::ptrdiff_t(uniform));
+  const std::vector<std::size_t> grid = uniform_frames(series.step);
+  const double spacing =
+      grid.size() >= 2 ? series.time[grid[1]] - series.time[grid[0]] : nan;
+  std::vector<double> p_uniform, cos_uniform;
+  for (const std::size_t f : grid) {
+    p_uniform.push_back(series.polarization[f]);
+    cos_uniform.push_back(series.cos_orientation[f]);
+  }
   const std::vector<double> dpdt = derivative(p_uniform, spacing);
-  const double f_dpdt = dominant_frequency(dpdt, spacing, o.max_frequency);
-  const double f_cos = dominant_frequency(derivative(cos_uniform, spacing), spacing,
-                                          o.max_frequency);
+  const Spectrum spectrum_dpdt = dominant_frequency_of(dpdt, spacing, o.max_frequency);
+  const Spectrum spectrum_cos =
+      dominant_frequency_of(derivative(cos_uniform, spacing), spacing, o.max_frequency);
   const LinearFit xi_fit = linear_fit(fit_length, fit_xi);
 
   TurnAnalysis turn;
-  if (o.turn) {
-    if (!o.quiet) std::fprintf(stderr, "analyze: the turn over %zu frames\n", turn_window.size());
-    turn = analyse_turn_window(o, *reader, turn_window);
-  }
+  if (o.turn) turn = analyse_turn_window(o, *reader, turn_window, progress);
+  stop_if_interrupted();
+  progress.end_line();
 
+  // The summary: every key always present (README), null where an analysis was not asked for or
+  // found nothing, with a reason where it says why.
+  const auto or_null = [](bool present, const auto& value) {
+    return present ? nlohmann::ordered_json(value) : nlohmann::ordered_json(nullptr);
+  };
+  const auto finite_or_null = [](double v) {
+    return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr);
+  };
+  const auto reason = [](const Spectrum& s) {
+    return s.reason.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(s.reason);
+  };
   nlohmann::ordered_json summary;
   summary["format"] = "shoal-analysis-summary";
   summary["format_version"] = analysis_format_version;
@@ -490,41 +634,45 @@ int analyze(const AnalyzeOptions& o) {
   summary["first_time"] = series.time.front();
   summary["last_time"] = series.time.back();
   summary["run_complete"] = run_complete;
+  summary["run_status"] = run_complete ? "complete" : run_incomplete;
   summary["run_T"] = info.T;
   summary["last_complete_frame_time"] = times.back();
-  summary["polarization_mean_last80"] = p_stats.mean;
-  summary["polarization_std_last80"] = p_stats.std;
-  summary["frame_spacing"] = spacing;
-  summary["frames_in_spectrum"] = uniform;
-  summary["dominant_frequency_dPdt"] = f_dpdt;
-  summary["splitting_merging_time"] = 1.0 / f_dpdt;
-  summary["dominant_frequency_dcos_orientation_dt"] = f_cos;
-  summary["clusters_mean"] = o.clusters ? mean_of(as_double(series.cluster_count)) : nan;
-  summary["nnd_mean"] = mean_of(series.nnd);
-  summary["vnd_mean"] = mean_of(series.vnd);
-  summary["vnd_second_shell_mean"] = mean_of(series.second_shell);
-  summary["density_mean"] = mean_of(series.density);
-  summary["group_length_mean"] = mean_of(series.group_length);
-  summary["speed_mean"] = mean_of(series.speed);
-  if (o.correlation) {
-    summary["xi_mean"] = mean_of(series.xi);
-    summary["xi_speed_mean"] = mean_of(series.xi_speed);
-    summary["xi_vs_L_points"] = xi_fit.points;
-    summary["xi_vs_L_slope"] = xi_fit.slope;
-    summary["xi_vs_L_intercept"] = xi_fit.intercept;
-    summary["xi_vs_L_r2"] = xi_fit.r2;
-  }
-  if (o.turn) {
-    summary["information_speed"] = turn.turn.speed.slope;
-    summary["information_speed_r2"] = turn.turn.speed.r2;
-    summary["information_speed_intercept"] = turn.turn.speed.intercept;
-    summary["turn_fish"] = turn.fish.size();
-    summary["turn_frames"] = turn.frames.size();
-    summary["turn_density"] = turn.density;
-  }
+  summary["polarization_mean_last80"] = finite_or_null(p_stats.mean);
+  summary["polarization_std_last80"] = finite_or_null(p_stats.std);
+  summary["frame_spacing"] = finite_or_null(spacing);
+  summary["frames_in_spectrum"] = grid.size();
+  summary["dominant_frequency_dPdt"] = finite_or_null(spectrum_dpdt.frequency);
+  summary["dominant_frequency_dPdt_p_value"] = finite_or_null(spectrum_dpdt.p_value);
+  summary["splitting_merging_time"] = finite_or_null(1.0 / spectrum_dpdt.frequency);
+  summary["splitting_merging_time_reason"] = reason(spectrum_dpdt);
+  summary["dominant_frequency_dcos_orientation_dt"] = finite_or_null(spectrum_cos.frequency);
+  summary["dominant_frequency_dcos_orientation_dt_p_value"] = finite_or_null(spectrum_cos.p_value);
+  summary["dominant_frequency_dcos_orientation_dt_reason"] = reason(spectrum_cos);
+  summary["clusters_mean"] =
+      o.clusters ? finite_or_null(mean_of(as_double(series.cluster_count))) : nullptr;
+  summary["nnd_mean"] = finite_or_null(mean_of(series.nnd));
+  summary["vnd_mean"] = finite_or_null(mean_of(series.vnd));
+  summary["vnd_second_shell_mean"] = finite_or_null(mean_of(series.second_shell));
+  summary["density_mean"] = finite_or_null(mean_of(series.density));
+  summary["group_length_mean"] = finite_or_null(mean_of(series.group_length));
+  summary["speed_mean"] = finite_or_null(mean_of(series.speed));
+  const bool corr = o.correlation;
+  summary["xi_mean"] = corr ? finite_or_null(mean_of(series.xi)) : nullptr;
+  summary["xi_speed_mean"] = corr ? finite_or_null(mean_of(series.xi_speed)) : nullptr;
+  summary["xi_vs_L_points"] = or_null(corr, xi_fit.points);
+  summary["xi_vs_L_slope"] = corr ? finite_or_null(xi_fit.slope) : nullptr;
+  summary["xi_vs_L_intercept"] = corr ? finite_or_null(xi_fit.intercept) : nullptr;
+  summary["xi_vs_L_r2"] = corr ? finite_or_null(xi_fit.r2) : nullptr;
+  summary["information_speed"] = o.turn ? finite_or_null(turn.turn.speed.slope) : nullptr;
+  summary["information_speed_r2"] = o.turn ? finite_or_null(turn.turn.speed.r2) : nullptr;
+  summary["information_speed_intercept"] =
+      o.turn ? finite_or_null(turn.turn.speed.intercept) : nullptr;
+  summary["turn_fish"] = or_null(o.turn, turn.fish.size());
+  summary["turn_frames"] = or_null(o.turn, turn.frames.size());
+  summary["turn_density"] = o.turn ? finite_or_null(turn.density) : nullptr;
   nlohmann::ordered_json& options = summary["options"];
-  options["from"] = o.from;
-  options["to"] = o.to;
+  options["from"] = finite_or_null(o.from);  // null: from the first frame
+  options["to"] = finite_or_null(o.to);      // null: to the last
   options["every"] = o.every;
   options["clusters"] = o.clusters;
   options["min_cluster_size"] = o.hdbscan.min_cluster_size;
@@ -535,56 +683,93 @@ int analyze(const AnalyzeOptions& o) {
   options["corr_bin_width"] = o.corr_bin_width;
   options["corr_min_polarization"] = o.corr_min_polarization;
   options["corr_min_size"] = o.corr_min_size;
-  if (o.turn) {
-    options["turn_from"] = o.turn_from;
-    options["turn_to"] = o.turn_to;
-    options["turn_cluster"] = o.turn_cluster;
-    options["turn_fish_given"] = !o.turn_fish.empty();
-    options["turn_max_lag"] = o.turn_max_lag;
-    options["turn_fit"] = o.turn_fit;
-  }
+  options["turn"] = o.turn;
+  options["turn_from"] = or_null(o.turn, o.turn_from);
+  options["turn_to"] = or_null(o.turn, o.turn_to);
+  options["turn_cluster"] = or_null(o.turn_cluster >= 0, o.turn_cluster);
+  options["turn_fish_given"] = !o.turn_fish.empty();
+  options["turn_max_lag"] = or_null(o.turn_max_lag > 0, o.turn_max_lag);  // null: every lag
+  options["turn_fit"] = o.turn_fit;
   options["last_fraction"] = o.last_fraction;
   options["max_frequency"] = o.max_frequency;
+  options["spectrum_alpha"] = spectrum_alpha;
+  options["spectrum_method"] = spectrum_method;
   options["density_area"] = "convex hull";
 
-  file.write("/frames/index", series.index);
-  file.write("/frames/step", series.step);
-  file.write("/frames/time", series.time);
-  file.write("/series/polarization", series.polarization);
-  file.write("/series/mean_velocity_x", series.vx);
-  file.write("/series/mean_velocity_y", series.vy);
-  file.write("/series/speed", series.speed);
-  file.write("/series/cos_orientation", series.cos_orientation);
-  file.write("/series/group_length", series.group_length);
-  file.write("/series/hull_area", series.hull_area);
-  file.write("/series/density", series.density);
-  file.write("/series/nnd", series.nnd);
-  file.write("/series/vnd", series.vnd);
-  file.write("/series/vnd_second_shell", series.second_shell);
-  file.write("/series/dPdt", dpdt);
+  // Units: "model length" = U / attraction rate, "model time" = 1 / attraction rate (MODEL.md).
+  const char* length = "model length";
+  const char* velocity = "model length / model time";
+  file.write("/frames/index", series.index,
+             {"1", "index of each analysed frame in the trajectory's /frames (0-based)"});
+  file.write("/frames/step", series.step, {"1", "step number of each analysed frame"});
+  file.write("/frames/time", series.time, {"model time", "time of each analysed frame"});
+  file.write("/series/polarization", series.polarization,
+             {"1", "polarization P = |sum of headings| / N"});
+  file.write("/series/mean_velocity_x", series.vx,
+             {velocity, "x component of the mean velocity <v>, v = heading + flow U"});
+  file.write("/series/mean_velocity_y", series.vy,
+             {velocity, "y component of the mean velocity <v>, v = heading + flow U"});
+  file.write("/series/speed", series.speed,
+             {velocity, "|<v>|, the magnitude of the mean velocity (not the mean of the speeds)"});
+  file.write("/series/cos_orientation", series.cos_orientation,
+             {"1", "cosine of the angle of <v> to the x axis"});
+  file.write("/series/group_length", series.group_length,
+             {length, "group length L, the diameter of the convex hull"});
+  file.write("/series/hull_area", series.hull_area,
+             {"model length^2", "area of the convex hull (NaN for fewer than three hull vertices)"});
+  file.write("/series/density", series.density,
+             {"1 / model length^2", "N / hull area (NaN where the hull has no area)"});
+  file.write("/series/nnd", series.nnd,
+             {length, "mean nearest-neighbour distance (strict Voronoi neighbours)"});
+  file.write("/series/vnd", series.vnd,
+             {length, "mean distance to the strict Voronoi neighbours"});
+  file.write("/series/vnd_second_shell", series.second_shell,
+             {length, "mean distance to the second shell of Voronoi neighbours"});
+  file.write("/series/dPdt", dpdt,
+             {"1 / model time", "dP/dt by central differences over the frames_in_spectrum frames "
+                                "on the first spacing's grid (the spectrum's input)"});
   if (o.correlation) {
-    file.write("/series/xi", series.xi);
-    file.write("/series/xi_speed", series.xi_speed);
+    file.write("/series/xi", series.xi,
+               {length, "xi, the first zero crossing of the school's velocity-fluctuation C(r)"});
+    file.write("/series/xi_speed", series.xi_speed,
+               {length, "xi_v, the length of the exponential fit to the speed-fluctuation C(r)"});
     std::size_t bins = 0;
     for (const auto& row : corr_velocity) bins = std::max(bins, row.size());
     std::vector<double> r(bins);
     for (std::size_t b = 0; b < bins; ++b) r[b] = (double(b) + 0.5) * o.corr_bin_width;
-    file.write("/correlation/r", r);
-    file.write("/correlation/velocity", padded(corr_velocity, bins), corr_velocity.size(), bins);
-    file.write("/correlation/speed", padded(corr_speed, bins), corr_speed.size(), bins);
+    file.write("/correlation/r", r, {length, "centre of each distance bin of C(r)"});
+    file.write("/correlation/velocity", padded(corr_velocity, bins), corr_velocity.size(), bins,
+               {"1", "C(r) of the velocity fluctuations, analysed frame x bin (NaN past L)"});
+    file.write("/correlation/speed", padded(corr_speed, bins), corr_speed.size(), bins,
+               {"1", "C(r) of the speed fluctuations, analysed frame x bin (NaN past L)"});
   }
   if (o.clusters) {
-    file.write("/series/cluster_count", series.cluster_count);
-    file.write("/clusters/offsets", cluster_offsets);
-    file.write("/clusters/table/frame", table.frame);
-    file.write("/clusters/table/label", table.label);
-    file.write("/clusters/table/size", table.size);
-    file.write("/clusters/table/polarization", table.polarization);
-    file.write("/clusters/table/speed", table.speed);
-    file.write("/clusters/table/heading", table.heading);
-    file.write("/clusters/table/group_length", table.group_length);
-    file.write("/clusters/table/xi", table.xi);
-    file.write("/clusters/table/xi_speed", table.xi_speed);
+    const std::string uncomputed = " (NaN where P <= " + number(o.corr_min_polarization) +
+                                   ", fewer than " + std::to_string(o.corr_min_size) +
+                                   " fish, or --no-correlation)";
+    file.write("/series/cluster_count", series.cluster_count,
+               {"1", "number of HDBSCAN clusters"});
+    file.write("/clusters/offsets", cluster_offsets,
+               {"1", "analysed frame f's clusters are rows offsets[f] to offsets[f+1] - 1 of "
+                     "/clusters/table"});
+    file.write("/clusters/table/frame", table.frame,
+               {"1", "analysed-frame number of the row: a row of /frames (0-based), not the "
+                     "trajectory's frame, which is /frames/index at it"});
+    file.write("/clusters/table/label", table.label,
+               {"1", "the cluster's label in /clusters/labels of its frame"});
+    file.write("/clusters/table/size", table.size, {"1", "number of fish in the cluster"});
+    file.write("/clusters/table/polarization", table.polarization,
+               {"1", "polarization of the cluster"});
+    file.write("/clusters/table/speed", table.speed,
+               {velocity, "|<v>| of the cluster, the magnitude of its mean velocity"});
+    file.write("/clusters/table/heading", table.heading,
+               {"rad", "direction of the cluster's mean velocity, atan2(<v_y>, <v_x>)"});
+    file.write("/clusters/table/group_length", table.group_length,
+               {length, "group length of the cluster (its hull's diameter)"});
+    file.write("/clusters/table/xi", table.xi,
+               {length, "xi of the cluster's velocity fluctuations" + uncomputed});
+    file.write("/clusters/table/xi_speed", table.xi_speed,
+               {length, "xi_v of the cluster's speed fluctuations" + uncomputed});
     // The distributions over the run: frames per cluster count, clusters per size.
     std::int64_t most = 0, largest = 0;
     for (const auto c : series.cluster_count) most = std::max(most, c);
@@ -593,20 +778,34 @@ int analyze(const AnalyzeOptions& o) {
         size_distribution(std::size_t(largest) + 1, 0);
     for (const auto c : series.cluster_count) ++count_distribution[std::size_t(c)];
     for (const auto c : table.size) ++size_distribution[std::size_t(c)];
-    file.write("/clusters/count_distribution", count_distribution);
-    file.write("/clusters/size_distribution", size_distribution);
+    file.write("/clusters/count_distribution", count_distribution,
+               {"1", "number of analysed frames with k clusters, at index k"});
+    file.write("/clusters/size_distribution", size_distribution,
+               {"1", "number of clusters of s fish over the analysed frames, at index s"});
   }
   if (o.turn) {
     const std::size_t tn = turn.fish.size(), tm = turn.time.size();
-    file.write("/turn/fish", std::vector<std::int64_t>(turn.fish.begin(), turn.fish.end()));
-    file.write("/turn/frames", turn.frames);
-    file.write("/turn/time", turn.time);
-    file.write("/turn/curvature", turn.turn.kappa, tn, tm);
-    file.write("/turn/tau", turn.turn.tau, tn, tn);
-    file.write("/turn/ahead_of", std::vector<std::int64_t>(turn.turn.ahead_of.begin(), turn.turn.ahead_of.end()));
-    file.write("/turn/rank", std::vector<std::int64_t>(turn.turn.rank.begin(), turn.turn.rank.end()));
-    file.write("/turn/turning_time", turn.turn.turning_time);
-    file.write("/turn/distance", turn.turn.distance);
+    file.write("/turn/fish", std::vector<std::int64_t>(turn.fish.begin(), turn.fish.end()),
+               {"1", "index of each fish of the turn"});
+    file.write("/turn/frames", turn.frames,
+               {"1", "trajectory frame index of each frame of the turn"});
+    file.write("/turn/time", turn.time, {"model time", "time of each frame of the turn"});
+    file.write("/turn/curvature", turn.turn.kappa, tn, tm,
+               {"1 / model length", "curvature kappa of each fish's path, fish x frame"});
+    file.write("/turn/tau", turn.turn.tau, tn, tn,
+               {"model time", "delay tau_ij maximising the curvatures' cross-correlation "
+                              "(< 0: i turns ahead of j)"});
+    file.write("/turn/ahead_of",
+               std::vector<std::int64_t>(turn.turn.ahead_of.begin(), turn.turn.ahead_of.end()),
+               {"1", "number of fish each fish turns ahead of"});
+    file.write("/turn/rank",
+               std::vector<std::int64_t>(turn.turn.rank.begin(), turn.turn.rank.end()),
+               {"1", "rank of each fish in the turn (1: ahead of the most)"});
+    file.write("/turn/turning_time", turn.turn.turning_time,
+               {"model time", "absolute turning time of each fish"});
+    file.write("/turn/distance", turn.turn.distance,
+               {length, "d = sqrt(rank / rho), rho the fish over their hull's area in the turn's "
+                        "first frame"});
   }
   file.attribute("/", "format", std::string(analysis_format));
   file.attribute("/", "format_version", analysis_format_version);
@@ -618,19 +817,35 @@ int analyze(const AnalyzeOptions& o) {
       if (value.is_string()) file.attribute("/", name, value.get<std::string>());
       else if (value.is_boolean()) file.attribute("/", name, std::int64_t(value.get<bool>()));
       else if (value.is_number_integer()) file.attribute("/", name, value.get<std::int64_t>());
+      else if (value.is_null() && is_text_key(key)) file.attribute("/", name, std::string());
       else if (value.is_null()) file.attribute("/", name, nan);
       else file.attribute("/", name, value.get<double>());
     }
   };
   attributes(summary, "");
   attributes(options, "option_");
+  stop_if_interrupted();
   file.commit();
   write_text_file(json_path, summary.dump(2) + "\n");
-  if (!o.quiet)
-    std::fprintf(stderr, "analyze: %zu frames of %lld fish%s; wrote '%s' and '%s'\n", frames,
-                 static_cast<long long>(info.N),
-                 run_complete ? "" : " (the run was cut short: up to its last complete frame)",
-                 out.c_str(), json_path.c_str());
+  } catch (const Interrupted& stop) {
+    // The analysis file's temporary is gone with it (its destructor ran on the way here).
+    progress.end_line();
+    std::fprintf(stderr, "analyze: interrupted by %s; nothing was written\n",
+                 stop.signal == SIGTERM ? "SIGTERM" : "SIGINT");
+    return 128 + stop.signal;
+  }
+  if (!o.quiet) {
+    if (run_complete)
+      std::fprintf(stderr, "analyze: %zu frames of %lld fish; wrote '%s' and '%s'\n", frames,
+                   static_cast<long long>(info.N), out.c_str(), json_path.c_str());
+    else
+      std::fprintf(stderr,
+                   "analyze: %zu frames of %lld fish; the run is %s: analysed up to its last "
+                   "complete frame, t = %s of T = %s; wrote '%s' and '%s'\n",
+                   frames, static_cast<long long>(info.N), run_incomplete,
+                   number(times.back()).c_str(), number(info.T).c_str(), out.c_str(),
+                   json_path.c_str());
+  }
   return 0;
 }
 

@@ -29,7 +29,8 @@ std::vector<double> curvature(const std::vector<double>& x, const std::vector<do
 namespace {
 
 /// The delays in frames by the gemm kernel on the default execution space.
-std::vector<double> turn_delays_gemm(const std::vector<double>& kappa, int n, int m, int max_lag) {
+std::vector<double> turn_delays_gemm(const std::vector<double>& kappa, int n, int m, int max_lag,
+                                     const std::function<void(int, int)>& after_lag) {
   using Space = Kokkos::DefaultExecutionSpace;
   using Device = Kokkos::Device<Space, Space::memory_space>;
   Kokkos::View<double**, Kokkos::LayoutLeft, Device> k("shoal::turn::kappa", n, m);
@@ -38,7 +39,7 @@ std::vector<double> turn_delays_gemm(const std::vector<double>& kappa, int n, in
   for (int i = 0; i < n; ++i)
     for (int s = 0; s < m; ++s) host(i, s) = kappa[std::size_t(i) * m + s];
   Kokkos::deep_copy(k, host);
-  turn_delays<Space, Space::memory_space>(Space(), k, max_lag, tau);
+  turn_delays<Space, Space::memory_space>(Space(), k, max_lag, tau, after_lag);
   const auto t = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), tau);
   std::vector<double> out(std::size_t(n) * n);
   for (int i = 0; i < n; ++i)
@@ -92,7 +93,7 @@ Turn analyse_turn(const std::vector<double>& x, const std::vector<double>& y,
     std::copy(k.begin(), k.end(), turn.kappa.begin() + first);
   }
   const int max_lag = options.max_lag < 0 ? m - 1 : options.max_lag;
-  turn.tau = turn_delays_gemm(turn.kappa, n, m, max_lag);
+  turn.tau = turn_delays_gemm(turn.kappa, n, m, max_lag, options.after_lag);
   for (double& d : turn.tau) d *= dt;
 
   turn.ahead_of.assign(n, 0);

@@ -36,7 +36,7 @@ struct AnalyzeOptions {
   double turn_from = 0.0, turn_to = 0.0;
   std::vector<int> turn_fish;
   int turn_cluster = -1;
-  double turn_max_lag = -1.0;  // time; negative: every lag the window allows
+  double turn_max_lag = -1.0;  // time; negative (unset): every lag the window allows
   double turn_fit = 1.0;       // c is fitted over the first ceil(turn_fit n) ranks
 
   double last_fraction = 0.8;     // the window of polarization_mean_last80
@@ -47,8 +47,10 @@ struct AnalyzeOptions {
 std::string default_analysis_path(const std::string& input);
 std::string default_summary_path(const std::string& input);
 
-/// Analyses options.input. Returns 0. Throws shoal::UsageError (exit status 2) for bad options or
-/// a bad input file, before any output file is made; the input is opened read-only.
+/// Analyses options.input. Returns 0, or 128 + the signal (130, 143) when SIGINT or SIGTERM
+/// stopped it: then its temporary file is removed and nothing is written. Throws
+/// shoal::UsageError (exit status 2) for bad options or a bad input file, before any output file
+/// is made; the input is opened read-only.
 int analyze(const AnalyzeOptions& options);
 
 }  // namespace shoal::analysis

@@ -3,6 +3,7 @@
 /// the curvature of each trajectory, the mutual delays that maximise the cross-correlation of
 /// curvatures, the ranks, the absolute turning times, the order and distance d_i = sqrt(o_i / rho),
 /// and the information speed c = the slope of d against t.
+#include <functional>
 #include <vector>
 
 #include "shoal/analysis/correlation.hpp"
@@ -17,6 +18,8 @@ std::vector<double> curvature(const std::vector<double>& x, const std::vector<do
 struct TurnOptions {
   int max_lag = -1;           // frames; -1: the window's length less one (every lag)
   double fit_fraction = 1.0;  // fit c over the first ceil(fraction n) ranks (the linear regime)
+  // Called after each lag's product (done of total): progress, and a way to stop (by throwing).
+  std::function<void(int done, int total)> after_lag;
 };
 
 /// \brief The turn of n fish over m frames: positions x, y as n x m row-major (fish i's frame k at
