@@ -164,8 +164,8 @@ Plan plan_new_run(const RunOptions& o) {
   plan.info.N = std::int64_t(plan.initial.size());
   plan.info.params = o.params;
   plan.info.seed = o.seed;
-  plan.info.seed_origin = o.given_seed ? "given" : "default";
-  if (!o.init.empty() && !o.given_seed) {
+  plan.info.seed_origin = o.was_given("seed") ? "given" : "default";
+  if (!o.init.empty() && !o.was_given("seed")) {
     // Fresh noise, reproducibly: not the stream the source drew from its seed at steps 0, 1, ...
     const InitSource& source = plan.info.init;
     plan.info.seed = init_seed_for(source.has_seed ? source.seed : 1, source.step);
