@@ -264,7 +264,8 @@ TEST_F(Analyze, an_interrupted_analysis_removes_its_temporary_and_says_nothing_w
       EXPECT_NE(log.find("nothing was written"), std::string::npos) << log;
       for (const auto& entry : fs::directory_iterator(dir_)) {
         const std::string name = entry.path().filename().string();
-        EXPECT_TRUE(name == "big.h5" || name == "log" || name == "output.log")
+        EXPECT_TRUE(name == "big.h5" || name == "big.xdmf" || name == "big.xdmf2" || name == "log" ||
+                    name == "output.log")
             << "left behind: " << name;
       }
       stopped = true;
