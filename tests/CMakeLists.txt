@@ -98,7 +98,7 @@ target_link_libraries(shoal_study_cli_tests PRIVATE GTest::gtest_main nlohmann_j
 target_include_directories(shoal_study_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 add_dependencies(shoal_study_cli_tests shoal)
 add_test(NAME study.cli COMMAND shoal_study_cli_tests --gtest_filter=-*Slurm*)
-set_tests_properties(study.cli PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false" LABELS cli TIMEOUT 900)
+set_tests_properties(study.cli PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false" LABELS cli TIMEOUT 300)
 add_test(NAME study.slurm COMMAND shoal_study_cli_tests --gtest_filter=*Slurm*)
 set_tests_properties(study.slurm PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false" LABELS "cli;slurm"
                      TIMEOUT 300 RUN_SERIAL TRUE)
