@@ -3,7 +3,8 @@
 Each worker process opens the files once and keeps one Figure, whose School it redraws for every
 frame it is handed (no figure is rebuilt); the frames come back in order as raw RGBA and go down a
 pipe into ``ffmpeg`` (H.264, yuv420p: plays in any browser). The view follows the school's centre
-with one half-width for the whole movie (the largest the frames need), so that scale is constant.
+with one half-width for the whole movie (the largest the frames and their arrows need), so that
+scale is constant.
 """
 from __future__ import annotations
 
@@ -50,27 +51,62 @@ def frames_of(trajectory: io.Trajectory, analysis: io.Analysis | None, t0, t1, e
     return [int(i) for i in chosen]
 
 
-def half_width(trajectory: io.Trajectory, indices, margin=0.06) -> float:
-    """The largest half-width the frames need about their centres (read in blocks of frames)."""
+def movie_view(trajectory: io.Trajectory, analysis: io.Analysis | None, indices,
+               margin=0.06):
+    """(half, scale) of a movie: one half-width about each frame's centre of mass that holds
+    every fish and every arrow's tip of its frames, and the arrows' length per unit speed, 0.2 of
+    the half-width the fish alone need (as a snapshot's). Read in blocks of frames."""
     import h5py
 
     half = 1.0
+    arrows = []  # per frame: the arrows' origins about the centre of mass, and their vectors
+    k_of = {int(i): k for k, i in enumerate(analysis.index)} if analysis is not None else {}
+    clusters = analysis is not None and analysis.has_clusters
     with h5py.File(trajectory.path, "r") as f:
-        x, y = f["frames/x"], f["frames/y"]
-        block = max(1, int(2e7 // max(trajectory.N, 1)))
-        for start in range(0, len(indices), block):
-            rows = indices[start:start + block]
-            xs, ys = x[rows], y[rows]
-            dx = np.abs(xs - xs.mean(axis=1, keepdims=True)).max()
-            dy = np.abs(ys - ys.mean(axis=1, keepdims=True)).max()
-            half = max(half, float(dx), float(dy))
-    return half * (1 + margin)
+        labels_file = h5py.File(analysis.path, "r") if clusters else None
+        try:
+            x, y = f["frames/x"], f["frames/y"]
+            block = max(1, int(2e7 // max(trajectory.N, 1)))
+            for start in range(0, len(indices), block):
+                rows = indices[start:start + block]
+                xs, ys = x[rows], y[rows]
+                cx, cy = xs.mean(axis=1, keepdims=True), ys.mean(axis=1, keepdims=True)
+                half = max(half, float(np.abs(xs - cx).max()), float(np.abs(ys - cy).max()))
+                if analysis is None:
+                    continue  # only the mean heading, from the centre: shorter than the fish's reach
+                ks = [k_of[i] for i in rows]
+                labels = labels_file["clusters/labels"][ks] if clusters else None
+                s = analysis.series
+                for j, k in enumerate(ks):
+                    origins = [[0.0, 0.0]]
+                    vectors = [[s["mean_velocity_x"][k], s["mean_velocity_y"][k]]]
+                    if clusters:
+                        rows_k = analysis.clusters_of(k)
+                        shifted = labels[j].astype(np.int64) + 1  # noise (-1) to 0
+                        count = np.bincount(shifted)
+                        sum_x = np.bincount(shifted, weights=xs[j] - cx[j, 0])
+                        sum_y = np.bincount(shifted, weights=ys[j] - cy[j, 0])
+                        for label, speed, heading in zip(rows_k["label"], rows_k["speed"],
+                                                         rows_k["heading"]):
+                            n = count[label + 1]
+                            origins.append([sum_x[label + 1] / n, sum_y[label + 1] / n])
+                            vectors.append([speed * np.cos(heading), speed * np.sin(heading)])
+                    arrows.append((np.array(origins), np.array(vectors)))
+        finally:
+            if labels_file is not None:
+                labels_file.close()
+    fish = half * (1 + margin)
+    scale = 0.2 * fish
+    need = fish
+    for origins, vectors in arrows:
+        need = max(need, float(np.abs(origins + scale * vectors).max()) * (1 + margin / 2))
+    return need, scale
 
 
 class _Renderer:
     """One worker's files and Figure."""
 
-    def __init__(self, run, analysis, size, half, max_markers, first):
+    def __init__(self, run, analysis, size, half, scale, max_markers, first):
         from matplotlib.backends.backend_agg import FigureCanvasAgg
 
         from . import plot
@@ -82,7 +118,7 @@ class _Renderer:
         self.figure.set_dpi(dpi)
         self.canvas = FigureCanvasAgg(self.figure)
         self.ax = self.figure.add_subplot()
-        self.school = plot.School(self.ax, max_markers=max_markers, arrow_scale=0.3 * half)
+        self.school = plot.School(self.ax, max_markers=max_markers, arrow_scale=scale)
         self.half = half
         self.figure.supxlabel(plot.caption(self.trajectory.attrs), fontsize="x-small", color="0.3")
         self.size = size
@@ -172,7 +208,7 @@ def make(run: str, out: str, *, analysis: str | None = None, t0=None, t1=None, e
     if trajectory.frame_count == 0:
         raise io.ShoalFileError(f"'{run}' has no complete frame")
     indices = frames_of(trajectory, a, t0, t1, every)
-    half = half_width(trajectory, indices)
+    half, scale = movie_view(trajectory, a, indices)
     jobs = max(1, min(jobs or usable_cores(), len(indices)))
     bar = Progress(len(indices), progress)
     result = {}
@@ -186,8 +222,8 @@ def make(run: str, out: str, *, analysis: str | None = None, t0=None, t1=None, e
         encoder = _encoder(path, size, fps)
         context = multiprocessing.get_context("fork")
         try:
-            with context.Pool(jobs, _start_worker, (run, analysis, size, half, max_markers,
-                                                      indices[0])) as pool:
+            worker = (run, analysis, size, half, scale, max_markers, indices[0])
+            with context.Pool(jobs, _start_worker, worker) as pool:
                 for done, rgb in enumerate(pool.imap(_render, indices, chunksize=1), start=1):
                     encoder.stdin.write(rgb)
                     bar.update(done)

@@ -2,6 +2,7 @@
 import json
 import subprocess
 
+import numpy as np
 import pytest
 
 from conftest import shoal
@@ -54,3 +55,21 @@ def test_bad_movie_input(run, args, message):
     assert result.returncode == 2, result.stderr
     assert message in result.stderr
     assert sorted(p.name for p in run["folder"].iterdir()) == before
+
+
+def test_the_view_holds_every_fish_and_arrow(run):
+    from shoal import movie, plot
+    t, a = io.read_trajectory(str(run["h5"])), io.read_analysis(str(run["analysis"]))
+    indices = movie.frames_of(t, a, None, None, 1)
+    half, scale = movie.movie_view(t, a, indices)
+    reach = 0.0
+    for i in indices:
+        frame = io.analysis_frame(t, a, i)
+        centre = np.array([frame.x.mean(), frame.y.mean()])
+        origins, vectors = plot.arrows_of(frame)
+        assert len(origins) == 1 + len(a.clusters_of(list(a.index).index(i))["label"])
+        tips = np.abs(origins + scale * vectors - centre).max()
+        fish = max(np.abs(frame.x - centre[0]).max(), np.abs(frame.y - centre[1]).max())
+        assert tips <= half and fish <= half
+        reach = max(reach, tips, fish)
+    assert half <= 1.1 * reach  # and not much more
