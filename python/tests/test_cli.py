@@ -99,7 +99,10 @@ def test_study_of_a_sweep_made_now(tmp_path):
     from shoal import io
     made, kept = (io.read_study(str(p)) for p in (tmp_path / "tiny" / "summary.csv",
                                                   os.path.join(DATA, "sweep-summary.csv")))
-    assert list(made) == list(kept)  # the same columns, in the same order
+    # The sweep's own columns (run, status, the options, steps, wall_s) as committed; the
+    # summary's keys after them may grow with shoal analyze, P among them.
+    fixed = list(kept)[:list(kept).index("wall_s") + 1]
+    assert list(made)[:len(fixed)] == fixed and "polarization_mean_last80" in made
     for key in ("run", "status", "N", "Ia", "In", "If", "seed"):
         np.testing.assert_array_equal(made[key], kept[key])
 
