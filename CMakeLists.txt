@@ -26,10 +26,12 @@ if(SHOAL_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER AND NOT CMAKE_CXX_COMPILER M
 endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(GNUInstallDirs)
 include(ShoalDependencies)
 
 add_subdirectory(python)
 add_subdirectory(src)
+include(ShoalPackage)
 if(SHOAL_ENABLE_TESTS)
   enable_testing()
   add_subdirectory(tests)

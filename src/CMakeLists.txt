@@ -46,11 +46,16 @@ if(MPI_CXX_FOUND)
 endif()
 
 foreach(lib shoal_neighbours shoal_io shoal_core shoal_analysis shoal_study)
+  # Installed, shoal/ and kernels/ lie side by side under include/shoal (cmake/ShoalPackage.cmake).
   target_include_directories(${lib} PUBLIC
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
-    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/shoal>)
   if(SHOAL_NATIVE)
-    target_compile_options(${lib} PUBLIC $<$<COMPILE_LANGUAGE:CXX>:-march=native>)
+    # This build's own code and tests only: a program built against the installed package
+    # chooses its own target CPU.
+    target_compile_options(${lib} PUBLIC
+                           $<BUILD_INTERFACE:$<$<COMPILE_LANGUAGE:CXX>:-march=native>>)
   endif()
 endforeach()
 

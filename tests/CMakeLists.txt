@@ -110,3 +110,14 @@ add_test(NAME python COMMAND ${SHOAL_PYTHON} -m pytest -q -p no:cacheprovider
 set_tests_properties(python PROPERTIES
   ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;SHOAL_EXECUTABLE=$<TARGET_FILE:shoal>;PYTHONDONTWRITEBYTECODE=1;MPLBACKEND=Agg;OMP_PROC_BIND=false"
   LABELS python TIMEOUT 1200)
+
+# The installed package used by a program of its own (tests/package): install, move, build, run.
+add_test(NAME package.consumer
+         COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR}
+                 -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/package
+                 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/package-consumer
+                 "-DKOKKOS_PREFIX=${CMAKE_PREFIX_PATH}" -DCXX=${CMAKE_CXX_COMPILER}
+                 -DCC=${CMAKE_C_COMPILER} -DLAUNCHER=${SHOAL_CCACHE}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/package/check.cmake)
+set_tests_properties(package.consumer PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false" LABELS package
+                     TIMEOUT 900)
