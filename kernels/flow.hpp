@@ -196,6 +196,16 @@ void dipole_strengths(ExecutionSpace const& space, double I_f,
       });
 }
 
+/// Whether v is finite, on any device: Kokkos::isfinite from Kokkos 3.7 on (its Experimental
+/// namesake, the only one in 3.4, is gone from 4.0).
+KOKKOS_INLINE_FUNCTION bool device_isfinite(double v) {
+#if KOKKOS_VERSION >= 30700
+  return Kokkos::isfinite(v);
+#else
+  return Kokkos::Experimental::isfinite(v);
+#endif
+}
+
 /// How many swimmers have a NaN or infinite position, where neither flow sum (nor the Delaunay)
 /// is defined: the step checks before it starts them, the FMM before it builds its tree.
 template <class ExecutionSpace, class MemorySpace>
@@ -205,7 +215,7 @@ int count_non_finite(ExecutionSpace const& space, Kokkos::View<const double*, Me
   Kokkos::parallel_reduce(
       "shoal::flow::count_non_finite", Kokkos::RangePolicy<ExecutionSpace>(space, 0, x.extent(0)),
       KOKKOS_LAMBDA(const int i, int& c) {
-        if (!Kokkos::Experimental::isfinite(x(i)) || !Kokkos::Experimental::isfinite(y(i))) ++c;
+        if (!device_isfinite(x(i)) || !device_isfinite(y(i))) ++c;
       },
       count);
   return count;

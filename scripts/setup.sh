@@ -6,9 +6,16 @@
 # Each part is skipped at once when it is already there.
 #   3. with SHOAL_CUDA=1, also Kokkos and Kokkos Kernels with CUDA + OpenMP + Serial into
 #      $SHOAL_DEPS/kokkos-cuda, patched at set-up for nvcc 13 (../shared/docs/KOKKOS.md).
-#   SHOAL_DEPS       prefix root (default /opt/shoal-deps); Kokkos goes to $SHOAL_DEPS/kokkos-openmp
-#   SHOAL_CUDA=1     also build the CUDA Kokkos (needs nvcc: /usr/local/cuda/bin or PATH)
-#   SHOAL_CUDA_ARCH  a Kokkos architecture name (default AMPERE80; code for sm_80 runs on Hopper)
+#   4. with SHOAL_KOKKOS4=1, also Kokkos 4.6.01 and Kokkos Kernels 4.6.02 (OpenMP + Serial) into
+#      $SHOAL_DEPS/kokkos4-openmp, from the unmodified release archives (checksums verified);
+#      with SHOAL_CUDA=1 as well, also CUDA + OpenMP + Serial into $SHOAL_DEPS/kokkos4-cuda.
+#   SHOAL_DEPS        prefix root (default /opt/shoal-deps); Kokkos goes to $SHOAL_DEPS/kokkos-openmp
+#   SHOAL_CUDA=1      also build the CUDA Kokkos (needs nvcc: /usr/local/cuda/bin or PATH)
+#   SHOAL_CUDA_ARCH   a Kokkos architecture name (default AMPERE80; code for sm_80 runs on Hopper)
+#   SHOAL_KOKKOS4=1   also build Kokkos 4.6 (the presets kokkos4 and cuda-kokkos4 use it)
+#   SHOAL_CUDA4_ARCH  the architecture of the CUDA Kokkos 4.6 (default HOPPER90, native for an H100)
+#   SHOAL_THIRD_PARTY the folder of the Kokkos 4.6 archives (default: ../shared/third-party beside
+#                     the clone, else /work/shared/third-party)
 set -euo pipefail
 
 deps=${SHOAL_DEPS:-/opt/shoal-deps}
@@ -62,8 +69,8 @@ extract_kokkos_source() {
     --wildcards '*/packages/kokkos/*' '*/packages/kokkos-kernels/*'
 }
 
-# Builds Kokkos, then Kokkos Kernels against it, from source in $1 into prefix $2; the rest of
-# the arguments configure Kokkos.
+# Builds Kokkos, then Kokkos Kernels against it, from source in $1 (its kokkos/ and
+# kokkos-kernels/) into prefix $2; the rest of the arguments configure Kokkos.
 build_kokkos() {
   local work=$1 prefix=$2
   shift 2
@@ -77,7 +84,7 @@ build_kokkos() {
   $sudo cmake --install "$work/build-kokkos" >/dev/null
   # No pre-instantiation (ETI): the few files that call Kokkos Kernels compile what they use.
   local compiler=()
-  [[ -x $prefix/bin/nvcc_wrapper && $* == *CUDA=ON* ]] &&
+  [[ -x $prefix/bin/nvcc_wrapper && $* == *Kokkos_ENABLE_CUDA=ON* ]] &&
     compiler=(-DCMAKE_CXX_COMPILER="$prefix/bin/nvcc_wrapper")
   cmake -S "$work/kokkos-kernels" -B "$work/build-kokkos-kernels" "${common[@]}" "${compiler[@]}" \
     -DCMAKE_PREFIX_PATH="$prefix" \
@@ -140,5 +147,87 @@ if [[ ${SHOAL_CUDA:-0} == 1 ]]; then
     build_kokkos "$work" "$cuda_prefix" -DKokkos_ENABLE_CUDA=ON -DKokkos_ENABLE_CUDA_LAMBDA=ON \
       "-DKokkos_ARCH_${SHOAL_CUDA_ARCH:-AMPERE80}=ON" \
       -DCMAKE_CXX_COMPILER="$work/kokkos/bin/nvcc_wrapper"
+  fi
+fi
+
+# The folder of the Kokkos 4.6 release archives: SHOAL_THIRD_PARTY, else ../shared/third-party
+# beside the clone (wherever CI makes it), else /work/shared/third-party.
+find_third_party() {
+  local here candidates=()
+  here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+  if [[ -n ${SHOAL_THIRD_PARTY:-} ]]; then
+    candidates=("$SHOAL_THIRD_PARTY")
+  else
+    candidates=("$here/../shared/third-party" /work/shared/third-party)
+  fi
+  local d
+  for d in "${candidates[@]}"; do
+    [[ -f $d/SHA256SUMS ]] && { (cd "$d" && pwd); return; }
+  done
+  echo "setup: SHOAL_KOKKOS4=1 needs the Kokkos 4.6 release archives (kokkos-4.6.01.tar.gz," \
+    "kokkos-kernels-4.6.02.tar.gz and SHA256SUMS), looked for in: ${candidates[*]}." \
+    "Set SHOAL_THIRD_PARTY to their folder." >&2
+  return 1
+}
+
+# Unpacks the checked Kokkos 4.6 archives into $1/kokkos and $1/kokkos-kernels.
+extract_kokkos4_source() {
+  local work=$1 third_party
+  third_party=$(find_third_party)
+  (cd "$third_party" && sha256sum --check --quiet SHA256SUMS) ||
+    { echo "setup: checksums of the archives in $third_party do not match SHA256SUMS" >&2; exit 1; }
+  $sudo mkdir -p "$deps"
+  $sudo chown "$(id -u):$(id -g)" "$deps"
+  rm -rf "$work" && mkdir -p "$work/kokkos" "$work/kokkos-kernels"
+  tar xzf "$third_party/kokkos-4.6.01.tar.gz" -C "$work/kokkos" --strip-components=1
+  tar xzf "$third_party/kokkos-kernels-4.6.02.tar.gz" -C "$work/kokkos-kernels" --strip-components=1
+}
+
+# Kokkos 4.6 and nvcc 13: nvcc_wrapper's default sm_70 is gone (CUDA 13 starts at sm_75), and
+# cudaMemPrefetchAsync takes a cudaMemLocation and flags.
+patch_kokkos4_for_cuda13() {
+  local kokkos=$1
+  grep -q '^default_arch="sm_70"' "$kokkos/bin/nvcc_wrapper" ||
+    { echo "setup: nvcc_wrapper's default architecture not found" >&2; exit 1; }
+  sed -i 's/^default_arch="sm_70"/default_arch="sm_90"/' "$kokkos/bin/nvcc_wrapper"
+  python3 - "$kokkos" <<'PY'
+import sys
+instance = f"{sys.argv[1]}/core/src/Cuda/Kokkos_Cuda_Instance.hpp"
+s = open(instance).read()
+old = """    return cudaMemPrefetchAsync(devPtr, count, dstDevice,
+                                get_input_stream(stream));"""
+new = """#if CUDART_VERSION >= 13000
+    cudaMemLocation location{};
+    location.type = cudaMemLocationTypeDevice;
+    location.id   = dstDevice;
+    return cudaMemPrefetchAsync(devPtr, count, location, 0,
+                                get_input_stream(stream));
+#else
+""" + old + "\n#endif"
+assert old in s, "Kokkos_Cuda_Instance.hpp: cudaMemPrefetchAsync call not found"
+open(instance, "w").write(s.replace(old, new))
+PY
+}
+
+if [[ ${SHOAL_KOKKOS4:-0} == 1 ]]; then
+  kokkos4_prefix=$deps/kokkos4-openmp
+  if ! have_kokkos "$kokkos4_prefix"; then
+    echo "setup: building Kokkos 4.6 + Kokkos Kernels (OpenMP, Serial) into $kokkos4_prefix" >&2
+    extract_kokkos4_source "$deps/src/kokkos4"
+    build_kokkos "$deps/src/kokkos4" "$kokkos4_prefix"
+  fi
+  if [[ ${SHOAL_CUDA:-0} == 1 ]]; then
+    cuda4_prefix=$deps/kokkos4-cuda
+    if ! have_kokkos "$cuda4_prefix"; then
+      export PATH=$PATH:/usr/local/cuda/bin
+      command -v nvcc >/dev/null || { echo "setup: SHOAL_CUDA=1 but no nvcc found" >&2; exit 1; }
+      echo "setup: building Kokkos 4.6 + Kokkos Kernels (Cuda, OpenMP, Serial) into $cuda4_prefix" >&2
+      work=$deps/src/kokkos4-cuda
+      extract_kokkos4_source "$work"
+      patch_kokkos4_for_cuda13 "$work/kokkos"
+      build_kokkos "$work" "$cuda4_prefix" -DKokkos_ENABLE_CUDA=ON \
+        "-DKokkos_ARCH_${SHOAL_CUDA4_ARCH:-HOPPER90}=ON" \
+        -DCMAKE_CXX_COMPILER="$work/kokkos/bin/nvcc_wrapper"
+    fi
   fi
 fi
