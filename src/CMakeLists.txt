@@ -59,8 +59,14 @@ foreach(lib shoal_neighbours shoal_io shoal_core shoal_analysis shoal_study)
   endif()
 endforeach()
 
+# `shoal import`: tracked fish (CSV) into the trajectory layout.
+add_library(shoal_import import/tracks_csv.cpp import/import.cpp import/command.cpp)
+target_link_libraries(shoal_import PRIVATE shoal_core shoal_io HDF5::HDF5)
+target_include_directories(shoal_import PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+                           PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+
 add_executable(shoal main.cpp cli.cpp plot_command.cpp)
-target_link_libraries(shoal PRIVATE shoal_analysis shoal_study)
+target_link_libraries(shoal PRIVATE shoal_analysis shoal_study shoal_import)
 set_target_properties(shoal PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 # shoal plot and shoal movie run this python3 on build/python/shoal (python/CMakeLists.txt).
 set_source_files_properties(plot_command.cpp PROPERTIES COMPILE_DEFINITIONS

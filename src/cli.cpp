@@ -7,6 +7,7 @@
 #include <Kokkos_Core.hpp>
 
 #include "shoal/analysis/analyze.hpp"
+#include "shoal/import.hpp"
 #include "shoal/options/config.hpp"
 #include "shoal/plot_command.hpp"
 #include "shoal/run.hpp"
@@ -26,6 +27,7 @@ const Command commands[] = {
     {"plot", "the paper's figures from a run, its analysis or a study (Python)", plot_command},
     {"movie", "the snapshot figure frame after frame, as an H.264 movie (ffmpeg)", movie_command},
     {"xdmf", "(re)write RUN.xdmf beside a trajectory, for ParaView and VisIt", xdmf_command},
+    {"import", "turn tracked fish (a CSV) into a trajectory that analyze reads", import_command},
 };
 
 std::string top_help() {

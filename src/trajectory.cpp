@@ -734,9 +734,42 @@ void write_checkpoint(const std::string& path, const Checkpoint& checkpoint) {
 
 namespace {
 
-/// Checks format and format_version and reads the root attributes of an open file.
-RunInfo read_info(hid_t file) {
+/// The run writer's attributes: a file with all of them is a run's, which a restart can continue.
+constexpr std::array<const char*, 10> run_record = {
+    "I_a", "I_n", "I_f", "gamma", "dt", "seed", "shoal_version", "save_every", "checkpoint_every",
+    "T"};
+
+/// Checks format and format_version and reads the root attributes of an open file. With
+/// `layout_only` (the analyses) a file that lacks the run's record is read too: format and
+/// format_version are checked where present, N and the attributes present are read, and
+/// RunInfo::run_record says that the rest is unknown (NaN).
+RunInfo read_info(hid_t file, bool layout_only = false) {
   const Id root = open_group(file, "/");
+  const auto present = [&](const char* name) { return H5Aexists(root.get(), name) > 0; };
+  const bool has_record =
+      std::all_of(run_record.begin(), run_record.end(), [&](const char* a) { return present(a); });
+  if (layout_only && !has_record) {
+    if (!present("format") && !has_object(file, frames_path("x")))
+      fail("not a shoal trajectory (no 'format' attribute and no /frames/x)");
+    if (present("format") && read_string(root.get(), "format") != trajectory_format)
+      fail("not a shoal trajectory (format is '" + read_string(root.get(), "format") + "')");
+    if (present("format_version") &&
+        read_int64(root.get(), "format_version") != trajectory_format_version)
+      fail("format_version " + std::to_string(read_int64(root.get(), "format_version")) +
+           " is not supported");
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    const auto number = [&](const char* name) {
+      return present(name) ? read_double(root.get(), name) : nan;
+    };
+    RunInfo info;
+    info.run_record = false;
+    info.N = present("N") ? read_int64(root.get(), "N") : -1;  // -1: the frames' width
+    info.params = {number("I_a"), number("I_n"), number("I_f"), number("gamma"), number("dt")};
+    info.T = number("T");
+    if (present("flow")) info.flow = read_string(root.get(), "flow");
+    if (present("flow_tol")) info.flow_tol = read_double(root.get(), "flow_tol");
+    return info;
+  }
   if (H5Aexists(root.get(), "format") <= 0) fail("not a shoal trajectory (no 'format' attribute)");
   const std::string format = read_string(root.get(), "format");
   if (format != trajectory_format)
@@ -911,9 +944,14 @@ TrajectoryReader::TrajectoryReader(const std::string& path) : impl_(std::make_un
   impl_->path = path;
   guarded("read", path, [&] {
     impl_->file = open_file(path, H5F_ACC_RDONLY);
-    impl_->info = read_info(impl_->file.get());
-    impl_->frames = open_frames(impl_->file.get());
+    impl_->info = read_info(impl_->file.get(), /*layout_only=*/true);
+    impl_->frames = open_frames(impl_->file.get(),
+                                impl_->info.run_record ? FramesUse::all : FramesUse::init);
     impl_->stored = extent(impl_->frames[x_index], frames_path("x"))[0];
+    if (impl_->info.N < 0) impl_->info.N = static_cast<std::int64_t>(impl_->frames.swimmers);
+    if (impl_->frames[time_index] < 0 &&
+        (impl_->frames[step_index] < 0 || !std::isfinite(impl_->info.params.dt)))
+      fail("its frames have no times: it needs /frames/time, or /frames/step and the attribute dt");
     if (static_cast<std::int64_t>(impl_->frames.swimmers) != impl_->info.N)
       fail("its frames have " + std::to_string(impl_->frames.swimmers) +
            " swimmers but its attribute N is " + std::to_string(impl_->info.N));
@@ -945,18 +983,32 @@ HostState TrajectoryReader::frame(std::int64_t index) const {
     for (std::size_t c = 0; c < values.size(); ++c)
       *values[c] =
           read_row(frames[x_index + c], frames_path(coordinate_names[c]), row, frames.swimmers);
-    state.step =
-        read_element<std::int64_t>(frames[step_index], frames_path("step"), H5T_NATIVE_INT64, row);
-    state.time =
-        read_element<double>(frames[time_index], frames_path("time"), H5T_NATIVE_DOUBLE, row);
+    // A file with only the layout may lack one of step and time (not both: see the constructor).
+    state.step = frames[step_index] < 0 ? index
+                                        : read_element<std::int64_t>(frames[step_index],
+                                                                     frames_path("step"),
+                                                                     H5T_NATIVE_INT64, row);
+    state.time = frames[time_index] < 0 ? double(state.step) * impl_->info.params.dt
+                                        : read_element<double>(frames[time_index],
+                                                               frames_path("time"),
+                                                               H5T_NATIVE_DOUBLE, row);
     return state;
   });
 }
 
 std::vector<double> TrajectoryReader::times() const {
   return guarded("read", impl_->path, [&] {
-    std::vector<double> t = read_all_1d(impl_->frames[time_index], frames_path("time"));
-    t.resize(impl_->frames.count);
+    const Frames& frames = impl_->frames;
+    std::vector<double> t;
+    if (frames[time_index] >= 0) {
+      t = read_all_1d(frames[time_index], frames_path("time"));
+    } else {
+      for (hsize_t row = 0; row < frames.count; ++row)
+        t.push_back(double(read_element<std::int64_t>(frames[step_index], frames_path("step"),
+                                                      H5T_NATIVE_INT64, row)) *
+                    impl_->info.params.dt);
+    }
+    t.resize(frames.count);
     return t;
   });
 }

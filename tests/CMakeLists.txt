@@ -4,7 +4,7 @@ find_package(nlohmann_json REQUIRED CONFIG)
 # Kernel tests are written once against SHOAL_TEST_SPACE and compiled once per enabled backend
 # (one generated translation unit per topic and backend). Host-only tests are compiled once.
 set(shoal_backend_topics flow fmm vision update observables simulation reference correlation turn)
-set(shoal_host_topics delaunay trajectory random hdbscan analysis options)
+set(shoal_host_topics delaunay trajectory random hdbscan analysis options import)
 
 set(shoal_backends)
 kokkos_check(DEVICES Serial RETURN_VALUE has_serial)
@@ -26,8 +26,8 @@ foreach(topic IN LISTS shoal_host_topics)
   list(APPEND host_sources test_${topic}.cpp)
 endforeach()
 add_executable(shoal_host_tests ${host_sources})
-target_link_libraries(shoal_host_tests PRIVATE shoal_neighbours shoal_io shoal_analysis HDF5::HDF5
-                      GTest::gtest nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
+target_link_libraries(shoal_host_tests PRIVATE shoal_neighbours shoal_io shoal_analysis shoal_import
+                      HDF5::HDF5 GTest::gtest nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
 # The brute-force HDBSCAN must round every distance as the library does (no FMA contraction).
 set_source_files_properties(test_hdbscan.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 
@@ -75,7 +75,8 @@ target_link_libraries(shoal_cli_tests PRIVATE shoal_io HDF5::HDF5 GTest::gtest_m
 set_source_files_properties(cli_executable.cpp PROPERTIES
   COMPILE_DEFINITIONS "SHOAL_EXECUTABLE=\"$<TARGET_FILE:shoal>\";SHOAL_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\"")
 add_dependencies(shoal_cli_tests shoal)
-add_executable(shoal_cli_analyze_tests test_cli_analyze.cpp helpers.cpp cli_executable.cpp)
+add_executable(shoal_cli_analyze_tests test_cli_analyze.cpp test_cli_import.cpp helpers.cpp
+                                       cli_executable.cpp)
 target_link_libraries(shoal_cli_analyze_tests PRIVATE shoal_io HDF5::HDF5 GTest::gtest_main
                       nlohmann_json::nlohmann_json)
 target_include_directories(shoal_cli_analyze_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -70,6 +70,10 @@ struct RunInfo {
   // from --init without a seed: init_seed_for(source seed, source step)). Empty in older files.
   std::string seed_origin;
   InitSource init;  // for a run started with --init; empty file otherwise
+  // False for a file with the layout but not the run's record (imported tracks, another
+  // program's output), which only TrajectoryReader opens: then the attributes it lacks read as
+  // NaN (T, params), N as the frames' width, and the analyses make do without them.
+  bool run_record = true;
 };
 
 struct Checkpoint {
@@ -124,8 +128,10 @@ InitialFrame read_initial_frame(const std::string& path);
 /// /frames/polarization of the first `frames` frames (a restart's mean P over the whole run).
 std::vector<double> read_polarization(const std::string& path, std::int64_t frames);
 
-/// \brief Reads a trajectory frame by frame, read-only (the analyses): the file is opened once,
-/// checked as read_run_info does, and never written.
+/// \brief Reads a trajectory frame by frame, read-only (the analyses): the file is opened once
+/// and never written. A run's file is checked as read_run_info does; a file with only the layout
+/// (/frames/x, y, theta and the frames' times: /frames/time, or /frames/step and the attribute dt)
+/// is read too, with RunInfo::run_record false.
 class TrajectoryReader {
  public:
   explicit TrajectoryReader(const std::string& path);  // throws TrajectoryError

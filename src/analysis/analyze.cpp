@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <csignal>
+#include <limits>
 #include <cstdio>
 #include <map>
 #include <memory>
@@ -261,7 +262,9 @@ class ActualVelocities {
   using Space = Kokkos::DefaultExecutionSpace;
   using Memory = Space::memory_space;
 
-  explicit ActualVelocities(const RunInfo& info) : I_f_(info.params.I_f) {
+  /// A file without I_f (imported tracks): v = p, U is not summed.
+  explicit ActualVelocities(const RunInfo& info)
+      : I_f_(std::isnan(info.params.I_f) ? 0.0 : info.params.I_f) {
     const FlowMethod method =
         FlowMethod::named(info.flow, info.flow_tol > 0 ? info.flow_tol : FlowMethod{}.tolerance);
     if (method.uses_fmm(info.N))
@@ -282,6 +285,14 @@ class ActualVelocities {
                theta = to_device("shoal::analyze::theta", s.theta);
     const View c("shoal::analyze::cos", n), sn("shoal::analyze::sin", n),
         c_re("shoal::analyze::c_re", n), c_im("shoal::analyze::c_im", n);
+    Velocities out{std::vector<double>(n), std::vector<double>(n)};
+    if (I_f_ == 0.0) {
+      for (std::size_t i = 0; i < n; ++i) {
+        out.x[i] = std::cos(s.theta[i]);
+        out.y[i] = std::sin(s.theta[i]);
+      }
+      return out;
+    }
     FlowField<Memory> flow(n);
     headings<Space, Memory>(space, theta, c, sn);
     dipole_strengths<Space, Memory>(space, I_f_, c, sn, c_re, c_im);
@@ -292,7 +303,6 @@ class ActualVelocities {
     }
     const auto u = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), flow.u);
     const auto v = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), flow.v);
-    Velocities out{std::vector<double>(n), std::vector<double>(n)};
     for (std::size_t i = 0; i < n; ++i) {
       out.x[i] = std::cos(s.theta[i]) + u(i);
       out.y[i] = std::sin(s.theta[i]) + v(i);
@@ -465,8 +475,16 @@ int analyze(const AnalyzeOptions& o) {
   if (times.empty()) throw UsageError("'" + o.input + "' has no complete frame");
   if (o.from > info.T)
     throw UsageError("--from " + number(o.from) + " is past the run's end T = " + number(info.T));
-  // A frame belongs to the window within a tenth of a step: times are sums of dt.
-  const double slack = 0.1 * info.params.dt;
+  // A frame belongs to the window within a tenth of a step: times are sums of dt (a file without
+  // dt: a tenth of its smallest frame spacing).
+  double step_time = info.params.dt;
+  if (!(step_time > 0)) {
+    step_time = std::numeric_limits<double>::infinity();
+    for (std::size_t k = 1; k < times.size(); ++k)
+      if (times[k] > times[k - 1]) step_time = std::min(step_time, times[k] - times[k - 1]);
+    if (!std::isfinite(step_time)) step_time = 0.0;
+  }
+  const double slack = 0.1 * step_time;
   std::vector<std::int64_t> window, selected;
   for (std::size_t k = 0; k < times.size(); ++k)
     if (times[k] >= o.from - slack && times[k] <= o.to + slack) window.push_back(std::int64_t(k));
@@ -475,8 +493,9 @@ int analyze(const AnalyzeOptions& o) {
     throw UsageError("no complete frame of '" + o.input + "' lies in [" + number(o.from) + ", " +
                      number(o.to) + "] (its frames span t = " + number(times.front()) + " to " +
                      number(times.back()) + ")");
-  // A killed run: its last complete frame is short of T (or a torn frame follows it).
-  const bool run_complete = times.back() >= info.T - slack &&
+  // A killed run: its last complete frame is short of T (or a torn frame follows it). A file
+  // without T (imported tracks) ends where it ends.
+  const bool run_complete = (std::isnan(info.T) || times.back() >= info.T - slack) &&
                             reader->stored_frames() == reader->frame_count();
 
   const std::vector<std::int64_t> turn_window =
@@ -635,7 +654,9 @@ int analyze(const AnalyzeOptions& o) {
   summary["last_time"] = series.time.back();
   summary["run_complete"] = run_complete;
   summary["run_status"] = run_complete ? "complete" : run_incomplete;
-  summary["run_T"] = info.T;
+  summary["run_T"] = finite_or_null(info.T);  // null for a file without T
+  // v = p + U, or v = p where the file has no I_f (imported tracks: U is unknown).
+  summary["velocity"] = std::isnan(info.params.I_f) ? "heading only (no I_f in the file)" : "p + U";
   summary["last_complete_frame_time"] = times.back();
   summary["polarization_mean_last80"] = finite_or_null(p_stats.mean);
   summary["polarization_std_last80"] = finite_or_null(p_stats.std);

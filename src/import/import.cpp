@@ -1,0 +1,275 @@
+// `shoal import`: tracks -> frames (lost fish interpolated inside a track, frames outside some
+// fish's track dropped; headings from the velocity where the CSV has none) -> the trajectory
+// layout, with what was done recorded in the file's attributes.
+#include <hdf5.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <string>
+#include <sys/stat.h>
+#include <vector>
+
+#include "atomic_file.hpp"
+#include "hdf5_support.hpp"
+#include "shoal/import.hpp"
+#include "shoal/usage_error.hpp"
+#include "shoal/trajectory.hpp"
+
+namespace shoal {
+
+namespace {
+
+constexpr double pi = 3.14159265358979323846;
+
+/// Wraps an angle to (-pi, pi], as the layout's theta.
+double wrapped(double a) {
+  a = std::remainder(a, 2 * pi);
+  return a <= -pi ? a + 2 * pi : a;
+}
+
+/// A fish's positions and given headings over the frames [lo, hi], gaps filled.
+struct Filled {
+  std::vector<double> x, y, heading;  // heading NaN where not given
+};
+
+Filled fill(const Track& t, std::int64_t lo, std::int64_t hi, ImportReport& report) {
+  Filled f;
+  const auto frames = std::size_t(hi - lo + 1);
+  f.x.resize(frames);
+  f.y.resize(frames);
+  f.heading.assign(frames, std::nan(""));
+  // The observed rows in frame order; lo and hi lie within [first, last] of them.
+  std::vector<std::size_t> seen;
+  for (std::size_t r = 0; r < t.frame.size(); ++r)
+    if (!std::isnan(t.x[r])) seen.push_back(r);
+  std::size_t k = 0;  // seen[k] is the last observation at or before the frame
+  for (std::int64_t frame = lo; frame <= hi; ++frame) {
+    while (k + 1 < seen.size() && t.frame[seen[k + 1]] <= frame) ++k;
+    const std::size_t i = std::size_t(frame - lo), p = seen[k];
+    if (t.frame[p] == frame) {
+      f.x[i] = t.x[p];
+      f.y[i] = t.y[p];
+      f.heading[i] = t.heading[p];
+      continue;
+    }
+    const std::size_t q = seen[k + 1];  // exists: frame <= hi <= the last observation
+    const double w = double(frame - t.frame[p]) / double(t.frame[q] - t.frame[p]);
+    f.x[i] = t.x[p] + w * (t.x[q] - t.x[p]);
+    f.y[i] = t.y[p] + w * (t.y[q] - t.y[p]);
+    ++report.interpolated_positions;
+    report.longest_gap = std::max(report.longest_gap, t.frame[q] - t.frame[p] - 1);
+  }
+  return f;
+}
+
+/// Headings where none is given: the velocity's direction (central differences, one-sided at
+/// the ends); where the fish does not move, the nearest moving frame's (0 if it never moves).
+std::vector<double> headings(const Filled& f, ImportReport& report) {
+  const std::size_t n = f.x.size();
+  std::vector<double> theta(n, std::nan(""));
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!std::isnan(f.heading[i])) {
+      theta[i] = wrapped(f.heading[i]);
+      continue;
+    }
+    ++report.headings_from_velocity;
+    if (n < 2) continue;
+    const std::size_t a = i == 0 ? 0 : i - 1, b = i + 1 == n ? i : i + 1;
+    const double dx = f.x[b] - f.x[a], dy = f.y[b] - f.y[a];
+    if (dx != 0 || dy != 0) theta[i] = std::atan2(dy, dx);
+  }
+  const std::vector<double> moving = theta;  // NaN: at rest
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!std::isnan(moving[i])) continue;
+    ++report.headings_at_rest;
+    theta[i] = 0.0;
+    for (std::size_t d = 1; d < n; ++d) {
+      if (i >= d && !std::isnan(moving[i - d])) { theta[i] = moving[i - d]; break; }
+      if (i + d < n && !std::isnan(moving[i + d])) { theta[i] = moving[i + d]; break; }
+    }
+  }
+  return theta;
+}
+
+}  // namespace
+
+std::vector<HostState> tracks_to_frames(const std::vector<Track>& tracks, double length_unit,
+                                        double frame_time, ImportReport& report) {
+  report = ImportReport{};
+  report.fish = std::int64_t(tracks.size());
+  // The frames every fish's track spans: from the last first sighting to the first last one.
+  std::int64_t lo = std::numeric_limits<std::int64_t>::min();
+  std::int64_t hi = std::numeric_limits<std::int64_t>::max();
+  std::int64_t csv_lo = hi, csv_hi = lo;
+  std::string latest_start, earliest_end;
+  for (const Track& t : tracks) {
+    csv_lo = std::min(csv_lo, t.frame.front());
+    csv_hi = std::max(csv_hi, t.frame.back());
+    std::int64_t first = std::numeric_limits<std::int64_t>::max();
+    std::int64_t last = std::numeric_limits<std::int64_t>::min();
+    for (std::size_t r = 0; r < t.frame.size(); ++r)
+      if (!std::isnan(t.x[r])) {
+        first = std::min(first, t.frame[r]);
+        last = std::max(last, t.frame[r]);
+      }
+    if (first > last)
+      throw UsageError("fish '" + t.id + "' is never seen (its x and y are all lost)");
+    if (first > lo) lo = first, latest_start = t.id;
+    if (last < hi) hi = last, earliest_end = t.id;
+  }
+  if (lo > hi)
+    throw UsageError("no frame has every fish: fish '" + earliest_end + "' is last seen at frame " +
+                     std::to_string(hi) + ", before fish '" + latest_start +
+                     "' is first seen at frame " + std::to_string(lo));
+  report.first_frame = lo;
+  report.frames = hi - lo + 1;
+  report.csv_frames = csv_hi - csv_lo + 1;
+  report.dropped_frames = report.csv_frames - report.frames;
+
+  std::vector<HostState> frames(std::size_t(report.frames));
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    frames[k].step = std::int64_t(k);
+    frames[k].time = double(k) * frame_time;
+  }
+  for (const Track& t : tracks) {
+    const Filled f = fill(t, lo, hi, report);
+    const std::vector<double> theta = headings(f, report);
+    for (std::size_t k = 0; k < frames.size(); ++k) {
+      frames[k].x.push_back(f.x[k] / length_unit);
+      frames[k].y.push_back(f.y[k] / length_unit);
+      frames[k].theta.push_back(theta[k]);
+    }
+  }
+  return frames;
+}
+
+namespace {
+
+using detail::check;
+using detail::checked;
+using detail::Id;
+
+void attribute(hid_t object, const char* name, hid_t file_type, hid_t mem_type, const void* value) {
+  const Id space = checked(H5Screate(H5S_SCALAR), H5Sclose, "cannot make a dataspace");
+  const Id a = checked(H5Acreate2(object, name, file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                       H5Aclose, std::string("cannot create attribute ") + name);
+  check(H5Awrite(a.get(), mem_type, value), std::string("cannot write attribute ") + name);
+}
+void attribute(hid_t object, const char* name, std::int64_t v) {
+  attribute(object, name, H5T_STD_I64LE, H5T_NATIVE_INT64, &v);
+}
+void attribute(hid_t object, const char* name, double v) {
+  attribute(object, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &v);
+}
+void attribute(hid_t object, const char* name, const std::string& v) {
+  const Id type = checked(H5Tcopy(H5T_C_S1), H5Tclose, "cannot make a string type");
+  check(H5Tset_size(type.get(), H5T_VARIABLE), "cannot make a string type");
+  check(H5Tset_cset(type.get(), H5T_CSET_UTF8), "cannot make a string type");
+  const char* text = v.c_str();
+  attribute(object, name, type.get(), type.get(), &text);
+}
+
+void dataset(hid_t group, const char* name, hid_t file_type, hid_t mem_type,
+             std::vector<hsize_t> dims, const void* data) {
+  const Id space = checked(H5Screate_simple(int(dims.size()), dims.data(), nullptr), H5Sclose,
+                           "cannot make a dataspace");
+  const Id d = checked(H5Dcreate2(group, name, file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT,
+                                  H5P_DEFAULT),
+                       H5Dclose, std::string("cannot create /frames/") + name);
+  check(H5Dwrite(d.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data),
+        std::string("cannot write /frames/") + name);
+}
+
+/// The layout's root attributes and /frames (no run parameters, no checkpoint: observed fish
+/// were not simulated), and the import's record.
+void write_imported(const std::string& path, const ImportOptions& o,
+                    const std::vector<HostState>& frames, const ImportReport& r) {
+  const auto f = hsize_t(frames.size()), n = hsize_t(r.fish);
+  Id file = checked(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose,
+                    "HDF5 cannot create '" + path + "'");
+  {
+    const Id root = checked(H5Gopen2(file.get(), "/", H5P_DEFAULT), H5Gclose, "cannot open /");
+    attribute(root.get(), "format", std::string(trajectory_format));
+    attribute(root.get(), "format_version", trajectory_format_version);
+    attribute(root.get(), "N", r.fish);
+    attribute(root.get(), "dt", o.frame_time);  // time = step * dt, one step per frame
+    attribute(root.get(), "source", std::string("shoal import"));
+    attribute(root.get(), "import_csv", o.input);
+    attribute(root.get(), "import_length_unit", o.length_unit);
+    attribute(root.get(), "import_frame_time", o.frame_time);
+    attribute(root.get(), "import_first_frame", r.first_frame);
+    attribute(root.get(), "import_dropped_frames", r.dropped_frames);
+    attribute(root.get(), "import_interpolated_positions", r.interpolated_positions);
+    attribute(root.get(), "import_longest_gap", r.longest_gap);
+    attribute(root.get(), "import_headings_from_velocity", r.headings_from_velocity);
+    attribute(root.get(), "import_headings_at_rest", r.headings_at_rest);
+
+    const Id group = checked(H5Gcreate2(file.get(), "/frames", H5P_DEFAULT, H5P_DEFAULT,
+                                        H5P_DEFAULT),
+                             H5Gclose, "cannot create /frames");
+    std::vector<std::int64_t> step(f);
+    std::vector<double> time(f), polarization(f), x, y, theta;
+    for (std::size_t k = 0; k < f; ++k) {
+      step[k] = frames[k].step;
+      time[k] = frames[k].time;
+      double sx = 0, sy = 0;
+      for (double t : frames[k].theta) sx += std::cos(t), sy += std::sin(t);
+      polarization[k] = std::hypot(sx, sy) / double(n);
+      x.insert(x.end(), frames[k].x.begin(), frames[k].x.end());
+      y.insert(y.end(), frames[k].y.begin(), frames[k].y.end());
+      theta.insert(theta.end(), frames[k].theta.begin(), frames[k].theta.end());
+    }
+    dataset(group.get(), "step", H5T_STD_I64LE, H5T_NATIVE_INT64, {f}, step.data());
+    dataset(group.get(), "time", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {f}, time.data());
+    dataset(group.get(), "polarization", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {f},
+            polarization.data());
+    dataset(group.get(), "x", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {f, n}, x.data());
+    dataset(group.get(), "y", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {f, n}, y.data());
+    dataset(group.get(), "theta", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {f, n}, theta.data());
+  }
+  if (!file.close()) detail::fail("HDF5 could not finish '" + path + "'");
+}
+
+}  // namespace
+
+int import_tracks(const ImportOptions& o) {
+  if (!(o.length_unit > 0) || !std::isfinite(o.length_unit))
+    throw UsageError("--length-unit must be a positive length, not " +
+                     std::to_string(o.length_unit));
+  if (!(o.frame_time > 0) || !std::isfinite(o.frame_time))
+    throw UsageError("--frame-time must be a positive time, not " + std::to_string(o.frame_time));
+  if (o.out.empty()) throw UsageError("--out RUN.h5 is required");
+  if (o.out == o.input) throw UsageError("--out would replace the tracks '" + o.input + "'");
+  struct stat existing {};
+  if (!o.overwrite && ::lstat(o.out.c_str(), &existing) == 0)
+    throw UsageError("'" + o.out + "' exists; pass --overwrite to replace it");
+
+  const std::vector<Track> tracks = read_tracks_csv(o.input);
+  ImportReport r;
+  const std::vector<HostState> frames = tracks_to_frames(tracks, o.length_unit, o.frame_time, r);
+  try {
+    detail::write_atomically(o.out, [&](const std::string& temporary) {
+      write_imported(temporary, o, frames, r);
+    });
+  } catch (const detail::Problem& e) {
+    throw std::runtime_error("cannot write '" + o.out + "': " + e.what());
+  }
+  if (!o.quiet)
+    std::fprintf(stderr,
+                 "import: %lld fish, %lld frames (CSV frames %lld to %lld) into %s\n"
+                 "import: %lld of the CSV's %lld frames dropped (some fish not yet or no longer "
+                 "tracked)\n"
+                 "import: %lld lost positions interpolated (longest gap %lld frames)\n"
+                 "import: %lld headings from the velocity (%lld of them at rest, taken from the "
+                 "nearest moving frame)\n",
+                 (long long)r.fish, (long long)r.frames, (long long)r.first_frame,
+                 (long long)(r.first_frame + r.frames - 1), o.out.c_str(),
+                 (long long)r.dropped_frames, (long long)r.csv_frames,
+                 (long long)r.interpolated_positions, (long long)r.longest_gap,
+                 (long long)r.headings_from_velocity, (long long)r.headings_at_rest);
+  return 0;
+}
+
+}  // namespace shoal

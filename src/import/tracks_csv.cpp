@@ -1,0 +1,129 @@
+// The tracker's CSV: a header naming the columns, then one row per fish and frame.
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "shoal/import.hpp"
+#include "shoal/usage_error.hpp"
+
+namespace shoal {
+
+namespace {
+
+std::string trimmed(const std::string& text) {
+  const char* space = " \t\r\"'";
+  const std::size_t first = text.find_first_not_of(space);
+  if (first == std::string::npos) return "";
+  return text.substr(first, text.find_last_not_of(space) - first + 1);
+}
+
+std::vector<std::string> fields(const std::string& line) {
+  std::vector<std::string> out;
+  std::size_t at = 0;
+  while (true) {
+    const std::size_t comma = line.find(',', at);
+    out.push_back(trimmed(line.substr(at, comma == std::string::npos ? comma : comma - at)));
+    if (comma == std::string::npos) return out;
+    at = comma + 1;
+  }
+}
+
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
+  return s;
+}
+
+}  // namespace
+
+std::vector<Track> read_tracks_csv(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw UsageError("cannot read '" + path + "'");
+  const auto problem = [&](std::int64_t line, const std::string& what) {
+    return UsageError("'" + path + "' line " + std::to_string(line) + ": " + what);
+  };
+
+  std::string line;
+  std::int64_t number = 0;
+  while (std::getline(in, line) && trimmed(line).empty()) ++number;
+  ++number;
+  if (trimmed(line).empty()) throw UsageError("'" + path + "' is empty (no header row)");
+  const std::vector<std::string> header = fields(line);
+  const auto column = [&](const char* name) -> std::optional<std::size_t> {
+    for (std::size_t c = 0; c < header.size(); ++c)
+      if (lower(header[c]) == name) return c;
+    return std::nullopt;
+  };
+  const auto required = [&](const char* name) {
+    const auto c = column(name);
+    if (!c)
+      throw problem(number, std::string("no column '") + name +
+                                "' in the header (it needs frame, id, x, y and may have heading)");
+    return *c;
+  };
+  const std::size_t frame_c = required("frame"), id_c = required("id"), x_c = required("x"),
+                    y_c = required("y");
+  const std::optional<std::size_t> heading_c = column("heading");
+
+  // A number, or NaN for an empty cell or NaN (a lost fish); anything else is an error.
+  const auto real = [&](const std::string& cell, const char* name) {
+    if (cell.empty() || lower(cell) == "nan") return std::nan("");
+    char* end = nullptr;
+    const double v = std::strtod(cell.c_str(), &end);
+    if (end != cell.c_str() + cell.size() || std::isinf(v))
+      throw problem(number, std::string(name) + " '" + cell + "' is not a finite number");
+    return v;
+  };
+
+  std::map<std::string, Track> tracks;
+  while (std::getline(in, line)) {
+    ++number;
+    if (trimmed(line).empty()) continue;
+    const std::vector<std::string> f = fields(line);
+    if (f.size() != header.size())
+      throw problem(number, std::to_string(f.size()) + " columns, but the header has " +
+                                std::to_string(header.size()));
+    char* end = nullptr;
+    const long long frame = std::strtoll(f[frame_c].c_str(), &end, 10);
+    if (f[frame_c].empty() || end != f[frame_c].c_str() + f[frame_c].size())
+      throw problem(number, "frame '" + f[frame_c] + "' is not an integer");
+    if (f[id_c].empty()) throw problem(number, "the id is empty");
+    Track& t = tracks[f[id_c]];
+    t.id = f[id_c];
+    t.frame.push_back(frame);
+    t.x.push_back(real(f[x_c], "x"));
+    t.y.push_back(real(f[y_c], "y"));
+    t.heading.push_back(heading_c ? real(f[*heading_c], "heading") : std::nan(""));
+    if (std::isnan(t.x.back()) != std::isnan(t.y.back()))
+      throw problem(number, "x and y must be both given or both lost");
+  }
+  if (tracks.empty()) throw UsageError("'" + path + "' has a header but no rows");
+
+  std::vector<Track> out;
+  for (auto& [id, t] : tracks) {
+    // Rows in frame order; a frame twice for one fish is ambiguous.
+    std::vector<std::size_t> order(t.frame.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return t.frame[a] < t.frame[b]; });
+    Track sorted;
+    sorted.id = id;
+    for (std::size_t i : order) {
+      if (!sorted.frame.empty() && sorted.frame.back() == t.frame[i])
+        throw UsageError("'" + path + "': fish '" + id + "' has two rows for frame " +
+                         std::to_string(t.frame[i]));
+      sorted.frame.push_back(t.frame[i]);
+      sorted.x.push_back(t.x[i]);
+      sorted.y.push_back(t.y[i]);
+      sorted.heading.push_back(t.heading[i]);
+    }
+    out.push_back(std::move(sorted));
+  }
+  return out;
+}
+
+}  // namespace shoal
