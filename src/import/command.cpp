@@ -22,8 +22,7 @@ const std::vector<options::Option<ImportOptions>>& import_options() {
                          .command_line_only()
                          .shown_as("TRACKS.csv"),
                      &O::input),
-      options::field(Spec{"out", {}, "trajectory file to write"}.shown_as("RUN.h5").unless_set(
-                         "required"),
+      options::field(Spec{"out", {}, "trajectory file to write (required)"}.shown_as("RUN.h5"),
                      &O::out, std::optional<std::string>("")),
       options::field(Spec{"length-unit", {}, "the CSV length that is one model length unit"}
                          .within(options::positive()),
