@@ -1,8 +1,10 @@
 """RUN.xdmf: written by `shoal run`, kept as frames are appended and after a restart, rewritten
-with the clusters by `shoal xdmf`; RUN.xdmf2, a link to it, opened by ParaView (pvpython under
+with the clusters by `shoal xdmf`; RUN.xdmf2, a link to it, opened by ParaView (pvpython on an
 Xvfb) with the reader it picks for that name: its Xdmf Reader."""
+import contextlib
 import json
 import os
+import select
 import shutil
 import subprocess
 import xml.etree.ElementTree as ET
@@ -29,6 +31,30 @@ def grids(xdmf):
         out.append((float(g.find("Time").get("Value")), int(slab[0]),
                     None if cluster is None else int(cluster.text.split()[0])))
     return out
+
+
+@contextlib.contextmanager
+def virtual_display():
+    """A virtual X server (Xvfb) for ParaView, which Debian's renders through X only: Xvfb
+    writes its display number once it accepts clients (-displayfd), and is stopped after. (xvfb-run
+    -a raced other X servers for a display under load and then left its Xvfb running.)"""
+    read, write = os.pipe()
+    server = subprocess.Popen(["Xvfb", "-displayfd", str(write), "-screen", "0", "1024x768x24",
+                               "-nolisten", "tcp"], pass_fds=(write,),
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    os.close(write)
+    try:
+        number = b""
+        while not number.endswith(b"\n"):
+            ready, _, _ = select.select([read], [], [], 60)
+            chunk = os.read(read, 16) if ready else b""
+            assert chunk, "Xvfb did not start"
+            number += chunk
+        yield ":" + number.decode().strip()
+    finally:
+        os.close(read)
+        server.terminate()
+        server.wait(timeout=30)
 
 
 def test_run_writes_and_keeps_the_xdmf(tmp_path):
@@ -78,16 +104,11 @@ def test_paraview_reads_the_frames(run, tmp_path):
     shoal("xdmf", h5, "--analysis", tmp_path / "school.analysis.h5")
     assert os.readlink(tmp_path / "school.xdmf2") == "school.xdmf"
     shot = tmp_path / "shot.png"
-    # Debian's ParaView renders through X only: a virtual X server (Xvfb) for the screenshot.
-    # xvfb-run -a may pick a display that another xvfb-run takes at the same moment ("bad X
-    # server connection"): then once more.
-    for attempt in range(2):
-        result = subprocess.run(["xvfb-run", "-a", "-s", "-screen 0 1024x768x24", "pvpython",
-                                 os.path.join(HERE, "paraview_check.py"),
+    with virtual_display() as display:
+        result = subprocess.run(["pvpython", os.path.join(HERE, "paraview_check.py"),
                                  str(tmp_path / "school.xdmf2"), str(shot)],
-                                capture_output=True, text=True, timeout=300)
-        if "bad X server connection" not in result.stdout + result.stderr:
-            break
+                                capture_output=True, text=True, timeout=300,
+                                env=dict(os.environ, DISPLAY=display))
     lines = [l for l in result.stdout.splitlines() if l.startswith("RESULT ")]
     assert result.returncode == 0 and lines, result.stdout + result.stderr
     got = json.loads(lines[0][len("RESULT "):])
