@@ -35,7 +35,9 @@ def _value(v):
     return v
 
 
-def _open(path: str, expected_format: str) -> h5py.File:
+def _open(path: str, expected_format: str, layout: str | None = None) -> h5py.File:
+    """The file, if its format attribute is expected_format (or, where it has none, if it holds
+    the dataset `layout`: any file with a trajectory's layout is read as one)."""
     if not os.path.exists(path):
         raise ShoalFileError(f"'{path}' does not exist")
     try:
@@ -43,6 +45,8 @@ def _open(path: str, expected_format: str) -> h5py.File:
     except OSError:
         raise ShoalFileError(f"'{path}' is not an HDF5 file") from None
     kind = _value(f.attrs.get("format", ""))
+    if not kind and layout is not None and layout in f:
+        return f
     if kind != expected_format:
         f.close()
         found = f"format '{kind}'" if kind else "no format attribute"
@@ -94,13 +98,14 @@ class Trajectory:
 
     path: str
     attrs: dict
-    step: np.ndarray
+    step: np.ndarray | None
     time: np.ndarray
-    polarization: np.ndarray
+    polarization: np.ndarray | None
+    fish: int = 0  # N, from /frames/x (a file with the layout alone has no attribute N)
 
     @property
     def N(self) -> int:
-        return int(self.attrs["N"])
+        return self.fish
 
     @property
     def frame_count(self) -> int:
@@ -131,18 +136,29 @@ def _index_at(times: np.ndarray, t: float, path: str, what: str) -> int:
 
 def read_trajectory(path: str) -> Trajectory:
     """The root attributes, /frames/step, /frames/time and /frames/polarization of the complete
-    frames of a shoal trajectory (a killed run's incomplete last frame is left out)."""
-    with _open(path, TRAJECTORY_FORMAT) as f:
-        try:
-            names = ["step", "time", "x", "y", "theta", "polarization"]
-            sets = [f["frames/" + n] for n in names]
-            count = min(s.shape[0] for s in sets)
-            while count > 0 and not all(_row_stored(s, count - 1) for s in sets):
-                count -= 1
-            return Trajectory(path=path, attrs=_attrs(f), step=sets[0][:count],
-                              time=sets[1][:count], polarization=sets[5][:count])
-        except KeyError as e:
-            raise ShoalFileError(f"'{path}' lacks a dataset of /frames ({e})") from None
+    frames of a trajectory (a killed run's incomplete last frame is left out). Like shoal
+    analyze, it reads any file with the layout: /frames/x, /frames/y, /frames/theta (F x N) and
+    the times, /frames/time or /frames/step with the attribute dt; step and polarization are
+    None where the file lacks them."""
+    with _open(path, TRAJECTORY_FORMAT, layout="frames/x") as f:
+        frames = f.get("frames")
+        missing = [n for n in ("x", "y", "theta") if frames is None or n not in frames]
+        has_time = frames is not None and ("time" in frames or ("step" in frames and "dt" in f.attrs))
+        if missing or not has_time:
+            what = ", ".join(f"/frames/{n}" for n in missing) + (", " if missing and not has_time else "")
+            what += "" if has_time else "/frames/time (or /frames/step and the attribute dt)"
+            raise ShoalFileError(f"'{path}' lacks {what}")
+        names = [n for n in ("step", "time", "x", "y", "theta", "polarization") if n in frames]
+        sets = {n: frames[n] for n in names}
+        count = min(d.shape[0] for d in sets.values())
+        while count > 0 and not all(_row_stored(d, count - 1) for d in sets.values()):
+            count -= 1
+        step = sets["step"][:count] if "step" in sets else None
+        time = (sets["time"][:count] if "time" in sets
+                else step * float(_value(f.attrs["dt"])))
+        polarization = sets["polarization"][:count] if "polarization" in sets else None
+        return Trajectory(path=path, attrs=_attrs(f), step=step, time=time,
+                          polarization=polarization, fish=int(sets["x"].shape[1]))
 
 
 @dataclass(frozen=True)

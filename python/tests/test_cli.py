@@ -124,3 +124,15 @@ def test_quiet_prints_nothing(run, tmp_path):
         shutil.copy(run[name], tmp_path)
     result = shoal("xdmf", tmp_path / "school.h5", "--quiet")
     assert result.stderr == "" and result.stdout == "" and (tmp_path / "school.xdmf").exists()
+
+
+def test_snapshot_and_movie_of_a_file_with_the_layout_alone(run, tmp_path):
+    import h5py
+    layout = tmp_path / "layout.h5"
+    with h5py.File(run["h5"], "r") as f, h5py.File(layout, "w") as g:
+        for name in ("x", "y", "theta", "time"):
+            g[f"frames/{name}"] = f[f"frames/{name}"][()]
+    shoal("plot", "snapshot", layout, "--time", 3, "--out", tmp_path / "s.png")
+    assert not_blank(tmp_path / "s.png")
+    shoal("movie", layout, "--to", 1, "--size", "320x320", "--out", tmp_path / "m.mp4", "--quiet")
+    assert (tmp_path / "m.mp4").stat().st_size > 1000

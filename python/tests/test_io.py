@@ -72,3 +72,22 @@ def test_study_summary(tmp_path):
     bad.write_text("a,b\n1,2\n")
     with pytest.raises(io.ShoalFileError, match="not a study summary"):
         io.read_study(str(bad))
+
+
+def test_any_file_with_the_layout_reads_as_a_trajectory(run, tmp_path):
+    """As shoal analyze: /frames/x, y, theta and /frames/step with dt, no other attribute."""
+    import h5py
+    t = io.read_trajectory(str(run["h5"]))
+    layout = tmp_path / "layout.h5"
+    with h5py.File(run["h5"], "r") as f, h5py.File(layout, "w") as g:
+        for name in ("x", "y", "theta", "step"):
+            g[f"frames/{name}"] = f[f"frames/{name}"][:t.frame_count]
+        g.attrs["dt"] = f.attrs["dt"]
+    read = io.read_trajectory(str(layout))
+    assert read.N == t.N == 150 and read.frame_count == t.frame_count and read.polarization is None
+    np.testing.assert_allclose(read.time, t.time, rtol=1e-12)
+    np.testing.assert_array_equal(read.frame(3).x, t.frame(3).x)
+    with h5py.File(layout, "a") as g:
+        del g["frames/step"]
+    with pytest.raises(io.ShoalFileError, match=r"lacks /frames/time \(or /frames/step"):
+        io.read_trajectory(str(layout))
