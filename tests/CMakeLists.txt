@@ -122,3 +122,12 @@ add_test(NAME package.consumer
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/package/check.cmake)
 set_tests_properties(package.consumer PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false" LABELS package
                      TIMEOUT 900)
+
+# A slice of the paper's reproduction against the paper's values (docs/PAPER.md): a few minutes.
+add_executable(shoal_paper_tests test_paper.cpp)
+target_link_libraries(shoal_paper_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
+target_compile_definitions(shoal_paper_tests PRIVATE SHOAL_EXECUTABLE="$<TARGET_FILE:shoal>")
+target_include_directories(shoal_paper_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+add_dependencies(shoal_paper_tests shoal)
+add_test(NAME paper COMMAND shoal_paper_tests)
+set_tests_properties(paper PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false" LABELS paper TIMEOUT 900)
