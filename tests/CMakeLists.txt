@@ -124,9 +124,8 @@ set_tests_properties(package.consumer PROPERTIES ENVIRONMENT "OMP_PROC_BIND=fals
                      TIMEOUT 900)
 
 # A slice of the paper's reproduction against the paper's values (docs/PAPER.md): a few minutes.
-add_executable(shoal_paper_tests test_paper.cpp)
+add_executable(shoal_paper_tests test_paper.cpp cli_executable.cpp)
 target_link_libraries(shoal_paper_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
-target_compile_definitions(shoal_paper_tests PRIVATE SHOAL_EXECUTABLE="$<TARGET_FILE:shoal>")
 target_include_directories(shoal_paper_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 add_dependencies(shoal_paper_tests shoal)
 add_test(NAME paper COMMAND shoal_paper_tests)
