@@ -31,10 +31,11 @@ class Paper : public shoal::test::CliFixture {
 
 // Table S1: P = 0.96 at N = 100 with the paper's parameters (I_a = 9, I_n = 0.5, I_f = 0.01),
 // and P rising as I_a/I_n grows (Fig. S8C: 1/(1 - P) = 1.23 I_a/I_n + 3.23, so P = 0.975 at
-// I_a/I_n = 30). shoal over seeds 1-10 at (9, 0.5): P = 0.961-0.964; at (9, 0.3), seeds 1-2:
-// 0.973. The tolerances (0.01) are a few times shoal's spread between seeds.
+// I_a/I_n = 30). shoal over 9 seeds at (9, 0.5): P = 0.9625 +- 0.0018 (0.960-0.965); at (9, 0.3),
+// seeds 1-2: 0.973, 0.974. The tolerances (0.01) are five times shoal's spread between seeds.
 // Fig. 3D: xi = 0.37 L - 0.84 over polarized schools; at N = 100 shoal's school is 8.7 long
-// and xi = 2.3 (the line: 2.4); the tolerance, 0.6, is a quarter of the line's value.
+// and xi = 2.31 +- 0.04 over 9 seeds (the line: 2.45); the tolerance, 0.6, is a quarter of the
+// line's value.
 TEST_F(Paper, polarization_and_correlation_length_of_100_fish) {
   const nlohmann::json a = run_and_analyze("ia9_in0.5", "--N 100 --T 1000 --seed 2",
                                            "--from 200 --every 5 --no-clusters");
@@ -51,9 +52,9 @@ TEST_F(Paper, polarization_and_correlation_length_of_100_fish) {
 }
 
 // Fig. 2B and F: a school of 1,000 fish swims as one cohesive school ("behaving mostly as an
-// indivisible entity"). shoal, seed 1, from t = 200 to 300: one HDBSCAN cluster in nearly every
-// frame (mean 1.04 over 28 frames; the fish it leaves out are stragglers and the school's thin
-// edge). The check allows one frame in four with a second cluster.
+// indivisible entity"). shoal, seed 1, from t = 200 to 300: one HDBSCAN cluster in every frame
+// (1.04 over the 28 frames every 5 from t = 200 to 335; the fish it leaves out are stragglers
+// and the school's thin edge). The check allows one frame in four with a second cluster.
 TEST_F(Paper, a_school_of_1000_fish_is_one_cluster) {
   const nlohmann::json a = run_and_analyze("n1000", "--N 1000 --T 300 --seed 1",
                                            "--from 200 --every 10 --no-correlation");

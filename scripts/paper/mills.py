@@ -7,7 +7,7 @@ centre, M ~ 0 for a polarized school. Over the last 80 % of the frames: the mean
 the state: "mill" where mean M > 0.5 and mean P < 0.5, "polarized" where mean P > 0.8, else
 "other". Also the first time from which the run stays in its final state (P > 0.8, or M > 0.5),
 and whether it milled at any time ("milled": M > 0.5 and P < 0.5 over 10 time units in a row),
-with the time it left the mill where it did (a mill that the flow breaks up).
+with the time it left the mill for good (out of it for 10 time units in a row) where it did.
 
 Usage: mills.py [--csv OUT.csv] RUN.h5 ...   (prints one line per run, then the fractions)
 """
@@ -52,13 +52,13 @@ def classify(path):
         t[0] if not len(outside) else np.nan)
     in_mill = (M > 0.5) & (P < 0.5)
     spacing = t[1] - t[0]
-    run, milled, left = 0, False, np.nan
+    run, out, milled, left = 0, 0, False, np.nan
     for k, flag in enumerate(in_mill):
-        run = run + 1 if flag else 0
+        run, out = (run + 1, 0) if flag else (0, out + 1)
         if run * spacing >= 10:
-            milled = True
-        if milled and not flag and np.isnan(left):
-            left = t[k]
+            milled, left = True, np.nan
+        if milled and np.isnan(left) and out * spacing >= 10:  # out of it for 10 time units
+            left = t[k - out + 1]
     return dict(path=path, **info, P=p, M=m, state=state, settled=settled, milled=milled,
                 left_mill=left)
 
