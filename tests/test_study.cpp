@@ -250,3 +250,11 @@ TEST(StudyQuick, expands_and_every_run_is_short) {
 }
 
 }  // namespace
+
+// The paper's studies (docs/PAPER.md) parse and expand as they are committed: 2 x 40 + 2 x 10
+// runs of the mills; 5 (I_a, I_n) x 10 sizes + 4 sizes x 2 seeds without flow for xi.
+TEST(StudyPaper, the_paper_studies_expand_to_their_counts) {
+  const std::string studies = std::string(shoal::test::source_folder()) + "/studies/";
+  EXPECT_EQ(expand(read_study(studies + "paper-mills.toml")).size(), 100u);
+  EXPECT_EQ(expand(read_study(studies + "paper-xi.toml")).size(), 58u);
+}
