@@ -28,6 +28,13 @@ set_source_files_properties(delaunay.cpp PROPERTIES COMPILE_OPTIONS -ffp-contrac
 # HDBSCAN is exact on ties of distances: every distance must round alike, with no FMA contraction.
 set_source_files_properties(analysis/hdbscan.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 
+# The readers that fuzz/ fuzzes carry libFuzzer's coverage counters (and nothing else does).
+if(SHOAL_ENABLE_FUZZERS)
+  set_property(SOURCE trajectory.cpp options/option.cpp options/toml.cpp options/config.cpp
+               options/run_options.cpp options/analyze_options.cpp
+               APPEND PROPERTY COMPILE_OPTIONS -fsanitize=fuzzer-no-link)
+endif()
+
 if(CMAKE_CXX_COMPILER MATCHES "nvcc_wrapper$")
   # nvcc rejects Boost.Multiprecision's constant expressions; CGAL's exact predicates use GMP.
   target_compile_definitions(shoal_neighbours PRIVATE CGAL_DO_NOT_USE_BOOST_MP)

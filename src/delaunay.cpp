@@ -78,8 +78,10 @@ int incircle_if_sure(const Point& a, const Point& b, const Point& c, const Point
   return det > bound ? 1 : -det > bound ? -1 : 0;
 }
 
-// Rows hold about six entries: insertion sort beats std::sort there.
+// Rows hold about six entries: insertion sort beats std::sort there. An empty row may be
+// [nullptr, nullptr) (no edges at all: a View of size 0), where begin + 1 is undefined.
 void sort_row(int* begin, int* end) {
+  if (end - begin < 2) return;
   for (int* i = begin + 1; i < end; ++i) {
     const int v = *i;
     int* j = i;

@@ -181,6 +181,31 @@ std::vector<hsize_t> extent(hid_t dataset, const std::string& name) {
   return dims;
 }
 
+/// Fails if a dataset's shape claims more values than its file could hold (each stored value takes
+/// at least a byte of it): a damaged header may claim any shape, and no read may then allocate, or
+/// count frames, past what is there. Only for files open read-only, as every reader opens them: a
+/// writer set the shapes itself, and its data may not be on disk yet.
+void require_within_file(hid_t dataset, const std::string& name, const std::vector<hsize_t>& dims) {
+  const Id file = checked(H5Iget_file_id(dataset), H5Fclose, "cannot inspect " + name);
+  unsigned intent = 0;
+  check(H5Fget_intent(file.get(), &intent), "cannot inspect " + name);
+  if ((intent & H5F_ACC_RDWR) != 0) return;
+  hsize_t bytes = 0;
+  check(H5Fget_filesize(file.get(), &bytes), "cannot inspect " + name);
+  hsize_t values = 1;
+  bool within = true;
+  for (const hsize_t d : dims) {
+    within = within && (d == 0 || values <= bytes / d);
+    values = within ? values * d : values;
+  }
+  if (!within || values > bytes) {
+    std::string shape;
+    for (const hsize_t d : dims) shape += (shape.empty() ? "" : " x ") + std::to_string(d);
+    fail(name + " claims " + shape + " values, more than the file's " + std::to_string(bytes) +
+         " bytes can hold");
+  }
+}
+
 void require_numeric(hid_t dataset, const std::string& name) {
   const Id type = checked(H5Dget_type(dataset), H5Tclose, "cannot read the type of " + name);
   const H5T_class_t type_class = H5Tget_class(type.get());
@@ -238,6 +263,7 @@ void write_all(hid_t dataset, const std::string& name, const std::vector<double>
 std::vector<double> read_all_1d(hid_t dataset, const std::string& name) {
   const std::vector<hsize_t> dims = extent(dataset, name);
   if (dims.size() != 1) fail(name + " is not 1-D");
+  require_within_file(dataset, name, dims);
   std::vector<double> v(dims[0]);
   check(H5Dread(dataset, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()),
         "cannot read " + name);
@@ -429,6 +455,7 @@ Frames open_frames(hid_t file, FramesUse use = FramesUse::all) {
     dims[i] = extent(frames[i], path);
     if (dims[i].size() != rank)
       fail(path + " has rank " + std::to_string(dims[i].size()) + ", not " + std::to_string(rank));
+    require_within_file(frames[i], path, dims[i]);
     if (rank == 2) {
       if (i == x_index) frames.swimmers = dims[i][1];
       if (dims[i][1] != frames.swimmers)

@@ -571,6 +571,30 @@ TEST(TrajectoryAppend, ExtendedButUnwrittenFrameIsNotCountedAndIsRewritten) {
   EXPECT_EQ(read_doubles(path, "/frames/polarization").back(), 0.75);
 }
 
+TEST(TrajectoryRead, ExtentsBeyondWhatTheFileHoldsAreRefusedNotCountedOneByOne) {
+  // A damaged (or hostile) file may claim any extent: here 2^40 frames with no chunk behind them.
+  // The frame count used to step back one frame at a time from 2^40 (a hang), and the series
+  // reads to allocate 2^40 doubles (std::bad_alloc, exit 1); now every reader refuses the file.
+  ScratchDir dir;
+  const std::string path = dir.file("run.h5");
+  make_trajectory(path, 4, 2);
+  {
+    const H5 file = open_file(path, H5F_ACC_RDWR);
+    for (const std::string& name : frame_datasets) {
+      const H5 dataset(H5Dopen2(file.get(), ("/frames/" + name).c_str(), H5P_DEFAULT), H5Dclose);
+      std::vector<hsize_t> dims = dims_of(dataset.get());
+      dims[0] = hsize_t{1} << 40;
+      ASSERT_GE(H5Dset_extent(dataset.get(), dims.data()), 0) << name;
+    }
+  }
+  const std::string counted = error_of([&] { shoal::count_frames(path); });
+  EXPECT_NE(counted.find("claims 1099511627776"), std::string::npos) << counted;
+  EXPECT_NE(counted.find("bytes can hold"), std::string::npos) << counted;
+  EXPECT_NE(error_of([&] { shoal::read_last_frame(path); }).find("claims"), std::string::npos);
+  EXPECT_NE(error_of([&] { shoal::TrajectoryReader reader(path); }).find("claims"),
+            std::string::npos);
+}
+
 // ---- checkpoints -------------------------------------------------------------------------------
 
 /// The slot whose step attribute is `step`.

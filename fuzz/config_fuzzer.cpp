@@ -1,0 +1,43 @@
+// libFuzzer target: a config file (TOML) as `shoal run --config` and `shoal analyze --config` read
+// it. Every input must be read, or refused with a UsageError (exit 2 at the command line); any
+// other exception escapes and is reported as a crash. A file that is read must also survive its
+// round trip: config_toml of what was read reads back to the same options.
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+
+#include "fuzz_support.hpp"
+#include "shoal/options/config.hpp"
+#include "shoal/usage_error.hpp"
+
+namespace {
+
+std::string read_back_text(const std::string& path) {
+  const shoal::ConfigTables tables = shoal::read_config_file(path);
+  const shoal::RunOptions run = shoal::run_options_from(tables.run, "config file");
+  const shoal::analysis::AnalyzeOptions analyze =
+      shoal::analyze_options_from(tables.analyze, "config file");
+  return shoal::config_toml(run, analyze);
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const std::string& path = shoal::fuzz::scratch_path(".toml");
+  shoal::fuzz::write_bytes(path, data, size);
+  std::string text;
+  try {
+    text = read_back_text(path);
+  } catch (const shoal::UsageError&) {
+    return 0;  // the clean refusal
+  }
+  const std::string& again = shoal::fuzz::scratch_path(".again.toml");
+  shoal::fuzz::write_bytes(again, reinterpret_cast<const std::uint8_t*>(text.data()), text.size());
+  const std::string twice = read_back_text(again);  // a UsageError here escapes: a crash
+  if (twice != text) {
+    std::fprintf(stderr, "config_toml does not read back to itself:\n%s\n---\n%s\n", text.c_str(),
+                 twice.c_str());
+    std::abort();
+  }
+  return 0;
+}
