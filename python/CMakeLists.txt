@@ -1,7 +1,7 @@
 # The Python package shoal (python/shoal: shoal.io, shoal.plot, shoal.movie), copied into
 # build/python at every build: `PYTHONPATH=build/python` imports it, and `build/shoal plot|movie`
-# finds it beside the executable. The core's compiled bindings will be built into the same
-# package folder, beside these modules.
+# finds it beside the executable. The core's compiled bindings, shoal._core, are built into the
+# same package folder, beside these modules.
 if(EXISTS /usr/bin/python3)
   set(shoal_default_python /usr/bin/python3)  # Debian's, which sees python3-matplotlib & co.
 else()
@@ -24,3 +24,19 @@ add_custom_target(shoal_python ALL DEPENDS ${shoal_python_outputs})
 
 # Installed beside the executable's prefix: bin/shoal finds lib/shoal/python.
 install(FILES ${shoal_python_sources} DESTINATION lib/shoal/python/shoal)
+
+# shoal._core: the bindings (pybind11, Debian's), for the SHOAL_PYTHON above. Its static
+# libraries are position-independent for it (src/CMakeLists.txt).
+option(SHOAL_ENABLE_PYTHON_BINDINGS "Build the compiled module shoal._core (pybind11)" ON)
+if(SHOAL_ENABLE_PYTHON_BINDINGS)
+  set(Python_EXECUTABLE ${SHOAL_PYTHON})
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(pybind11 2.6 REQUIRED CONFIG)
+  # NO_EXTRAS: no LTO or stripping, whose link would cost minutes on the static libraries.
+  pybind11_add_module(shoal_python_core MODULE NO_EXTRAS src/module.cpp)
+  target_link_libraries(shoal_python_core PRIVATE shoal_analysis shoal_core)
+  set_target_properties(shoal_python_core PROPERTIES OUTPUT_NAME _core
+                        LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python/shoal)
+  add_dependencies(shoal_python shoal_python_core)
+  install(TARGETS shoal_python_core LIBRARY DESTINATION lib/shoal/python/shoal)
+endif()

@@ -28,7 +28,7 @@ packages=(build-essential cmake ninja-build pkg-config ccache
   libcgal-dev libgmp-dev libmpfr-dev libboost-dev libeigen3-dev
   libhdf5-dev hdf5-tools libgtest-dev libgmock-dev libbenchmark-dev
   libtomlplusplus-dev nlohmann-json3-dev libfftw3-dev
-  python3 python3-numpy python3-h5py python3-matplotlib python3-pytest ffmpeg
+  python3 python3-dev pybind11-dev python3-numpy python3-h5py python3-matplotlib python3-pytest ffmpeg
   paraview python3-paraview xvfb xauth libgl1-mesa-dri
   clang libclang-rt-14-dev libomp-14-dev llvm)
 # The last two lines: shoal plot and shoal movie (Debian's python3, ffmpeg), and the tests that

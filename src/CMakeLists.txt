@@ -53,6 +53,8 @@ if(MPI_CXX_FOUND)
 endif()
 
 foreach(lib shoal_neighbours shoal_io shoal_core shoal_analysis shoal_study)
+  # The Python module (python/CMakeLists.txt) links them into a shared object.
+  set_target_properties(${lib} PROPERTIES POSITION_INDEPENDENT_CODE ON)
   # Installed, shoal/ and kernels/ lie side by side under include/shoal (cmake/ShoalPackage.cmake).
   target_include_directories(${lib} PUBLIC
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>

@@ -241,7 +241,7 @@ class Progress {
 };
 
 template <class ExecutionSpace>
-int run_on(const ExecutionSpace& space, const RunOptions& o, Plan& plan) {
+int run_on(const ExecutionSpace& space, const RunOptions& o, Plan& plan, RunSummary& summary) {
   const FlowMethod flow = FlowMethod::named(plan.info.flow, plan.info.flow_tol);  // resolved
   const Overlap overlap = o.overlap == "on"    ? Overlap::on
                           : o.overlap == "off" ? Overlap::off
@@ -253,6 +253,23 @@ int run_on(const ExecutionSpace& space, const RunOptions& o, Plan& plan) {
   double output_seconds = 0.0, polarization_sum = 0.0;
   std::int64_t polarization_count = 0;
   Kokkos::Timer wall;
+  std::int64_t frames = 0, first_step = sim.step_count();
+  Kokkos::Timer stepping;
+  summary.path = plan.path;
+  summary.restart = plan.restart;
+  summary.N = plan.info.N;
+  summary.flow = plan.info.flow;
+  auto report = [&](int status) {
+    const std::int64_t steps = sim.step_count() - first_step;
+    summary.status = status;
+    summary.steps = steps;
+    summary.frames = frames;
+    summary.time = sim.time();
+    if (polarization_count) summary.mean_polarization = polarization_sum / polarization_count;
+    summary.wall_s = wall.seconds();
+    summary.ms_per_step = steps > 0 ? 1e3 * stepping.seconds() / steps : 0.0;
+    return status;
+  };
 
   if (plan.restart) {
     // Keep every frame up to the checkpoint, an off-grid final frame of a finished run included
@@ -262,7 +279,8 @@ int run_on(const ExecutionSpace& space, const RunOptions& o, Plan& plan) {
       if (!o.quiet)
         std::fprintf(stderr, "shoal: '%s' already reaches t = %s; nothing to do\n",
                      plan.path.c_str(), format_number(sim.time()).c_str());
-      return 0;
+      frames = plan.frames;
+      return report(0);
     }
     if (count_frames(plan.path) > plan.frames) truncate_frames(plan.path, plan.frames);
     if (plan.info.T != plan.T) set_end_time(plan.path, plan.T);
@@ -277,13 +295,12 @@ int run_on(const ExecutionSpace& space, const RunOptions& o, Plan& plan) {
     polarization_sum += p0;
     ++polarization_count;
   }
-  std::int64_t frames = count_frames(plan.path);
+  frames = count_frames(plan.path);
   output_seconds += wall.seconds();
 
   const StopOnSignals stop_on_signals;
   Progress progress(o.quiet, sim.step_count(), plan.total_steps, plan.info.params.dt);
-  const std::int64_t first_step = sim.step_count();
-  Kokkos::Timer stepping;
+  stepping.reset();
   int status = 0;
   try {
     while (sim.step_count() < plan.total_steps) {
@@ -320,7 +337,7 @@ int run_on(const ExecutionSpace& space, const RunOptions& o, Plan& plan) {
                      "continue with `shoal run --restart %s`\n",
                      StopOnSignals::name(), static_cast<long long>(s),
                      format_number(sim.time()).c_str(), plan.path.c_str());
-        return StopOnSignals::stop_status();
+        return report(StopOnSignals::stop_status());
       }
     }
   } catch (const NonFiniteState& e) {
@@ -336,8 +353,9 @@ int run_on(const ExecutionSpace& space, const RunOptions& o, Plan& plan) {
                  static_cast<long long>(frames));
     status = 1;
   }
-  if (status != 0) return status;
+  if (status != 0) return report(status);
   progress.finish();
+  report(0);
   if (o.quiet) return 0;
 
   const StepTimings& t = sim.timings();
@@ -363,19 +381,21 @@ int run_on(const ExecutionSpace& space, const RunOptions& o, Plan& plan) {
 
 }  // namespace
 
-int run(const RunOptions& options) {
+int run(const RunOptions& options, RunSummary* summary) {
+  RunSummary ignored;
+  RunSummary& s = summary ? *summary : ignored;
   validate_options(options);
   Plan plan = options.restart.empty() ? plan_new_run(options) : plan_restart(options);
   const std::string& b = options.backend;
-  if (b == "default") return run_on(Kokkos::DefaultExecutionSpace(), options, plan);
+  if (b == "default") return run_on(Kokkos::DefaultExecutionSpace(), options, plan, s);
 #ifdef KOKKOS_ENABLE_SERIAL
-  if (b == "serial") return run_on(Kokkos::Serial(), options, plan);
+  if (b == "serial") return run_on(Kokkos::Serial(), options, plan, s);
 #endif
 #ifdef KOKKOS_ENABLE_OPENMP
-  if (b == "openmp") return run_on(Kokkos::OpenMP(), options, plan);
+  if (b == "openmp") return run_on(Kokkos::OpenMP(), options, plan, s);
 #endif
 #ifdef KOKKOS_ENABLE_CUDA
-  if (b == "cuda") return run_on(Kokkos::Cuda(), options, plan);
+  if (b == "cuda") return run_on(Kokkos::Cuda(), options, plan, s);
 #endif
   throw UsageError("this shoal was built without the " + b + " backend (" +
                    kokkos_configuration() + ")");

@@ -92,6 +92,11 @@ class Simulation {
 
   /// The current state, copied to the host.
   HostState state() const;
+  /// The current state in the space's memory: each step updates these Views in place, so that a
+  /// view of them (the Python bindings' numpy arrays) follows the school.
+  Kokkos::View<const double*, memory_space> x() const { return x_; }
+  Kokkos::View<const double*, memory_space> y() const { return y_; }
+  Kokkos::View<const double*, memory_space> theta() const { return theta_; }
   double polarization() const;
   Vector2 mean_velocity();  // recomputes the flow of the current state
   std::int64_t step_count() const { return step_; }
