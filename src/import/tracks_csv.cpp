@@ -108,8 +108,10 @@ std::vector<Track> read_tracks_csv(const std::string& path) {
     // Rows in frame order; a frame twice for one fish is ambiguous.
     std::vector<std::size_t> order(t.frame.size());
     for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    // A C++17 lambda may not capture a structured binding (clang refuses; GCC allows it).
+    const auto& frames = t.frame;
     std::stable_sort(order.begin(), order.end(),
-                     [&](std::size_t a, std::size_t b) { return t.frame[a] < t.frame[b]; });
+                     [&](std::size_t a, std::size_t b) { return frames[a] < frames[b]; });
     Track sorted;
     sorted.id = id;
     for (std::size_t i : order) {
