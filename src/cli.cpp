@@ -96,7 +96,13 @@ KokkosSession::KokkosSession(const options::CommandLine& line) {
   if (std::getenv("OMP_PROC_BIND") == nullptr)
     setenv("OMP_PROC_BIND", std::getenv("OMP_PLACES") ? "true" : "false", 0);
   std::vector<std::string> words{"shoal"};
-  if (line.kokkos_threads > 0) words.push_back("--kokkos-threads=" + std::to_string(line.kokkos_threads));
+  // Kokkos 3.7 renamed --kokkos-threads, and Kokkos 4 no longer knows the old name.
+#if KOKKOS_VERSION >= 30700
+  const std::string threads_flag = "--kokkos-num-threads=";
+#else
+  const std::string threads_flag = "--kokkos-threads=";
+#endif
+  if (line.kokkos_threads > 0) words.push_back(threads_flag + std::to_string(line.kokkos_threads));
   words.insert(words.end(), line.kokkos.begin(), line.kokkos.end());
   std::vector<char*> argv;
   for (std::string& w : words) argv.push_back(w.data());

@@ -236,7 +236,9 @@ TEST_F(Analyze, an_interrupted_analysis_removes_its_temporary_and_says_nothing_w
   ASSERT_EQ(shoal("run --N 1000 --T 2 --save-every 10 --quiet --out big.h5").status, 0);
   for (const int signal : {SIGINT, SIGTERM}) {
     bool stopped = false;
-    for (const int delay_ms : {1500, 3000, 6000}) {
+    // From a quarter of a second up: the analysis takes about a second on a quiet machine and
+    // several on a busy one, and a signal before shoal listens only means another try.
+    for (const int delay_ms : {250, 500, 1000, 2000, 4000}) {
       const pid_t child = fork();
       ASSERT_GE(child, 0);
       if (child == 0) {
@@ -251,7 +253,7 @@ TEST_F(Analyze, an_interrupted_analysis_removes_its_temporary_and_says_nothing_w
       waitpid(child, &status, 0);
       if (WIFSIGNALED(status)) continue;  // killed: too early, or a shoal that does not listen
       ASSERT_TRUE(WIFEXITED(status));
-      if (WEXITSTATUS(status) == 0) {  // done before the signal: try again, sooner is not possible
+      if (WEXITSTATUS(status) == 0) {  // done before the signal: try again, later ones are no use
         fs::remove(path("big.analysis.h5"));
         fs::remove(path("big.summary.json"));
         continue;

@@ -173,10 +173,9 @@ def test_study_points_and_fit_of_a_sweep():
     exact = np.polyfit(x, y, 1)
     assert slope == pytest.approx(exact[0], rel=1e-9)
     assert fit_line.get_ydata()[0] == pytest.approx(exact[1], rel=1e-12)  # at I_a/I_n = 0
-    # The same points as shoal sweep's fit; its numbers agree to 1e-6 only, as the sweep of
-    # this file read each P in single precision (summary.cpp: value(..., NAN) is a float).
+    # The same points and numbers as shoal sweep's own fit.
     assert fit["points"] == at_f.sum() == 8
-    assert exact == pytest.approx([fit["slope"], fit["intercept"]], rel=1e-6)
+    assert exact == pytest.approx([fit["slope"], fit["intercept"]], rel=1e-12)
     assert np.diff(paper_line.get_ydata())[0] / np.diff(paper_line.get_xdata())[0] == \
         pytest.approx(1.23)
     # P against N at (9, 0.5, 0.01): every run, and the means over the seeds.

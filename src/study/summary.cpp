@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <set>
 #include <sstream>
 
@@ -159,7 +160,9 @@ void write_summary(const fs::path& out, const Study& study, const std::vector<Ru
         if (seen.insert(key).second) summary_columns.push_back(key);
         values[key] = value;
       }
-      const double P = summary.value("polarization_mean_last80", NAN);
+      // A double default: value(key, NAN) would read the P as a float.
+      const double P =
+          summary.value("polarization_mean_last80", std::numeric_limits<double>::quiet_NaN());
       polarization[run.name] = P;
       const double In = std::get<double>(run.run.at("In")), Ia = std::get<double>(run.run.at("Ia"));
       const auto base_If = study.run.find("If");
