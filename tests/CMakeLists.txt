@@ -109,7 +109,7 @@ set_tests_properties(study.slurm PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false" LA
 add_test(NAME python COMMAND ${SHOAL_PYTHON} -m pytest -q -p no:cacheprovider
          ${PROJECT_SOURCE_DIR}/python/tests)
 set_tests_properties(python PROPERTIES
-  ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;SHOAL_EXECUTABLE=$<TARGET_FILE:shoal>;PYTHONDONTWRITEBYTECODE=1;MPLBACKEND=Agg;OMP_PROC_BIND=false"
+  ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;SHOAL_EXECUTABLE=$<TARGET_FILE:shoal>;PYTHONDONTWRITEBYTECODE=1;MPLBACKEND=Agg;OMP_PROC_BIND=false;SHOAL_PYTHON_BINDINGS=${SHOAL_ENABLE_PYTHON_BINDINGS}"
   LABELS python TIMEOUT 1200)
 
 # The installed package used by a program of its own (tests/package): install, move, build, run.
