@@ -25,6 +25,13 @@ target_link_libraries(shoal_analysis PUBLIC shoal_core
                               PkgConfig::FFTW3 nlohmann_json::nlohmann_json Kokkos::kokkoskernels)
 # The Delaunay repair's floating-point filters assume every product rounded on its own.
 set_source_files_properties(delaunay.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+# nvcc's front end cannot parse toml++'s headers: the files that include them have no device
+# code and no Kokkos, so nvcc_wrapper hands them to the host compiler.
+if(CMAKE_CXX_COMPILER MATCHES "nvcc_wrapper")
+  set_property(SOURCE cli.cpp options/config.cpp options/toml.cpp study/study.cpp
+               study/run_folder.cpp APPEND PROPERTY COMPILE_OPTIONS --host-only)
+endif()
+
 # HDBSCAN is exact on ties of distances: every distance must round alike, with no FMA contraction.
 set_source_files_properties(analysis/hdbscan.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 
@@ -74,7 +81,7 @@ target_link_libraries(shoal_import PRIVATE shoal_core shoal_io HDF5::HDF5)
 target_include_directories(shoal_import PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
                            PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 
-add_executable(shoal main.cpp cli.cpp plot_command.cpp)
+add_executable(shoal main.cpp cli.cpp kokkos_session.cpp plot_command.cpp)
 target_link_libraries(shoal PRIVATE shoal_analysis shoal_study shoal_import)
 set_target_properties(shoal PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 # shoal plot and shoal movie run this python3 on build/python/shoal (python/CMakeLists.txt).

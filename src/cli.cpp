@@ -4,8 +4,6 @@
 #include <cstdlib>
 #include <iostream>
 
-#include <Kokkos_Core.hpp>
-
 #include "shoal/analysis/analyze.hpp"
 #include "shoal/import.hpp"
 #include "shoal/options/config.hpp"
@@ -88,30 +86,6 @@ std::string help_with_config(const options::HelpText& text, const std::vector<op
 }
 
 }  // namespace
-
-KokkosSession::KokkosSession(const options::CommandLine& line) {
-  // Kokkos warns when OMP_PROC_BIND is unset. The OpenMP runtime has read its environment
-  // already, so this changes no binding: it states the one in force (none, or true where
-  // OMP_PLACES is set). Unbound is right where several runs share a machine (a sweep).
-  if (std::getenv("OMP_PROC_BIND") == nullptr)
-    setenv("OMP_PROC_BIND", std::getenv("OMP_PLACES") ? "true" : "false", 0);
-  std::vector<std::string> words{"shoal"};
-  // Kokkos 3.7 renamed --kokkos-threads, and Kokkos 4 no longer knows the old name.
-#if KOKKOS_VERSION >= 30700
-  const std::string threads_flag = "--kokkos-num-threads=";
-#else
-  const std::string threads_flag = "--kokkos-threads=";
-#endif
-  if (line.kokkos_threads > 0) words.push_back(threads_flag + std::to_string(line.kokkos_threads));
-  words.insert(words.end(), line.kokkos.begin(), line.kokkos.end());
-  std::vector<char*> argv;
-  for (std::string& w : words) argv.push_back(w.data());
-  int argc = int(argv.size());
-  argv.push_back(nullptr);
-  Kokkos::initialize(argc, argv.data());
-}
-
-KokkosSession::~KokkosSession() { Kokkos::finalize(); }
 
 int run_command(const std::vector<std::string>& args) {
   const auto& list = run_options();

@@ -28,6 +28,10 @@ endforeach()
 add_executable(shoal_host_tests ${host_sources})
 target_link_libraries(shoal_host_tests PRIVATE shoal_neighbours shoal_io shoal_analysis shoal_import
                       HDF5::HDF5 GTest::gtest nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
+# nvcc cannot parse toml++'s headers; the options' tests have no device code (src/CMakeLists.txt).
+if(CMAKE_CXX_COMPILER MATCHES "nvcc_wrapper")
+  set_property(SOURCE test_options.cpp APPEND PROPERTY COMPILE_OPTIONS --host-only)
+endif()
 # The brute-force HDBSCAN must round every distance as the library does (no FMA contraction).
 set_source_files_properties(test_hdbscan.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 
