@@ -33,7 +33,11 @@ KOKKOS_FORCEINLINE_FUNCTION void accumulate_dipole(double dx, double dy, double 
                                                    double& w_re, double& w_im, double& w3_re,
                                                    double& w3_im) {
   const double r2 = dx * dx + dy * dy;
-  const double inv_r2 = r2 > 0.0 ? 1.0 / r2 : 0.0;
+  // No condition here: GCC (under its default -ftrapping-math) vectorises no loop with one, so
+  // `r2 > 0 ? 1 / r2 : 0` ran the sums scalar, 10x slower. Adding the smallest normal double
+  // leaves every r2 >= 2^-968 unchanged (it is below half an ulp), so 1 / r2 is exact as before,
+  // and at r2 = 0 it keeps 1 / r2 finite, so that dx = dy = 0 make q = 0.
+  const double inv_r2 = 1.0 / (r2 + 0x1p-1022);
   // q = 1 / (z_i - z_j) = conj(d) / |d|^2
   const double q_re = dx * inv_r2;
   const double q_im = -dy * inv_r2;

@@ -31,17 +31,25 @@ class Paper : public shoal::test::CliFixture {
 
 // Table S1: P = 0.96 at N = 100 with the paper's parameters (I_a = 9, I_n = 0.5, I_f = 0.01),
 // and P rising as I_a/I_n grows (Fig. S8C: 1/(1 - P) = 1.23 I_a/I_n + 3.23, so P = 0.975 at
-// I_a/I_n = 30). shoal over 9 seeds at (9, 0.5): P = 0.9625 +- 0.0018 (0.960-0.965); at (9, 0.3),
-// seeds 1-2: 0.973, 0.974. The tolerances (0.01) are five times shoal's spread between seeds.
-// Fig. 3D: xi = 0.37 L - 0.84 over polarized schools; at N = 100 shoal's school is 8.7 long
-// and xi = 2.31 +- 0.04 over 9 seeds (the line: 2.45); the tolerance, 0.6, is a quarter of the
-// line's value.
+// I_a/I_n = 30). shoal over seeds 1-9 at (9, 0.5): P = 0.9622 +- 0.0010 (sd); at (9, 0.3),
+// seeds 1-2: 0.973, 0.974. The tolerances (0.01) are ten times shoal's spread between seeds.
+// Fig. 3D: xi = 0.37 L - 0.84 over polarized schools. At N = 100, seeds 1-9: L = 9.08 +- 0.54,
+// xi = 2.36 +- 0.06, xi off the line by -0.16 +- 0.20. One seed's L is at the mercy of a
+// straggler (seed 2 alone: L = 10.1, 0.62 off), so the check takes the mean of three seeds
+// (sd of that mean about 0.12); the tolerance, 0.6, is a quarter of the line's value.
 TEST_F(Paper, polarization_and_correlation_length_of_100_fish) {
-  const nlohmann::json a = run_and_analyze("ia9_in0.5", "--N 100 --T 1000 --seed 2",
-                                           "--from 200 --every 5 --no-clusters");
-  const double p = a["polarization_mean_last80"];
+  double p = 0, L = 0, xi = 0;
+  const int seeds = 3;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    const nlohmann::json a =
+        run_and_analyze("ia9_in0.5_s" + std::to_string(seed),
+                        "--N 100 --T 1000 --seed " + std::to_string(seed),
+                        "--from 200 --every 5 --no-clusters");
+    p += double(a["polarization_mean_last80"]) / seeds;
+    L += double(a["group_length_mean"]) / seeds;
+    xi += double(a["xi_mean"]) / seeds;
+  }
   EXPECT_NEAR(p, 0.96, 0.01) << "Table S1, N = 100";
-  const double L = a["group_length_mean"], xi = a["xi_mean"];
   EXPECT_NEAR(xi, 0.37 * L - 0.84, 0.6) << "Fig. 3D at L = " << L;
 
   const nlohmann::json b = run_and_analyze("ia9_in0.3", "--N 100 --T 1000 --seed 2 --In 0.3",
