@@ -16,6 +16,7 @@ import os
 
 import matplotlib
 import matplotlib.ticker
+import matplotlib.tri
 import numpy as np
 from matplotlib.collections import PolyCollection
 from matplotlib.figure import Figure
@@ -31,7 +32,7 @@ NOISE_COLOR = "#b4b4b4"   # noise fish (HDBSCAN label -1)
 PLAIN_COLOR = "#3b3b3b"   # fish of a frame without clusters
 SCHOOL_ARROW = "tab:blue"
 CLUSTER_ARROW = "tab:green"
-# Cycled over the clusters of a frame: tab10 less its blue, green and grey (the arrows, noise).
+# The clusters' colours (cluster_colors): tab10 less its blue, green and grey (the arrows, noise).
 CLUSTER_COLORS = [c for i, c in enumerate(matplotlib.colormaps["tab10"].colors) if i not in (0, 2, 7)]
 
 
@@ -85,14 +86,48 @@ def _trajectory(source) -> io.Trajectory:
 
 # --- snapshot ------------------------------------------------------------------------------------
 
-def cluster_colors(labels: np.ndarray) -> np.ndarray:
-    """RGB per fish: noise grey, the clusters in tab10's colours by order of label."""
+def cluster_colors(labels: np.ndarray, x: np.ndarray | None = None,
+                   y: np.ndarray | None = None) -> np.ndarray:
+    """RGB per fish: noise grey, the clusters in CLUSTER_COLORS.
+
+    Without positions the clusters take the colours in turn by order of label. With them, the
+    seven colours are spread so that clusters side by side differ: the clusters' centroids are
+    triangulated (Delaunay), and each cluster, the largest first, takes the least used of the
+    colours that none of its neighbours has (the most distant neighbour's where all seven are
+    taken), so that all seven are used.
+    """
     rgb = np.empty((len(labels), 3))
     rgb[:] = matplotlib.colors.to_rgb(NOISE_COLOR)
-    clusters = np.unique(labels[labels >= 0])
+    member = labels >= 0
+    clusters, rank, size = np.unique(labels[member], return_inverse=True, return_counts=True)
     palette = np.array(CLUSTER_COLORS)
-    rank = np.searchsorted(clusters, labels[labels >= 0])
-    rgb[labels >= 0] = palette[rank % len(palette)]
+    if x is None or y is None or len(clusters) <= len(palette):
+        rgb[member] = palette[rank % len(palette)]
+        return rgb
+    cx = np.bincount(rank, weights=np.asarray(x)[member]) / size
+    cy = np.bincount(rank, weights=np.asarray(y)[member]) / size
+    neighbours = [[] for _ in clusters]
+    try:
+        for a, b in matplotlib.tri.Triangulation(cx, cy).edges:
+            neighbours[a].append(b)
+            neighbours[b].append(a)
+    except (ValueError, RuntimeError):  # centroids on a line: each beside the next along it
+        order = np.lexsort((cy, cx))
+        for a, b in zip(order[:-1], order[1:]):
+            neighbours[a].append(b)
+            neighbours[b].append(a)
+    colour = np.full(len(clusters), -1)
+    used = np.zeros(len(palette), dtype=int)
+    for c in np.argsort(-size, kind="stable"):
+        taken = {colour[n] for n in neighbours[c]}
+        free = [k for k in range(len(palette)) if k not in taken]
+        if free:
+            colour[c] = min(free, key=lambda k: used[k])
+        else:
+            far = max(neighbours[c], key=lambda n: (cx[n] - cx[c]) ** 2 + (cy[n] - cy[c]) ** 2)
+            colour[c] = colour[far]
+        used[colour[c]] += 1
+    rgb[member] = palette[colour[rank]]
     return rgb
 
 
@@ -190,7 +225,7 @@ class School:
         ax.set_aspect("equal", adjustable="box")
         ax.set_xlim(cx - hx, cx + hx)
         ax.set_ylim(cy - hy, cy + hy)
-        rgb = (cluster_colors(frame.labels) if frame.labels is not None
+        rgb = (cluster_colors(frame.labels, frame.x, frame.y) if frame.labels is not None
                else np.tile(matplotlib.colors.to_rgb(PLAIN_COLOR), (n, 1)))
         self.dense = n > self.max_markers
         if not self.dense:

@@ -236,6 +236,33 @@ def test_density_cells_take_the_colour_of_most_of_their_fish():
     assert (pixels[..., 3] > 0).sum() == 3  # three cells hold fish
 
 
+def test_clusters_side_by_side_differ_in_colour():
+    """More clusters than colours: on a 8 x 6 grid of clusters (48, against 7 colours) each
+    cluster's colour differs from those of the clusters left, right, above and below it, and
+    all seven colours are used; without positions the colours simply cycle."""
+    rng = np.random.default_rng(3)
+    columns, rows, members = 8, 6, 10
+    x, y, labels = [], [], []
+    for k in range(columns * rows):
+        i, j = divmod(k, rows)
+        x.append(i + rng.uniform(-0.05, 0.05, members))
+        y.append(j + rng.uniform(-0.05, 0.05, members))
+        labels += [k] * members
+    x, y, labels = np.concatenate(x), np.concatenate(y), np.array(labels)
+    rgb = plot.cluster_colors(labels, x, y)
+    colour = {k: tuple(rgb[labels == k][0]) for k in range(columns * rows)}
+    for k in range(columns * rows):
+        assert (rgb[labels == k] == colour[k]).all()
+        i, j = divmod(k, rows)
+        if i + 1 < columns:
+            assert colour[k] != colour[k + rows], (i, j, "right")
+        if j + 1 < rows:
+            assert colour[k] != colour[k + 1], (i, j, "above")
+    assert len(set(colour.values())) == len(plot.CLUSTER_COLORS)
+    cycled = plot.cluster_colors(labels)
+    assert tuple(cycled[labels == 7][0]) == tuple(cycled[labels == 0][0])  # 7 colours, in turn
+
+
 def test_a_redrawn_school_is_the_new_frame(run):
     """The movie redraws one School frame after frame (its triangles rewritten in place): the
     pixels equal those of a School that draws the second frame alone."""

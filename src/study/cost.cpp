@@ -16,12 +16,12 @@ namespace {
 // (README "Studies"): a step with the direct flow sum costs a + c N^2 (the Delaunay repair and
 // the other kernels are a small part of a at these sizes), with the FMM f N (a frame's output
 // every 25 steps included); a frame's analysis d N + e N^2 / 2 (C(r)'s pairs).
-constexpr double start_s = 0.14;                // a run's and an analysis's process start
-constexpr double step_fixed_s = 1.1e-4;         // a
-constexpr double step_per_pair_s = 6.9e-10;     // c: the direct sum
-constexpr double step_per_fish_fmm_s = 1.11e-6; // f
-constexpr double analysis_per_fish_s = 9.4e-6;  // d: hull, Delaunay, HDBSCAN, ...
-constexpr double analysis_per_pair_s = 6.9e-9;  // e: C(r)
+constexpr double start_s = 0.03;                // a run's and an analysis's process start
+constexpr double step_fixed_s = 1.0e-4;         // a
+constexpr double step_per_pair_s = 1.64e-9;     // c: the direct sum
+constexpr double step_per_fish_fmm_s = 2.07e-6; // f
+constexpr double analysis_per_fish_s = 6.8e-6;  // d: hull, Delaunay, HDBSCAN, ...
+constexpr double analysis_per_pair_s = 1.8e-8;  // e: C(r)
 
 template <class T>
 const T& option(const Run& run, const char* key) {
