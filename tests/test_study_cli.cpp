@@ -341,6 +341,14 @@ TEST_F(Sweep, a_folder_holding_other_runs_is_refused_and_left_alone) {
   r = shoal("sweep other.toml --out notes");
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.output.find("is not a study's folder"), std::string::npos) << r.output;
+  // A sweep killed as it began, while it wrote its marker: a folder holding only the marker's
+  // temporary file is its own, resumed (this was refused as no study's folder).
+  fs::create_directories(path("begun"));
+  write("begun/sweep.json.tmp-12345", "{\"format\": \"shoal-");
+  r = shoal("sweep other.toml --out begun --quiet");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::exists(path("begun/sweep.json")));
+  EXPECT_FALSE(fs::exists(path("begun/sweep.json.tmp-12345")));
 }
 
 TEST_F(Sweep, summary_only_reports_what_is_complete) {

@@ -86,6 +86,22 @@ RunState run_state(const fs::path& folder) {
   return RunState::complete;
 }
 
+namespace {
+
+/// Whether `out` holds nothing, or nothing but the temporary files of a marker whose writer was
+/// killed before it renamed one (a sweep killed as it began): those are removed.
+bool only_marker_temporaries(const fs::path& out) {
+  std::vector<fs::path> temporaries;
+  for (const fs::directory_entry& e : fs::directory_iterator(out)) {
+    if (e.path().filename().string().rfind(std::string(marker_name) + ".tmp-", 0) != 0) return false;
+    temporaries.push_back(e.path());
+  }
+  for (const fs::path& t : temporaries) fs::remove(t);
+  return true;
+}
+
+}  // namespace
+
 void open_study_folder(const fs::path& out, const Study& study, const std::vector<Run>& runs,
                        bool create) {
   const fs::path marker = out / marker_name;
@@ -100,7 +116,7 @@ void open_study_folder(const fs::path& out, const Study& study, const std::vecto
       if (name != study.name)
         throw StudyError("output folder '" + out.string() + "' holds the runs of study '" + name +
                          "', not of '" + study.name + "': give another --out");
-    } else if (!fs::is_empty(out)) {
+    } else if (!only_marker_temporaries(out)) {
       throw StudyError("output folder '" + out.string() +
                        "' exists and is not a study's folder (no " + marker_name +
                        "): give another --out");
