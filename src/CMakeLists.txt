@@ -23,6 +23,9 @@ add_library(shoal_analysis analysis/hdbscan.cpp analysis/school_measures.cpp
 target_link_libraries(shoal_analysis PUBLIC shoal_core
                       PRIVATE OpenMP::OpenMP_CXX CGAL::CGAL Eigen3::Eigen HDF5::HDF5
                               PkgConfig::FFTW3 nlohmann_json::nlohmann_json Kokkos::kokkoskernels)
+# The pair distances of C(r) (kernels/correlation.hpp) vectorise only where sqrt need not set
+# errno, which nothing here reads; the numbers are the same.
+set_source_files_properties(analysis/correlation.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 # The Delaunay repair's floating-point filters assume every product rounded on its own.
 set_source_files_properties(delaunay.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 # nvcc's front end cannot parse toml++'s headers: the files that include them have no device
