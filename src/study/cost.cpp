@@ -12,7 +12,8 @@ namespace shoal::study::detail {
 
 namespace {
 
-// Fitted by perf/sweep-cost.sh on this project's 2-core machine, in CPU seconds of one thread
+// Fitted by perf/sweep-cost.sh on this project's 2-core machine (an AMD EPYC, 2026-12-17, after
+// 08bdb79 vectorised the flow again), in CPU seconds of one thread
 // (README "Studies"): a step with the direct flow sum costs a + c N^2 (the Delaunay repair and
 // the other kernels are a small part of a at these sizes), with the FMM f N (a frame's output
 // every 25 steps included); a frame's analysis d N + e N^2 / 2 (C(r)'s pairs).
