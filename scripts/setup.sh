@@ -138,19 +138,26 @@ if ! have_kokkos "$kokkos_prefix"; then
   build_kokkos "$deps/src/trilinos" "$kokkos_prefix"
 fi
 
+# A CUDA + OpenMP + Serial Kokkos (and its Kernels), unless PREFIX has one:
+#   build_cuda_kokkos NAME PREFIX WORK EXTRACT PATCH ARCH [CMAKE ARGS...]
+# unpacks the sources into WORK (the function EXTRACT), fixes them for nvcc 13 (PATCH), and
+# builds them with nvcc_wrapper for the architecture Kokkos_ARCH_<ARCH>.
+build_cuda_kokkos() {
+  local name=$1 prefix=$2 work=$3 extract=$4 patch=$5 arch=$6
+  shift 6
+  have_kokkos "$prefix" && return
+  export PATH=$PATH:/usr/local/cuda/bin
+  command -v nvcc >/dev/null || { echo "setup: SHOAL_CUDA=1 but no nvcc found" >&2; exit 1; }
+  echo "setup: building $name + Kokkos Kernels (Cuda, OpenMP, Serial) into $prefix" >&2
+  "$extract" "$work"
+  "$patch" "$work/kokkos"
+  build_kokkos "$work" "$prefix" -DKokkos_ENABLE_CUDA=ON "-DKokkos_ARCH_${arch}=ON" \
+    -DCMAKE_CXX_COMPILER="$work/kokkos/bin/nvcc_wrapper" "$@"
+}
+
 if [[ ${SHOAL_CUDA:-0} == 1 ]]; then
-  cuda_prefix=$deps/kokkos-cuda
-  if ! have_kokkos "$cuda_prefix"; then
-    export PATH=$PATH:/usr/local/cuda/bin
-    command -v nvcc >/dev/null || { echo "setup: SHOAL_CUDA=1 but no nvcc found" >&2; exit 1; }
-    echo "setup: building Kokkos + Kokkos Kernels (Cuda, OpenMP, Serial) into $cuda_prefix" >&2
-    work=$deps/src/trilinos-cuda
-    extract_kokkos_source "$work"
-    patch_kokkos_for_cuda13 "$work/kokkos"
-    build_kokkos "$work" "$cuda_prefix" -DKokkos_ENABLE_CUDA=ON -DKokkos_ENABLE_CUDA_LAMBDA=ON \
-      "-DKokkos_ARCH_${SHOAL_CUDA_ARCH:-AMPERE80}=ON" \
-      -DCMAKE_CXX_COMPILER="$work/kokkos/bin/nvcc_wrapper"
-  fi
+  build_cuda_kokkos Kokkos "$deps/kokkos-cuda" "$deps/src/trilinos-cuda" extract_kokkos_source \
+    patch_kokkos_for_cuda13 "${SHOAL_CUDA_ARCH:-AMPERE80}" -DKokkos_ENABLE_CUDA_LAMBDA=ON
 fi
 
 # The folder of the Kokkos 4.6 release archives: SHOAL_THIRD_PARTY, else ../shared/third-party
@@ -186,8 +193,9 @@ extract_kokkos4_source() {
   tar xzf "$third_party/kokkos-kernels-4.6.02.tar.gz" -C "$work/kokkos-kernels" --strip-components=1
 }
 
-# Kokkos 4.6 and nvcc 13: nvcc_wrapper's default sm_70 is gone (CUDA 13 starts at sm_75), and
-# cudaMemPrefetchAsync takes a cudaMemLocation and flags.
+# Kokkos 4.6 and nvcc 13: nvcc_wrapper's default sm_70 is gone (CUDA 13 starts at sm_75);
+# cudaMemPrefetchAsync takes a cudaMemLocation and flags, cudaMemAdvise a cudaMemLocation, and
+# cudaGraphAddDependencies the edges' data (none here).
 patch_kokkos4_for_cuda13() {
   local kokkos=$1
   grep -q '^default_arch="sm_70"' "$kokkos/bin/nvcc_wrapper" ||
@@ -208,7 +216,26 @@ new = """#if CUDART_VERSION >= 13000
 #else
 """ + old + "\n#endif"
 assert old in s, "Kokkos_Cuda_Instance.hpp: cudaMemPrefetchAsync call not found"
-open(instance, "w").write(s.replace(old, new))
+s = s.replace(old, new)
+for old, new in [
+    ("    return cudaMemAdvise(devPtr, count, advice, device);",
+     """#if CUDART_VERSION >= 13000
+    cudaMemLocation location{};
+    location.type = cudaMemLocationTypeDevice;
+    location.id   = device;
+    return cudaMemAdvise(devPtr, count, advice, location);
+#else
+    return cudaMemAdvise(devPtr, count, advice, device);
+#endif"""),
+    ("    return cudaGraphAddDependencies(graph, from, to, numDependencies);",
+     """#if CUDART_VERSION >= 13000
+    return cudaGraphAddDependencies(graph, from, to, nullptr, numDependencies);
+#else
+    return cudaGraphAddDependencies(graph, from, to, numDependencies);
+#endif""")]:
+    assert old in s, "Kokkos_Cuda_Instance.hpp: " + old.strip() + " not found"
+    s = s.replace(old, new)
+open(instance, "w").write(s)
 PY
 }
 
@@ -220,17 +247,7 @@ if [[ ${SHOAL_KOKKOS4:-0} == 1 ]]; then
     build_kokkos "$deps/src/kokkos4" "$kokkos4_prefix"
   fi
   if [[ ${SHOAL_CUDA:-0} == 1 ]]; then
-    cuda4_prefix=$deps/kokkos4-cuda
-    if ! have_kokkos "$cuda4_prefix"; then
-      export PATH=$PATH:/usr/local/cuda/bin
-      command -v nvcc >/dev/null || { echo "setup: SHOAL_CUDA=1 but no nvcc found" >&2; exit 1; }
-      echo "setup: building Kokkos 4.6 + Kokkos Kernels (Cuda, OpenMP, Serial) into $cuda4_prefix" >&2
-      work=$deps/src/kokkos4-cuda
-      extract_kokkos4_source "$work"
-      patch_kokkos4_for_cuda13 "$work/kokkos"
-      build_kokkos "$work" "$cuda4_prefix" -DKokkos_ENABLE_CUDA=ON \
-        "-DKokkos_ARCH_${SHOAL_CUDA4_ARCH:-HOPPER90}=ON" \
-        -DCMAKE_CXX_COMPILER="$work/kokkos/bin/nvcc_wrapper"
-    fi
+    build_cuda_kokkos "Kokkos 4.6" "$deps/kokkos4-cuda" "$deps/src/kokkos4-cuda" \
+      extract_kokkos4_source patch_kokkos4_for_cuda13 "${SHOAL_CUDA4_ARCH:-HOPPER90}"
   fi
 fi
