@@ -93,6 +93,7 @@ build_kokkos() {
     -DCMAKE_PREFIX_PATH="$prefix" \
     -DKokkosKernels_ENABLE_TPL_BLAS=OFF -DKokkosKernels_ENABLE_TPL_LAPACK=OFF \
     -DKokkosKernels_ENABLE_TPL_CUBLAS=OFF -DKokkosKernels_ENABLE_TPL_CUSPARSE=OFF \
+    -DKokkosKernels_ENABLE_TPL_CUSOLVER=OFF \
     -DKokkosKernels_ADD_DEFAULT_ETI=OFF -DKokkosKernels_ENABLE_TESTS=OFF \
     -DKokkosKernels_ENABLE_EXAMPLES=OFF >/dev/null
   cmake --build "$work/build-kokkos-kernels" -j "$jobs"
