@@ -31,10 +31,16 @@ KOKKOS_INLINE_FUNCTION double wrap_angle(double theta) {
 }
 
 /// The noise term's source: the counter-based draw, or (for tests) draws given per swimmer.
+/// The draw is keyed on the swimmer's original index id(i), not on its slot i in the spatial
+/// order (Simulation), so that a fish draws the same noise however the school is sorted.
+template <class MemorySpace>
 struct CounterNoise {
   std::uint64_t seed;
   std::int64_t step;
-  KOKKOS_INLINE_FUNCTION double operator()(int i) const { return normal_draw(seed, step, i); }
+  Kokkos::View<const int*, MemorySpace> id;
+  KOKKOS_INLINE_FUNCTION double operator()(int i) const {
+    return normal_draw(seed, step, id(i));
+  }
 };
 
 template <class MemorySpace>

@@ -110,6 +110,20 @@ void whole_step_fmm(benchmark::State& state) {
   state.counters["max_rss_MB"] = max_rss_mb();
 }
 
+/// A whole step with the FMM, the Delaunay after the flow, the swimmers in index order
+/// (sort_every 0) or re-sorted into Morton order every sort_every steps (Simulation): the
+/// spatial order side by side with the index order, in one run.
+template <class Space>
+void whole_step_order(benchmark::State& state) {
+  const int n = int(state.range(0));
+  shoal::Simulation<Space> sim(Space(), shoal::ModelParameters{}, 1,
+                               shoal::disk_initial_state(n, 1), {shoal::FlowMethod::fmm, 1e-10},
+                               shoal::DelaunayMethod::repair, shoal::Overlap::off,
+                               state.range(1));
+  shoal::bench::time_steps(state, sim);
+  state.counters["max_rss_MB"] = max_rss_mb();
+}
+
 #define SHOAL_FMM_ARGS(sizes)                                              \
   ->ArgsProduct({sizes, {6, 10, 13}, {0, 1}})->UseManualTime()           \
       ->Unit(benchmark::kMillisecond)
@@ -126,6 +140,10 @@ BENCHMARK_TEMPLATE(flow_fmm, Kokkos::OpenMP) SHOAL_FMM_CROSSOVER;
 BENCHMARK_TEMPLATE(whole_step_fmm, Kokkos::OpenMP)
     ->ArgsProduct({{1000, 3000, 10000, 30000, 50000, 100000, 300000, 1000000}, {0}})
     ->ArgsProduct({{10000, 30000, 100000, 300000, 1000000}, {1}})
+    ->MinTime(5)->UseManualTime()->Unit(benchmark::kMillisecond);
+// The spatial order: off (0) against a re-sort every 1, 10 and 100 steps.
+BENCHMARK_TEMPLATE(whole_step_order, Kokkos::OpenMP)
+    ->ArgsProduct({{10000, 100000, 1000000}, {0, 1, 10, 100}})
     ->MinTime(5)->UseManualTime()->Unit(benchmark::kMillisecond);
 #endif
 #ifdef KOKKOS_ENABLE_CUDA

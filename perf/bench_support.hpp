@@ -62,6 +62,7 @@ void time_steps(benchmark::State& state, Simulation<Space>& sim) {
   state.counters["flow_ms"] = ms(t.flow, before.flow);
   state.counters["update_ms"] = ms(t.update, before.update);
   state.counters["overlapped_ms"] = ms(t.overlapped, before.overlapped);
+  state.counters["sort_ms"] = ms(t.sort, before.sort);
 }
 
 }  // namespace shoal::bench

@@ -433,6 +433,22 @@ DelaunayNeighbours::~DelaunayNeighbours() = default;
 DelaunayNeighbours::DelaunayNeighbours(DelaunayNeighbours&&) noexcept = default;
 DelaunayNeighbours& DelaunayNeighbours::operator=(DelaunayNeighbours&&) noexcept = default;
 
+void DelaunayNeighbours::relabel(const std::vector<int>& slot_of) {
+  Impl& m = *impl_;
+  if (!m.reusable) return;  // the next call rebuilds anyway
+  if (slot_of.size() != m.vertex_of.size())
+    throw std::invalid_argument("DelaunayNeighbours::relabel: the swimmer count differs");
+  std::vector<VertexHandle> relabelled(m.vertex_of.size());
+  for (std::size_t i = 0; i < slot_of.size(); ++i) {
+    relabelled[slot_of[i]] = m.vertex_of[i];
+    m.vertex_of[i]->info() = slot_of[i];
+  }
+  m.vertex_of.swap(relabelled);
+  // The rows are by swimmer and sorted by neighbour: the next call reads them off the
+  // triangulation, as after a rebuild.
+  m.rows_valid = false;
+}
+
 DelaunayMethod DelaunayNeighbours::method() const { return impl_->method; }
 void DelaunayNeighbours::set_method(DelaunayMethod method) { impl_->method = method; }
 const DelaunayCounters& DelaunayNeighbours::counters() const { return impl_->counters; }

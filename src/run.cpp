@@ -32,6 +32,7 @@ struct Plan {
   double T = 0;  // the end time
   bool restart = false;
   std::int64_t frames = 0;  // frames already in the file (restart)
+  std::vector<std::int64_t> order;  // the checkpoint's spatial order (restart); empty: identity
 };
 
 void check_agrees(const RunOptions& o, double option, double in_file, const char* name,
@@ -65,6 +66,7 @@ Plan plan_restart(const RunOptions& o) {
     plan.info = read_run_info(o.restart);
     Checkpoint checkpoint = read_checkpoint(o.restart);
     plan.initial = std::move(checkpoint.state);
+    plan.order = std::move(checkpoint.order);
     plan.frames = checkpoint.frame_count;
     if (count_frames(o.restart) < plan.frames) {
       throw UsageError("restart file '" + o.restart + "' holds fewer frames (" +
@@ -95,6 +97,14 @@ Plan plan_restart(const RunOptions& o) {
                      "', whose run sums the flow by " + f.flow);
   } else if (f.flow == "fmm") {
     check_agrees(o, o.flow_tol, f.flow_tol, "flow-tol", o.restart);
+  }
+  // The order changes the rounding, so a restart sorts as its run did (a file from before the
+  // record never sorted).
+  if (o.was_given("sort-every") && sort_every_for(o.sort_every, f.N) != f.sort_every) {
+    throw UsageError("--sort-every " + std::to_string(o.sort_every) +
+                     " disagrees with the restart file '" + o.restart + "', whose run re-sorts " +
+                     (f.sort_every > 0 ? "every " + std::to_string(f.sort_every) + " steps"
+                                       : std::string("never")));
   }
   plan.save_every = f.save_every;
   plan.checkpoint_every = o.was_given("checkpoint-every") ? o.checkpoint_every : f.checkpoint_every;
@@ -180,6 +190,7 @@ Plan plan_new_run(const RunOptions& o) {
   plan.info.flow = flow_for(o, plan.info.N);
   plan.info.flow_tol = o.flow_tol;
   plan.info.delaunay = o.delaunay;
+  plan.info.sort_every = sort_every_for(o.sort_every, plan.info.N);
   plan.total_steps = steps_to_reach(o.T, o.params.dt);  // validate_options: a whole number
   return plan;
 }
@@ -249,7 +260,8 @@ int run_on(const ExecutionSpace& space, const RunOptions& o, Plan& plan, RunSumm
   Simulation<ExecutionSpace> sim(space, plan.info.params, plan.info.seed, plan.initial, flow,
                                  o.delaunay == "rebuild" ? DelaunayMethod::rebuild
                                                          : DelaunayMethod::repair,
-                                 overlap);
+                                 overlap, plan.info.sort_every);
+  if (plan.restart) sim.set_order(plan.order);
   double output_seconds = 0.0, polarization_sum = 0.0;
   std::int64_t polarization_count = 0;
   Kokkos::Timer wall;
@@ -326,7 +338,7 @@ int run_on(const ExecutionSpace& space, const RunOptions& o, Plan& plan, RunSumm
         // it and the slots end as an uninterrupted run leaves them.
         const bool interrupted = stop && !frame && s % plan.checkpoint_every != 0;
         if (checkpoint)
-          write_checkpoint(plan.path, Checkpoint{std::move(state), frames, interrupted});
+          write_checkpoint(plan.path, Checkpoint{std::move(state), frames, interrupted, sim.order()});
         output_seconds += output.seconds();
       }
       progress.update(sim, last);

@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <future>
+#include <stdexcept>
 #include <string>
 #include <type_traits>
 
 #include "kernels/flow.hpp"
 #include "kernels/fmm.hpp"
+#include "kernels/fmm_tree.hpp"
 #include "kernels/observables.hpp"
 #include "kernels/update.hpp"
 #include "kernels/vision.hpp"
@@ -50,17 +52,24 @@ template <class ExecutionSpace>
 Simulation<ExecutionSpace>::Simulation(ExecutionSpace space, ModelParameters params,
                                        std::uint64_t seed, const HostState& initial,
                                        FlowMethod flow_method, DelaunayMethod delaunay,
-                                       Overlap overlap)
+                                       Overlap overlap, std::int64_t sort_every)
     : space_(std::move(space)),
       params_(params),
       seed_(seed),
       step_(initial.step),
+      sort_every_(sort_every_for(sort_every, std::int64_t(initial.size()))),
       delaunay_(delaunay),
       overlap_(overlap == Overlap::on ||
                (overlap == Overlap::automatic &&
                 (!Kokkos::SpaceAccessibility<Kokkos::HostSpace, memory_space>::accessible ||
                  std::int64_t(initial.size()) >= overlap_auto_from))) {
   const std::size_t n = initial.size();
+  if (sort_every_ < 0) throw std::invalid_argument("Simulation: sort_every must be >= 0");
+  id_ = alloc<Kokkos::View<int*, memory_space>>("id", n);
+  auto id = id_;
+  Kokkos::parallel_for(
+      "shoal::simulation::identity", Kokkos::RangePolicy<ExecutionSpace>(space_, 0, n),
+      KOKKOS_LAMBDA(const int i) { id(i) = i; });
   x_ = to_device<View>("x", initial.x);
   y_ = to_device<View>("y", initial.y);
   theta_ = to_device<View>("theta", initial.theta);
@@ -160,8 +169,82 @@ void Simulation<ExecutionSpace>::compute_rates() {
 }
 
 template <class ExecutionSpace>
+void Simulation<ExecutionSpace>::permute(Kokkos::View<const int*, memory_space> from) {
+  const int n = int(x_.extent(0));
+  View x = alloc<View>("x_sorted", n), y = alloc<View>("y_sorted", n),
+       theta = alloc<View>("theta_sorted", n);
+  auto id = alloc<Kokkos::View<int*, memory_space>>("id_sorted", n);
+  auto x0 = x_, y0 = y_, theta0 = theta_;
+  auto id0 = id_;
+  Kokkos::parallel_for(
+      "shoal::simulation::gather", Kokkos::RangePolicy<ExecutionSpace>(space_, 0, n),
+      KOKKOS_LAMBDA(const int k) {
+        const int j = from(k);
+        x(k) = x0(j);
+        y(k) = y0(j);
+        theta(k) = theta0(j);
+        id(k) = id0(j);
+      });
+  // Back into the same Views: the host mirrors and any view of them stay valid.
+  Kokkos::deep_copy(space_, x_, x);
+  Kokkos::deep_copy(space_, y_, y);
+  Kokkos::deep_copy(space_, theta_, theta);
+  Kokkos::deep_copy(space_, id_, id);
+
+  // The last step's triangulation holds the old slots: relabelled, so the repair goes on.
+  auto from_host = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), from);
+  std::vector<int> slot_of(n);
+  for (int k = 0; k < n; ++k) slot_of[from_host(k)] = k;
+  delaunay_.relabel(slot_of);
+}
+
+template <class ExecutionSpace>
+void Simulation<ExecutionSpace>::sort_spatially() {
+  using MS = memory_space;
+  const int n = int(x_.extent(0));
+  if (n < 2) return;
+  const auto bx = fmm_bounds(space_, x_), by = fmm_bounds(space_, y_);
+  const double size = std::max(bx.max_val - bx.min_val, by.max_val - by.min_val);
+  if (!(size > 0) || !std::isfinite(size)) return;  // one point, or compute_rates will throw
+  // 16 bits an axis: cells far smaller than a neighbourhood's share of the cache at 10^6 fish,
+  // and four radix passes.
+  constexpr int bits = 16;
+  const double to_grid = double(1 << bits) / size;
+  const std::uint64_t top = (std::uint64_t(1) << bits) - 1;
+  const double lo_x = bx.min_val, lo_y = by.min_val;
+  Kokkos::View<std::uint64_t*, MS> codes("shoal::simulation::codes", n),
+      codes_tmp("shoal::simulation::codes_tmp", n);
+  Kokkos::View<int*, MS> from("shoal::simulation::from", n),
+      from_tmp("shoal::simulation::from_tmp", n),
+      histogram("shoal::simulation::histogram",
+                256 * std::size_t((n + radix_sort_chunk - 1) / radix_sort_chunk));
+  auto x = x_, y = y_;
+  Kokkos::parallel_for(
+      "shoal::simulation::morton", Kokkos::RangePolicy<ExecutionSpace>(space_, 0, n),
+      KOKKOS_LAMBDA(const int i) {
+        const double gx = (x(i) - lo_x) * to_grid, gy = (y(i) - lo_y) * to_grid;
+        std::uint64_t ix = gx <= 0 ? 0 : std::uint64_t(gx);
+        std::uint64_t iy = gy <= 0 ? 0 : std::uint64_t(gy);
+        ix = ix > top ? top : ix;
+        iy = iy > top ? top : iy;
+        codes(i) = morton_spread(ix) | (morton_spread(iy) << 1);
+        from(i) = i;
+      });
+  // Stable and independent of the thread count: the same order on every backend.
+  radix_sort_pairs<ExecutionSpace, MS>(space_, n, 2 * bits, codes, from, codes_tmp, from_tmp,
+                                       histogram);
+  permute(from);
+}
+
+template <class ExecutionSpace>
 template <class Noise>
 void Simulation<ExecutionSpace>::advance(const Noise& noise) {
+  if (sort_every_ > 0 && step_ % sort_every_ == 0) {
+    Kokkos::Timer timer;
+    sort_spatially();
+    space_.fence();
+    timings_.sort += timer.seconds();
+  }
   compute_rates();
   Kokkos::Timer timer;
   euler_maruyama_step<ExecutionSpace, memory_space>(
@@ -175,20 +258,66 @@ void Simulation<ExecutionSpace>::advance(const Noise& noise) {
 
 template <class ExecutionSpace>
 void Simulation<ExecutionSpace>::step() {
-  advance(CounterNoise{seed_, step_});
+  advance(CounterNoise<memory_space>{seed_, step_, id_});
 }
 
 template <class ExecutionSpace>
 void Simulation<ExecutionSpace>::step_with_noise(Kokkos::View<const double*, memory_space> xi) {
-  advance(GivenNoise<memory_space>{xi});
+  // xi is by original index; the step reads it by slot.
+  Kokkos::View<double*, memory_space> by_slot(
+      Kokkos::view_alloc(Kokkos::WithoutInitializing, "shoal::simulation::xi"), xi.extent(0));
+  auto id = id_;
+  Kokkos::parallel_for(
+      "shoal::simulation::noise_by_slot",
+      Kokkos::RangePolicy<ExecutionSpace>(space_, 0, by_slot.extent(0)),
+      KOKKOS_LAMBDA(const int k) { by_slot(k) = xi(id(k)); });
+  advance(GivenNoise<memory_space>{by_slot});
+}
+
+template <class ExecutionSpace>
+std::vector<std::int64_t> Simulation<ExecutionSpace>::order() const {
+  auto id = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), id_);
+  return std::vector<std::int64_t>(id.data(), id.data() + id.extent(0));
+}
+
+template <class ExecutionSpace>
+void Simulation<ExecutionSpace>::set_order(const std::vector<std::int64_t>& ids) {
+  const std::size_t n = x_.extent(0);
+  std::vector<std::int64_t> identity;
+  const std::vector<std::int64_t>& wanted = ids.empty() ? identity : ids;
+  if (ids.empty()) {
+    identity.resize(n);
+    for (std::size_t i = 0; i < n; ++i) identity[i] = std::int64_t(i);
+  }
+  if (wanted.size() != n) throw std::invalid_argument("Simulation::set_order: wrong length");
+  std::vector<char> seen(n, 0);
+  for (const std::int64_t i : wanted) {
+    if (i < 0 || std::size_t(i) >= n || seen[i])
+      throw std::invalid_argument("Simulation::set_order: not a permutation");
+    seen[i] = 1;
+  }
+  // Slot k takes the swimmer now in the slot that holds wanted[k].
+  const std::vector<std::int64_t> now = order();
+  std::vector<int> slot_now(n);
+  for (std::size_t k = 0; k < n; ++k) slot_now[now[k]] = int(k);
+  Kokkos::View<int*, Kokkos::HostSpace> from_host("shoal::simulation::from", n);
+  for (std::size_t k = 0; k < n; ++k) from_host(k) = slot_now[wanted[k]];
+  permute(Kokkos::create_mirror_view_and_copy(memory_space(), from_host));
 }
 
 template <class ExecutionSpace>
 HostState Simulation<ExecutionSpace>::state() const {
+  const std::vector<double> x = to_host(x_), y = to_host(y_), theta = to_host(theta_);
+  const std::vector<std::int64_t> id = order();
   HostState s;
-  s.x = to_host(x_);
-  s.y = to_host(y_);
-  s.theta = to_host(theta_);
+  s.x.resize(x.size());
+  s.y.resize(y.size());
+  s.theta.resize(theta.size());
+  for (std::size_t k = 0; k < id.size(); ++k) {
+    s.x[id[k]] = x[k];
+    s.y[id[k]] = y[k];
+    s.theta[id[k]] = theta[k];
+  }
   s.step = step_;
   s.time = time();
   return s;

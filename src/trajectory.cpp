@@ -270,6 +270,22 @@ std::vector<double> read_all_1d(hid_t dataset, const std::string& name) {
   return v;
 }
 
+void write_all(hid_t dataset, const std::string& name, const std::vector<std::int64_t>& v) {
+  check(H5Dwrite(dataset, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()),
+        "cannot write " + name);
+}
+
+std::vector<std::int64_t> read_all_1d_int64(hid_t dataset, const std::string& name) {
+  const std::vector<hsize_t> dims = extent(dataset, name);
+  if (dims.size() != 1) fail(name + " is not 1-D");
+  require_within_file(dataset, name, dims);
+  require_numeric(dataset, name);
+  std::vector<std::int64_t> v(dims[0]);
+  check(H5Dread(dataset, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()),
+        "cannot read " + name);
+  return v;
+}
+
 // ---- attributes ---------------------------------------------------------------------------------
 
 /// Writes a scalar attribute, creating it or overwriting it in place.
@@ -508,7 +524,8 @@ void require_swimmers(const Frames& frames, std::size_t n) {
 // ---- /checkpoint --------------------------------------------------------------------------------
 
 /// 64-bit FNV-1a over the native (little-endian) bytes of the checkpoint: x, y, theta, step, time,
-/// frame_count.
+/// frame_count, and the order where it has one (so that a checkpoint without one, from an older
+/// file, sums as it always did).
 std::uint64_t checksum(const Checkpoint& checkpoint) {
   std::uint64_t hash = 14695981039346656037ull;
   const auto add = [&hash](const void* data, std::size_t bytes) {
@@ -520,6 +537,7 @@ std::uint64_t checksum(const Checkpoint& checkpoint) {
   add(&checkpoint.state.step, sizeof checkpoint.state.step);
   add(&checkpoint.state.time, sizeof checkpoint.state.time);
   add(&checkpoint.frame_count, sizeof checkpoint.frame_count);
+  add(checkpoint.order.data(), checkpoint.order.size() * sizeof(std::int64_t));
   return hash;
 }
 
@@ -527,11 +545,33 @@ std::string slot_path(std::size_t slot) {
   return std::string(checkpoint_group) + "/" + slot_names[slot];
 }
 
+Id create_slot_dataset(hid_t file, const std::string& name, hsize_t n,
+                       hid_t type = H5T_IEEE_F64LE);
+
 /// Writes a checkpoint into an open slot: the data first, flushed, then the checksum that makes
 /// it valid, so that on disk a valid checksum never comes with partly written data.
-void write_slot(hid_t file, std::size_t slot, const Checkpoint& checkpoint) {
+void write_slot(hid_t file, std::size_t slot, const Checkpoint& given) {
   const std::string group_name = slot_path(slot);
   const Id group = open_group(file, group_name);
+  // The order is always written (the identity where none is given), so that a slot read back
+  // sums to its checksum whatever an older checkpoint left in it. A slot of a file from before
+  // the order gets its dataset now.
+  Checkpoint checkpoint = given;
+  const std::size_t n = checkpoint.state.size();
+  if (checkpoint.order.empty()) {
+    checkpoint.order.resize(n);
+    for (std::size_t i = 0; i < n; ++i) checkpoint.order[i] = std::int64_t(i);
+  }
+  if (checkpoint.order.size() != n) fail("the checkpoint's order does not have N entries");
+  {
+    const std::string name = group_name + "/order";
+    const Id dataset = has_object(file, name) ? open_dataset(file, name)
+                                              : create_slot_dataset(file, name, n, H5T_STD_I64LE);
+    const std::vector<hsize_t> dims = extent(dataset.get(), name);
+    if (dims.size() != 1 || dims[0] != n)
+      fail("the checkpoint has " + std::to_string(n) + " swimmers but " + name + " does not");
+    write_all(dataset.get(), name, checkpoint.order);
+  }
   const auto values = coordinates(checkpoint.state);
   for (std::size_t c = 0; c < values.size(); ++c) {
     const std::string name = group_name + "/" + coordinate_names[c];
@@ -569,6 +609,12 @@ Checkpoint read_slot(hid_t file, std::size_t slot) {
   checkpoint.frame_count = read_int64(group.get(), "frame_count");
   if (H5Aexists(group.get(), "interrupted") > 0)
     checkpoint.interrupted = read_int64(group.get(), "interrupted") != 0;
+  const std::string order = group_name + "/order";
+  if (has_object(file, order)) {
+    checkpoint.order = read_all_1d_int64(open_dataset(file, order).get(), order);
+    if (checkpoint.order.size() != checkpoint.state.size())
+      fail(order + " does not have one entry per swimmer");
+  }
   if (read_uint64(group.get(), "checksum") != checksum(checkpoint))
     fail(group_name + ": checksum mismatch");
   return checkpoint;
@@ -619,18 +665,18 @@ Id create_frame_dataset(hid_t file, const std::string& name, hid_t type, hid_t f
 
 /// A checkpoint dataset: fixed size, contiguous, its storage allocated now, so that a checkpoint
 /// is written in place and allocates nothing.
-Id create_slot_dataset(hid_t file, const std::string& name, hsize_t n) {
+Id create_slot_dataset(hid_t file, const std::string& name, hsize_t n, hid_t type) {
   const Id dcpl = object_properties(H5P_DATASET_CREATE);
   check(H5Pset_layout(dcpl.get(), H5D_CONTIGUOUS), "cannot set the layout of " + name);
   check(H5Pset_alloc_time(dcpl.get(), H5D_ALLOC_TIME_EARLY), "cannot set allocation of " + name);
   const Id space = checked(H5Screate_simple(1, &n, nullptr), H5Sclose, "cannot make a dataspace");
-  return checked(H5Dcreate2(file, name.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT,
+  return checked(H5Dcreate2(file, name.c_str(), type, space.get(), H5P_DEFAULT,
                             dcpl.get(), H5P_DEFAULT),
                  H5Dclose, "cannot create " + name);
 }
 
 void write_new_file(const std::string& path, const RunInfo& info, const HostState& initial,
-                    double polarization) {
+                    double polarization, const std::vector<std::int64_t>& order) {
   const hsize_t n = static_cast<hsize_t>(info.N);
   Id file = checked(
       H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, ordered_file_access().get()), H5Fclose,
@@ -655,6 +701,7 @@ void write_new_file(const std::string& path, const RunInfo& info, const HostStat
       write_attribute(root.get(), "flow_tol", info.flow_tol);
     }
     if (!info.delaunay.empty()) write_attribute(root.get(), "delaunay", info.delaunay);
+    write_attribute(root.get(), "sort_every", info.sort_every);
     if (!info.seed_origin.empty()) write_attribute(root.get(), "seed_origin", info.seed_origin);
     if (!info.init.file.empty()) {
       write_attribute(root.get(), "init_file", info.init.file);
@@ -692,6 +739,11 @@ void write_new_file(const std::string& path, const RunInfo& info, const HostStat
                  c == 2 ? "heading angle of each swimmer at the checkpoint's step"
                         : "position of each swimmer at the checkpoint's step");
       }
+      const Id order = create_slot_dataset(file.get(), slot_path(slot) + "/order", n,
+                                           H5T_STD_I64LE);
+      describe(order.get(), "1",
+               "the swimmer (its index in the frames) in each slot of the simulation's spatial "
+               "order at the checkpoint's step");
       // An empty slot: its checksum does not hold, so it is the first one written.
       write_attribute(group.get(), "step", std::int64_t{-1});
       write_attribute(group.get(), "time", 0.0);
@@ -699,7 +751,7 @@ void write_new_file(const std::string& path, const RunInfo& info, const HostStat
       write_attribute(group.get(), "interrupted", std::int64_t{0});
       write_attribute(group.get(), "checksum", std::uint64_t{0});
     }
-    write_slot(file.get(), 0, Checkpoint{initial, 1});
+    write_slot(file.get(), 0, Checkpoint{initial, 1, false, order});
   }
   finish_writing(file);
 }
@@ -709,7 +761,8 @@ void write_new_file(const std::string& path, const RunInfo& info, const HostStat
 // ---- the interface ------------------------------------------------------------------------------
 
 void create_trajectory(const std::string& path, const RunInfo& info, const HostState& initial,
-                       double polarization, bool overwrite) {
+                       double polarization, bool overwrite,
+                       const std::vector<std::int64_t>& order) {
   guarded("create", path, [&] {
     struct stat existing {};
     if (!overwrite && ::lstat(path.c_str(), &existing) == 0)
@@ -720,7 +773,7 @@ void create_trajectory(const std::string& path, const RunInfo& info, const HostS
            std::to_string(initial.size()) + " swimmers");
 
     detail::write_atomically(path, [&](const std::string& temporary) {
-      write_new_file(temporary, info, initial, polarization);
+      write_new_file(temporary, info, initial, polarization, order);
     });
   });
 }
@@ -823,6 +876,10 @@ RunInfo read_info(hid_t file, bool layout_only = false) {
     info.flow_tol = read_double(root.get(), "flow_tol");
   }
   if (H5Aexists(root.get(), "delaunay") > 0) info.delaunay = read_string(root.get(), "delaunay");
+  if (H5Aexists(root.get(), "sort_every") > 0) {
+    info.sort_every = read_int64(root.get(), "sort_every");
+    if (info.sort_every < 0) fail("sort_every " + std::to_string(info.sort_every) + " is negative");
+  }
   if (H5Aexists(root.get(), "seed_origin") > 0)
     info.seed_origin = read_string(root.get(), "seed_origin");
   if (H5Aexists(root.get(), "init_file") > 0) {

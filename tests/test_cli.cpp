@@ -217,6 +217,76 @@ TEST_F(Cli, restart_equals_a_run_never_interrupted) {
 
 }
 
+TEST_F(Cli, spatial_order_is_the_same_run_on_every_thread_count_delaunay_and_restart) {
+  // 800 fish (the direct sum) re-sorted every 7 steps: 15 re-sorts in 100 steps.
+  const std::string args = " --N 800 --save-every 10 --seed 6 --sort-every 7 --quiet";
+  const std::string openmp = args + " --backend openmp";
+  ASSERT_EQ(shoal("run --T 1 --out one.h5" + openmp, "OMP_NUM_THREADS=1").status, 0);
+  ASSERT_EQ(shoal("run --T 1 --out two.h5" + openmp, "OMP_NUM_THREADS=2").status, 0);
+  ASSERT_EQ(shoal("run --T 1 --out serial.h5 --backend serial" + args).status, 0);
+  ASSERT_EQ(shoal("run --T 1 --out rebuilt.h5 --delaunay rebuild" + openmp, "OMP_NUM_THREADS=2")
+                .status,
+            0);
+  EXPECT_TRUE(identical(path("one.h5"), path("two.h5")));
+  EXPECT_TRUE(identical(path("one.h5"), path("serial.h5")));
+  EXPECT_TRUE(identical(path("one.h5"), path("rebuilt.h5"), "/frames"));
+  EXPECT_EQ(shoal::read_run_info(path("one.h5")).sort_every, 7);
+
+  // Stopped at step 50, between the re-sorts of steps 49 and 56: the checkpoint holds a
+  // shuffled order, and the restart ends in the same file, checkpoint slots included.
+  ASSERT_EQ(shoal("run --T 0.5 --out resumed.h5" + args).status, 0);
+  const shoal::Checkpoint half = shoal::read_checkpoint(path("resumed.h5"));
+  ASSERT_EQ(half.state.step, 50);
+  ASSERT_EQ(half.order.size(), 800u);
+  std::vector<std::int64_t> sorted = half.order;
+  std::sort(sorted.begin(), sorted.end());
+  int moved = 0;
+  for (std::int64_t k = 0; k < 800; ++k) {
+    EXPECT_EQ(sorted[k], k);  // a permutation
+    moved += half.order[k] != k;
+  }
+  EXPECT_GT(moved, 700);  // the disc's index order is not spatial
+  Result r = shoal("run --restart resumed.h5 --sort-every 3 --quiet");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("--sort-every 3 disagrees"), std::string::npos) << r.output;
+  r = shoal("run --restart resumed.h5 --T 1 --quiet", "OMP_NUM_THREADS=2");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(identical(path("one.h5"), path("resumed.h5")));
+
+  // Index order (the default at 800 fish) is the same physics summed in another order: other
+  // rounding, which 100 steps of the school's chaos grow to far below the model's scales.
+  ASSERT_EQ(shoal("run --T 1 --out plain.h5 --N 800 --save-every 10 --seed 6 --quiet").status, 0);
+  EXPECT_EQ(shoal::read_run_info(path("plain.h5")).sort_every, 0);
+  EXPECT_FALSE(identical(path("one.h5"), path("plain.h5"), "/frames/x"));
+  const shoal::HostState a = shoal::read_last_frame(path("one.h5"));
+  const shoal::HostState b = shoal::read_last_frame(path("plain.h5"));
+  double worst = 0;
+  for (std::size_t i = 0; i < a.x.size(); ++i)
+    worst = std::max(worst, std::hypot(a.x[i] - b.x[i], a.y[i] - b.y[i]));
+  EXPECT_GT(worst, 0.0);
+  EXPECT_LE(worst, 1e-8);
+}
+
+TEST_F(Cli, a_file_from_before_the_spatial_order_restarts_in_index_order) {
+  // Written by shoal before the order (no sort_every, no /checkpoint/slot*/order): N 60, seed 3,
+  // T 0.2, save-every 10. Its restart goes on in index order, as that shoal did, and gives the
+  // frames of a new run in index order.
+  fs::copy_file(std::string(shoal::test::source_folder()) + "/tests/data/before_order_N60_T0.2.h5",
+                path("old.h5"));
+  EXPECT_TRUE(shoal::read_checkpoint(path("old.h5")).order.empty());
+  const Result r = shoal("run --restart old.h5 --T 0.4 --quiet");
+  ASSERT_EQ(r.status, 0) << r.output;
+  ASSERT_EQ(shoal("run --N 60 --T 0.4 --save-every 10 --seed 3 --sort-every 0 --out new.h5 "
+                  "--quiet")
+                .status,
+            0);
+  EXPECT_TRUE(identical(path("old.h5"), path("new.h5"), "/frames"));
+  const shoal::Checkpoint c = shoal::read_checkpoint(path("old.h5"));
+  EXPECT_EQ(c.state.step, 40);
+  ASSERT_EQ(c.order.size(), 60u);  // written now, the identity
+  for (std::int64_t k = 0; k < 60; ++k) EXPECT_EQ(c.order[k], k);
+}
+
 TEST_F(Cli, restart_keeps_an_off_grid_final_frame_and_the_grid_goes_on) {
   // A run to T = 1.05 ends with a frame off its save grid (step 105); a restart to T = 2 keeps
   // it and every other frame, and appends the grid's frames 120, ..., 200, equal to those of a

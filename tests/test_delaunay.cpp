@@ -406,6 +406,39 @@ TEST(DelaunayRepair, EqualsARebuildAtEveryStepOfARealRun) {
   EXPECT_GT(c.flips, 0);
 }
 
+TEST(DelaunayRepair, RelabelledForTheSpatialOrderStillEqualsARebuild) {
+  // The simulation re-sorts its 600 fish every 5 steps; this triangulation follows its slots,
+  // relabelled at each re-sort, and repairs (never rebuilds) to the rebuild's graph throughout.
+  using Space = Kokkos::DefaultHostExecutionSpace;
+  const int n = 600;
+  shoal::Simulation<Space> sim(Space(), shoal::ModelParameters{}, 3,
+                               shoal::disk_initial_state(n, 3), {},
+                               shoal::DelaunayMethod::repair, shoal::Overlap::off, 5);
+  shoal::DelaunayNeighbours dn;
+  std::vector<std::int64_t> before = sim.order();
+  int differing = 0, relabels = 0;
+  for (int s = 0; s <= 200; ++s) {
+    const std::vector<std::int64_t> now = sim.order();
+    if (now != before) {
+      std::vector<int> slot_now(n), slot_of(n);
+      for (int k = 0; k < n; ++k) slot_now[now[k]] = k;
+      for (int k = 0; k < n; ++k) slot_of[k] = slot_now[before[k]];
+      dn.relabel(slot_of);
+      ++relabels;
+      before = now;
+    }
+    const std::vector<double> x(sim.x().data(), sim.x().data() + n);
+    const std::vector<double> y(sim.y().data(), sim.y().data() + n);
+    const Repaired r = repaired_and_rebuilt(dn, x, y);
+    if (r.repaired != r.rebuilt) ++differing;
+    sim.step();
+  }
+  EXPECT_EQ(differing, 0);
+  EXPECT_EQ(relabels, 40);  // the re-sorts of steps 0, 5, ..., 195
+  EXPECT_EQ(dn.counters().rebuilds, 1 + dn.counters().fallbacks);
+  EXPECT_GT(dn.counters().repairs, 190);
+}
+
 TEST(DelaunayRepair, LargeJumpOfEveryFishFallsBackToARebuild) {
   const int n = 2000;
   std::vector<double> x = uniform(n, -25.0, 25.0, 51), y = uniform(n, -25.0, 25.0, 52);

@@ -97,6 +97,40 @@ TEST(SHOAL_TEST_SUITE, simulation_restarted_from_its_state_continues_bit_for_bit
   EXPECT_TRUE(bitwise_equal(resumed.theta, end.theta));
 }
 
+TEST(SHOAL_TEST_SUITE, simulation_in_spatial_order_is_the_index_order_run_up_to_rounding) {
+  // Re-sorted every 6 steps: the state and the noise stay by fish, so the run is the index-order
+  // run summed in another order (1e-8 after 60 steps; a noise drawn by slot would be O(1) off).
+  const HostState initial = disk_initial_state(400, 7);
+  Simulation<Space> sorted(Space(), ModelParameters{}, 7, initial, {}, DelaunayMethod::repair,
+                           Overlap::off, 6);
+  Simulation<Space> plain(Space(), ModelParameters{}, 7, initial, {}, DelaunayMethod::repair,
+                          Overlap::off, 0);
+  const HostState a = run_steps(sorted, 60), b = run_steps(plain, 60);
+  const double error = position_error(a, b);
+  EXPECT_GT(error, 0.0);
+  EXPECT_LE(error, 1e-8);
+  EXPECT_NE(sorted.order(), plain.order());
+  EXPECT_EQ(sorted.order().size(), 400u);
+  // A restart at step 60, between the re-sorts of steps 54 and 66, from the state by fish and
+  // the order: bit for bit the run that went on.
+  Simulation<Space> second(Space(), ModelParameters{}, 7, a, {}, DelaunayMethod::repair,
+                           Overlap::off, 6);
+  second.set_order(sorted.order());
+  const HostState on = run_steps(sorted, 30), resumed = run_steps(second, 30);
+  EXPECT_TRUE(bitwise_equal(on.x, resumed.x));
+  EXPECT_TRUE(bitwise_equal(on.y, resumed.y));
+  EXPECT_TRUE(bitwise_equal(on.theta, resumed.theta));
+  EXPECT_EQ(sorted.order(), second.order());
+  if (on_host) {
+    Simulation<Kokkos::Serial> serial(Kokkos::Serial(), ModelParameters{}, 7, initial, {},
+                                      DelaunayMethod::repair, Overlap::off, 6);
+    EXPECT_TRUE(bitwise_equal(run_steps(serial, 90).x, on.x));
+  }
+  // Automatic: index order below sort_auto_from swimmers.
+  EXPECT_EQ(Simulation<Space>(Space(), ModelParameters{}, 7, initial).sort_every(), 0);
+  EXPECT_EQ(sort_every_for(sort_every_automatic, sort_auto_from), sort_auto_every);
+}
+
 TEST(SHOAL_TEST_SUITE, simulation_without_noise_is_deterministic_and_seed_free) {
   ModelParameters p;
   p.I_n = 0.0;

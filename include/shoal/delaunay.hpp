@@ -3,6 +3,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <Kokkos_Core.hpp>
 
@@ -60,6 +61,10 @@ class DelaunayNeighbours {
              Kokkos::View<const double*, Kokkos::HostSpace> y,
              NeighbourGraph<Kokkos::HostSpace>& graph,
              NeighbourEdges edges = NeighbourEdges::delaunay);
+
+  /// The swimmers were renumbered: the one that was i is now slot_of[i]. The triangulation is
+  /// relabelled (not rebuilt), so the next repair goes on from it; its graph is read afresh.
+  void relabel(const std::vector<int>& slot_of);
 
   DelaunayMethod method() const;
   void set_method(DelaunayMethod method);

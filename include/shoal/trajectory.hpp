@@ -3,14 +3,17 @@
 ///   root attributes  format = "shoal-trajectory", format_version = 1, N, I_a, I_n, I_f, gamma, dt,
 ///                    seed, shoal_version, save_every, checkpoint_every, T, and where
 ///                    written (files from before they were added lack them) flow ("direct" or
-///                    "fmm"), flow_tol, delaunay ("repair" or "rebuild"), seed_origin, and for a
+///                    "fmm"), flow_tol, delaunay ("repair" or "rebuild"), sort_every (steps
+///                    between re-sorts into spatial order; absent: 0, never), seed_origin, and for a
 ///                    run started with --init: init_file, init_frame, init_step, init_time and,
 ///                    where the source has one, init_seed
 ///   /frames/step (F, int64), /frames/time (F, float64), /frames/x, /frames/y, /frames/theta
 ///                    (F x N, float64, chunked, extendible along F), /frames/polarization (F);
 ///                    every dataset has string attributes units and description (newer files)
 ///   /checkpoint      what a bit-exact restart needs (two slots written in turn, each with a
-///                    checksum, so that a kill while one is written leaves the other intact)
+///                    checksum, so that a kill while one is written leaves the other intact): x, y,
+///                    theta (N, by swimmer) and, in newer files, order (N, int64: the swimmer in
+///                    each slot of the simulation's spatial order; absent: the identity)
 /// Each addition is optional for a reader: a file from before it is read as it always was.
 /// The file is open for writing only while a frame or a checkpoint is appended and is closed in
 /// between, and it is written through a file driver that orders HDF5's metadata writes
@@ -66,6 +69,8 @@ struct RunInfo {
   std::string flow;
   double flow_tol = 0.0;
   std::string delaunay;
+  // Steps between re-sorts into spatial order (Simulation); 0: never, as in files before it.
+  std::int64_t sort_every = 0;
   // Where the seed came from: "given" (--seed or a config file), "default", or "derived" (a run
   // from --init without a seed: init_seed_for(source seed, source step)). Empty in older files.
   std::string seed_origin;
@@ -77,19 +82,23 @@ struct RunInfo {
 };
 
 struct Checkpoint {
-  HostState state;             // the state after state.step steps
+  HostState state;             // the state after state.step steps, by swimmer
   std::int64_t frame_count = 0;  // frames in the file when it was taken
   // Taken because the run was interrupted, at a step where an uninterrupted run takes none: the
   // next checkpoint replaces it (not the older slot), so that a run resumed from it ends with
   // the slots an uninterrupted run has (slot attribute `interrupted`, absent in older files).
   bool interrupted = false;
+  // The simulation's order (Simulation::order()): the swimmer in each slot. Empty: the identity
+  // (files from before it); written as the identity then.
+  std::vector<std::int64_t> order;
 };
 
 /// Creates a trajectory at path whose frame 0 is `initial`. It is written under a temporary name
 /// and renamed into place, so a file at path is never half-made. Throws TrajectoryError if path
-/// exists and overwrite is false.
+/// exists and overwrite is false. `order`: the first checkpoint's (Checkpoint::order).
 void create_trajectory(const std::string& path, const RunInfo& info, const HostState& initial,
-                       double polarization, bool overwrite);
+                       double polarization, bool overwrite,
+                       const std::vector<std::int64_t>& order = {});
 
 /// Appends one frame (extends every /frames dataset by one), flushes and closes the file.
 void append_frame(const std::string& path, const HostState& state, double polarization);

@@ -130,7 +130,8 @@ std::string path_of(const py::handle& value, const std::string& subject) {
 }
 
 const std::set<std::string> simulation_keys{"N", "Ia", "In", "If", "gamma", "dt", "seed",
-                                            "flow", "flow-tol", "delaunay", "overlap", "backend"};
+                                            "flow", "flow-tol", "delaunay", "overlap", "backend",
+                                            "sort-every"};
 
 // ---- Kokkos: once per process -------------------------------------------------------------------
 
@@ -149,11 +150,13 @@ struct AnySimulation {
   virtual ~AnySimulation() = default;
   virtual void step() = 0;
   virtual HostState state() const = 0;
+  virtual std::vector<std::int64_t> order() const = 0;
   virtual double polarization() const = 0;
   virtual std::int64_t step_count() const = 0;
   virtual double time() const = 0;
   virtual bool uses_fmm() const = 0;
-  /// The host address of x, y, theta; null where the memory is a device's.
+  /// The host address of x, y, theta; null where the memory is a device's, or where the swimmers
+  /// are re-sorted into spatial order (the views would not be by swimmer).
   virtual const double* host_data(int which) const = 0;
 };
 
@@ -164,6 +167,7 @@ struct SimulationOn final : AnySimulation {
   explicit SimulationOn(A&&... a) : sim(ExecutionSpace(), std::forward<A>(a)...) {}
   void step() override { sim.step(); }
   HostState state() const override { return sim.state(); }
+  std::vector<std::int64_t> order() const override { return sim.order(); }
   double polarization() const override { return sim.polarization(); }
   std::int64_t step_count() const override { return sim.step_count(); }
   double time() const override { return sim.time(); }
@@ -171,6 +175,7 @@ struct SimulationOn final : AnySimulation {
   const double* host_data(int which) const override {
     using MS = typename ExecutionSpace::memory_space;
     if constexpr (Kokkos::SpaceAccessibility<Kokkos::HostSpace, MS>::accessible) {
+      if (sim.sort_every() > 0) return nullptr;
       return which == 0 ? sim.x().data() : which == 1 ? sim.y().data() : sim.theta().data();
     } else {
       return nullptr;
@@ -180,7 +185,8 @@ struct SimulationOn final : AnySimulation {
 
 std::unique_ptr<AnySimulation> make_simulation(const std::string& backend, const RunInfo& info,
                                                const HostState& initial,
-                                               const std::string& overlap) {
+                                               const std::string& overlap,
+                                               const std::vector<std::int64_t>& order) {
   const FlowMethod flow = FlowMethod::named(info.flow, info.flow_tol);
   const DelaunayMethod delaunay =
       info.delaunay == "rebuild" ? DelaunayMethod::rebuild : DelaunayMethod::repair;
@@ -188,7 +194,10 @@ std::unique_ptr<AnySimulation> make_simulation(const std::string& backend, const
                                                                       : Overlap::automatic;
   auto make = [&](auto space) -> std::unique_ptr<AnySimulation> {
     using ES = decltype(space);
-    return std::make_unique<SimulationOn<ES>>(info.params, info.seed, initial, flow, delaunay, o);
+    auto made = std::make_unique<SimulationOn<ES>>(info.params, info.seed, initial, flow, delaunay,
+                                                   o, info.sort_every);
+    made->sim.set_order(order);
+    return made;
   };
   if (backend == "default") return make(Kokkos::DefaultExecutionSpace());
 #ifdef KOKKOS_ENABLE_SERIAL
@@ -214,11 +223,12 @@ std::set<PySimulation*>& live() {
 /// \brief shoal.Simulation: a school stepped in this process, its state as numpy views.
 class PySimulation {
  public:
-  PySimulation(RunInfo info, const HostState& initial, std::string backend, std::string overlap)
+  PySimulation(RunInfo info, const HostState& initial, std::string backend, std::string overlap,
+               const std::vector<std::int64_t>& order = {})
       : info_(std::move(info)), backend_(std::move(backend)), overlap_(std::move(overlap)) {
     const std::string problem = check_initial_state(initial);
     if (!problem.empty()) throw UsageError(problem);
-    sim_ = make_simulation(backend_, info_, initial, overlap_);
+    sim_ = make_simulation(backend_, info_, initial, overlap_, order);
     live().insert(this);
   }
   ~PySimulation() { live().erase(this); }
@@ -235,6 +245,7 @@ class PySimulation {
     info.flow = FlowMethod::named(o.flow, o.flow_tol).uses_fmm(o.N) ? "fmm" : "direct";
     info.flow_tol = o.flow_tol;
     info.delaunay = o.delaunay;
+    info.sort_every = sort_every_for(o.sort_every, o.N);
     info.shoal_version = version();
     HostState initial = disk_initial_state(o.N, o.seed);
     return std::make_unique<PySimulation>(std::move(info), initial, o.backend, o.overlap);
@@ -251,7 +262,8 @@ class PySimulation {
       if (info.flow.empty()) info.flow = FlowMethod::named("auto", 1e-10).uses_fmm(info.N) ? "fmm" : "direct";
       if (info.flow_tol <= 0) info.flow_tol = 1e-10;
       const Checkpoint checkpoint = read_checkpoint(path);
-      return std::make_unique<PySimulation>(std::move(info), checkpoint.state, backend, "auto");
+      return std::make_unique<PySimulation>(std::move(info), checkpoint.state, backend, "auto",
+                                            checkpoint.order);
     } catch (const TrajectoryError& e) {
       throw UsageError(e.what());
     }
@@ -301,7 +313,7 @@ class PySimulation {
     RunInfo info = info_;
     info.save_every = info.checkpoint_every = save_every;
     info.T = sim().time();
-    create_trajectory(path, info, sim().state(), sim().polarization(), overwrite);
+    create_trajectory(path, info, sim().state(), sim().polarization(), overwrite, sim().order());
   }
 
   const RunInfo& info() const { return info_; }

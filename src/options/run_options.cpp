@@ -80,6 +80,14 @@ std::vector<Option<RunOptions>> describe() {
                      overlap_from + " swimmers); the same run either way"}
                 .one_of({"auto", "on", "off"}),
             &O::overlap),
+      field(Spec{"sort-every", {},
+                 "steps between re-sorts of the swimmers into spatial (Morton) order, 0: never; "
+                 "the same physics, summed in another order (other rounding)"}
+                .with_units("steps")
+                .within(options::at_least(0))
+                .unless_set("auto: every " + std::to_string(sort_auto_every) + " steps from " +
+                            std::to_string(sort_auto_from) + " swimmers, else never"),
+            &O::sort_every, std::optional<std::int64_t>(sort_every_automatic)),
       field(Spec{"quiet", {}, "nothing but errors (no progress, no final line)"}.as(Flag::set_true),
             &O::quiet),
   };

@@ -26,6 +26,7 @@ struct RunOptions {
   std::string flow = "auto";          // direct | fmm | auto (direct below a crossover N)
   double flow_tol = 1e-10;            // the FMM's tolerance
   std::string overlap = "auto";       // auto | on | off: the Delaunay alongside the flow (Overlap)
+  std::int64_t sort_every = -1;       // steps between re-sorts into spatial order; -1: auto (N)
 
   /// The keys the user set (on the command line or in a config file), so that a restart can tell
   /// an option that disagrees with its file from one left at its default.
