@@ -9,7 +9,7 @@
 
 #include "kernels/flow.hpp"
 #include "kernels/fmm.hpp"
-#include "kernels/fmm_tree.hpp"
+#include "kernels/spatial_order.hpp"
 #include "kernels/observables.hpp"
 #include "kernels/update.hpp"
 #include "kernels/vision.hpp"
@@ -66,10 +66,7 @@ Simulation<ExecutionSpace>::Simulation(ExecutionSpace space, ModelParameters par
   const std::size_t n = initial.size();
   if (sort_every_ < 0) throw std::invalid_argument("Simulation: sort_every must be >= 0");
   id_ = alloc<Kokkos::View<int*, memory_space>>("id", n);
-  auto id = id_;
-  Kokkos::parallel_for(
-      "shoal::simulation::identity", Kokkos::RangePolicy<ExecutionSpace>(space_, 0, n),
-      KOKKOS_LAMBDA(const int i) { id(i) = i; });
+  fill_identity(space_, id_);
   x_ = to_device<View>("x", initial.x);
   y_ = to_device<View>("y", initial.y);
   theta_ = to_device<View>("theta", initial.theta);
@@ -170,25 +167,17 @@ void Simulation<ExecutionSpace>::compute_rates() {
 
 template <class ExecutionSpace>
 void Simulation<ExecutionSpace>::permute(Kokkos::View<const int*, memory_space> from) {
+  using MS = memory_space;
   const int n = int(x_.extent(0));
-  View x = alloc<View>("x_sorted", n), y = alloc<View>("y_sorted", n),
-       theta = alloc<View>("theta_sorted", n);
-  auto id = alloc<Kokkos::View<int*, memory_space>>("id_sorted", n);
-  auto x0 = x_, y0 = y_, theta0 = theta_;
-  auto id0 = id_;
-  Kokkos::parallel_for(
-      "shoal::simulation::gather", Kokkos::RangePolicy<ExecutionSpace>(space_, 0, n),
-      KOKKOS_LAMBDA(const int k) {
-        const int j = from(k);
-        x(k) = x0(j);
-        y(k) = y0(j);
-        theta(k) = theta0(j);
-        id(k) = id0(j);
-      });
-  // Back into the same Views: the host mirrors and any view of them stay valid.
-  Kokkos::deep_copy(space_, x_, x);
-  Kokkos::deep_copy(space_, y_, y);
-  Kokkos::deep_copy(space_, theta_, theta);
+  // Gathered, then copied back into the same Views: the host mirrors and any view of them stay
+  // valid.
+  View sorted = alloc<View>("sorted", n);
+  for (View v : {x_, y_, theta_}) {
+    gather<ExecutionSpace, double, MS>(space_, from, v, sorted);
+    Kokkos::deep_copy(space_, v, sorted);
+  }
+  Kokkos::View<int*, MS> id = alloc<Kokkos::View<int*, MS>>("id_sorted", n);
+  gather<ExecutionSpace, int, MS>(space_, from, id_, id);
   Kokkos::deep_copy(space_, id_, id);
 
   // The last step's triangulation holds the old slots: relabelled, so the repair goes on.
@@ -200,40 +189,8 @@ void Simulation<ExecutionSpace>::permute(Kokkos::View<const int*, memory_space> 
 
 template <class ExecutionSpace>
 void Simulation<ExecutionSpace>::sort_spatially() {
-  using MS = memory_space;
-  const int n = int(x_.extent(0));
-  if (n < 2) return;
-  const auto bx = fmm_bounds(space_, x_), by = fmm_bounds(space_, y_);
-  const double size = std::max(bx.max_val - bx.min_val, by.max_val - by.min_val);
-  if (!(size > 0) || !std::isfinite(size)) return;  // one point, or compute_rates will throw
-  // 16 bits an axis: cells far smaller than a neighbourhood's share of the cache at 10^6 fish,
-  // and four radix passes.
-  constexpr int bits = 16;
-  const double to_grid = double(1 << bits) / size;
-  const std::uint64_t top = (std::uint64_t(1) << bits) - 1;
-  const double lo_x = bx.min_val, lo_y = by.min_val;
-  Kokkos::View<std::uint64_t*, MS> codes("shoal::simulation::codes", n),
-      codes_tmp("shoal::simulation::codes_tmp", n);
-  Kokkos::View<int*, MS> from("shoal::simulation::from", n),
-      from_tmp("shoal::simulation::from_tmp", n),
-      histogram("shoal::simulation::histogram",
-                256 * std::size_t((n + radix_sort_chunk - 1) / radix_sort_chunk));
-  auto x = x_, y = y_;
-  Kokkos::parallel_for(
-      "shoal::simulation::morton", Kokkos::RangePolicy<ExecutionSpace>(space_, 0, n),
-      KOKKOS_LAMBDA(const int i) {
-        const double gx = (x(i) - lo_x) * to_grid, gy = (y(i) - lo_y) * to_grid;
-        std::uint64_t ix = gx <= 0 ? 0 : std::uint64_t(gx);
-        std::uint64_t iy = gy <= 0 ? 0 : std::uint64_t(gy);
-        ix = ix > top ? top : ix;
-        iy = iy > top ? top : iy;
-        codes(i) = morton_spread(ix) | (morton_spread(iy) << 1);
-        from(i) = i;
-      });
-  // Stable and independent of the thread count: the same order on every backend.
-  radix_sort_pairs<ExecutionSpace, MS>(space_, n, 2 * bits, codes, from, codes_tmp, from_tmp,
-                                       histogram);
-  permute(from);
+  Kokkos::View<int*, memory_space> from("shoal::simulation::from", x_.extent(0));
+  if (morton_order<ExecutionSpace, memory_space>(space_, x_, y_, from)) permute(from);
 }
 
 template <class ExecutionSpace>
@@ -266,11 +223,7 @@ void Simulation<ExecutionSpace>::step_with_noise(Kokkos::View<const double*, mem
   // xi is by original index; the step reads it by slot.
   Kokkos::View<double*, memory_space> by_slot(
       Kokkos::view_alloc(Kokkos::WithoutInitializing, "shoal::simulation::xi"), xi.extent(0));
-  auto id = id_;
-  Kokkos::parallel_for(
-      "shoal::simulation::noise_by_slot",
-      Kokkos::RangePolicy<ExecutionSpace>(space_, 0, by_slot.extent(0)),
-      KOKKOS_LAMBDA(const int k) { by_slot(k) = xi(id(k)); });
+  gather<ExecutionSpace, double, memory_space>(space_, id_, xi, by_slot);
   advance(GivenNoise<memory_space>{by_slot});
 }
 
