@@ -27,9 +27,16 @@ run_fuzzer() {  # name, then seed folders
   shift
   local corpus=$fuzz/corpus-$name
   mkdir -p "$corpus"
+  local log=$fuzz/$name.log status=0
   (cd "$fuzz" && "./shoal_${name}_fuzzer" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
-     -print_final_stats=1 "${extra[@]}" "corpus-$name" "$@") 2>&1 | tail -25
-  return "${PIPESTATUS[0]}"
+     -print_final_stats=1 "${extra[@]}" "corpus-$name" "$@") >"$log" 2>&1 || status=$?
+  # The whole report where it failed (a leak's stack runs to 30 frames), else the statistics.
+  if ((status != 0)) && grep -q '^==[0-9]*==ERROR' "$log"; then
+    sed -n '/^==[0-9]*==ERROR/,$p' "$log"
+  else
+    tail -25 "$log"
+  fi
+  return "$status"
 }
 extra=(-dict="$PWD/fuzz/config.dict")
 run_fuzzer config "$PWD/fuzz/corpus/config"

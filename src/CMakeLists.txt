@@ -85,7 +85,7 @@ target_include_directories(shoal_import PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURC
                            PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 
 add_executable(shoal main.cpp cli.cpp kokkos_session.cpp plot_command.cpp)
-target_link_libraries(shoal PRIVATE shoal_analysis shoal_study shoal_import)
+target_link_libraries(shoal PRIVATE shoal_analysis shoal_study shoal_import HDF5::HDF5)
 set_target_properties(shoal PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 # shoal plot and shoal movie run this python3 on build/python/shoal (python/CMakeLists.txt).
 set_source_files_properties(plot_command.cpp PROPERTIES COMPILE_DEFINITIONS
