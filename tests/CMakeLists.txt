@@ -86,10 +86,14 @@ target_link_libraries(shoal_cli_analyze_tests PRIVATE shoal_io HDF5::HDF5 GTest:
 target_include_directories(shoal_cli_analyze_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(shoal_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 add_dependencies(shoal_cli_analyze_tests shoal)
-add_test(NAME cli COMMAND shoal_cli_tests)
+# cli.threads: the runs that start the overlap's std::thread or compare thread counts, on their
+# own for the tsan preset (CMakePresets.json); cli: the rest.
+set(shoal_cli_threads "Cli.overlap_of_the_delaunay_and_the_flow_gives_the_same_run:Cli.same_seed_is_bit_identical_across_threads_and_backends:Cli.restart_equals_a_run_never_interrupted")
+add_test(NAME cli COMMAND shoal_cli_tests --gtest_filter=-${shoal_cli_threads})
+add_test(NAME cli.threads COMMAND shoal_cli_tests --gtest_filter=${shoal_cli_threads})
 add_test(NAME cli.analyze COMMAND shoal_cli_analyze_tests)
 set_tests_properties(cli.analyze PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false" LABELS cli TIMEOUT 900)
-set_tests_properties(cli PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false" LABELS cli TIMEOUT 900)
+set_tests_properties(cli cli.threads PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false" LABELS cli TIMEOUT 900)
 
 # Studies: the study file and its expansion (test_study.cpp); `shoal sweep` end to end, killed and
 # resumed, with a failing run, under MPI (test_study_cli.cpp); against a real Slurm (label slurm).
