@@ -19,11 +19,20 @@ endif()
 
 # Debian's ccache, where installed (scripts/setup.sh installs it), keeps CI's several builds
 # cheap. Paths below the source folder are hashed relative to it, so clones share the cache.
-# Not under nvcc_wrapper, whose preprocessing ccache does not know.
+# Under nvcc_wrapper too: ccache takes it for nvcc (by its name), and its preprocessed mode sees
+# the device code's branches (a change under __CUDA_ARCH__ alone is a miss). nvcc_wrapper is a
+# script that a CUDA update leaves as it was, so the compiler ccache checks is nvcc's release and
+# the host compiler's version, not the script's date.
 find_program(SHOAL_CCACHE ccache)
-if(SHOAL_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER AND NOT CMAKE_CXX_COMPILER MATCHES "nvcc_wrapper")
-  set(CMAKE_CXX_COMPILER_LAUNCHER
-      ${CMAKE_COMMAND} -E env CCACHE_BASEDIR=${CMAKE_SOURCE_DIR} ${SHOAL_CCACHE})
+if(SHOAL_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(shoal_ccache_env CCACHE_BASEDIR=${CMAKE_SOURCE_DIR})
+  if(CMAKE_CXX_COMPILER MATCHES "nvcc_wrapper")
+    execute_process(COMMAND ${CMAKE_CXX_COMPILER} --version OUTPUT_VARIABLE shoal_nvcc_version)
+    string(REGEX MATCH "V[0-9][0-9.]*" shoal_nvcc_version "${shoal_nvcc_version}")
+    list(APPEND shoal_ccache_env
+         "CCACHE_COMPILERCHECK=string:nvcc-${shoal_nvcc_version}-host-${CMAKE_CXX_COMPILER_VERSION}")
+  endif()
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CMAKE_COMMAND} -E env ${shoal_ccache_env} ${SHOAL_CCACHE})
 endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
