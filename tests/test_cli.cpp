@@ -770,19 +770,22 @@ int run_and_signal(const std::vector<std::string>& args, int signal, int delay_m
 }
 
 TEST_F(Cli, sigterm_checkpoints_and_exits_143_like_ctrl_c_exits_130) {
-  const std::string args = " --N 1000 --save-every 5 --seed 4 --quiet";
-  ASSERT_EQ(shoal("run --T 4 --out straight.h5" + args).status, 0);
+  // 2,000 steps of 1,000 fish: about 2 s on 2 cores, so that the signal lands mid-run (the run
+  // to T = 4 it was once ended before its first signal at 1.5 s when the flow sums got faster).
+  // A signal before the handlers are in place kills the run: the next try waits twice as long.
+  const std::string args = " --N 1000 --save-every 25 --seed 4 --quiet";
+  ASSERT_EQ(shoal("run --T 20 --out straight.h5" + args).status, 0);
   for (const int signal : {SIGTERM, SIGINT}) {
     const std::string file = path(signal == SIGTERM ? "term.h5" : "int.h5");
     int status = -1;
-    for (int delay = 1500; delay <= 6000 && status != 128 + signal; delay *= 2) {
+    for (int delay = 400; delay <= 6400 && status != 128 + signal; delay *= 2) {
       fs::remove(file);
-      status = run_and_signal({"--T", "4", "--out", file, "--N", "1000", "--save-every", "5",
+      status = run_and_signal({"--T", "20", "--out", file, "--N", "1000", "--save-every", "25",
                                "--seed", "4", "--quiet"}, signal, delay);
-      if (status == 0) break;  // finished before the signal: a busy machine is faster than that?
+      if (status == 0) break;  // finished before the signal
     }
     ASSERT_EQ(status, 128 + signal) << "signal " << signal;
-    EXPECT_LT(shoal::read_checkpoint(file).state.step, 400);
+    EXPECT_LT(shoal::read_checkpoint(file).state.step, 2000);
     const Result r = shoal("run --restart " + file + " --quiet");
     ASSERT_EQ(r.status, 0) << r.output;
     EXPECT_TRUE(identical(path("straight.h5"), file, "/frames"));
