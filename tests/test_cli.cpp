@@ -770,8 +770,8 @@ int run_and_signal(const std::vector<std::string>& args, int signal, int delay_m
 }
 
 TEST_F(Cli, sigterm_checkpoints_and_exits_143_like_ctrl_c_exits_130) {
-  // 2,000 steps of 1,000 fish: about 2 s on 2 cores, so that the signal lands mid-run (the run
-  // to T = 4 it was once ended before its first signal at 1.5 s when the flow sums got faster).
+  // 2,000 steps of 1,000 fish: about 2 s on 2 cores, so that the signal lands mid-run (a run to
+  // T = 4 ended before the first signal, at 1.5 s, once the flow sums got faster).
   // A signal before the handlers are in place kills the run: the next try waits twice as long.
   const std::string args = " --N 1000 --save-every 25 --seed 4 --quiet";
   ASSERT_EQ(shoal("run --T 20 --out straight.h5" + args).status, 0);
