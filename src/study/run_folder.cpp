@@ -88,15 +88,15 @@ RunState run_state(const fs::path& folder) {
 
 namespace {
 
-/// Whether `out` holds nothing, or nothing but the temporary files of a marker whose writer was
-/// killed before it renamed one (a sweep killed as it began): those are removed.
+/// Whether a file is a temporary of the marker: what a sweep killed as it began leaves.
+bool marker_temporary(const fs::path& file) {
+  return file.filename().string().rfind(std::string(marker_name) + ".tmp-", 0) == 0;
+}
+
+/// Whether `out` holds nothing, or nothing but the marker's temporaries.
 bool only_marker_temporaries(const fs::path& out) {
-  std::vector<fs::path> temporaries;
-  for (const fs::directory_entry& e : fs::directory_iterator(out)) {
-    if (e.path().filename().string().rfind(std::string(marker_name) + ".tmp-", 0) != 0) return false;
-    temporaries.push_back(e.path());
-  }
-  for (const fs::path& t : temporaries) fs::remove(t);
+  for (const fs::directory_entry& e : fs::directory_iterator(out))
+    if (!marker_temporary(e.path())) return false;
   return true;
 }
 
@@ -155,6 +155,8 @@ void open_study_folder(const fs::path& out, const Study& study, const std::vecto
   if (!create) return;
   fs::create_directories(out);
   if (!fs::exists(marker)) {
+    for (const fs::directory_entry& e : fs::directory_iterator(out))
+      if (marker_temporary(e.path())) fs::remove(e.path());
     nlohmann::ordered_json j;
     j["format"] = "shoal-sweep";
     j["format_version"] = 1;
