@@ -59,21 +59,6 @@ struct FmmStatistics {
 inline double fmm_default_theta(double tolerance) { return tolerance >= 1e-13 ? 0.5 : 0.4; }
 inline int fmm_default_leaf_size(double tolerance) { return tolerance >= 1e-7 ? 64 : 128; }
 
-/// The smallest and largest of v.
-template <class ExecutionSpace, class View>
-typename Kokkos::MinMax<double>::value_type fmm_bounds(ExecutionSpace const& space, View const& v) {
-  using MinMax = Kokkos::MinMax<double>;
-  typename MinMax::value_type bounds;
-  Kokkos::parallel_reduce(
-      "shoal::fmm::bounds", Kokkos::RangePolicy<ExecutionSpace>(space, 0, v.extent(0)),
-      KOKKOS_LAMBDA(const int i, typename MinMax::value_type& r) {
-        r.min_val = v(i) < r.min_val ? v(i) : r.min_val;
-        r.max_val = v(i) > r.max_val ? v(i) : r.max_val;
-      },
-      MinMax(bounds));
-  return bounds;
-}
-
 /// \brief The FMM on one execution space. Holds its workspace between evaluations.
 template <class ExecutionSpace>
 class FmmFlow {
@@ -228,12 +213,7 @@ void FmmFlow<ExecutionSpace>::sort_points(ExecutionSpace const& space, View<cons
   Kokkos::parallel_for(
       "shoal::fmm::morton", Kokkos::RangePolicy<ExecutionSpace>(space, 0, n),
       KOKKOS_LAMBDA(const int i) {
-        const double gx = (x(i) - lo_x) * to_grid, gy = (y(i) - lo_y) * to_grid;
-        std::uint64_t ix = gx <= 0 ? 0 : std::uint64_t(gx);
-        std::uint64_t iy = gy <= 0 ? 0 : std::uint64_t(gy);
-        ix = ix > top ? top : ix;
-        iy = iy > top ? top : iy;
-        codes(i) = morton_spread(ix) | (morton_spread(iy) << 1);
+        codes(i) = morton_code((x(i) - lo_x) * to_grid, (y(i) - lo_y) * to_grid, top);
         index(i) = i;
       });
   radix_sort_pairs<ExecutionSpace, memory_space>(space, n, 2 * fmm_levels, codes_, index_,

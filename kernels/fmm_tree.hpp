@@ -34,6 +34,30 @@ KOKKOS_INLINE_FUNCTION std::uint64_t morton_compact(std::uint64_t v) {
   return v;
 }
 
+/// The Morton code of a point at grid coordinates (gx, gy), each clamped to [0, top].
+KOKKOS_INLINE_FUNCTION std::uint64_t morton_code(double gx, double gy, std::uint64_t top) {
+  std::uint64_t ix = gx <= 0 ? 0 : std::uint64_t(gx);
+  std::uint64_t iy = gy <= 0 ? 0 : std::uint64_t(gy);
+  ix = ix > top ? top : ix;
+  iy = iy > top ? top : iy;
+  return morton_spread(ix) | (morton_spread(iy) << 1);
+}
+
+/// The smallest and largest of v.
+template <class ExecutionSpace, class View>
+typename Kokkos::MinMax<double>::value_type fmm_bounds(ExecutionSpace const& space, View const& v) {
+  using MinMax = Kokkos::MinMax<double>;
+  typename MinMax::value_type bounds;
+  Kokkos::parallel_reduce(
+      "shoal::fmm::bounds", Kokkos::RangePolicy<ExecutionSpace>(space, 0, v.extent(0)),
+      KOKKOS_LAMBDA(const int i, typename MinMax::value_type& r) {
+        r.min_val = v(i) < r.min_val ? v(i) : r.min_val;
+        r.max_val = v(i) > r.max_val ? v(i) : r.max_val;
+      },
+      MinMax(bounds));
+  return bounds;
+}
+
 /// The position of the highest set bit of v != 0.
 KOKKOS_INLINE_FUNCTION int highest_bit(std::uint64_t v) {
   int h = 0;

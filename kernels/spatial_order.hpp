@@ -40,22 +40,7 @@ bool morton_order(ExecutionSpace const& space, Kokkos::View<const double*, Memor
                   Kokkos::View<const double*, MemorySpace> y,
                   Kokkos::View<int*, MemorySpace> from) {
   const int n = int(x.extent(0));
-  using MinMax = Kokkos::MinMax<double>;
-  typename MinMax::value_type bx, by;
-  Kokkos::parallel_reduce(
-      "shoal::spatial_order::bounds_x", Kokkos::RangePolicy<ExecutionSpace>(space, 0, n),
-      KOKKOS_LAMBDA(const int i, typename MinMax::value_type& r) {
-        r.min_val = x(i) < r.min_val ? x(i) : r.min_val;
-        r.max_val = x(i) > r.max_val ? x(i) : r.max_val;
-      },
-      MinMax(bx));
-  Kokkos::parallel_reduce(
-      "shoal::spatial_order::bounds_y", Kokkos::RangePolicy<ExecutionSpace>(space, 0, n),
-      KOKKOS_LAMBDA(const int i, typename MinMax::value_type& r) {
-        r.min_val = y(i) < r.min_val ? y(i) : r.min_val;
-        r.max_val = y(i) > r.max_val ? y(i) : r.max_val;
-      },
-      MinMax(by));
+  const auto bx = fmm_bounds(space, x), by = fmm_bounds(space, y);
   const double size = bx.max_val - bx.min_val > by.max_val - by.min_val
                           ? bx.max_val - bx.min_val
                           : by.max_val - by.min_val;
@@ -72,12 +57,7 @@ bool morton_order(ExecutionSpace const& space, Kokkos::View<const double*, Memor
   Kokkos::parallel_for(
       "shoal::spatial_order::morton", Kokkos::RangePolicy<ExecutionSpace>(space, 0, n),
       KOKKOS_LAMBDA(const int i) {
-        const double gx = (x(i) - lo_x) * to_grid, gy = (y(i) - lo_y) * to_grid;
-        std::uint64_t ix = gx <= 0 ? 0 : std::uint64_t(gx);
-        std::uint64_t iy = gy <= 0 ? 0 : std::uint64_t(gy);
-        ix = ix > top ? top : ix;
-        iy = iy > top ? top : iy;
-        codes(i) = morton_spread(ix) | (morton_spread(iy) << 1);
+        codes(i) = morton_code((x(i) - lo_x) * to_grid, (y(i) - lo_y) * to_grid, top);
         from(i) = i;
       });
   // radix_sort_pairs swaps its buffers: the result lands in whichever `from` names at the end.
