@@ -322,9 +322,15 @@ TEST_F(Cli, restart_keeps_an_off_grid_final_frame_and_the_grid_goes_on) {
 TEST_F(Cli, interrupted_run_restarted_equals_an_uninterrupted_run_whole_file) {
   // Ctrl-C checkpoints the step it stops at, off the save grid as a rule. After --restart the
   // whole file, the checkpoint slots included, equals h5diff-wise that of a run never stopped.
+  // The moments of the signal are fractions of the uninterrupted run's time, so that they fall
+  // within a run however fast this machine is (fixed delays went stale as the step got faster).
   const std::string args = " --N 1000 --save-every 10 --seed 6 --quiet";
+  const auto began = std::chrono::steady_clock::now();
   ASSERT_EQ(shoal("run --T 4 --out straight.h5" + args).status, 0);
+  const double whole_ms = std::chrono::duration<double, std::milli>(
+                              std::chrono::steady_clock::now() - began).count();
   std::mt19937 gen(3);
+  std::uniform_real_distribution<double> moment(0.3, 0.9);
   int off_grid = 0;
   for (int attempt = 0; attempt < 8 && off_grid < 2; ++attempt) {
     const std::string file = path("stopped.h5");
@@ -338,7 +344,7 @@ TEST_F(Cli, interrupted_run_restarted_equals_an_uninterrupted_run_whole_file) {
             static_cast<char*>(nullptr));
       _exit(127);
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(300 + gen() % 500));
+    std::this_thread::sleep_for(std::chrono::milliseconds(long(moment(gen) * whole_ms)));
     kill(child, SIGINT);
     int status = 0;
     waitpid(child, &status, 0);
@@ -357,10 +363,15 @@ TEST_F(Cli, interrupted_run_restarted_equals_an_uninterrupted_run_whole_file) {
 }
 
 TEST_F(Cli, killed_run_leaves_a_readable_file_that_restart_completes) {
-  // About a second of run (N = 1000, 400 steps, a frame every 2) to kill at random moments.
+  // About a second of run (N = 1000, 400 steps, a frame every 2) to kill at random moments:
+  // fractions of the uninterrupted run's time, from before its file exists to near its end.
   const std::string args = " --N 1000 --save-every 2 --seed 4 --quiet";
+  const auto began = std::chrono::steady_clock::now();
   ASSERT_EQ(shoal("run --T 4 --out straight.h5" + args).status, 0);
+  const double whole_ms = std::chrono::duration<double, std::milli>(
+                              std::chrono::steady_clock::now() - began).count();
   std::mt19937 gen(1);
+  std::uniform_real_distribution<double> moment(0.02, 0.95);
   int killed_mid_run = 0;
   for (int attempt = 0; attempt < 12; ++attempt) {
     const std::string file = path("killed.h5");
@@ -374,7 +385,7 @@ TEST_F(Cli, killed_run_leaves_a_readable_file_that_restart_completes) {
             "1000", "--save-every", "2", "--seed", "4", "--quiet", static_cast<char*>(nullptr));
       _exit(127);
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20 + gen() % 900));
+    std::this_thread::sleep_for(std::chrono::milliseconds(long(moment(gen) * whole_ms)));
     kill(child, SIGKILL);
     int status = 0;
     waitpid(child, &status, 0);

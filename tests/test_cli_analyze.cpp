@@ -232,13 +232,19 @@ TEST_F(Analyze, a_run_cut_short_is_analysed_to_its_last_frame_and_says_so) {
 }
 
 TEST_F(Analyze, an_interrupted_analysis_removes_its_temporary_and_says_nothing_was_written) {
-  // 21 frames of 1,000 fish, everything: seconds of work, to stop with SIGINT (Ctrl-C) and SIGTERM.
-  ASSERT_EQ(shoal("run --N 1000 --T 2 --save-every 10 --quiet --out big.h5").status, 0);
+  // 51 frames of 2,000 fish, everything: about two seconds of work on a quiet machine, to stop
+  // with SIGINT (Ctrl-C) and SIGTERM once the analysis is under way. Under way means its
+  // temporary output exists (shoal listens for signals before it creates that file), so the test
+  // does not depend on how fast the analysis is: a fixed delay went stale when C(r) got faster.
+  ASSERT_EQ(shoal("run --N 2000 --T 5 --save-every 10 --quiet --out big.h5").status, 0);
+  const auto temporary_exists = [&] {
+    for (const auto& entry : fs::directory_iterator(dir_))
+      if (entry.path().filename().string().rfind("big.analysis.h5.tmp-", 0) == 0) return true;
+    return false;
+  };
   for (const int signal : {SIGINT, SIGTERM}) {
     bool stopped = false;
-    // From a quarter of a second up: the analysis takes about a second on a quiet machine and
-    // several on a busy one, and a signal before shoal listens only means another try.
-    for (const int delay_ms : {250, 500, 1000, 2000, 4000}) {
+    for (int attempt = 0; attempt < 3 && !stopped; ++attempt) {
       const pid_t child = fork();
       ASSERT_GE(child, 0);
       if (child == 0) {
@@ -247,13 +253,21 @@ TEST_F(Analyze, an_interrupted_analysis_removes_its_temporary_and_says_nothing_w
         execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
         _exit(127);
       }
-      std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
-      kill(child, signal);
       int status = 0;
-      waitpid(child, &status, 0);
-      if (WIFSIGNALED(status)) continue;  // killed: too early, or a shoal that does not listen
-      ASSERT_TRUE(WIFEXITED(status));
-      if (WEXITSTATUS(status) == 0) {  // done before the signal: try again, later ones are no use
+      bool exited = false;
+      for (int waited_ms = 0; waited_ms < 60000 && !temporary_exists(); waited_ms += 2) {
+        if (waitpid(child, &status, WNOHANG) == child) {
+          exited = true;
+          break;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      }
+      if (!exited) {
+        kill(child, signal);
+        waitpid(child, &status, 0);
+      }
+      ASSERT_TRUE(WIFEXITED(status)) << "the analysis did not exit by itself: " << bytes("log");
+      if (WEXITSTATUS(status) == 0) {  // done before the signal came: a very fast machine
         fs::remove(path("big.analysis.h5"));
         fs::remove(path("big.summary.json"));
         continue;
@@ -271,7 +285,6 @@ TEST_F(Analyze, an_interrupted_analysis_removes_its_temporary_and_says_nothing_w
             << "left behind: " << name;
       }
       stopped = true;
-      break;
     }
     EXPECT_TRUE(stopped) << "signal " << signal << " never reached a running analysis";
   }
