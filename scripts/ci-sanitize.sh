@@ -22,6 +22,8 @@ fi
 
 fuzz=build-sanitize/fuzz
 export LSAN_OPTIONS=suppressions=$PWD/sanitize/lsan.supp
+asan_supp=suppressions=$PWD/sanitize/asan.supp
+export ASAN_OPTIONS=$asan_supp
 run_fuzzer() {  # name, then seed folders
   local name=$1
   shift
@@ -43,7 +45,7 @@ run_fuzzer config "$PWD/fuzz/corpus/config"
 # The trajectory fuzzers unwind slowly, so that a leak's stack names its frames inside HDF5
 # (sanitize/lsan.supp); the config fuzzer, which needs none, runs 7 times faster without (2,680
 # inputs a second against 385 here).
-export ASAN_OPTIONS=fast_unwind_on_malloc=0:malloc_context_size=30
+export ASAN_OPTIONS=$asan_supp:fast_unwind_on_malloc=0:malloc_context_size=30
 extra=()
 run_fuzzer trajectory "$PWD/$fuzz/seeds/trajectory"
 extra=(-max_len=64)
