@@ -47,6 +47,7 @@ template <class Space>
 void time_steps(benchmark::State& state, Simulation<Space>& sim) {
   sim.step();
   const StepTimings before = sim.timings();
+  const DelaunayCounters delaunay_before = sim.delaunay_counters();
   for (auto _ : state) {
     Kokkos::Timer timer;
     sim.step();
@@ -63,6 +64,13 @@ void time_steps(benchmark::State& state, Simulation<Space>& sim) {
   state.counters["update_ms"] = ms(t.update, before.update);
   state.counters["overlapped_ms"] = ms(t.overlapped, before.overlapped);
   state.counters["sort_ms"] = ms(t.sort, before.sort);
+  // The Delaunay's phases (DelaunayCounters).
+  const DelaunayCounters& d = sim.delaunay_counters();
+  state.counters["dt_rebuild_ms"] = ms(d.rebuild_seconds, delaunay_before.rebuild_seconds);
+  state.counters["dt_search_ms"] = ms(d.search_seconds, delaunay_before.search_seconds);
+  state.counters["dt_flip_ms"] = ms(d.flip_seconds, delaunay_before.flip_seconds);
+  state.counters["dt_move_ms"] = ms(d.move_seconds, delaunay_before.move_seconds);
+  state.counters["dt_rows_ms"] = ms(d.rows_seconds, delaunay_before.rows_seconds);
 }
 
 }  // namespace shoal::bench

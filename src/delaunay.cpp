@@ -1,6 +1,7 @@
 #include "shoal/delaunay.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -78,6 +79,30 @@ int incircle_if_sure(const Point& a, const Point& b, const Point& c, const Point
   return det > bound ? 1 : -det > bound ? -1 : 0;
 }
 
+// graph's Views sized for n swimmers and at least `entries` indices.
+void size_graph(NeighbourGraph<Kokkos::HostSpace>& graph, int n, std::size_t entries) {
+  // Uninitialised: every entry that is read is written first, and an initialising allocation
+  // would launch a kernel, which this call must not when it runs beside the flow (Overlap).
+  using Ints = Kokkos::View<int*, Kokkos::HostSpace>;
+  auto uninitialised = [](const char* label, std::size_t size) {
+    return Ints(Kokkos::view_alloc(Kokkos::WithoutInitializing, std::string(label)), size);
+  };
+  if (static_cast<int>(graph.offsets.extent(0)) != n + 1)
+    graph.offsets = uninitialised("shoal::neighbours::offsets", n + 1);
+  if (graph.indices.extent(0) < entries) {
+    // Headroom so that a school whose edge count wobbles does not reallocate every step.
+    const std::size_t capacity = entries + entries / 4 + 16;
+    graph.indices = uninitialised("shoal::neighbours::indices", capacity);
+  }
+}
+
+// Adds the wall time of its scope to `to`.
+struct AddSeconds {
+  double& to;
+  double start = omp_get_wtime();
+  ~AddSeconds() { to += omp_get_wtime() - start; }
+};
+
 // Rows hold about six entries: insertion sort beats std::sort there. An empty row may be
 // [nullptr, nullptr) (no edges at all: a View of size 0), where begin + 1 is undefined.
 void sort_row(int* begin, int* end) {
@@ -112,6 +137,15 @@ struct DelaunayNeighbours::Impl {
   std::vector<char> held_mark;
   std::vector<Edge> stack;
   std::vector<VertexHandle> hull;
+  // The flips in parallel: each thread owns a strip of x holding about as many swimmers as the
+  // others (its edges from a sample of them) and flips the edges whose quadrilateral's four
+  // corners it owns. Such a flip reads and writes only faces with two or three corners of its
+  // owner (its two, and the four around), which no other thread touches; the edges whose corners
+  // lie in two strips, or on the hull, are left to the serial flips after.
+  std::vector<int> owner;  // per swimmer: its strip
+  std::vector<double> strip_edges, sample;
+  std::vector<std::vector<Edge>> to_flip;  // per thread: its stack
+  std::vector<std::vector<Edge>> later;    // per thread: what it left to the serial flips
   // The last Delaunay-edge CSR (valid while rows_valid), so that a repair only edits it: each
   // flip takes one edge out and puts one in (`edits`, per swimmer); the rows of the swimmers
   // around one moved on its own are read off the triangulation (`reread`).
@@ -124,6 +158,9 @@ struct DelaunayNeighbours::Impl {
   bool rows_valid = false;
   std::vector<int> row_offsets, row_indices, new_offsets, new_indices;
   std::vector<RowEdit> edits;
+  std::vector<std::vector<RowEdit>> thread_edits;  // per thread: its flips' edits
+  std::vector<std::vector<int>> chunk_rows;        // per thread: the rows of its swimmers
+  std::vector<std::size_t> chunk_base;
   std::vector<char> reread_mark;
   std::vector<int> reread, reread_offsets, reread_rows;
   // Kept between calls; clear() keeps their capacity.
@@ -147,8 +184,51 @@ struct DelaunayNeighbours::Impl {
     throw CoincidentSwimmers(-1, -1);  // unreachable: fewer vertices means a swimmer is missing
   }
 
+  int threads_for(int n) const { return n >= parallel_from ? max_threads : 1; }
+
+  // The thread owning all three corners of f, or -1 (corners in two strips, or infinite).
+  int owner_of(FaceHandle f) const {
+    int t = -1;
+    for (int k = 0; k < 3; ++k) {
+      const VertexHandle v = f->vertex(k);
+      if (dt.is_infinite(v)) return -1;
+      const int o = owner[v->info()];
+      if (k > 0 && o != t) return -1;
+      t = o;
+    }
+    return t;
+  }
+
+  // The strips' edges: the quantiles of x over every few swimmers (their index order does not
+  // matter, and a strip's size only its thread's share of the work).
+  void choose_strips(Kokkos::View<const double*, Kokkos::HostSpace> x, int n, int threads) {
+    strip_edges.clear();
+    if (threads < 2) return;
+    sample.clear();
+    const int stride = std::max(1, n / (256 * threads));
+    for (int i = 0; i < n; i += stride) sample.push_back(x(i));
+    std::sort(sample.begin(), sample.end());
+    for (int t = 1; t < threads; ++t)
+      strip_edges.push_back(sample[sample.size() * std::size_t(t) / std::size_t(threads)]);
+  }
+
+  // Flips edge i of f (f and g then share their edges ccw(i) and ccw(gi)): a flip can break the
+  // four outer edges of its quadrilateral, so they go on the stack.
+  void flip(FaceHandle f, int i, std::vector<Edge>& onto, std::vector<RowEdit>& row_edits) {
+    const FaceHandle g = f->neighbor(i);
+    const int gi = g->index(f);
+    edit_rows(row_edits, f->vertex(Triangulation::cw(i)), f->vertex(Triangulation::ccw(i)), -1);
+    edit_rows(row_edits, f->vertex(i), g->vertex(gi), +1);
+    dt.tds().flip(f, i);
+    onto.emplace_back(f, i);
+    onto.emplace_back(f, Triangulation::cw(i));
+    onto.emplace_back(g, gi);
+    onto.emplace_back(g, Triangulation::cw(gi));
+  }
+
   void rebuild(Kokkos::View<const double*, Kokkos::HostSpace> x,
                Kokkos::View<const double*, Kokkos::HostSpace> y, int n) {
+    const AddSeconds timer{counters.rebuild_seconds};
     reusable = false;
     rows_valid = false;
     ++counters.rebuilds;
@@ -242,10 +322,11 @@ struct DelaunayNeighbours::Impl {
     do mark(w);
     while (++w != done);
   }
-  void edit_rows(VertexHandle a, VertexHandle b, int delta) {
+  void edit_rows(std::vector<RowEdit>& row_edits, VertexHandle a, VertexHandle b,
+                 int delta) const {
     if (dt.is_infinite(a) || dt.is_infinite(b)) return;  // not an edge of the graph
-    edits.push_back({a->info(), b->info(), delta});
-    edits.push_back({b->info(), a->info(), delta});
+    row_edits.push_back({a->info(), b->info(), delta});
+    row_edits.push_back({b->info(), a->info(), delta});
   }
 
   // Moves the vertices to (x, y) and flips the triangulation back to Delaunay (Lawson). Where a
@@ -256,12 +337,22 @@ struct DelaunayNeighbours::Impl {
   // the caller rebuilds.
   bool repair(Kokkos::View<const double*, Kokkos::HostSpace> x,
               Kokkos::View<const double*, Kokkos::HostSpace> y, int n) {
-    const int threads = n >= parallel_from ? max_threads : 1;
+    const int threads = threads_for(n);
+    double lap = omp_get_wtime();
+    auto add_lap = [&](double& seconds) {
+      const double now = omp_get_wtime();
+      seconds += now - lap;
+      lap = now;
+    };
     previous.resize(n);
+    owner.resize(n);
+    choose_strips(x, n, threads);
 #pragma omp parallel for num_threads(threads) schedule(static)
     for (int i = 0; i < n; ++i) {
       previous[i] = vertex_of[i]->point();
       vertex_of[i]->set_point(Point(x(i), y(i)));
+      owner[i] = int(std::upper_bound(strip_edges.begin(), strip_edges.end(), x(i)) -
+                     strip_edges.begin());
     }
 
     // The search, in parallel over the faces.
@@ -289,6 +380,7 @@ struct DelaunayNeighbours::Impl {
     }
     stack.clear();
     for (int t = 0; t < threads; ++t) stack.insert(stack.end(), found[t].begin(), found[t].end());
+    add_lap(counters.search_seconds);
 
     // Turned-over faces: their corners step back, then any face around a corner that stepped back
     // and is still turned over (by its other corners) sends those back too. Each face that a step
@@ -320,29 +412,69 @@ struct DelaunayNeighbours::Impl {
       while (++f != done);
     }
 
-    // The flips, serially: a flip can break the four outer edges of its quadrilateral, so they go
-    // on the stack. An entry whose faces have changed since names some edge of the triangulation
-    // and is tested again; the edges it named were pushed when their faces changed.
+    // The flips: first each thread those inside its strip, then one thread the rest. An entry
+    // whose faces have changed since names some edge of the triangulation and is tested again;
+    // the edges it named were pushed when their faces changed. Lawson's flips end in the one
+    // Delaunay triangulation whatever their order (with CGAL's tie rule), so at any thread count.
     const std::int64_t max_flips = std::int64_t(double(n) * max_flips_per_swimmer) + 64;
+    for (auto* lists : {&to_flip, &later})
+      if (static_cast<int>(lists->size()) < threads) lists->resize(threads);
+    if (static_cast<int>(thread_edits.size()) < threads) thread_edits.resize(threads);
+    for (int t = 0; t < threads; ++t) to_flip[t].clear();
+    std::vector<Edge>& serial = later[0];
+    serial.clear();
+    for (const Edge& e : stack) {
+      const int t = threads > 1 ? owner_of(e.first) : -1;
+      (t >= 0 ? to_flip[t] : serial).push_back(e);
+    }
     std::int64_t flips = 0;
+    if (threads > 1) {
+      std::atomic<bool> too_many{false};
+#pragma omp parallel num_threads(threads) reduction(+ : flips)
+      {
+        const int t = omp_get_thread_num();
+        std::vector<Edge>& mine = to_flip[t];
+        std::vector<Edge>& left = t == 0 ? serial : later[t];
+        if (t > 0) left.clear();
+        std::vector<RowEdit>& my_edits = thread_edits[t];
+        my_edits.clear();
+        while (!mine.empty() && !too_many.load(std::memory_order_relaxed)) {
+          const auto [f, i] = mine.back();
+          mine.pop_back();
+          if (owner_of(f) != t) {  // an entry that another strip pushed (or a stale one)
+            left.emplace_back(f, i);
+            continue;
+          }
+          const FaceHandle g = f->neighbor(i);
+          const VertexHandle across = g->vertex(g->index(f));
+          if (dt.is_infinite(across) || owner[across->info()] != t) {
+            left.emplace_back(f, i);
+            continue;
+          }
+          if (!flippable(f, i)) continue;
+          if (++flips > max_flips) too_many.store(true, std::memory_order_relaxed);
+          flip(f, i, mine, my_edits);
+        }
+      }
+      if (flips > max_flips) return false;
+      counters.parallel_flips += flips;
+    }
     edits.clear();
+    stack.clear();
+    for (int t = 0; t < threads; ++t) {
+      if (threads > 1) edits.insert(edits.end(), thread_edits[t].begin(), thread_edits[t].end());
+      stack.insert(stack.end(), later[t].begin(), later[t].end());
+    }
     while (!stack.empty()) {
       const auto [f, i] = stack.back();
       stack.pop_back();
       if (!flippable(f, i)) continue;
       if (++flips > max_flips) return false;
-      const FaceHandle g = f->neighbor(i);
-      const int gi = g->index(f);
-      edit_rows(f->vertex(Triangulation::cw(i)), f->vertex(Triangulation::ccw(i)), -1);
-      edit_rows(f->vertex(i), g->vertex(gi), +1);
-      dt.tds().flip(f, i);  // f and g now share their edges ccw(i) and ccw(gi)
-      stack.emplace_back(f, i);
-      stack.emplace_back(f, Triangulation::cw(i));
-      stack.emplace_back(g, gi);
-      stack.emplace_back(g, Triangulation::cw(gi));
+      flip(f, i, stack, edits);
     }
     if (!hull_winds_once()) return false;
     counters.flips += flips;
+    add_lap(counters.flip_seconds);
 
     // The held swimmers, one at a time, in a Delaunay triangulation: each taken out and put in
     // again at its new position. Every edge that this makes or breaks joins two of its neighbours
@@ -368,12 +500,16 @@ struct DelaunayNeighbours::Impl {
       counters.moves += static_cast<std::int64_t>(held.size());
       list_faces();
     }
+    add_lap(counters.move_seconds);
     return true;
   }
 
-  // The Delaunay-edge rows after a repair: the last call's, edited by the flips, with the rows
-  // around the swimmers moved on their own read off the triangulation.
-  void update_rows(int n) {
+  // The Delaunay-edge rows after a repair, into graph too: the last call's, edited by the flips,
+  // with the rows around the swimmers moved on their own read off the triangulation. Each thread
+  // merges the rows of its share of the swimmers into a buffer of its own, then copies it into
+  // place.
+  void update_rows(int n, NeighbourGraph<Kokkos::HostSpace>& graph) {
+    const int threads = threads_for(n);
     std::sort(reread.begin(), reread.end());
     const int r = static_cast<int>(reread.size());
     reread_offsets.assign(r + 1, 0);
@@ -389,38 +525,68 @@ struct DelaunayNeighbours::Impl {
     }
     std::sort(edits.begin(), edits.end());
 
+    if (static_cast<int>(chunk_rows.size()) < threads) chunk_rows.resize(threads);
+    chunk_base.assign(threads + 1, 0);
     new_offsets.resize(n + 1);
-    new_offsets[0] = 0;
-    new_indices.clear();
-    const std::size_t e_end = edits.size();
-    std::size_t e = 0;
-    for (int i = 0, k = 0; i < n; ++i) {
-      const int* a = row_indices.data() + row_offsets[i];
-      const int* a_end = row_indices.data() + row_offsets[i + 1];
-      if (k < r && reread[k] == i) {
-        new_indices.insert(new_indices.end(), reread_rows.data() + reread_offsets[k],
-                           reread_rows.data() + reread_offsets[k + 1]);
-        ++k;
-        while (e < e_end && edits[e].swimmer == i) ++e;
-      } else {
-        // A sorted merge: each neighbour edited ends in the row if it was there, plus its edits'
-        // sum (one in, one out, in any order), comes to one.
-        while (e < e_end && edits[e].swimmer == i) {
-          const int neighbour = edits[e].neighbour;
-          int count = 0;
-          for (; e < e_end && edits[e].swimmer == i && edits[e].neighbour == neighbour; ++e)
-            count += edits[e].delta;
-          while (a < a_end && *a < neighbour) new_indices.push_back(*a++);
-          if (a < a_end && *a == neighbour) {
-            ++count;
-            ++a;
+    auto share = [&](int t) { return int(std::int64_t(n) * t / threads); };
+#pragma omp parallel num_threads(threads)
+    {
+      const int t = omp_get_thread_num();
+      const int first = share(t), last = share(t + 1);
+      std::vector<int>& out = chunk_rows[t];
+      out.clear();
+      std::size_t e = std::size_t(
+          std::lower_bound(edits.begin(), edits.end(), first,
+                           [](const RowEdit& a, int i) { return a.swimmer < i; }) -
+          edits.begin());
+      int k = int(std::lower_bound(reread.begin(), reread.end(), first) - reread.begin());
+      const std::size_t e_end = edits.size();
+      for (int i = first; i < last; ++i) {
+        const int* a = row_indices.data() + row_offsets[i];
+        const int* a_end = row_indices.data() + row_offsets[i + 1];
+        if (k < r && reread[k] == i) {
+          out.insert(out.end(), reread_rows.data() + reread_offsets[k],
+                     reread_rows.data() + reread_offsets[k + 1]);
+          ++k;
+          while (e < e_end && edits[e].swimmer == i) ++e;
+        } else {
+          // A sorted merge: each neighbour edited ends in the row if it was there, plus its
+          // edits' sum (one in, one out, in any order), comes to one.
+          while (e < e_end && edits[e].swimmer == i) {
+            const int neighbour = edits[e].neighbour;
+            int count = 0;
+            for (; e < e_end && edits[e].swimmer == i && edits[e].neighbour == neighbour; ++e)
+              count += edits[e].delta;
+            while (a < a_end && *a < neighbour) out.push_back(*a++);
+            if (a < a_end && *a == neighbour) {
+              ++count;
+              ++a;
+            }
+            if (count == 1) out.push_back(neighbour);
           }
-          if (count == 1) new_indices.push_back(neighbour);
+          out.insert(out.end(), a, a_end);
         }
-        new_indices.insert(new_indices.end(), a, a_end);
+        new_offsets[i + 1] = static_cast<int>(out.size());  // within the share, for now
       }
-      new_offsets[i + 1] = static_cast<int>(new_indices.size());
+      chunk_base[t + 1] = out.size();
     }
+    for (int t = 0; t < threads; ++t) chunk_base[t + 1] += chunk_base[t];
+    new_indices.resize(chunk_base[threads]);
+    size_graph(graph, n, new_indices.size());
+    int* offsets = graph.offsets.data();
+    int* indices = graph.indices.data();
+#pragma omp parallel num_threads(threads)
+    {
+      const int t = omp_get_thread_num();
+      const int shift = static_cast<int>(chunk_base[t]);
+      for (int i = share(t); i < share(t + 1); ++i) {
+        new_offsets[i + 1] += shift;
+        offsets[i + 1] = new_offsets[i + 1];
+      }
+      std::copy(chunk_rows[t].begin(), chunk_rows[t].end(), new_indices.begin() + shift);
+      std::copy(chunk_rows[t].begin(), chunk_rows[t].end(), indices + shift);
+    }
+    new_offsets[0] = offsets[0] = 0;
     row_offsets.swap(new_offsets);
     row_indices.swap(new_indices);
   }
@@ -453,27 +619,6 @@ DelaunayMethod DelaunayNeighbours::method() const { return impl_->method; }
 void DelaunayNeighbours::set_method(DelaunayMethod method) { impl_->method = method; }
 const DelaunayCounters& DelaunayNeighbours::counters() const { return impl_->counters; }
 
-namespace {
-
-// graph's Views sized for n swimmers and at least `entries` indices.
-void size_graph(NeighbourGraph<Kokkos::HostSpace>& graph, int n, std::size_t entries) {
-  // Uninitialised: every entry that is read is written first, and an initialising allocation
-  // would launch a kernel, which this call must not when it runs beside the flow (Overlap).
-  using Ints = Kokkos::View<int*, Kokkos::HostSpace>;
-  auto uninitialised = [](const char* label, std::size_t size) {
-    return Ints(Kokkos::view_alloc(Kokkos::WithoutInitializing, std::string(label)), size);
-  };
-  if (static_cast<int>(graph.offsets.extent(0)) != n + 1)
-    graph.offsets = uninitialised("shoal::neighbours::offsets", n + 1);
-  if (graph.indices.extent(0) < entries) {
-    // Headroom so that a school whose edge count wobbles does not reallocate every step.
-    const std::size_t capacity = entries + entries / 4 + 16;
-    graph.indices = uninitialised("shoal::neighbours::indices", capacity);
-  }
-}
-
-}  // namespace
-
 void DelaunayNeighbours::build(Kokkos::View<const double*, Kokkos::HostSpace> x,
                                Kokkos::View<const double*, Kokkos::HostSpace> y,
                                NeighbourGraph<Kokkos::HostSpace>& graph, NeighbourEdges edges) {
@@ -482,12 +627,14 @@ void DelaunayNeighbours::build(Kokkos::View<const double*, Kokkos::HostSpace> x,
   const int n = static_cast<int>(x.extent(0));
   Impl& m = *impl_;
 
-  for (int i = 0; i < n; ++i) {
-    // CGAL's predicates are undefined on NaN or infinity (it may loop or crash): refuse them here.
-    if (!std::isfinite(x(i)) || !std::isfinite(y(i)))
-      throw std::domain_error("DelaunayNeighbours::build: swimmer " + std::to_string(i) +
-                              " has a non-finite position");
-  }
+  // CGAL's predicates are undefined on NaN or infinity (it may loop or crash): refuse them here.
+  int first_bad = n;
+#pragma omp parallel for num_threads(m.threads_for(n)) reduction(min : first_bad)
+  for (int i = 0; i < n; ++i)
+    if (!std::isfinite(x(i)) || !std::isfinite(y(i))) first_bad = std::min(first_bad, i);
+  if (first_bad < n)
+    throw std::domain_error("DelaunayNeighbours::build: swimmer " + std::to_string(first_bad) +
+                            " has a non-finite position");
   bool repaired = false;
   if (m.method == DelaunayMethod::repair && m.reusable &&
       static_cast<int>(m.vertex_of.size()) == n) {
@@ -498,12 +645,10 @@ void DelaunayNeighbours::build(Kokkos::View<const double*, Kokkos::HostSpace> x,
       ++m.counters.fallbacks;
   }
   if (!repaired) m.rebuild(x, y, n);
+  const AddSeconds timer{m.counters.rows_seconds};
 
   if (repaired && m.rows_valid && edges == NeighbourEdges::delaunay) {
-    m.update_rows(n);
-    size_graph(graph, n, m.row_indices.size());
-    std::copy(m.row_offsets.begin(), m.row_offsets.end(), graph.offsets.data());
-    std::copy(m.row_indices.begin(), m.row_indices.end(), graph.indices.data());
+    m.update_rows(n, graph);
     return;
   }
 

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include "shoal/delaunay.hpp"
 #include "shoal/initial_condition.hpp"
@@ -437,6 +438,59 @@ TEST(DelaunayRepair, RelabelledForTheSpatialOrderStillEqualsARebuild) {
   EXPECT_EQ(relabels, 40);  // the re-sorts of steps 0, 5, ..., 195
   EXPECT_EQ(dn.counters().rebuilds, 1 + dn.counters().fallbacks);
   EXPECT_GT(dn.counters().repairs, 190);
+}
+
+TEST(DelaunayRepair, InParallelEqualsARebuildAtEveryStepAtOneTwoAndFourThreads) {
+  // 5,000 fish (over the size from which the repair uses threads), 80 steps of a real run (the
+  // FMM flow): at every step, the repair on 1, 2 and 4 threads gives the rebuild's graph, and
+  // on 2 and 4 threads most flips are made by the threads at once, each in its strip.
+  using Space = Kokkos::DefaultHostExecutionSpace;
+  const int n = 5000, steps = 80;
+  shoal::Simulation<Space> sim(Space(), shoal::ModelParameters{}, 5,
+                               shoal::disk_initial_state(n, 5), {shoal::FlowMethod::fmm, 1e-8});
+  std::vector<std::vector<double>> xs, ys;
+  for (int s = 0; s <= steps; ++s) {
+    const shoal::HostState state = sim.state();
+    xs.push_back(state.x);
+    ys.push_back(state.y);
+    sim.step();
+  }
+  std::vector<Rows> rebuilt;
+  auto rows_of = [&](const Graph& g) {
+    Rows rows(n);
+    for (int i = 0; i < n; ++i)
+      for (int k = g.offsets(i); k < g.offsets(i + 1); ++k) rows[i].push_back(g.indices(k));
+    return rows;
+  };
+  for (int s = 0; s <= steps; ++s) {
+    shoal::DelaunayNeighbours fresh(shoal::DelaunayMethod::rebuild);
+    Graph g;
+    fresh.build(to_view(xs[s], "x"), to_view(ys[s], "y"), g);
+    rebuilt.push_back(rows_of(g));
+  }
+  const int threads_before = omp_get_max_threads();
+  for (const int threads : {1, 2, 4}) {
+    omp_set_num_threads(threads);
+    shoal::DelaunayNeighbours dn;  // takes the thread count of its constructing thread
+    Graph g;
+    int differing = 0;
+    for (int s = 0; s <= steps; ++s) {
+      dn.build(to_view(xs[s], "x"), to_view(ys[s], "y"), g);
+      if (rows_of(g) != rebuilt[s]) ++differing;
+    }
+    const shoal::DelaunayCounters& c = dn.counters();
+    EXPECT_EQ(differing, 0) << threads << " threads";
+    EXPECT_EQ(c.rebuilds, 1 + c.fallbacks) << threads << " threads";
+    EXPECT_GT(c.repairs, steps - 5) << threads << " threads";
+    EXPECT_GT(c.flips, 10 * steps) << threads << " threads";
+    if (threads == 1)
+      EXPECT_EQ(c.parallel_flips, 0);
+    else
+      EXPECT_GT(c.parallel_flips, c.flips / 2) << threads << " threads: " << c.flips << " flips";
+    std::printf("%d threads: %lld flips, %lld of them in parallel, %lld fallbacks\n", threads,
+                (long long)c.flips, (long long)c.parallel_flips, (long long)c.fallbacks);
+  }
+  omp_set_num_threads(threads_before);
 }
 
 TEST(DelaunayRepair, LargeJumpOfEveryFishFallsBackToARebuild) {

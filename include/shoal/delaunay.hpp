@@ -37,9 +37,18 @@ enum class DelaunayMethod { repair, rebuild };
 /// \brief What the calls so far did: `rebuilds` counts every fresh triangulation (the first call,
 /// a change of N, a degenerate school, `rebuild`, and the fallbacks, which `fallbacks` also
 /// counts), `repairs` the calls that a repair completed, `flips` the edges it flipped and `moves`
-/// the swimmers it removed and reinserted (the corners of triangles that turned over).
+/// the swimmers it removed and reinserted (the corners of triangles that turned over);
+/// `parallel_flips` counts the flips that the threads made at once, each inside its own strip of
+/// the school (the rest, across strips or on the hull, are made by one thread after). The
+/// seconds split the calls' wall time into their phases, for the benchmarks: `rebuild_seconds`
+/// the fresh triangulations; of the repairs, `search_seconds` moving the vertices and finding the
+/// edges to flip, `flip_seconds` the flips (with the held swimmers' stepping back), `move_seconds`
+/// the held swimmers' removals and insertions; `rows_seconds` the graph's rows, from either.
 struct DelaunayCounters {
-  std::int64_t rebuilds = 0, repairs = 0, fallbacks = 0, flips = 0, moves = 0;
+  std::int64_t rebuilds = 0, repairs = 0, fallbacks = 0, flips = 0, moves = 0,
+               parallel_flips = 0;
+  double rebuild_seconds = 0, search_seconds = 0, flip_seconds = 0, move_seconds = 0,
+         rows_seconds = 0;
 };
 
 /// \brief The Voronoi neighbours of a school: CGAL's 2D Delaunay triangulation of all positions
