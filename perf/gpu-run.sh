@@ -7,6 +7,8 @@
 #   4. the FMM (points per second) at N = 10^4 to 10^6, and a whole step with it at N = 10^4 to
 #      10^6, the Delaunay after the flow and beside it (--overlap);
 #   5. a run of 5x10^4 fish for 100 steps;
+#   6. the CPU's whole step (FMM, OpenMP) at 1, 2, 4, 8 and 16 threads (up to the machine's) at
+#      N = 5x10^4 and 10^6, split into its parts, with the speed-ups over one thread;
 # and writes the tables to RESULTS_DIR/gpu-tables.md (default: results/ beside this script),
 # the full output to RESULTS_DIR/log.txt. Exit status: 0 when every test passed.
 #   run.sh [RESULTS_DIR]
@@ -67,6 +69,34 @@ start=$(date +%s.%N)
 seconds=$(echo "$start $(date +%s.%N)" | awk '{printf "%.1f", $2 - $1}')
 say "shoal run --N 50000 --T 10 (100 steps): $seconds s"
 
+say "## the CPU step at 1 to 16 threads"
+# Google Benchmark's CSV holds no thread count: one file per count, its rows tagged with it.
+cores=$(nproc)
+: > "$work/cpu.csv"
+for threads in 1 2 4 8 16; do
+  [ "$threads" -le "$cores" ] || break
+  OMP_NUM_THREADS=$threads OMP_PROC_BIND=spread OMP_PLACES=threads \
+    "$here/bin/shoal_bench" --benchmark_filter='^whole_step_fmm<Kokkos::OpenMP>/(50000|1000000)/0' \
+    --benchmark_min_time=1 --benchmark_format=csv > "$work/cpu-$threads.csv" 2>> "$log" || failed=1
+  cat "$work/cpu-$threads.csv" >> "$log"
+  awk -v t="$threads" 'NR == 1 && t == 1 { print "threads," $0 } NR > 1 { print t "," $0 }' \
+    "$work/cpu-$threads.csv" >> "$work/cpu.csv"
+done
+awk -F, -v cores="$cores" '
+  NR == 1 { gsub(/"/, ""); for (i = 1; i <= NF; ++i) col[$i] = i; next }
+  {
+    name = $col["name"]; gsub(/"/, "", name); split(name, part, "[<>/]"); n = part[4]
+    if ($1 == 1) one[n] = $col["real_time"]
+    rows = rows sprintf("| %s | %s | %.1f | %.2fx | %.1f | %.1f | %.1f | %.1f |\n", n, $1, $col["real_time"],
+                        one[n] / $col["real_time"], $col["delaunay_ms"], $col["vision_ms"], $col["flow_ms"],
+                        $col["update_ms"])
+  }
+  END {
+    print "The CPU step (FMM 1e-10, repair, OpenMP, no overlap) on this machine'"'"'s " cores " threads, ms per step:\n"
+    print "| N | threads | ms/step | speed-up | Delaunay | vision | flow | update |\n|---|---|---|---|---|---|---|---|"
+    printf "%s\n", rows
+  }' "$work/cpu.csv" > "$work/cpu-table.md"
+
 # The tables, from the benchmarks' CSV (columns found by their header names).
 awk -F, -v gpu="${gpu:-unknown GPU}" -v run="$seconds" -v failed="$failed" '
   FNR == 1 { gsub(/"/, ""); for (i = 1; i <= NF; ++i) col[$i] = i; next }
@@ -106,5 +136,6 @@ awk -F, -v gpu="${gpu:-unknown GPU}" -v run="$seconds" -v failed="$failed" '
     print "A run of 50,000 fish for 100 steps (shoal run --N 50000 --T 10): " run " s."
     print (failed ? "Some tests FAILED: see log.txt." : "All tests passed.")
   }' "$work/flow.csv" "$work/whole_step.csv" "$work/flow_fmm.csv" "$work/whole_step_fmm.csv" > "$tables"
+cat "$work/cpu-table.md" >> "$tables"
 cat "$tables" | tee -a "$log"
 exit "$failed"
