@@ -441,10 +441,8 @@ struct DelaunayNeighbours::Impl {
         while (!mine.empty() && !too_many.load(std::memory_order_relaxed)) {
           const auto [f, i] = mine.back();
           mine.pop_back();
-          if (owner_of(f) != t) {  // an entry that another strip pushed (or a stale one)
-            left.emplace_back(f, i);
-            continue;
-          }
+          // f is this thread's: it was when the entry was bucketed or pushed, and only this
+          // thread changes a face whose corners are all its own.
           const FaceHandle g = f->neighbor(i);
           const VertexHandle across = g->vertex(g->index(f));
           if (dt.is_infinite(across) || owner[across->info()] != t) {
