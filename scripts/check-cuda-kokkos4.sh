@@ -10,7 +10,13 @@ command -v nvcc >/dev/null || { echo "check-cuda-kokkos4: no nvcc (/usr/local/cu
 
 SHOAL_KOKKOS4=1 SHOAL_CUDA=1 scripts/setup.sh
 cmake --preset cuda-kokkos4 && cmake --build --preset cuda-kokkos4
-build-cuda-kokkos4/shoal --version | grep -E "Kokkos 4\.6\.[0-9]+ \(.*Cuda" ||
+# Kokkos 4 links the CUDA driver's libcuda.so.1, which a machine without a GPU has not: the
+# toolkit's stub lets the programs load for --version (which starts no device), and the bundle
+# leaves libcuda to the GPU machine's driver as before.
+stubs=$(mktemp -d)
+trap 'rm -rf "$stubs"' EXIT
+ln -s "$(dirname "$(command -v nvcc)")/../lib64/stubs/libcuda.so" "$stubs/libcuda.so.1"
+LD_LIBRARY_PATH=$stubs build-cuda-kokkos4/shoal --version | grep -E "Kokkos 4\.6\.[0-9]+ \(.*Cuda" ||
   { echo "check-cuda-kokkos4: build-cuda-kokkos4/shoal is not a CUDA build on Kokkos 4.6" >&2; exit 1; }
 
 bundle=${1:-}
@@ -19,8 +25,8 @@ if [[ -z $bundle ]]; then
   scratch=$(mktemp -d)
   bundle=$scratch/shoal-gpu
 fi
-perf/gpu-bundle.sh "$bundle" build-cuda-kokkos4
-"$bundle/bin/shoal" --version | grep Cuda
+LD_LIBRARY_PATH=$stubs perf/gpu-bundle.sh "$bundle" build-cuda-kokkos4
+SHOAL_DRIVER_PATH=$stubs "$bundle/bin/shoal" --version | grep Cuda
 # Without a GPU the bundle must stop at once with exit status 3.
 if "$bundle/run.sh" "$bundle/results"; then status=0; else status=$?; fi
 [[ $status -eq 3 ]] || { echo "check-cuda-kokkos4: run.sh without a GPU exited $status, not 3" >&2; exit 1; }

@@ -104,11 +104,16 @@ def test_paraview_reads_the_frames(run, tmp_path):
     shoal("xdmf", h5, "--analysis", tmp_path / "school.analysis.h5")
     assert os.readlink(tmp_path / "school.xdmf2") == "school.xdmf"
     shot = tmp_path / "shot.png"
-    with virtual_display() as display:
-        result = subprocess.run(["pvpython", os.path.join(HERE, "paraview_check.py"),
-                                 str(tmp_path / "school.xdmf2"), str(shot)],
-                                capture_output=True, text=True, timeout=300,
-                                env=dict(os.environ, DISPLAY=display))
+    # A second try on a fresh Xvfb where ParaView could not connect to the first: once, under a
+    # loaded machine, XOpenDisplay failed on a display that Xvfb had just announced.
+    for attempt in range(2):
+        with virtual_display() as display:
+            result = subprocess.run(["pvpython", os.path.join(HERE, "paraview_check.py"),
+                                     str(tmp_path / "school.xdmf2"), str(shot)],
+                                    capture_output=True, text=True, timeout=300,
+                                    env=dict(os.environ, DISPLAY=display))
+        if "bad X server connection" not in result.stdout + result.stderr:
+            break
     lines = [l for l in result.stdout.splitlines() if l.startswith("RESULT ")]
     assert result.returncode == 0 and lines, result.stdout + result.stderr
     got = json.loads(lines[0][len("RESULT "):])
