@@ -12,7 +12,9 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 dir=$1
 build=${2:-$root/build-cuda}
-limit_mb=60
+# The GPU machine takes 64 MiB with the working tree (3 MB): the bundle must stay under 60 MB to
+# be carried there. SHOAL_BUNDLE_LIMIT_MB lifts that for a bundle that is only checked.
+limit_mb=${SHOAL_BUNDLE_LIMIT_MB:-60}
 
 programs=("$build/shoal" "$build/tests/shoal_kernel_tests" "$build/tests/shoal_host_tests"
           "$build/tests/shoal_cli_tests" "$build/tests/shoal_cli_analyze_tests"

@@ -25,7 +25,10 @@ if [[ -z $bundle ]]; then
   scratch=$(mktemp -d)
   bundle=$scratch/shoal-gpu
 fi
-LD_LIBRARY_PATH=$stubs perf/gpu-bundle.sh "$bundle" build-cuda-kokkos4
+# Its bundle is 62 MB, over the 60 MB that can be carried to the GPU machine with the tree
+# (Kokkos 4's code is larger): this checks that it builds and starts; the bundle to carry is the
+# Kokkos 3.4.1 one (.ci/run).
+LD_LIBRARY_PATH=$stubs SHOAL_BUNDLE_LIMIT_MB=80 perf/gpu-bundle.sh "$bundle" build-cuda-kokkos4
 SHOAL_DRIVER_PATH=$stubs "$bundle/bin/shoal" --version | grep Cuda
 # Without a GPU the bundle must stop at once with exit status 3.
 if "$bundle/run.sh" "$bundle/results"; then status=0; else status=$?; fi
