@@ -14,17 +14,7 @@ seconds=${SHOAL_FUZZ_SECONDS:-120}
 seed=${SHOAL_FUZZ_SEED:-1}
 scale=${SHOAL_FUZZ_RUNS:-1}
 
-cmake --preset sanitize
-cmake --build --preset sanitize
-rm -f build-sanitize/sanitizer-report.*
-status=0
-ctest --preset sanitize || status=$?
-if compgen -G 'build-sanitize/sanitizer-report.*' >/dev/null; then
-  echo "ci-sanitize: sanitizer reports:" >&2
-  cat build-sanitize/sanitizer-report.* >&2
-  status=1
-fi
-((status == 0)) || exit "$status"
+scripts/sanitized-suite.sh sanitize
 
 fuzz=build-sanitize/fuzz
 export LSAN_OPTIONS=suppressions=$PWD/sanitize/lsan.supp

@@ -9,14 +9,4 @@ cd "$(dirname "$0")/.."
 [[ -f /usr/lib/llvm-14/lib/libarcher.so ]] ||
   { echo "ci-tsan: /usr/lib/llvm-14/lib/libarcher.so missing (libomp-14-dev; scripts/setup.sh)" >&2; exit 1; }
 
-cmake --preset tsan
-cmake --build --preset tsan
-rm -f build-tsan/sanitizer-report.*
-status=0
-ctest --preset tsan || status=$?
-if compgen -G 'build-tsan/sanitizer-report.*' >/dev/null; then
-  echo "ci-tsan: ThreadSanitizer reports:" >&2
-  cat build-tsan/sanitizer-report.* >&2
-  status=1
-fi
-exit "$status"
+scripts/sanitized-suite.sh tsan

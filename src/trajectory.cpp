@@ -255,33 +255,27 @@ std::vector<double> read_row(hid_t dataset, const std::string& name, hsize_t row
   return v;
 }
 
-void write_all(hid_t dataset, const std::string& name, const std::vector<double>& v) {
-  check(H5Dwrite(dataset, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()),
+/// The HDF5 memory type of the values a whole dataset is read into or written from.
+template <class T>
+hid_t memory_type();
+template <>
+hid_t memory_type<double>() { return H5T_NATIVE_DOUBLE; }
+template <>
+hid_t memory_type<std::int64_t>() { return H5T_NATIVE_INT64; }
+
+template <class T>
+void write_all(hid_t dataset, const std::string& name, const std::vector<T>& v) {
+  check(H5Dwrite(dataset, memory_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()),
         "cannot write " + name);
 }
 
-std::vector<double> read_all_1d(hid_t dataset, const std::string& name) {
+template <class T>
+std::vector<T> read_all_1d(hid_t dataset, const std::string& name) {
   const std::vector<hsize_t> dims = extent(dataset, name);
   if (dims.size() != 1) fail(name + " is not 1-D");
   require_within_file(dataset, name, dims);
-  std::vector<double> v(dims[0]);
-  check(H5Dread(dataset, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()),
-        "cannot read " + name);
-  return v;
-}
-
-void write_all(hid_t dataset, const std::string& name, const std::vector<std::int64_t>& v) {
-  check(H5Dwrite(dataset, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()),
-        "cannot write " + name);
-}
-
-std::vector<std::int64_t> read_all_1d_int64(hid_t dataset, const std::string& name) {
-  const std::vector<hsize_t> dims = extent(dataset, name);
-  if (dims.size() != 1) fail(name + " is not 1-D");
-  require_within_file(dataset, name, dims);
-  require_numeric(dataset, name);
-  std::vector<std::int64_t> v(dims[0]);
-  check(H5Dread(dataset, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()),
+  std::vector<T> v(dims[0]);
+  check(H5Dread(dataset, memory_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()),
         "cannot read " + name);
   return v;
 }
@@ -601,7 +595,7 @@ Checkpoint read_slot(hid_t file, std::size_t slot) {
   const auto values = coordinates(checkpoint.state);
   for (std::size_t c = 0; c < values.size(); ++c) {
     const std::string name = group_name + "/" + coordinate_names[c];
-    *values[c] = read_all_1d(open_dataset(file, name).get(), name);
+    *values[c] = read_all_1d<double>(open_dataset(file, name).get(), name);
   }
   checked_size(checkpoint.state);
   checkpoint.state.step = read_int64(group.get(), "step");
@@ -611,7 +605,9 @@ Checkpoint read_slot(hid_t file, std::size_t slot) {
     checkpoint.interrupted = read_int64(group.get(), "interrupted") != 0;
   const std::string order = group_name + "/order";
   if (has_object(file, order)) {
-    checkpoint.order = read_all_1d_int64(open_dataset(file, order).get(), order);
+    const Id dataset = open_dataset(file, order);
+    require_numeric(dataset.get(), order);
+    checkpoint.order = read_all_1d<std::int64_t>(dataset.get(), order);
     if (checkpoint.order.size() != checkpoint.state.size())
       fail(order + " does not have one entry per swimmer");
   }
@@ -999,7 +995,7 @@ std::vector<double> read_polarization(const std::string& path, std::int64_t fram
     if (frames < 0 || static_cast<hsize_t>(frames) > f.count)
       fail("it has " + std::to_string(f.count) + " complete frames, not " +
            std::to_string(frames));
-    std::vector<double> p = read_all_1d(f[polarization_index], frames_path("polarization"));
+    std::vector<double> p = read_all_1d<double>(f[polarization_index], frames_path("polarization"));
     p.resize(static_cast<std::size_t>(frames));
     return p;
   });
@@ -1085,7 +1081,7 @@ std::vector<double> TrajectoryReader::times() const {
     const Frames& frames = impl_->frames;
     std::vector<double> t;
     if (frames[time_index] >= 0) {
-      t = read_all_1d(frames[time_index], frames_path("time"));
+      t = read_all_1d<double>(frames[time_index], frames_path("time"));
     } else {
       for (hsize_t row = 0; row < frames.count; ++row)
         t.push_back(double(read_element<std::int64_t>(frames[step_index], frames_path("step"),
