@@ -82,4 +82,37 @@ BENCHMARK(delaunay_repair_vs_rebuild)
     ->Arg(1000)->Arg(10000)->Arg(100000)->Arg(1000000)
     ->UseManualTime()->Unit(benchmark::kMillisecond);
 
+// The repair alone, step after step with nothing between (no rebuild to evict its caches), and
+// its phases: for the repair's own scaling with OMP_NUM_THREADS.
+void delaunay_repair_phases(benchmark::State& state) {
+  const int n = int(state.range(0));
+  DiscSchool school(n);
+  shoal::DelaunayNeighbours repair(shoal::DelaunayMethod::repair);
+  shoal::NeighbourGraph<Kokkos::HostSpace> graph;
+  for (int warm = 0; warm < 3; ++warm) {
+    school.step();
+    repair.build(school.x, school.y, graph);
+  }
+  const shoal::DelaunayCounters before = repair.counters();
+  std::int64_t steps = 0;
+  for (auto _ : state) {
+    school.step();
+    Kokkos::Timer timer;
+    repair.build(school.x, school.y, graph);
+    state.SetIterationTime(timer.seconds());
+    ++steps;
+  }
+  const shoal::DelaunayCounters& c = repair.counters();
+  const double ms = steps > 0 ? 1e3 / double(steps) : 0.0;
+  state.counters["dt_search_ms"] = (c.search_seconds - before.search_seconds) * ms;
+  state.counters["dt_flip_ms"] = (c.flip_seconds - before.flip_seconds) * ms;
+  state.counters["dt_move_ms"] = (c.move_seconds - before.move_seconds) * ms;
+  state.counters["dt_rows_ms"] = (c.rows_seconds - before.rows_seconds) * ms;
+  state.counters["flips_per_step"] = double(c.flips - before.flips) * ms / 1e3;
+  state.counters["fallbacks"] = double(c.fallbacks - before.fallbacks);
+}
+
+BENCHMARK(delaunay_repair_phases)
+    ->Arg(100000)->Arg(1000000)->UseManualTime()->Unit(benchmark::kMillisecond);
+
 }  // namespace

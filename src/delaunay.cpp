@@ -12,6 +12,7 @@
 
 #include <CGAL/Delaunay_triangulation_2.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Triangulation_face_base_with_info_2.h>
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
 #include <omp.h>
 
@@ -27,7 +28,13 @@ namespace {
 
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 using VertexBase = CGAL::Triangulation_vertex_base_with_info_2<int, Kernel>;
-using Tds = CGAL::Triangulation_data_structure_2<VertexBase>;
+// A face's place in the repair's list of faces (DelaunayNeighbours::Impl::faces), -1 until it
+// has one.
+struct ListPlace {
+  int index = -1;
+};
+using FaceBase = CGAL::Triangulation_face_base_with_info_2<ListPlace, Kernel>;
+using Tds = CGAL::Triangulation_data_structure_2<VertexBase, FaceBase>;
 using Triangulation = CGAL::Delaunay_triangulation_2<Kernel, Tds>;
 using Point = Kernel::Point_2;
 using FaceHandle = Triangulation::Face_handle;
@@ -125,13 +132,11 @@ struct DelaunayNeighbours::Impl {
   DelaunayCounters counters;
   Triangulation dt;
   // For a repair: the triangulation holds the last call's swimmers in dimension 2, vertex_of[i]
-  // is swimmer i's vertex and faces every face, finite and infinite (flips reuse faces, so the
-  // list stays valid until faces are made or deleted).
+  // is swimmer i's vertex and faces lists every face, finite and infinite, once (listed_at; flips
+  // reuse faces, and the faces that the held swimmers' moves make are appended).
   bool reusable = false;
   std::vector<VertexHandle> vertex_of;
   std::vector<FaceHandle> faces;
-  std::vector<std::vector<Edge>> found;         // per thread: the edges that need a flip
-  std::vector<std::vector<FaceHandle>> turned;  // per thread: the faces turned over
   std::vector<Point> previous;                  // the last call's positions
   std::vector<VertexHandle> held;               // swimmers moved one at a time
   std::vector<char> held_mark;
@@ -144,8 +149,6 @@ struct DelaunayNeighbours::Impl {
   // lie in two strips, or on the hull, are left to the serial flips after.
   std::vector<int> owner;  // per swimmer: its strip
   std::vector<double> strip_edges, sample;
-  std::vector<std::vector<Edge>> to_flip;  // per thread: its stack
-  std::vector<std::vector<Edge>> later;    // per thread: what it left to the serial flips
   // The last Delaunay-edge CSR (valid while rows_valid), so that a repair only edits it: each
   // flip takes one edge out and puts one in (`edits`, per swimmer); the rows of the swimmers
   // around one moved on its own are read off the triangulation (`reread`).
@@ -157,10 +160,20 @@ struct DelaunayNeighbours::Impl {
   };
   bool rows_valid = false;
   std::vector<int> row_offsets, row_indices, new_offsets, new_indices;
-  std::vector<RowEdit> edits;
-  std::vector<std::vector<RowEdit>> thread_edits;  // per thread: its flips' edits
-  std::vector<std::vector<int>> chunk_rows;        // per thread: the rows of its swimmers
+  std::vector<RowEdit> edits;  // the serial flips' edits
   std::vector<std::size_t> chunk_base;
+  // Per thread, each on cache lines of its own: the threads push onto these all the time, and
+  // vector headers side by side in one line would make each push a miss for the other threads.
+  struct alignas(64) ThreadScratch {
+    std::vector<Edge> found;           // the edges that need a flip
+    std::vector<FaceHandle> turned;    // the faces turned over
+    std::vector<Edge> to_flip;         // its stack of flips inside its strip
+    std::vector<Edge> later;           // what it left to the serial flips
+    std::vector<RowEdit> edits;        // its flips' edits
+    std::vector<RowEdit> share_edits;  // every edit of its share of the swimmers, sorted
+    std::vector<int> rows;             // the rows of its share of the swimmers
+  };
+  std::vector<ThreadScratch> scratch;
   std::vector<char> reread_mark;
   std::vector<int> reread, reread_offsets, reread_rows;
   // Kept between calls; clear() keeps their capacity.
@@ -245,9 +258,45 @@ struct DelaunayNeighbours::Impl {
     reusable = true;
   }
 
+  // After a rebuild: every face.
   void list_faces() {
     faces.clear();
-    for (auto f = dt.all_faces_begin(); f != dt.all_faces_end(); ++f) faces.push_back(f);
+    for (auto f = dt.all_faces_begin(); f != dt.all_faces_end(); ++f) {
+      f->info().index = static_cast<int>(faces.size());
+      faces.push_back(f);
+    }
+  }
+
+  // Whether faces[k] is a face of the triangulation listed there: the held swimmers' moves
+  // delete faces, whose entries stay until the list is made again, and a face made since in a
+  // deleted one's place has no place (-1) until list_new_faces gives it one.
+  bool listed_at(std::size_t k) const {
+    return dt.tds().faces().is_used(faces[k]) && faces[k]->info().index == static_cast<int>(k);
+  }
+
+  // After the held swimmers' moves: the faces they made join the list, rather than the whole list
+  // being made again (a pass over every face, on one thread). Every such face has its corners among
+  // the swimmers around those moved, before or after (`reread`; the infinite vertex aside): a
+  // removal fills its hole with faces of the removed swimmer's neighbours, an insertion makes the
+  // faces around the new vertex. Past twice the faces, the deleted entries are dropped.
+  void list_new_faces() {
+    for (const int i : reread) {
+      auto f = dt.incident_faces(vertex_of[i]), done = f;
+      do
+        if (f->info().index < 0) {
+          f->info().index = static_cast<int>(faces.size());
+          faces.push_back(f);
+        }
+      while (++f != done);
+    }
+    if (faces.size() <= 2 * dt.tds().number_of_faces()) return;
+    std::size_t kept = 0;
+    for (std::size_t k = 0; k < faces.size(); ++k)
+      if (listed_at(k)) {
+        faces[k]->info().index = static_cast<int>(kept);
+        faces[kept++] = faces[k];
+      }
+    faces.resize(kept);
   }
 
   // Whether edge i of f must flip for the triangulation to be Delaunay. Between finite faces: the
@@ -357,18 +406,16 @@ struct DelaunayNeighbours::Impl {
 
     // The search, in parallel over the faces.
     const std::ptrdiff_t face_count = static_cast<std::ptrdiff_t>(faces.size());
-    if (static_cast<int>(found.size()) < threads) {
-      found.resize(threads);
-      turned.resize(threads);
-    }
+    if (static_cast<int>(scratch.size()) < threads) scratch.resize(threads);
 #pragma omp parallel num_threads(threads)
     {
-      std::vector<Edge>& mine = found[omp_get_thread_num()];
-      std::vector<FaceHandle>& over = turned[omp_get_thread_num()];
+      std::vector<Edge>& mine = scratch[omp_get_thread_num()].found;
+      std::vector<FaceHandle>& over = scratch[omp_get_thread_num()].turned;
       mine.clear();
       over.clear();
 #pragma omp for schedule(static)
       for (std::ptrdiff_t k = 0; k < face_count; ++k) {
+        if (!listed_at(std::size_t(k))) continue;
         const FaceHandle f = faces[k];
         if (!dt.is_infinite(f) && !positive(f)) {
           over.push_back(f);
@@ -379,7 +426,8 @@ struct DelaunayNeighbours::Impl {
       }
     }
     stack.clear();
-    for (int t = 0; t < threads; ++t) stack.insert(stack.end(), found[t].begin(), found[t].end());
+    for (int t = 0; t < threads; ++t)
+      stack.insert(stack.end(), scratch[t].found.begin(), scratch[t].found.end());
     add_lap(counters.search_seconds);
 
     // Turned-over faces: their corners step back, then any face around a corner that stepped back
@@ -395,7 +443,7 @@ struct DelaunayNeighbours::Impl {
       v->set_point(previous[v->info()]);
     };
     for (int t = 0; t < threads; ++t)
-      for (const FaceHandle& f : turned[t])
+      for (const FaceHandle& f : scratch[t].turned)
         for (int k = 0; k < 3; ++k) hold(f->vertex(k));
     for (std::size_t k = 0; k < held.size(); ++k) {
       if (held.size() > max_held) return false;
@@ -417,15 +465,12 @@ struct DelaunayNeighbours::Impl {
     // the edges it named were pushed when their faces changed. Lawson's flips end in the one
     // Delaunay triangulation whatever their order (with CGAL's tie rule), so at any thread count.
     const std::int64_t max_flips = std::int64_t(double(n) * max_flips_per_swimmer) + 64;
-    for (auto* lists : {&to_flip, &later})
-      if (static_cast<int>(lists->size()) < threads) lists->resize(threads);
-    if (static_cast<int>(thread_edits.size()) < threads) thread_edits.resize(threads);
-    for (int t = 0; t < threads; ++t) to_flip[t].clear();
-    std::vector<Edge>& serial = later[0];
+    for (int t = 0; t < threads; ++t) scratch[t].to_flip.clear();
+    std::vector<Edge>& serial = scratch[0].later;
     serial.clear();
     for (const Edge& e : stack) {
       const int t = threads > 1 ? owner_of(e.first) : -1;
-      (t >= 0 ? to_flip[t] : serial).push_back(e);
+      (t >= 0 ? scratch[t].to_flip : serial).push_back(e);
     }
     std::int64_t flips = 0;
     if (threads > 1) {
@@ -433,10 +478,10 @@ struct DelaunayNeighbours::Impl {
 #pragma omp parallel num_threads(threads) reduction(+ : flips)
       {
         const int t = omp_get_thread_num();
-        std::vector<Edge>& mine = to_flip[t];
-        std::vector<Edge>& left = t == 0 ? serial : later[t];
+        std::vector<Edge>& mine = scratch[t].to_flip;
+        std::vector<Edge>& left = scratch[t].later;  // for thread 0, serial
         if (t > 0) left.clear();
-        std::vector<RowEdit>& my_edits = thread_edits[t];
+        std::vector<RowEdit>& my_edits = scratch[t].edits;
         my_edits.clear();
         while (!mine.empty() && !too_many.load(std::memory_order_relaxed)) {
           const auto [f, i] = mine.back();
@@ -459,10 +504,8 @@ struct DelaunayNeighbours::Impl {
     }
     edits.clear();
     stack.clear();
-    for (int t = 0; t < threads; ++t) {
-      if (threads > 1) edits.insert(edits.end(), thread_edits[t].begin(), thread_edits[t].end());
-      stack.insert(stack.end(), later[t].begin(), later[t].end());
-    }
+    for (int t = 0; t < threads; ++t)
+      stack.insert(stack.end(), scratch[t].later.begin(), scratch[t].later.end());
     while (!stack.empty()) {
       const auto [f, i] = stack.back();
       stack.pop_back();
@@ -496,7 +539,7 @@ struct DelaunayNeighbours::Impl {
     }
     if (!held.empty()) {
       counters.moves += static_cast<std::int64_t>(held.size());
-      list_faces();
+      list_new_faces();
     }
     add_lap(counters.move_seconds);
     return true;
@@ -521,9 +564,8 @@ struct DelaunayNeighbours::Impl {
       sort_row(reread_rows.data() + begin, reread_rows.data() + reread_rows.size());
       reread_offsets[k + 1] = static_cast<int>(reread_rows.size());
     }
-    std::sort(edits.begin(), edits.end());
 
-    if (static_cast<int>(chunk_rows.size()) < threads) chunk_rows.resize(threads);
+    if (static_cast<int>(scratch.size()) < threads) scratch.resize(threads);
     chunk_base.assign(threads + 1, 0);
     new_offsets.resize(n + 1);
     auto share = [&](int t) { return int(std::int64_t(n) * t / threads); };
@@ -531,14 +573,22 @@ struct DelaunayNeighbours::Impl {
     {
       const int t = omp_get_thread_num();
       const int first = share(t), last = share(t + 1);
-      std::vector<int>& out = chunk_rows[t];
+      std::vector<int>& out = scratch[t].rows;
       out.clear();
-      std::size_t e = std::size_t(
-          std::lower_bound(edits.begin(), edits.end(), first,
-                           [](const RowEdit& a, int i) { return a.swimmer < i; }) -
-          edits.begin());
+      // The edits of this share's swimmers, from every thread's flips and the serial ones.
+      std::vector<RowEdit>& mine = scratch[t].share_edits;
+      mine.clear();
+      auto take = [&](const std::vector<RowEdit>& from) {
+        for (const RowEdit& edit : from)
+          if (edit.swimmer >= first && edit.swimmer < last) mine.push_back(edit);
+      };
+      if (threads > 1)
+        for (int other = 0; other < threads; ++other) take(scratch[other].edits);
+      take(edits);
+      std::sort(mine.begin(), mine.end());
+      std::size_t e = 0;
+      const std::size_t e_end = mine.size();
       int k = int(std::lower_bound(reread.begin(), reread.end(), first) - reread.begin());
-      const std::size_t e_end = edits.size();
       for (int i = first; i < last; ++i) {
         const int* a = row_indices.data() + row_offsets[i];
         const int* a_end = row_indices.data() + row_offsets[i + 1];
@@ -546,15 +596,15 @@ struct DelaunayNeighbours::Impl {
           out.insert(out.end(), reread_rows.data() + reread_offsets[k],
                      reread_rows.data() + reread_offsets[k + 1]);
           ++k;
-          while (e < e_end && edits[e].swimmer == i) ++e;
+          while (e < e_end && mine[e].swimmer == i) ++e;
         } else {
           // A sorted merge: each neighbour edited ends in the row if it was there, plus its
           // edits' sum (one in, one out, in any order), comes to one.
-          while (e < e_end && edits[e].swimmer == i) {
-            const int neighbour = edits[e].neighbour;
+          while (e < e_end && mine[e].swimmer == i) {
+            const int neighbour = mine[e].neighbour;
             int count = 0;
-            for (; e < e_end && edits[e].swimmer == i && edits[e].neighbour == neighbour; ++e)
-              count += edits[e].delta;
+            for (; e < e_end && mine[e].swimmer == i && mine[e].neighbour == neighbour; ++e)
+              count += mine[e].delta;
             while (a < a_end && *a < neighbour) out.push_back(*a++);
             if (a < a_end && *a == neighbour) {
               ++count;
@@ -581,8 +631,9 @@ struct DelaunayNeighbours::Impl {
         new_offsets[i + 1] += shift;
         offsets[i + 1] = new_offsets[i + 1];
       }
-      std::copy(chunk_rows[t].begin(), chunk_rows[t].end(), new_indices.begin() + shift);
-      std::copy(chunk_rows[t].begin(), chunk_rows[t].end(), indices + shift);
+      const std::vector<int>& rows = scratch[t].rows;
+      std::copy(rows.begin(), rows.end(), new_indices.begin() + shift);
+      std::copy(rows.begin(), rows.end(), indices + shift);
     }
     new_offsets[0] = offsets[0] = 0;
     row_offsets.swap(new_offsets);
