@@ -43,6 +43,8 @@ using Edge = Triangulation::Edge;
 
 // Below this many swimmers a repair runs on one thread (a parallel region costs more).
 constexpr int parallel_from = 4096;
+// How many faces ahead the search prefetches (24-96 measured alike, perf/bench_delaunay.cpp).
+constexpr std::ptrdiff_t prefetch_ahead = 32;
 // A repair gives up, and rebuilds, past this many flips per swimmer, or past one swimmer in
 // max_held_fraction held back (each costs a removal and an insertion). A rebuild costs about
 // as much (perf/bench_delaunay.cpp); a real step needs far fewer (about 0.03 flips and 0.001
@@ -415,6 +417,17 @@ struct DelaunayNeighbours::Impl {
       over.clear();
 #pragma omp for schedule(static)
       for (std::ptrdiff_t k = 0; k < face_count; ++k) {
+        // Ask for the faces and vertices ahead before they are needed: the face read next but
+        // prefetch_ahead, then the neighbours and corners of the one half as far ahead (its
+        // lines have arrived by then). Without it the search waits on one miss after another.
+        if (k + prefetch_ahead < face_count) __builtin_prefetch(&*faces[k + prefetch_ahead]);
+        if (k + prefetch_ahead / 2 < face_count) {
+          const FaceHandle soon = faces[k + prefetch_ahead / 2];
+          for (int j = 0; j < 3; ++j) {
+            __builtin_prefetch(&*soon->neighbor(j));
+            __builtin_prefetch(&*soon->vertex(j));
+          }
+        }
         if (!listed_at(std::size_t(k))) continue;
         const FaceHandle f = faces[k];
         if (!dt.is_infinite(f) && !positive(f)) {
