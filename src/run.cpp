@@ -116,6 +116,7 @@ Plan plan_restart(const RunOptions& o) {
   // Without --T a restart finishes the run to the end it was started with.
   plan.T = o.was_given("T") ? o.T : f.T;
   const double T = plan.T;
+  check_step_count(T, f.params.dt, "the restart file's dt");
   plan.total_steps = steps_to_reach(T, f.params.dt);
   if (plan.total_steps < 0) {
     const double below = std::floor(T / f.params.dt) * f.params.dt;

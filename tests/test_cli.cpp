@@ -657,6 +657,10 @@ TEST_F(Cli, a_T_that_is_not_a_multiple_of_dt_is_refused) {  // defect 10
   EXPECT_EQ(r.status, 2);
   EXPECT_EQ(r.output, "shoal: error: --T 0.045 is not a multiple of the restart file's dt 0.01: "
                       "give --T 0.04 or 0.05\n");
+  r = shoal("run --restart four.h5 --T 1e300");  // more steps than an int64 holds
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.output, "shoal: error: --T 1e+300 is 1e+302 steps of the restart file's dt 0.01, "
+                      "more than a run may take (2^53)\n");
   EXPECT_EQ(shoal::read_run_info(path("four.h5")).T, 0.04);
 }
 

@@ -241,6 +241,18 @@ TEST(Options, T_must_be_a_multiple_of_dt) {
   EXPECT_EQ(usage_error([] { shoal::run_options_from(parse("T = 0.3\ndt = 0.1"), "a"); }), "");
 }
 
+// Found by the config fuzzer under UBSan: T / dt past the int64 range was cast to a step count.
+TEST(Options, a_T_of_more_steps_than_a_run_may_take_is_refused) {
+  EXPECT_EQ(shoal::steps_to_reach(9223372036854775807.0, 0.01), -1);
+  EXPECT_EQ(shoal::steps_to_reach(1e300, 1e-300), -1);
+  EXPECT_EQ(shoal::steps_to_reach(double(shoal::max_steps) / 100, 0.01), shoal::max_steps);
+  EXPECT_EQ(usage_error([] { shoal::run_options_from(parse("N = 100\nT = 9223372036854775807"), "a"); }),
+            "--T 9223372036854775808 is 922337203685477580800 steps of --dt 0.01, more than a run "
+            "may take (2^53)");
+  EXPECT_EQ(usage_error([] { shoal::run_options_from(parse("T = 1e300\ndt = 1e-300"), "a"); }),
+            "--T 1e+300 is inf steps of --dt 1e-300, more than a run may take (2^53)");
+}
+
 TEST(Options, the_command_line_names_the_option_and_suggests_the_nearest) {
   const std::vector<opt::Spec> specs = opt::specs_of(shoal::run_options());
   auto line_error = [&](std::vector<std::string> args) {

@@ -110,8 +110,16 @@ bool RunOptions::was_given(const std::string& key) const {
 
 std::int64_t steps_to_reach(double T, double dt) {
   const double n = T / dt;
+  if (!(n <= double(max_steps))) return -1;  // and NaN: no cast out of range
   const double nearest = std::round(n);
   return std::abs(n - nearest) <= 1e-9 * std::max(1.0, n) ? std::int64_t(nearest) : -1;
+}
+
+void check_step_count(double T, double dt, const std::string& dt_name) {
+  if (!(T / dt <= double(max_steps))) {
+    throw UsageError("--T " + number(T) + " is " + number(T / dt) + " steps of " + dt_name + " " +
+                     number(dt) + ", more than a run may take (2^53)");
+  }
 }
 
 void validate_options(const RunOptions& o) {
@@ -124,6 +132,7 @@ void validate_options(const RunOptions& o) {
     if (o.params.dt > o.T) {
       throw UsageError("--dt " + number(o.params.dt) + " is larger than --T " + number(o.T));
     }
+    check_step_count(o.T, o.params.dt, "--dt");
     if (steps_to_reach(o.T, o.params.dt) < 0) {
       const double below = std::floor(o.T / o.params.dt) * o.params.dt;
       throw UsageError("--T " + number(o.T) + " is not a multiple of --dt " + number(o.params.dt) +

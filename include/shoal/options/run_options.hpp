@@ -42,8 +42,14 @@ const std::vector<options::Option<RunOptions>>& run_options();
 /// multiple of dt, --init or --restart). Names each option by its flag. Throws UsageError.
 void validate_options(const RunOptions& options);
 
+/// The most steps a run may take, 2^53: every step count up to it is exact in a double.
+constexpr std::int64_t max_steps = std::int64_t(1) << 53;
+
 /// The number of steps of dt that reach T, if T is a multiple of dt (up to the round-off of a
-/// decimal T and dt, 1e-9 of a step); -1 otherwise.
+/// decimal T and dt, 1e-9 of a step); -1 otherwise, or past max_steps.
 std::int64_t steps_to_reach(double T, double dt);
+
+/// Throws UsageError, naming --T and the dt (`dt_name`), where T / dt is more than max_steps.
+void check_step_count(double T, double dt, const std::string& dt_name);
 
 }  // namespace shoal
