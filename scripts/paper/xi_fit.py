@@ -120,6 +120,8 @@ def main():
         ax.plot(Ls, PAPER[0] * Ls + PAPER[1], "k--", lw=1, label="paper: 0.37 L − 0.84")
         a, b = fits[-1][1][:2]
         ax.plot(Ls, a * Ls + b, "k-", lw=1, label=f"shoal, pooled: {a:.2f} L {b:+.2f}")
+        k = (xi[ok] * L[ok]).sum() / (L[ok] ** 2).sum()
+        ax.plot(Ls, k * Ls, "k:", lw=1, label=f"shoal, proportional: {k:.2f} L")
         ax.set_xlabel("L, the school's body")
         ax.set_ylabel(f"ξ ({o.reading})")
         ax.set_xlim(0, top)
