@@ -6,8 +6,8 @@ more than --angle (degrees) between t - w and t + w (w = --half-width), the scho
 polarized before and after it (P > --min-p at both ends), and the largest set of fish connected
 by pairs closer than --cut holds all but --max-stray of them at t (one school, not a split). Of
 the turns within 2w of each other only the sharpest is kept. Prints one window per line as
-`T0:T1`, ready for `shoal analyze --turn T0:T1`, with the angle turned and P; the first --skip
-time units are left out (the transient).
+`T0:T1`, ready for `shoal analyze --turn T0:T1`, with the angle turned and P; windows that start
+before --from are left out (the transient).
 
 Usage: find_turns.py [--from 200] [--half-width 2.5] [--angle 45] RUN.h5
 """
@@ -16,14 +16,8 @@ import sys
 
 import h5py
 import numpy as np
-from scipy.sparse.csgraph import connected_components
-from scipy.spatial import cKDTree
 
-
-def body_size(x, y, cut):
-    tree = cKDTree(np.column_stack([x, y]))
-    _, labels = connected_components(tree.sparse_distance_matrix(tree, cut), directed=False)
-    return np.bincount(labels).max()
+from correlation_readings import body  # the largest set of fish connected by pairs < cut
 
 
 def main():
@@ -59,7 +53,7 @@ def main():
         for k in candidates:
             if any(abs(k - j) < 2 * w for j in kept):
                 continue
-            if body_size(X[k], Y[k], o.cut) < (1 - o.max_stray) * n:
+            if len(body(X[k], Y[k], o.cut)) < (1 - o.max_stray) * n:
                 continue
             kept.append(k)
     for k in sorted(kept):

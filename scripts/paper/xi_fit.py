@@ -15,18 +15,9 @@ import sys
 
 import numpy as np
 
+from correlation_readings import fit  # xi = a L + b over the finite points: a, b, R^2, count
+
 PAPER = (0.37, -0.84)  # Fig. 3D: xi = 0.37 L - 0.84, R^2 = 0.83, polarized schools, N <= 1000
-
-
-def fit(L, xi):
-    L, xi = np.asarray(L, float), np.asarray(xi, float)
-    ok = np.isfinite(L) & np.isfinite(xi)
-    L, xi = L[ok], xi[ok]
-    if len(L) < 3:
-        return np.nan, np.nan, np.nan, len(L)
-    a, b = np.polyfit(L, xi, 1)
-    r2 = 1 - ((xi - (a * L + b)) ** 2).sum() / ((xi - xi.mean()) ** 2).sum()
-    return a, b, r2, len(L)
 
 
 def read(path, reading):
@@ -95,9 +86,10 @@ def main():
     L, xi = np.asarray(pooled["runL"]), np.asarray(pooled["runxi"])
     ok = np.isfinite(L) & np.isfinite(xi)
     ratio = xi[ok] / L[ok]
+    k = (xi[ok] * L[ok]).sum() / (L[ok] ** 2).sum()  # the proportional fit xi = k L
     lines += ["", f"The body's ξ / L over the {ok.sum()} runs: median {np.median(ratio):.3f}, "
               f"{np.percentile(ratio, 10):.3f}-{np.percentile(ratio, 90):.3f} (10th-90th percentile); "
-              f"the proportional fit ξ = k L gives k = {(xi[ok] * L[ok]).sum() / (L[ok] ** 2).sum():.3f}; "
+              f"the proportional fit ξ = k L gives k = {k:.3f}; "
               f"the paper's line is {PAPER[0] * 10 + PAPER[1]:.2f} at L = 10 ({(PAPER[0] * 10 + PAPER[1]) / 10:.2f} L) "
               f"and {PAPER[0] * 20 + PAPER[1]:.2f} at L = 20 ({(PAPER[0] * 20 + PAPER[1]) / 20:.2f} L)."]
     lines += ["", f"The whole school (its L set by stragglers), pooled, one point per run: a = "
@@ -120,7 +112,6 @@ def main():
         ax.plot(Ls, PAPER[0] * Ls + PAPER[1], "k--", lw=1, label="paper: 0.37 L − 0.84")
         a, b = fits[-1][1][:2]
         ax.plot(Ls, a * Ls + b, "k-", lw=1, label=f"shoal, pooled: {a:.2f} L {b:+.2f}")
-        k = (xi[ok] * L[ok]).sum() / (L[ok] ** 2).sum()
         ax.plot(Ls, k * Ls, "k:", lw=1, label=f"shoal, proportional: {k:.2f} L")
         ax.set_xlabel("L, the school's body")
         ax.set_ylabel(f"ξ ({o.reading})")
