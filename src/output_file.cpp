@@ -1,6 +1,7 @@
 #include "shoal/output_file.hpp"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -52,6 +53,75 @@ void write_text_file(const std::string& path, const std::string& text) {
   }
   ::close(fd);
   if (::rename(temporary.c_str(), path.c_str()) != 0) fail("rename the temporary file to");
+}
+
+namespace {
+
+/// The byte that the lock covers: far past any trajectory's end, so that no lock on the file's
+/// contents (whole-file ones included, HDF5's on a file system that emulates flock by fcntl
+/// excepted) meets it.
+constexpr off_t locked_byte = off_t{1} << 60;
+
+struct flock lock_request(short type) {
+  struct flock request {};
+  request.l_type = type;
+  request.l_whence = SEEK_SET;
+  request.l_start = locked_byte;
+  request.l_len = 1;
+  return request;
+}
+
+/// A file system without open-file-description locks (EINVAL, ENOLCK): go on unlocked, as HDF5
+/// does where flock is missing.
+bool locks_unsupported(int error) { return error == EINVAL || error == ENOLCK || error == ENOSYS; }
+
+UsageError held_by_another(const std::string& path) {
+  return UsageError("'" + path + "' is being written by another shoal process (a run or a "
+                    "restart of it): wait for that one to end, or write to another file");
+}
+
+}  // namespace
+
+WriterLock::WriterLock(const std::string& path) : path_(path), file_(path) {
+  fd_ = ::open(path.c_str(), O_RDWR | O_CLOEXEC);
+  if (fd_ < 0) throw UsageError("cannot write '" + path + "': " + std::strerror(errno));
+  struct stat status {};
+  ::fstat(fd_, &status);
+  device_ = status.st_dev;
+  inode_ = status.st_ino;
+  const std::string own = "/proc/self/fd/" + std::to_string(fd_);
+  struct stat through {};
+  if (::stat(own.c_str(), &through) == 0 && through.st_ino == inode_ && through.st_dev == device_)
+    file_ = own;
+  struct flock request = lock_request(F_WRLCK);
+  if (::fcntl(fd_, F_OFD_SETLK, &request) != 0) {
+    const int error = errno;
+    if (locks_unsupported(error)) return;
+    ::close(fd_);
+    if (error == EAGAIN || error == EACCES) throw held_by_another(path);
+    throw std::runtime_error("cannot lock '" + path + "': " + std::strerror(error));
+  }
+}
+
+WriterLock::~WriterLock() {
+  if (fd_ >= 0) ::close(fd_);  // drops the lock
+}
+
+void WriterLock::check_free(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return;  // no such file (or none we could lock either): nothing holds it
+  struct flock request = lock_request(F_WRLCK);
+  const bool held = ::fcntl(fd, F_OFD_GETLK, &request) == 0 && request.l_type != F_UNLCK;
+  ::close(fd);
+  if (held) throw held_by_another(path);
+}
+
+void WriterLock::check_in_place() const {
+  struct stat status {};
+  if (::stat(path_.c_str(), &status) != 0 || status.st_dev != device_ || status.st_ino != inode_)
+    throw std::runtime_error("'" + path_ + "' was removed, moved or replaced by another process "
+                             "while this run wrote it: the run stops rather than write into a "
+                             "file it did not make");
 }
 
 }  // namespace shoal

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <string>
 
 #include <Kokkos_Core.hpp>
@@ -33,6 +34,7 @@ struct Plan {
   bool restart = false;
   std::int64_t frames = 0;  // frames already in the file (restart)
   std::vector<std::int64_t> order;  // the checkpoint's spatial order (restart); empty: identity
+  std::unique_ptr<WriterLock> lock;  // held from the first write (a restart: from its first read)
 };
 
 void check_agrees(const RunOptions& o, double option, double in_file, const char* name,
@@ -62,6 +64,7 @@ Plan plan_restart(const RunOptions& o) {
     throw UsageError("restart file '" + o.restart + "' does not exist");
   }
   check_output_path(o.restart, "--restart");
+  plan.lock = std::make_unique<WriterLock>(o.restart);  // before its checkpoint is read
   try {
     plan.info = read_run_info(o.restart);
     Checkpoint checkpoint = read_checkpoint(o.restart);
@@ -148,6 +151,7 @@ Plan plan_new_run(const RunOptions& o) {
   if (std::filesystem::exists(o.out) && !o.overwrite) {
     throw UsageError("output file '" + o.out + "' exists; pass --overwrite to replace it");
   }
+  WriterLock::check_free(o.out);  // --overwrite replaces a finished file, not one being written
   if (!o.init.empty()) {
     if (!std::filesystem::exists(o.init)) {
       throw UsageError("init file '" + o.init + "' does not exist");
@@ -194,6 +198,24 @@ Plan plan_new_run(const RunOptions& o) {
   plan.info.sort_every = sort_every_for(o.sort_every, plan.info.N);
   plan.total_steps = steps_to_reach(o.T, o.params.dt);  // validate_options: a whole number
   return plan;
+}
+
+/// Runs write(name of the run's file) through the run's lock: after checking that the path still
+/// names the file the run made, and through the lock's own name for it, so that a frame never
+/// lands in a file that another process put there. Errors name the path as the user gave it.
+template <class Write>
+void write_locked(const Plan& plan, Write&& write) {
+  plan.lock->check_in_place();
+  try {
+    write(plan.lock->file());
+  } catch (const TrajectoryError& e) {
+    std::string message = e.what();
+    const std::string& name = plan.lock->file();
+    for (std::size_t at = message.find(name); at != std::string::npos;
+         at = message.find(name, at + plan.path.size()))
+      message.replace(at, name.size(), plan.path);
+    throw TrajectoryError(message);
+  }
 }
 
 std::string clock_time(double seconds) {
@@ -295,8 +317,10 @@ int run_on(const ExecutionSpace& space, const RunOptions& o, Plan& plan, RunSumm
       frames = plan.frames;
       return report(0);
     }
-    if (count_frames(plan.path) > plan.frames) truncate_frames(plan.path, plan.frames);
-    if (plan.info.T != plan.T) set_end_time(plan.path, plan.T);
+    write_locked(plan, [&](const std::string& file) {
+      if (count_frames(file) > plan.frames) truncate_frames(file, plan.frames);
+      if (plan.info.T != plan.T) set_end_time(file, plan.T);
+    });
     refresh_xdmf(plan.path);  // its frames as the trajectory's now
     // The summary's mean P is over the whole run, the frames before the restart included.
     for (const double p : read_polarization(plan.path, plan.frames)) polarization_sum += p;
@@ -304,6 +328,7 @@ int run_on(const ExecutionSpace& space, const RunOptions& o, Plan& plan, RunSumm
   } else {
     const double p0 = sim.polarization();
     create_trajectory(plan.path, plan.info, plan.initial, p0, o.overwrite);  // checkpoints frame 0
+    plan.lock = std::make_unique<WriterLock>(plan.path);
     refresh_xdmf(plan.path);
     polarization_sum += p0;
     ++polarization_count;
@@ -329,7 +354,7 @@ int run_on(const ExecutionSpace& space, const RunOptions& o, Plan& plan, RunSumm
         if (first_non_finite(state) >= 0) throw NonFiniteState(s);
         if (frame) {
           const double p = sim.polarization();
-          append_frame(plan.path, state, p);
+          write_locked(plan, [&](const std::string& file) { append_frame(file, state, p); });
           add_frame_to_xdmf(plan.path, frames, state.time, plan.info.N);
           ++frames;
           polarization_sum += p;
@@ -339,7 +364,9 @@ int run_on(const ExecutionSpace& space, const RunOptions& o, Plan& plan, RunSumm
         // it and the slots end as an uninterrupted run leaves them.
         const bool interrupted = stop && !frame && s % plan.checkpoint_every != 0;
         if (checkpoint)
-          write_checkpoint(plan.path, Checkpoint{std::move(state), frames, interrupted, sim.order()});
+          write_locked(plan, [&](const std::string& file) {
+            write_checkpoint(file, Checkpoint{std::move(state), frames, interrupted, sim.order()});
+          });
         output_seconds += output.seconds();
       }
       progress.update(sim, last);

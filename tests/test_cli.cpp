@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <random>
 #include <sstream>
 #include <string>
@@ -402,6 +403,52 @@ TEST_F(Cli, killed_run_leaves_a_readable_file_that_restart_completes) {
     EXPECT_TRUE(identical(path("straight.h5"), file)) << "attempt " << attempt;
   }
   EXPECT_GT(killed_mid_run, 3);
+}
+
+TEST_F(Cli, a_second_writer_is_refused_and_a_run_whose_file_is_replaced_stops) {
+  // A run opens its file afresh for each frame. Two writers at one path once left files that read
+  // as complete, with frames of both: a second writer is refused, and a run whose file another
+  // process removed or replaced stops instead of writing into the newcomer.
+  ASSERT_EQ(shoal("run --N 100 --T 0.5 --out other.h5 --quiet").status, 0);
+  const std::string live = path("live.h5"), log = path("live.log");
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    setenv("OMP_PROC_BIND", "false", 1);
+    if (!std::freopen(log.c_str(), "w", stderr)) _exit(126);
+    execl(shoal_executable(), shoal_executable(), "run", "--N", "300", "--T", "100000",
+          "--save-every", "5", "--out", live.c_str(), "--quiet", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  for (int waited = 0; !fs::exists(live) && waited < 3000; ++waited)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_TRUE(fs::exists(live)) << "the run made no file in 30 s";
+  const std::string refused = "shoal: error: 'live.h5' is being written by another shoal process";
+  for (const char* second : {"run --restart live.h5 --T 0.5 --quiet",
+                             "run --N 100 --T 0.5 --out live.h5 --overwrite --quiet"}) {
+    const Result r = shoal(second);
+    EXPECT_EQ(r.status, 2) << second << "\n" << r.output;
+    EXPECT_EQ(r.output.rfind(refused, 0), 0u) << second << "\n" << r.output;
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, WNOHANG), 0) << "the run ended early";
+  // As a new run's file comes into place: made elsewhere, renamed over.
+  fs::copy_file(path("other.h5"), path("replacement.h5"));
+  fs::rename(path("replacement.h5"), live);
+  pid_t done = 0;
+  for (int waited = 0; (done = waitpid(child, &status, WNOHANG)) == 0 && waited < 6000; ++waited)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  if (done == 0) {
+    kill(child, SIGKILL);
+    waitpid(child, &status, 0);
+    FAIL() << "the run went on for a minute after its file was replaced";
+  }
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 1) << "status " << status;
+  std::ifstream in(log);
+  const std::string said((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(said.find("'" + live + "' was removed, moved or replaced by another process"),
+            std::string::npos) << said;
+  EXPECT_TRUE(identical(path("other.h5"), live)) << "the run wrote into the file that replaced its";
 }
 
 TEST_F(Cli, init_starts_from_the_last_frame_of_a_file) {

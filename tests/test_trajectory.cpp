@@ -2,6 +2,9 @@
 // and kill -9 at random moments while a writer appends.
 #include "shoal/trajectory.hpp"
 
+#include "shoal/output_file.hpp"
+#include "shoal/usage_error.hpp"
+
 #include <gtest/gtest.h>
 #include <hdf5.h>
 #include <signal.h>
@@ -997,6 +1000,70 @@ TEST(TrajectoryKill, SigkillAtRandomMomentsLeavesAReadableFile) {
   std::cout << "[          ] " << kills << " kills, " << with_file << " left a file, " << torn
             << " an incomplete frame\n";
   EXPECT_GE(with_file, kills / 2) << "most kills came before the file existed: nothing tested";
+}
+
+// ---- the writer's lock --------------------------------------------------------------------------
+
+/// A small file, made afresh.
+void make_file(const std::string& path) {
+  std::mt19937_64 rng(5);
+  shoal::create_trajectory(path, run_info(4), random_state(4, 0, rng), 0.5, true);
+}
+
+TEST(WriterLock, OneWriterAtATimeAndReadersUntouched) {
+  ScratchDir dir;
+  const std::string path = dir.file("run.h5");
+  shoal::WriterLock::check_free(path);  // no file: free
+  make_file(path);
+  shoal::WriterLock::check_free(path);
+  {
+    const shoal::WriterLock lock(path);
+    // An open-file-description lock meets another open of the file even in this process, as it
+    // meets another process's.
+    try {
+      shoal::WriterLock second(path);
+      ADD_FAILURE() << "a second writer took the lock";
+    } catch (const shoal::UsageError& e) {
+      EXPECT_NE(std::string(e.what()).find("is being written by another shoal process"),
+                std::string::npos) << e.what();
+    }
+    EXPECT_THROW(shoal::WriterLock::check_free(path), shoal::UsageError);
+    // The lock is not HDF5's: the holder itself, and readers, still open the file.
+    EXPECT_EQ(shoal::count_frames(path), 1);
+    std::mt19937_64 rng(6);
+    EXPECT_NO_THROW(shoal::append_frame(path, random_state(4, 5, rng), 0.5));
+    EXPECT_EQ(shoal::count_frames(path), 2);
+    EXPECT_NO_THROW(lock.check_in_place());
+  }
+  shoal::WriterLock::check_free(path);  // released with its holder
+  EXPECT_NO_THROW(shoal::WriterLock again(path));
+  EXPECT_THROW(shoal::WriterLock(dir.file("missing.h5")), shoal::UsageError);
+}
+
+TEST(WriterLock, NoticesItsFileRemovedMovedOrReplaced) {
+  ScratchDir dir;
+  const std::string path = dir.file("run.h5"), other = dir.file("other.h5");
+  auto expect_noticed = [&](const shoal::WriterLock& lock, const char* how) {
+    try {
+      lock.check_in_place();
+      ADD_FAILURE() << "not noticed: " << how;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("was removed, moved or replaced"), std::string::npos)
+          << e.what();
+    }
+  };
+  for (const char* how : {"removed", "moved", "replaced"}) {
+    make_file(path);
+    const shoal::WriterLock lock(path);
+    const std::string what = how;
+    if (what == "removed") fs::remove(path);
+    if (what == "moved") fs::rename(path, other);
+    if (what == "replaced") {  // another file renamed over it, as a new run's file is
+      make_file(other);
+      fs::rename(other, path);
+    }
+    expect_noticed(lock, how);
+  }
 }
 
 }  // namespace
