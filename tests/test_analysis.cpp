@@ -282,6 +282,14 @@ TEST(Correlation, counts_every_pair_once_and_is_one_at_zero_for_aligned_fields) 
   EXPECT_TRUE(std::isnan(zero_crossing(c)));
 }
 
+TEST(Correlation, refuses_more_bins_than_any_school_needs) {
+  const Points p = square_lattice(3, 1.0);
+  const std::vector<double> ones(p.x.size(), 1.0);
+  EXPECT_EQ(correlation_function(p.x, p.y, ones, ones, 1.0, 1e6).c.size(), 1000000u);
+  EXPECT_THROW(correlation_function(p.x, p.y, ones, ones, 1.0, 1.5e6), std::length_error);
+  EXPECT_THROW(correlation_function(p.x, p.y, ones, ones, 0.5, 1e20), std::length_error);
+}
+
 TEST(Fits, exponential_and_linear_fits_recover_their_parameters) {
   Correlation c;
   c.bin_width = 0.5;

@@ -416,6 +416,10 @@ TEST_F(Analyze, bad_input_is_refused_with_status_2_and_no_output) {
                    {lattice(6, 1.0, 0.0, 0.0, 0), lattice(6, 1.0, 0.1, 0.1, 1),
                     lattice(6, 1.0, 0.2, 0.2, 2)},
                    0.2);
+  // A frame no school makes (a damaged file): one fish 10^20 away would take 10^20 bins of C(r).
+  shoal::HostState far = lattice(6, 1.0, 0.1, 0.1, 1);
+  far.x[0] = 1e20;
+  write_trajectory(path("far.h5"), {lattice(6, 1.0, 0.0, 0.0, 0), far}, 0.1);
   std::ofstream(path("taken.json")) << "{}";
   struct Case {
     std::string args, message;
@@ -438,6 +442,7 @@ TEST_F(Analyze, bad_input_is_refused_with_status_2_and_no_output) {
       {"analyze run.h5 --every two", "--every"},
       {"analyze", "no trajectory given"},
       {"analyze run.h5 --json taken.json", "--overwrite"},
+      {"analyze far.h5", "frame 1 of 'far.h5': a group of 36 fish spans 1e+20, more than 10^6 bins"},
   };
   for (const Case& c : cases) {
     const Result r = shoal(c.args + " --out new.h5");

@@ -13,6 +13,7 @@ Usage: mills.py [--csv OUT.csv] RUN.h5 ...   (prints one line per run, then the 
 """
 import argparse
 import csv
+import sys
 
 import h5py
 import numpy as np
@@ -30,7 +31,8 @@ def orders(x, y, theta):
 
 
 def classify(path):
-    """The run's state, or None for a run still being written (its last frame short of T)."""
+    """The run's state, or None (said on stderr) for a file left out: not a trajectory, not
+    readable, or a run still being written (its last frame short of T)."""
     try:
         with h5py.File(path, "r") as f:
             a = f.attrs
@@ -38,10 +40,13 @@ def classify(path):
                 return None  # e.g. an analysis file beside the run
             t = f["/frames/time"][:]
             if t[-1] < float(a["T"]) - 1e-6:
+                print(f"mills.py: left out {path}: t = {t[-1]:g} of T = {float(a['T']):g}, "
+                      "still being written or stopped", file=sys.stderr)
                 return None
             P, M = orders(f["/frames/x"][:], f["/frames/y"][:], f["/frames/theta"][:])
             info = dict(N=int(a["N"]), I_f=float(a["I_f"]), seed=int(a["seed"]), T=t[-1])
-    except OSError:  # being appended to at this moment
+    except (OSError, KeyError) as e:  # being appended to at this moment, or damaged
+        print(f"mills.py: left out {path}: cannot read it ({e})", file=sys.stderr)
         return None
     last = slice(len(t) // 5, None)
     p, m = P[last].mean(), M[last].mean()

@@ -361,6 +361,11 @@ Fluctuations fluctuation_correlations(const HostState& s, const Velocities& v,
   for (double& d : ds) d -= mean_speed;
   Fluctuations f;
   const double range = group_length + bin_width;  // the farthest pair falls in the last bin
+  if (range / bin_width > max_correlation_bins)
+    throw UsageError("a group of " + std::to_string(n) + " fish spans " + number(group_length) +
+                     ", more than 10^6 bins of --corr-bin-width " + number(bin_width) +
+                     " for C(r): a damaged frame, or coordinates in other units (give a wider "
+                     "--corr-bin-width, or --no-correlation)");
   f.velocity = correlation_function(x, y, dvx, dvy, bin_width, range);
   f.speed = correlation_function(x, y, ds, {}, bin_width, range);
   f.xi = zero_crossing(f.velocity);
@@ -538,6 +543,14 @@ int analyze(const AnalyzeOptions& o) {
                        "' cannot be triangulated: " + e.what());
     }
     const NeighbourDistances spacing = neighbour_distances(s.x, s.y, graph);
+    auto correlations = [&](const std::vector<int>& members, const Motion& motion, double length) {
+      try {
+        return fluctuation_correlations(s, v, members, motion, length, o.corr_bin_width);
+      } catch (const UsageError& e) {
+        throw UsageError("frame " + std::to_string(selected[f]) + " of '" + o.input + "': " +
+                         e.what());
+      }
+    };
 
     series.index.push_back(selected[f]);
     series.step.push_back(s.step);
@@ -555,8 +568,7 @@ int analyze(const AnalyzeOptions& o) {
     series.second_shell.push_back(spacing.second_shell);
 
     if (o.correlation && n >= 2) {
-      const Fluctuations c =
-          fluctuation_correlations(s, v, {}, school, hull.diameter, o.corr_bin_width);
+      const Fluctuations c = correlations({}, school, hull.diameter);
       corr_velocity.push_back(c.velocity.c);
       corr_speed.push_back(c.speed.c);
       series.xi.push_back(c.xi);
@@ -584,8 +596,7 @@ int analyze(const AnalyzeOptions& o) {
         double xi = nan, xi_speed = nan;
         if (o.correlation && motion.polarization > o.corr_min_polarization &&
             int(m.size()) >= o.corr_min_size) {
-          const Fluctuations fc =
-              fluctuation_correlations(s, v, m, motion, length, o.corr_bin_width);
+          const Fluctuations fc = correlations(m, motion, length);
           xi = fc.xi;
           xi_speed = fc.xi_speed;
           if (std::isfinite(xi)) {
@@ -848,6 +859,8 @@ int analyze(const AnalyzeOptions& o) {
   stop_if_interrupted();
   file.commit();
   write_text_file(json_path, summary.dump(2) + "\n");
+  } catch (const TrajectoryError& e) {  // a frame past the header is damaged
+    throw UsageError(e.what());
   } catch (const Interrupted& stop) {
     // The analysis file's temporary is gone with it (its destructor ran on the way here).
     progress.end_line();

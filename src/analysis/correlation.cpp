@@ -37,6 +37,8 @@ Correlation correlation_function(const std::vector<double>& x, const std::vector
   using Space = Kokkos::DefaultExecutionSpace;
   using Memory = Space::memory_space;
   using View = Kokkos::View<double*, Memory>;
+  if (max_r / bin_width > max_correlation_bins)
+    throw std::length_error("correlation_function: more than 10^6 bins");
   const int bins = static_cast<int>(std::ceil(max_r / bin_width));
   const int groups = correlation_groups(static_cast<int>(n));
   Kokkos::View<double**, Memory> sums("shoal::correlation::sums", groups, bins),

@@ -8,6 +8,10 @@
 
 namespace shoal::analysis {
 
+/// The most bins a C(r) takes: 10^6, a school of 10^6 fish spans about 2,000 swimmer lengths, 4,000
+/// bins of the default width. More come from coordinates no school has (a damaged frame).
+inline constexpr double max_correlation_bins = 1e6;
+
 struct Correlation {
   double bin_width = 0.0;
   std::vector<double> r;      // bin centres (b + 1/2) w
@@ -17,7 +21,8 @@ struct Correlation {
 
 /// C(r) of the field a = (ax, ay) at positions (x, y), or of the scalar field ax when ay is empty.
 /// The field is used as given: the caller subtracts the mean (a fluctuation sums to zero).
-/// bins = ceil(max_r / bin_width); pairs farther apart are not counted.
+/// bins = ceil(max_r / bin_width); pairs farther apart are not counted. Throws
+/// std::length_error past max_correlation_bins.
 Correlation correlation_function(const std::vector<double>& x, const std::vector<double>& y,
                                  const std::vector<double>& ax, const std::vector<double>& ay,
                                  double bin_width, double max_r);
