@@ -252,9 +252,18 @@ TEST(StudyQuick, expands_and_every_run_is_short) {
 }  // namespace
 
 // The paper's studies (docs/PAPER.md) parse and expand as they are committed: 2 x 40 + 2 x 10
-// runs of the mills; 5 (I_a, I_n) x 10 sizes + 4 sizes x 2 seeds without flow for xi.
+// runs of the mills; 5 (I_a, I_n) x 10 sizes + 4 sizes x 2 seeds without flow for xi; 5 (I_a, I_n)
+// x 5 seeds at N = 100 for the scaling, every one its own run.
 TEST(StudyPaper, the_paper_studies_expand_to_their_counts) {
   const std::string studies = std::string(shoal::test::source_folder()) + "/studies/";
   EXPECT_EQ(expand(read_study(studies + "paper-mills.toml")).size(), 100u);
   EXPECT_EQ(expand(read_study(studies + "paper-xi.toml")).size(), 58u);
+  const std::vector<shoal::study::Run> scaling = expand(read_study(studies + "paper-scaling.toml"));
+  EXPECT_EQ(scaling.size(), 25u);
+  std::set<std::string> names;
+  for (const shoal::study::Run& r : scaling) {
+    names.insert(r.name);
+    EXPECT_EQ(r.N, 100) << r.name;
+  }
+  EXPECT_EQ(names.size(), 25u);
 }
