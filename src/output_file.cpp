@@ -1,6 +1,7 @@
 #include "shoal/output_file.hpp"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -57,9 +58,9 @@ void write_text_file(const std::string& path, const std::string& text) {
 
 namespace {
 
-/// The byte that the lock covers: far past any trajectory's end, so that no lock on the file's
-/// contents (whole-file ones included, HDF5's on a file system that emulates flock by fcntl
-/// excepted) meets it.
+/// The byte that the lock covers: far past any trajectory's end, so that a lock on a range of the
+/// file's data does not meet it. HDF5 and h5py lock with flock, which on a local Linux file
+/// system never meets an fcntl lock.
 constexpr off_t locked_byte = off_t{1} << 60;
 
 struct flock lock_request(short type) {
@@ -100,6 +101,18 @@ WriterLock::WriterLock(const std::string& path) : path_(path), file_(path) {
     ::close(fd_);
     if (error == EAGAIN || error == EACCES) throw held_by_another(path);
     throw std::runtime_error("cannot lock '" + path + "': " + std::strerror(error));
+  }
+  // Where flock is emulated by whole-file fcntl locks (NFS), this lock would keep out HDF5's own
+  // flock of the file, this run's writes included: there the run goes on without it, guarded
+  // by check_in_place alone.
+  const int probe = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (probe >= 0) {
+    const bool flock_meets_it = ::flock(probe, LOCK_EX | LOCK_NB) != 0 && errno == EWOULDBLOCK;
+    ::close(probe);  // drops the probe's flock
+    if (flock_meets_it) {
+      request.l_type = F_UNLCK;
+      ::fcntl(fd_, F_OFD_SETLK, &request);
+    }
   }
 }
 

@@ -7,7 +7,9 @@
 
 #include <gtest/gtest.h>
 #include <hdf5.h>
+#include <fcntl.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -1038,6 +1040,25 @@ TEST(WriterLock, OneWriterAtATimeAndReadersUntouched) {
   shoal::WriterLock::check_free(path);  // released with its holder
   EXPECT_NO_THROW(shoal::WriterLock again(path));
   EXPECT_THROW(shoal::WriterLock(dir.file("missing.h5")), shoal::UsageError);
+}
+
+TEST(WriterLock, LetsItsLockGoWhereFlockCannotBeTaken) {
+  // Where flock is emulated by fcntl locks (NFS), the writer's lock would keep out HDF5's flock:
+  // the writer lets it go. Here an flock held elsewhere stands in for that meeting.
+  ScratchDir dir;
+  const std::string path = dir.file("run.h5");
+  make_file(path);
+  const int other = ::open(path.c_str(), O_RDONLY);
+  ASSERT_GE(other, 0);
+  ASSERT_EQ(::flock(other, LOCK_EX | LOCK_NB), 0);
+  {
+    const shoal::WriterLock lock(path);
+    EXPECT_NO_THROW(shoal::WriterLock::check_free(path));  // let go
+    EXPECT_NO_THROW(lock.check_in_place());               // still guarded
+  }
+  ::close(other);
+  const shoal::WriterLock lock(path);  // with flock free, the lock is held
+  EXPECT_THROW(shoal::WriterLock::check_free(path), shoal::UsageError);
 }
 
 TEST(WriterLock, NoticesItsFileRemovedMovedOrReplaced) {

@@ -22,7 +22,8 @@ void write_text_file(const std::string& path, const std::string& text);
 /// its frames into the first's file, or have them renamed away, and leave a file that reads as
 /// complete but is not. The lock is an open-file-description lock (fcntl F_OFD_SETLK) on one byte
 /// far past the end, so HDF5's own flock of the file, and any reader, is not touched by it; the
-/// system drops it when the process ends, however it ends.
+/// system drops it when the process ends, however it ends. Where flock and fcntl locks meet (NFS
+/// emulates flock by fcntl locks), the lock is let go at once and only check_in_place guards.
 class WriterLock {
  public:
   /// Locks the file at path. Throws UsageError if another process holds it ("'run.h5' is being
