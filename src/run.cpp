@@ -312,8 +312,8 @@ int run_on(const ExecutionSpace& space, const RunOptions& o, Plan& plan, RunSumm
     // frame and its checkpoint) are cut, and the steps after it redo them bit for bit.
     if (plan.total_steps == plan.initial.step) {
       if (!o.quiet)
-        std::fprintf(stderr, "shoal: '%s' already reaches t = %s; nothing to do\n",
-                     plan.path.c_str(), format_number(sim.time()).c_str());
+        std::fprintf(stderr, "shoal: '%s' already reaches t = %.*f; nothing to do\n",
+                     plan.path.c_str(), time_decimals(plan.info.params.dt), sim.time());
       frames = plan.frames;
       return report(0);
     }
@@ -373,10 +373,10 @@ int run_on(const ExecutionSpace& space, const RunOptions& o, Plan& plan, RunSumm
       if (stop && !last) {
         progress.finish();
         std::fprintf(stderr,
-                     "shoal: interrupted (%s) at step %lld (t = %s); checkpoint written: "
+                     "shoal: interrupted (%s) at step %lld (t = %.*f); checkpoint written: "
                      "continue with `shoal run --restart %s`\n",
                      StopOnSignals::name(), static_cast<long long>(s),
-                     format_number(sim.time()).c_str(), plan.path.c_str());
+                     time_decimals(plan.info.params.dt), sim.time(), plan.path.c_str());
         return report(StopOnSignals::stop_status());
       }
     }

@@ -318,6 +318,11 @@ TEST_F(Cli, restart_keeps_an_off_grid_final_frame_and_the_grid_goes_on) {
   EXPECT_EQ(b.frame_count, 12);
   EXPECT_EQ(a.state.x, b.state.x);
   EXPECT_EQ(a.state.theta, b.state.theta);
+  // A restart with nothing left to do says so, its time as the progress line shows times (the
+  // clock is a sum of steps: printed whole, it read t = 444.34000000000003).
+  const Result done = shoal("run --restart offgrid.h5 --T 2");
+  EXPECT_EQ(done.status, 0) << done.output;
+  EXPECT_EQ(done.output, "shoal: 'offgrid.h5' already reaches t = 2.00; nothing to do\n");
 }
 
 TEST_F(Cli, interrupted_run_restarted_equals_an_uninterrupted_run_whole_file) {
