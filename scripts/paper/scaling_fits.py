@@ -20,6 +20,8 @@ import sys
 
 import numpy as np
 
+from correlation_readings import fit as line_fit  # y = a x + b: a, b, R^2, count
+
 PAIRS = [(9, 0.5), (9, 0.3), (9, 0.7), (5, 0.5), (7, 0.5)]
 PAPER = {"A": (3.11, -1.61, 0.98), "B": (9.99, 5.49, 0.98), "C": (1.23, 3.23, 0.964)}
 
@@ -45,16 +47,18 @@ def read(paths):
 
 
 def fit(x, y):
-    """Least squares y = a x + b: (a, b, R^2, the standard error of a), NaN with fewer than 3
-    points."""
-    x, y = np.asarray(x, float), np.asarray(y, float)
-    if len(x) < 3:
+    """correlation_readings.fit's y = a x + b over the finite points, with the standard error of
+    a: (a, b, R^2, se), NaN with fewer than 3 points."""
+    a, b, r2, count = line_fit(x, y)
+    if count < 3:
         return np.nan, np.nan, np.nan, np.nan
-    a, b = np.polyfit(x, y, 1)
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    ok = np.isfinite(x) & np.isfinite(y)
+    x, y = x[ok], y[ok]
     residual = y - (a * x + b)
     sxx = (x - x.mean()) @ (x - x.mean())
-    se = np.sqrt(residual @ residual / (len(x) - 2) / sxx) if sxx > 0 else np.nan
-    return a, b, 1 - (residual @ residual) / ((y - y.mean()) @ (y - y.mean())), se
+    se = np.sqrt(residual @ residual / (count - 2) / sxx) if sxx > 0 else np.nan
+    return a, b, r2, se
 
 
 def panels(runs):
