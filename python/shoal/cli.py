@@ -14,9 +14,13 @@ import sys
 KINDS = ("snapshot", "series", "clusters", "correlation", "turn", "study")
 FORMATS = ("png", "pdf", "svg")
 # The options each kind takes beyond --out, --size, --dpi and --quiet.
-KIND_OPTIONS = {"snapshot": {"analysis", "time", "max_markers"}, "series": set(),
+KIND_OPTIONS = {"snapshot": {"analysis", "time", "max_markers", "all_fish"}, "series": set(),
                 "clusters": {"labels"}, "correlation": {"times"}, "turn": set(),
                 "study": set()}
+
+ALL_FISH = ("frame every fish, strays included (default: leave out the fish farther from the "
+            "school's median than 3 times the distance that holds 99 %% of them; the title says "
+            "how many)")
 
 
 class UsageError(Exception):
@@ -78,6 +82,7 @@ def plot_parser() -> argparse.ArgumentParser:
     p.add_argument("--time", type=float, help="snapshot: the frame's time (default: the last)")
     p.add_argument("--max-markers", type=_positive_int, default=20000,
                    help="snapshot: beyond this many fish draw a density image (default 20000)")
+    p.add_argument("--all-fish", action="store_true", help="snapshot: " + ALL_FISH)
     p.add_argument("--times", type=_times, help="correlation: frames of C(r), t1,t2,...")
     p.add_argument("--labels", help="clusters: legend entries, one per file, comma-separated")
     p.add_argument("--quiet", action="store_true", help="nothing but errors")
@@ -132,7 +137,7 @@ def plot_main(argv) -> int:
     draw = getattr(plot, args.kind)
     if args.kind == "snapshot":
         figure = draw(args.files[0], analysis=args.analysis, time=args.time,
-                      max_markers=args.max_markers).figure
+                      max_markers=args.max_markers, all_fish=args.all_fish).figure
     elif args.kind == "clusters":
         figure = draw(args.files, labels=labels)
     elif args.kind == "correlation":
@@ -164,6 +169,7 @@ def movie_parser() -> argparse.ArgumentParser:
                    help="frames rendered at once (default: the cores this process may use)")
     p.add_argument("--max-markers", type=_positive_int, default=20000,
                    help="beyond this many fish draw a density image (default 20000)")
+    p.add_argument("--all-fish", action="store_true", help=ALL_FISH)
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     return p
 
@@ -179,7 +185,7 @@ def movie_main(argv) -> int:
 
     movie.make(args.run, out, analysis=args.analysis, t0=args.t0, t1=args.t1, every=args.every,
                fps=args.fps, size=args.size, jobs=args.jobs, max_markers=args.max_markers,
-               progress=not args.quiet, save=_atomic_save)
+               all_fish=args.all_fish, progress=not args.quiet, save=_atomic_save)
     return 0
 
 

@@ -4,7 +4,8 @@ Each worker process opens the files once and keeps one Figure, whose School it r
 frame it is handed (no figure is rebuilt); the frames come back in order as raw RGBA and go down a
 pipe into ``ffmpeg`` (H.264, yuv420p: plays in any browser). The view follows the school's centre
 with one half-width for the whole movie (the largest the frames and their arrows need), so that
-scale is constant.
+scale is constant; strays are left out of the view as in a snapshot (plot.STRAY_FACTOR), unless
+all_fish.
 """
 from __future__ import annotations
 
@@ -51,12 +52,23 @@ def frames_of(trajectory: io.Trajectory, analysis: io.Analysis | None, t0, t1, e
     return [int(i) for i in chosen]
 
 
+def view_centre(frame: io.Frame, all_fish: bool = False):
+    """Where a movie's view is centred in a frame: the centre of mass of the fish it holds."""
+    from . import plot
+
+    held = plot.framed(frame.x, frame.y, all_fish)
+    return float(np.mean(frame.x[held])), float(np.mean(frame.y[held]))
+
+
 def movie_view(trajectory: io.Trajectory, analysis: io.Analysis | None, indices,
-               margin=0.06):
-    """(half, scale) of a movie: one half-width about each frame's centre of mass that holds
-    every fish and every arrow's tip of its frames, and the arrows' length per unit speed, 0.2 of
-    the half-width the fish alone need (as a snapshot's). Read in blocks of frames."""
+               margin=0.06, all_fish=False):
+    """(half, scale) of a movie: one half-width about each frame's view_centre that holds the
+    fish of its view (every fish but the strays, or every fish) and every arrow's tip of its
+    frames, and the arrows' length per unit speed, 0.2 of the half-width the fish alone need (as
+    a snapshot's). Read in blocks of frames."""
     import h5py
+
+    from . import plot
 
     half = 1.0
     arrows = []  # per frame: the arrows' origins about the centre of mass, and their vectors
@@ -70,8 +82,12 @@ def movie_view(trajectory: io.Trajectory, analysis: io.Analysis | None, indices,
             for start in range(0, len(indices), block):
                 rows = indices[start:start + block]
                 xs, ys = x[rows], y[rows]
-                cx, cy = xs.mean(axis=1, keepdims=True), ys.mean(axis=1, keepdims=True)
-                half = max(half, float(np.abs(xs - cx).max()), float(np.abs(ys - cy).max()))
+                cx, cy = np.empty((len(rows), 1)), np.empty((len(rows), 1))
+                for j in range(len(rows)):
+                    held = plot.framed(xs[j], ys[j], all_fish)
+                    cx[j], cy[j] = np.mean(xs[j][held]), np.mean(ys[j][held])
+                    half = max(half, float(np.abs(xs[j][held] - cx[j]).max()),
+                               float(np.abs(ys[j][held] - cy[j]).max()))
                 if analysis is None:
                     continue  # only the mean heading, from the centre: shorter than the fish's reach
                 ks = [k_of[i] for i in rows]
@@ -106,7 +122,7 @@ def movie_view(trajectory: io.Trajectory, analysis: io.Analysis | None, indices,
 class _Renderer:
     """One worker's files and Figure."""
 
-    def __init__(self, run, analysis, size, half, scale, max_markers, first):
+    def __init__(self, run, analysis, size, half, scale, max_markers, all_fish, first):
         from matplotlib.backends.backend_agg import FigureCanvasAgg
 
         from . import plot
@@ -119,7 +135,7 @@ class _Renderer:
         self.canvas = FigureCanvasAgg(self.figure)
         self.ax = self.figure.add_subplot()
         self.school = plot.School(self.ax, max_markers=max_markers, arrow_scale=scale)
-        self.half = half
+        self.half, self.all_fish = half, all_fish
         self.figure.supxlabel(plot.caption(self.trajectory.attrs), fontsize="x-small", color="0.3")
         self.size = size
         # Every worker lays its figure out on the same frame, the movie's first, and keeps that
@@ -128,7 +144,7 @@ class _Renderer:
 
     def render(self, index: int) -> bytes:
         frame = io.analysis_frame(self.trajectory, self.analysis, index)
-        cx, cy = float(np.mean(frame.x)), float(np.mean(frame.y))
+        cx, cy = view_centre(frame, self.all_fish)
         self.school.draw(frame, view=(cx, cy, self.half, self.half))
         self.canvas.draw()
         if self.figure.get_layout_engine() is not None:
@@ -197,9 +213,9 @@ def _encoder(path: str, size, fps: int):
 
 def make(run: str, out: str, *, analysis: str | None = None, t0=None, t1=None, every: int = 1,
          fps: int = 30, size=(960, 960), jobs: int | None = None, max_markers: int = 20000,
-         progress: bool = True, save=None) -> dict:
+         all_fish: bool = False, progress: bool = True, save=None) -> dict:
     """Writes the movie of a run to out (an .mp4). Returns frames, seconds and frames_per_second
-    (the rendering and encoding together). save(write, out) writes through a temporary name (the
+    (the rendering and encoding together). all_fish: the view holds the strays too. save(write, out) writes through a temporary name (the
     CLI's); without it the movie is written to out directly."""
     trajectory = io.read_trajectory(run)
     a = io.read_analysis(analysis) if analysis else None
@@ -208,7 +224,7 @@ def make(run: str, out: str, *, analysis: str | None = None, t0=None, t1=None, e
     if trajectory.frame_count == 0:
         raise io.ShoalFileError(f"'{run}' has no complete frame")
     indices = frames_of(trajectory, a, t0, t1, every)
-    half, scale = movie_view(trajectory, a, indices)
+    half, scale = movie_view(trajectory, a, indices, all_fish=all_fish)
     jobs = max(1, min(jobs or usable_cores(), len(indices)))
     bar = Progress(len(indices), progress)
     result = {}
@@ -222,7 +238,7 @@ def make(run: str, out: str, *, analysis: str | None = None, t0=None, t1=None, e
         encoder = _encoder(path, size, fps)
         context = multiprocessing.get_context("fork")
         try:
-            worker = (run, analysis, size, half, scale, max_markers, indices[0])
+            worker = (run, analysis, size, half, scale, max_markers, all_fish, indices[0])
             with context.Pool(jobs, _start_worker, worker) as pool:
                 for done, rgb in enumerate(pool.imap(_render, indices, chunksize=1), start=1):
                     encoder.stdin.write(rgb)

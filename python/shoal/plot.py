@@ -131,6 +131,25 @@ def cluster_colors(labels: np.ndarray, x: np.ndarray | None = None,
     return rgb
 
 
+# A stray is a fish farther from the school's median position than STRAY_FACTOR times the
+# distance within which 99 % of the fish lie. Close encounters, where the dipole flow's 1/r² is
+# large, fling a few fish far out: ten in the 50,000-fish run ended 2,000-23,000 away from a body
+# 400 across, and a view that held them showed the school as a dot. A compact, split or milling
+# school has none.
+STRAY_FACTOR = 3.0
+
+
+def strays_of(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Which fish are strays (above): a boolean mask."""
+    r = np.hypot(x - np.median(x), y - np.median(y))
+    return r > STRAY_FACTOR * max(float(np.quantile(r, 0.99)), 1.0)
+
+
+def framed(x: np.ndarray, y: np.ndarray, all_fish: bool = False) -> np.ndarray:
+    """The fish a view is made to hold: all but the strays, or every fish (a boolean mask)."""
+    return np.ones(len(x), dtype=bool) if all_fish else ~strays_of(x, y)
+
+
 def view_of(x: np.ndarray, y: np.ndarray, margin: float = 0.06):
     """Centre and half-widths (x, y) of the bounding box of the fish, with a margin."""
     x0, x1, y0, y1 = float(np.min(x)), float(np.max(x)), float(np.min(y)), float(np.max(y))
@@ -143,10 +162,11 @@ def typical_spacing(x: np.ndarray, y: np.ndarray, view) -> float:
     view that hold a fish (clusters are denser than their bounding box)."""
     cx, cy, hx, hy = view
     cells = 64
-    ix = np.clip(((x - cx + hx) / (2 * hx) * cells).astype(int), 0, cells - 1)
-    iy = np.clip(((y - cy + hy) / (2 * hy) * cells).astype(int), 0, cells - 1)
-    occupied = len(np.unique(iy * cells + ix))
-    return math.sqrt(occupied * (2 * hx / cells) * (2 * hy / cells) / len(x))
+    inside = (np.abs(x - cx) <= hx) & (np.abs(y - cy) <= hy)
+    ix = np.clip(((x[inside] - cx + hx) / (2 * hx) * cells).astype(int), 0, cells - 1)
+    iy = np.clip(((y[inside] - cy + hy) / (2 * hy) * cells).astype(int), 0, cells - 1)
+    occupied = max(len(np.unique(iy * cells + ix)), 1)
+    return math.sqrt(occupied * (2 * hx / cells) * (2 * hy / cells) / max(int(inside.sum()), 1))
 
 
 def arrows_of(frame: io.Frame):
@@ -177,8 +197,9 @@ class School:
     and more opaque where more fish are; a million triangles would be one blot, and slow)."""
 
     def __init__(self, ax, *, max_markers: int = 20000, marker_size: float | None = None,
-                 arrow_scale: float | None = None, **kwargs):
+                 arrow_scale: float | None = None, all_fish: bool = False, **kwargs):
         self.ax, self.max_markers, self.marker_size = ax, max_markers, marker_size
+        self.all_fish = all_fish
         self.arrow_scale, self.kwargs = arrow_scale, kwargs
         self.fish = self.image = self.school_arrow = self.cluster_arrows = self._verts = None
         if ax is not None:
@@ -203,9 +224,11 @@ class School:
         return max(int(w * pos.width), 16), max(int(h * pos.height), 16)
 
     def view(self, frame: io.Frame):
-        """(view, arrow scale) of a frame: the fish's box widened to hold the arrows' tips, and
-        the arrows' length per unit speed (arrow_scale, or 0.2 of the fish box's half-width)."""
-        view = view_of(frame.x, frame.y)
+        """(view, arrow scale) of a frame: the box of its fish (strays left out unless all_fish)
+        widened to hold the arrows' tips, and the arrows' length per unit speed (arrow_scale, or
+        0.2 of the fish box's half-width)."""
+        held = framed(frame.x, frame.y, self.all_fish)
+        view = view_of(frame.x[held], frame.y[held])
         scale = self.arrow_scale if self.arrow_scale is not None else 0.2 * max(view[2:])
         origins, vectors = arrows_of(frame)
         tips = origins + scale * vectors
@@ -238,6 +261,9 @@ class School:
         if frame.labels is not None:
             count = len(np.unique(frame.labels[frame.labels >= 0]))
             title += f", {count} cluster{'' if count == 1 else 's'}"
+        outside = int(np.count_nonzero((np.abs(frame.x - cx) > hx) | (np.abs(frame.y - cy) > hy)))
+        if outside:
+            title += f"; {outside:,} fish outside the view"
         ax.set_title(title, pad=36)
 
     def _draw_markers(self, frame, rgb, view):
@@ -368,7 +394,7 @@ def _frame_of(source, analysis, time):
 
 
 def snapshot(source, *, analysis=None, time=None, ax=None, max_markers=20000, marker_size=None,
-             arrow_scale=None, **kwargs):
+             arrow_scale=None, all_fish=False, **kwargs):
     """The school at one time: each fish a triangle along its heading, coloured by its cluster
     (noise grey), the school's mean velocity ⟨v⟩ (blue arrow, at the centre of mass) and each
     cluster's (green, at the cluster's centre), all to one scale (given in the legend).
@@ -376,11 +402,12 @@ def snapshot(source, *, analysis=None, time=None, ax=None, max_markers=20000, ma
     source: an io.Frame, an io.Trajectory or a trajectory file; analysis: its analysis (an
     io.Analysis or file) for the clusters and ⟨v⟩ (without it: no clusters, and the arrow is the
     mean heading ⟨p⟩); time: the frame (default: the last, or the last analysed). Beyond
-    max_markers fish the school is drawn as a density image (see School). kwargs go to the
-    fish's PolyCollection (or image). Returns the Axes."""
+    max_markers fish the school is drawn as a density image (see School). The view holds every
+    fish but the strays (STRAY_FACTOR; all_fish: every fish), and the title says how many fish
+    it leaves out. kwargs go to the fish's PolyCollection (or image). Returns the Axes."""
     frame, text = _frame_of(source, analysis, time)
     school = School(None, max_markers=max_markers, marker_size=marker_size,
-                    arrow_scale=arrow_scale, **kwargs)
+                    arrow_scale=arrow_scale, all_fish=all_fish, **kwargs)
     if ax is None:  # a figure of the view's shape
         _, _, hx, hy = school.view(frame)[0]
         ax = _new_figure(6.4, 1.2 + 5.0 * float(np.clip(hy / hx, 0.5, 1.6))).add_subplot()

@@ -73,3 +73,27 @@ def test_the_view_holds_every_fish_and_arrow(run):
         assert tips <= half and fish <= half
         reach = max(reach, tips, fish)
     assert half <= 1.1 * reach  # and not much more
+
+
+def test_a_stray_is_left_out_of_the_movie_s_view(run, tmp_path):
+    """One fish moved 10^4 away in every frame: the view is that of the others (at most the
+    original's), centred on them, unless all_fish."""
+    import shutil
+
+    import h5py
+
+    from shoal import movie
+    path = tmp_path / "stray.h5"
+    shutil.copy(run["h5"], path)
+    t = io.read_trajectory(str(run["h5"]))
+    indices = movie.frames_of(t, None, None, None, 1)
+    before, _ = movie.movie_view(t, None, indices)
+    with h5py.File(path, "r+") as f:
+        f["frames/x"][:, 0] = 1e4
+    stray = io.read_trajectory(str(path))
+    half, _ = movie.movie_view(stray, None, indices)
+    assert 0.5 * before < half <= before * (1 + 1e-12)
+    frame = stray.frame(indices[-1])
+    centre = movie.view_centre(frame)
+    assert np.allclose(centre, (frame.x[1:].mean(), frame.y[1:].mean()))
+    assert movie.movie_view(stray, None, indices, all_fish=True)[0] > 1e4 - 100

@@ -283,3 +283,34 @@ def test_a_redrawn_school_is_the_new_frame(run):
     redrawn, fresh = pixels([first, second]), pixels([second])
     np.testing.assert_array_equal(redrawn, fresh)
     assert not np.array_equal(pixels([first]), fresh)
+
+
+def _disc(rng, n, centre=(0.0, 0.0), radius=10.0):
+    r, phi = radius * np.sqrt(rng.uniform(size=n)), rng.uniform(0, 2 * np.pi, n)
+    return centre[0] + r * np.cos(phi), centre[1] + r * np.sin(phi)
+
+
+def test_strays_are_left_out_of_the_view_and_counted():
+    """Three fish flung thousands away (as close encounters do) are left out of the snapshot's
+    view, which then frames the school of radius 10, and the title counts them; all_fish frames
+    them too. A school split in two, a ring (a mill) and a small school have no strays."""
+    rng = np.random.default_rng(5)
+    x, y = _disc(rng, 1000)
+    x, y = np.append(x, [5000.0, 0.0, 3000.0]), np.append(y, [0.0, -8000.0, 3000.0])
+    frame = io.Frame(x=x, y=y, theta=np.zeros(len(x)))
+    np.testing.assert_array_equal(np.nonzero(plot.strays_of(x, y))[0], [1000, 1001, 1002])
+    ax = plot.snapshot(frame)
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    assert -13 < x0 < -10 and 10 < x1 < 13 and -13 < y0 < -10 and 10 < y1 < 13
+    assert ax.get_title().endswith("; 3 fish outside the view")
+    ax = plot.snapshot(frame, all_fish=True)
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    assert x0 < -10 and x1 > 5000 and y0 < -8000 and y1 > 3000
+    assert "outside" not in ax.get_title()
+
+    a, b = _disc(rng, 500), _disc(rng, 500, centre=(300.0, 0.0))
+    assert not plot.strays_of(np.append(a[0], b[0]), np.append(a[1], b[1])).any()
+    phi = rng.uniform(0, 2 * np.pi, 1000)
+    ring = 50 + rng.uniform(-2, 2, 1000)
+    assert not plot.strays_of(ring * np.cos(phi), ring * np.sin(phi)).any()
+    assert not plot.strays_of(*_disc(rng, 30)).any()
