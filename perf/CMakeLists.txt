@@ -2,14 +2,17 @@ find_package(benchmark REQUIRED)
 
 # The flow kernel (ns per pair), the FMM (points per second, bench_fmm.cpp), whole steps split
 # into their parts (ms per step), HDBSCAN of a frame (points per second), C(r) of a frame and the
-# turning delays (bench_analysis.cpp), the Delaunay repaired against rebuilt (ms per step).
+# turning delays (bench_analysis.cpp), the Delaunay repaired against rebuilt (ms per step), and
+# the memory's bandwidth and latency-bound throughput at each thread count (bench_memory.cpp).
 add_executable(shoal_bench bench_main.cpp bench_flow.cpp bench_fmm.cpp bench_step.cpp
-                           bench_hdbscan.cpp bench_analysis.cpp bench_delaunay.cpp)
-target_link_libraries(shoal_bench PRIVATE shoal_core shoal_analysis benchmark::benchmark)
+                           bench_hdbscan.cpp bench_analysis.cpp bench_delaunay.cpp
+                           bench_memory.cpp)
+target_link_libraries(shoal_bench PRIVATE shoal_core shoal_analysis benchmark::benchmark
+                                          OpenMP::OpenMP_CXX)
 
 if(SHOAL_ENABLE_TESTS)
   add_test(NAME bench.smoke
-           COMMAND shoal_bench "--benchmark_filter=^(flow|whole_step|hdbscan|correlation|delaunay).*/1000/|^turn_delays/100/"
+           COMMAND shoal_bench "--benchmark_filter=^(flow|whole_step|hdbscan|correlation|delaunay).*/1000/|^turn_delays/100/|^memory_chase/1/"
                    --benchmark_min_time=0.01)
   set_tests_properties(bench.smoke PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false" LABELS perf)
 endif()
