@@ -52,12 +52,13 @@ def frames_of(trajectory: io.Trajectory, analysis: io.Analysis | None, t0, t1, e
     return [int(i) for i in chosen]
 
 
-def view_centre(frame: io.Frame, all_fish: bool = False):
-    """Where a movie's view is centred in a frame: the centre of mass of the fish it holds."""
+def view_centre(x: np.ndarray, y: np.ndarray, all_fish: bool = False):
+    """(cx, cy, held) of a frame: where a movie's view is centred, the centre of mass of the fish
+    it holds (held: plot.framed's mask)."""
     from . import plot
 
-    held = plot.framed(frame.x, frame.y, all_fish)
-    return float(np.mean(frame.x[held])), float(np.mean(frame.y[held]))
+    held = plot.framed(x, y, all_fish)
+    return float(np.mean(x[held])), float(np.mean(y[held])), held
 
 
 def movie_view(trajectory: io.Trajectory, analysis: io.Analysis | None, indices,
@@ -67,8 +68,6 @@ def movie_view(trajectory: io.Trajectory, analysis: io.Analysis | None, indices,
     frames, and the arrows' length per unit speed, 0.2 of the half-width the fish alone need (as
     a snapshot's). Read in blocks of frames."""
     import h5py
-
-    from . import plot
 
     half = 1.0
     arrows = []  # per frame: the arrows' origins about the centre of mass, and their vectors
@@ -84,8 +83,7 @@ def movie_view(trajectory: io.Trajectory, analysis: io.Analysis | None, indices,
                 xs, ys = x[rows], y[rows]
                 cx, cy = np.empty((len(rows), 1)), np.empty((len(rows), 1))
                 for j in range(len(rows)):
-                    held = plot.framed(xs[j], ys[j], all_fish)
-                    cx[j], cy[j] = np.mean(xs[j][held]), np.mean(ys[j][held])
+                    cx[j], cy[j], held = view_centre(xs[j], ys[j], all_fish)
                     half = max(half, float(np.abs(xs[j][held] - cx[j]).max()),
                                float(np.abs(ys[j][held] - cy[j]).max()))
                 if analysis is None:
@@ -144,7 +142,7 @@ class _Renderer:
 
     def render(self, index: int) -> bytes:
         frame = io.analysis_frame(self.trajectory, self.analysis, index)
-        cx, cy = view_centre(frame, self.all_fish)
+        cx, cy, _ = view_centre(frame.x, frame.y, self.all_fish)
         self.school.draw(frame, view=(cx, cy, self.half, self.half))
         self.canvas.draw()
         if self.figure.get_layout_engine() is not None:

@@ -94,6 +94,6 @@ def test_a_stray_is_left_out_of_the_movie_s_view(run, tmp_path):
     half, _ = movie.movie_view(stray, None, indices)
     assert 0.5 * before < half <= before * (1 + 1e-12)
     frame = stray.frame(indices[-1])
-    centre = movie.view_centre(frame)
-    assert np.allclose(centre, (frame.x[1:].mean(), frame.y[1:].mean()))
+    cx, cy, held = movie.view_centre(frame.x, frame.y)
+    assert np.allclose((cx, cy), (frame.x[1:].mean(), frame.y[1:].mean())) and not held[0]
     assert movie.movie_view(stray, None, indices, all_fish=True)[0] > 1e4 - 100
