@@ -409,6 +409,63 @@ TEST_F(Analyze, notebooks_read_str_attributes_and_every_dataset_has_units_and_a_
   EXPECT_EQ(s["run_status"], "complete");
 }
 
+TEST_F(Analyze, strays_far_out_do_not_stretch_c_of_r_and_leave_its_nearer_bins_as_they_were) {
+  // 400 fish on a lattice of spacing 1 with random headings, and a pair of them flung 10^4 away
+  // (as a close encounter does): C(r) stops at twice 3 times the reach of the rest from their
+  // median, 6 x 13.12 (not at 10^4, 20,000 bins of 0.5), and its bins are those of C(r) over every
+  // pair (summed here by brute force: equal to round-off).
+  shoal::HostState s = lattice(20, 1.0, 0.0, 0.0, 0);
+  std::mt19937_64 random(11);
+  std::uniform_real_distribution<double> angle(-1.0, 1.0);
+  for (double& theta : s.theta) theta = angle(random);
+  s.x[0] = 1e4;
+  s.y[0] = 0.0;
+  s.x[1] = 1e4 + 0.05;
+  s.y[1] = 0.0;
+  shoal::HostState later = s;
+  later.time = 0.1;
+  later.step = 1;
+  write_trajectory(path("stray.h5"), {s, later}, 0.1);
+  const Result r = shoal("analyze stray.h5 --quiet --no-clusters");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::vector<double> c = read("stray.analysis.h5", "/correlation/velocity");
+  const std::size_t bins = read("stray.analysis.h5", "/correlation/r").size();
+  // The reach: the distance from the median (10, 9.5: two fish of the columns x = 0 and 1 left)
+  // that holds all but 4 of the 400 fish, sqrt(10^2 + 8.5^2) (the fish at (0, 1) and (0, 18));
+  // the bins out to 6 times it and one bin more.
+  EXPECT_EQ(bins, std::size_t(std::ceil((6 * std::hypot(10.0, 8.5) + 0.5) / 0.5)));
+
+  const std::size_t n = s.size();
+  std::vector<double> vx(n), vy(n);
+  double mx = 0, my = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    mx += std::cos(s.theta[i]) / double(n);
+    my += std::sin(s.theta[i]) / double(n);
+  }
+  double c0 = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    vx[i] = std::cos(s.theta[i]) - mx;
+    vy[i] = std::sin(s.theta[i]) - my;
+    c0 += (vx[i] * vx[i] + vy[i] * vy[i]) / double(n);
+  }
+  std::vector<double> sum(bins, 0.0), pairs(bins, 0.0);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 1; j < n; ++j) {
+      const std::size_t b = std::size_t(std::hypot(s.x[i] - s.x[j], s.y[i] - s.y[j]) / 0.5);
+      if (b >= bins) continue;
+      sum[b] += vx[i] * vx[j] + vy[i] * vy[j];
+      pairs[b] += 1;
+    }
+  ASSERT_GT(pairs[0], 0.0);  // the stray pair, 0.05 apart
+  for (std::size_t b = 0; b < bins; ++b) {
+    if (pairs[b] == 0) {
+      EXPECT_TRUE(std::isnan(c[b])) << "bin " << b;
+    } else {
+      EXPECT_NEAR(c[b], sum[b] / pairs[b] / c0, 1e-12) << "bin " << b;
+    }
+  }
+}
+
 TEST_F(Analyze, bad_input_is_refused_with_status_2_and_no_output) {
   std::ofstream(path("text.h5")) << "not hdf5\n";
   H5Fclose(H5Fcreate(path("foreign.h5").c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT));

@@ -19,8 +19,8 @@ KIND_OPTIONS = {"snapshot": {"analysis", "time", "max_markers", "all_fish"}, "se
                 "study": set()}
 
 ALL_FISH = ("frame every fish, strays included (default: leave out the fish farther from the "
-            "school's median than 3 times the distance that holds 99 %% of them; the title says "
-            "how many)")
+            "school's median than 3 times the distance that holds all but 1 %% of them, or all "
+            "but 2; the title says how many)")
 
 
 class UsageError(Exception):

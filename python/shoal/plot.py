@@ -132,17 +132,23 @@ def cluster_colors(labels: np.ndarray, x: np.ndarray | None = None,
 
 
 # A stray is a fish farther from the school's median position than STRAY_FACTOR times the
-# distance within which 99 % of the fish lie. Close encounters, where the dipole flow's 1/r² is
-# large, fling a few fish far out: ten in the 50,000-fish run ended 2,000-23,000 away from a body
-# 400 across, and a view that held them showed the school as a dot. A compact, split or milling
-# school has none.
+# distance within which all but max(2, N/100) of the fish lie (its reach). Close encounters, where
+# the dipole flow's 1/r² is large, fling pairs of fish far out: ten fish of the 50,000-fish run
+# ended 2,000-23,000 away from a body 400 across, and a view that held them showed the school as a
+# dot. A compact, split or milling school has none. `shoal analyze` bins C(r) out to twice the
+# same distance (correlation_reach in src/analysis/analyze.cpp): keep the two alike.
 STRAY_FACTOR = 3.0
 
 
 def strays_of(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     """Which fish are strays (above): a boolean mask."""
+    n = len(x)
+    kept = n - min(n, max(2, n // 100))
+    if kept == 0:
+        return np.zeros(n, dtype=bool)
     r = np.hypot(x - np.median(x), y - np.median(y))
-    return r > STRAY_FACTOR * max(float(np.quantile(r, 0.99)), 1.0)
+    reach = max(float(np.partition(r, kept - 1)[kept - 1]), 1.0)
+    return r > STRAY_FACTOR * reach
 
 
 def framed(x: np.ndarray, y: np.ndarray, all_fish: bool = False) -> np.ndarray:

@@ -293,7 +293,8 @@ def _disc(rng, n, centre=(0.0, 0.0), radius=10.0):
 def test_strays_are_left_out_of_the_view_and_counted():
     """Three fish flung thousands away (as close encounters do) are left out of the snapshot's
     view, which then frames the school of radius 10, and the title counts them; all_fish frames
-    them too. A school split in two, a ring (a mill) and a small school have no strays."""
+    them too. A school split in two, a ring (a mill) and a small school have no strays; a pair
+    flung out of 100 fish is two."""
     rng = np.random.default_rng(5)
     x, y = _disc(rng, 1000)
     x, y = np.append(x, [5000.0, 0.0, 3000.0]), np.append(y, [0.0, -8000.0, 3000.0])
@@ -314,3 +315,7 @@ def test_strays_are_left_out_of_the_view_and_counted():
     ring = 50 + rng.uniform(-2, 2, 1000)
     assert not plot.strays_of(ring * np.cos(phi), ring * np.sin(phi)).any()
     assert not plot.strays_of(*_disc(rng, 30)).any()
+    # A pair flung out of 100 fish (2 %, as in a run at I_f = 0.5): both are strays.
+    x, y = _disc(rng, 100)
+    x[:2], y[:2] = [57800.0, 57800.05], [0.0, 0.0]
+    np.testing.assert_array_equal(np.nonzero(plot.strays_of(x, y))[0], [0, 1])

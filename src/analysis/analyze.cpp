@@ -335,8 +335,33 @@ Motion group_motion(const HostState& s, const Velocities& v, const std::vector<i
   return {std::hypot(px, py) / double(n), vx / double(n), vy / double(n)};
 }
 
+/// How far C(r) of a group is binned: its group length, or less where a few fish were flung far
+/// out (strays; shoal.plot.strays_of, the same rule): a fish farther from the group's median
+/// position than stray_factor times the reach of all but max(2, N/100) of them. Past twice that
+/// distance lie only pairs with a stray, and bins out to a stray 57,800 away made a 100-fish
+/// run's analysis 2 GB; no bin nearer changes.
+double correlation_reach(const std::vector<double>& x, const std::vector<double>& y,
+                         double group_length) {
+  constexpr double stray_factor = 3.0;
+  const std::size_t n = x.size();
+  const std::size_t kept = n - std::min(n, std::max<std::size_t>(2, n / 100));
+  if (kept == 0) return group_length;
+  auto median = [](std::vector<double> v) {
+    const auto mid = v.begin() + std::ptrdiff_t(v.size() / 2);
+    std::nth_element(v.begin(), mid, v.end());
+    if (v.size() % 2 == 1) return *mid;
+    return 0.5 * (*mid + *std::max_element(v.begin(), mid));
+  };
+  const double mx = median(x), my = median(y);
+  std::vector<double> r(n);
+  for (std::size_t i = 0; i < n; ++i) r[i] = std::hypot(x[i] - mx, y[i] - my);
+  std::nth_element(r.begin(), r.begin() + std::ptrdiff_t(kept - 1), r.end());
+  const double reach = std::max(r[kept - 1], 1.0);
+  return std::min(group_length, 2.0 * stray_factor * reach);
+}
+
 /// C(r) of the velocity and of the speed fluctuations of a group about its own means, out to its
-/// group length; xi is C's zero crossing, xi_speed the exponential fit's length.
+/// correlation_reach; xi is C's zero crossing, xi_speed the exponential fit's length.
 struct Fluctuations {
   Correlation velocity, speed;
   double xi = nan, xi_speed = nan;
@@ -360,12 +385,14 @@ Fluctuations fluctuation_correlations(const HostState& s, const Velocities& v,
   mean_speed /= double(n);
   for (double& d : ds) d -= mean_speed;
   Fluctuations f;
-  const double range = group_length + bin_width;  // the farthest pair falls in the last bin
-  if (range / bin_width > max_correlation_bins)
+  // A group length past 10^6 bins is a damaged frame, whatever its strays.
+  if ((group_length + bin_width) / bin_width > max_correlation_bins)
     throw UsageError("a group of " + std::to_string(n) + " fish spans " + number(group_length) +
                      ", more than 10^6 bins of --corr-bin-width " + number(bin_width) +
                      " for C(r): a damaged frame, or coordinates in other units (give a wider "
                      "--corr-bin-width, or --no-correlation)");
+  // The farthest pair binned falls in the last bin.
+  const double range = correlation_reach(x, y, group_length) + bin_width;
   f.velocity = correlation_function(x, y, dvx, dvy, bin_width, range);
   f.speed = correlation_function(x, y, ds, {}, bin_width, range);
   f.xi = zero_crossing(f.velocity);
