@@ -43,7 +43,7 @@ def main():
     print("|---|---|---|---|---|---|---|")
     groups = []
     for g in o.runs:
-        label, sep, path = g.partition("=")
+        label, sep, path = g.rpartition("=")  # a label may hold "=" (N = 1000)
         if not sep:
             sys.exit(f"cluster_xi.py: {g!r} is not LABEL=RUN.analysis.h5")
         length, xi, frames = read(path, o.t0)
