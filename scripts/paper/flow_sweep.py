@@ -17,11 +17,10 @@ import argparse
 import csv
 import os
 
-import h5py
 import numpy as np
 
 import mills
-from shoal import plot
+from local_structure import strays_at_end  # the strays of a run's last frame (shoal.plot's)
 
 
 def read(paths):
@@ -45,8 +44,7 @@ def classify(run):
     """Adds `mill` (mills.py's state) and `strays` (in the last frame) to a run."""
     c = mills.classify(run["path"]) if run["P"] < 0.5 else None
     run["mill"] = c is not None and c["state"] == "mill"
-    with h5py.File(run["path"], "r") as f:
-        run["strays"] = int(plot.strays_of(f["frames/x"][-1], f["frames/y"][-1]).sum())
+    run["strays"] = strays_at_end(run["path"])
 
 
 def main():
