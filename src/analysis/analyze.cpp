@@ -338,8 +338,8 @@ Motion group_motion(const HostState& s, const Velocities& v, const std::vector<i
 /// How far C(r) of a group is binned: its group length, or less where a few fish were flung far
 /// out (strays; shoal.plot.strays_of, the same rule): a fish farther from the group's median
 /// position than stray_factor times the reach of all but max(2, N/100) of them. Past twice that
-/// distance lie only pairs with a stray, and bins out to a stray 57,800 away made a 100-fish
-/// run's analysis 2 GB; no bin nearer changes.
+/// distance lie only pairs with a stray, and bins out to a stray 57,800 away gave a 100-fish
+/// run 115,600 bins a frame (1.9 GB of C(r) over 1001 frames); no bin nearer changes.
 double correlation_reach(const std::vector<double>& x, const std::vector<double>& y,
                          double group_length) {
   constexpr double stray_factor = 3.0;
