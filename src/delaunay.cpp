@@ -45,6 +45,9 @@ using Edge = Triangulation::Edge;
 constexpr int parallel_from = 4096;
 // How many faces ahead the search prefetches (24-96 measured alike, perf/bench_delaunay.cpp).
 constexpr std::ptrdiff_t prefetch_ahead = 32;
+// The faces a thread searches in one go (a chunk each in turn): small enough to even out the
+// threads, large enough that the prefetch runs ahead within one.
+constexpr int search_chunk = 2048;
 // A repair gives up, and rebuilds, past this many flips per swimmer, or past one swimmer in
 // max_held_fraction held back (each costs a removal and an insertion). A rebuild costs about
 // as much (perf/bench_delaunay.cpp); a real step needs far fewer (about 0.03 flips and 0.001
@@ -400,6 +403,8 @@ struct DelaunayNeighbours::Impl {
     choose_strips(x, n, threads);
 #pragma omp parallel for num_threads(threads) schedule(static)
     for (int i = 0; i < n; ++i) {
+      // The vertices lie in the triangulation's order, not the swimmers': ask for them ahead.
+      if (i + prefetch_ahead / 2 < n) __builtin_prefetch(&*vertex_of[i + prefetch_ahead / 2], 1);
       previous[i] = vertex_of[i]->point();
       vertex_of[i]->set_point(Point(x(i), y(i)));
       owner[i] = int(std::upper_bound(strip_edges.begin(), strip_edges.end(), x(i)) -
@@ -415,7 +420,9 @@ struct DelaunayNeighbours::Impl {
       std::vector<FaceHandle>& over = scratch[omp_get_thread_num()].turned;
       mine.clear();
       over.clear();
-#pragma omp for schedule(static)
+      // In chunks dealt in turn: the cost of a face varies along the list (at 10^6 its first half
+      // cost 1.45 times its second a face), so halves would leave one thread waiting.
+#pragma omp for schedule(static, search_chunk)
       for (std::ptrdiff_t k = 0; k < face_count; ++k) {
         // Ask for the faces and vertices ahead before they are needed: the face read next but
         // prefetch_ahead, then the neighbours and corners of the one half as far ahead (its
@@ -497,6 +504,15 @@ struct DelaunayNeighbours::Impl {
         std::vector<RowEdit>& my_edits = scratch[t].edits;
         my_edits.clear();
         while (!mine.empty() && !too_many.load(std::memory_order_relaxed)) {
+          // The edges deeper in the stack were found by the search, far apart: ask for them ahead.
+          const std::size_t depth = mine.size();
+          if (depth > prefetch_ahead / 2)
+            __builtin_prefetch(&*mine[depth - 1 - prefetch_ahead / 2].first);
+          if (depth > prefetch_ahead / 4) {
+            const auto& [soon, si] = mine[depth - 1 - prefetch_ahead / 4];
+            __builtin_prefetch(&*soon->neighbor(si));
+            for (int j = 0; j < 3; ++j) __builtin_prefetch(&*soon->vertex(j));
+          }
           const auto [f, i] = mine.back();
           mine.pop_back();
           // f is this thread's: it was when the entry was bucketed or pushed, and only this
