@@ -574,6 +574,28 @@ struct DelaunayNeighbours::Impl {
     return true;
   }
 
+  // The rows, by swimmer and sorted by neighbour, in the new slots: each row moved to its
+  // swimmer's slot, its neighbours renamed and sorted again, on the threads. (Reading them all off
+  // the triangulation instead, as after a rebuild, is one thread's work.)
+  void relabel_rows(const std::vector<int>& slot_of) {
+    const int n = static_cast<int>(slot_of.size());
+    const int threads = threads_for(n);
+    new_offsets.assign(n + 1, 0);
+#pragma omp parallel for num_threads(threads) schedule(static)
+    for (int i = 0; i < n; ++i) new_offsets[slot_of[i] + 1] = row_offsets[i + 1] - row_offsets[i];
+    for (int k = 0; k < n; ++k) new_offsets[k + 1] += new_offsets[k];
+    new_indices.resize(row_indices.size());
+#pragma omp parallel for num_threads(threads) schedule(static)
+    for (int i = 0; i < n; ++i) {
+      int* out = new_indices.data() + new_offsets[slot_of[i]];
+      int* end = out;
+      for (int e = row_offsets[i]; e < row_offsets[i + 1]; ++e) *end++ = slot_of[row_indices[e]];
+      sort_row(out, end);
+    }
+    row_offsets.swap(new_offsets);
+    row_indices.swap(new_indices);
+  }
+
   // The Delaunay-edge rows after a repair, into graph too: the last call's, edited by the flips,
   // with the rows around the swimmers moved on their own read off the triangulation. Each thread
   // merges the rows of its share of the swimmers into a buffer of its own, then copies it into
@@ -682,15 +704,15 @@ void DelaunayNeighbours::relabel(const std::vector<int>& slot_of) {
   if (!m.reusable) return;  // the next call rebuilds anyway
   if (slot_of.size() != m.vertex_of.size())
     throw std::invalid_argument("DelaunayNeighbours::relabel: the swimmer count differs");
+  const int n = static_cast<int>(slot_of.size());
   std::vector<VertexHandle> relabelled(m.vertex_of.size());
-  for (std::size_t i = 0; i < slot_of.size(); ++i) {
+#pragma omp parallel for num_threads(m.threads_for(n)) schedule(static)
+  for (int i = 0; i < n; ++i) {
     relabelled[slot_of[i]] = m.vertex_of[i];
     m.vertex_of[i]->info() = slot_of[i];
   }
   m.vertex_of.swap(relabelled);
-  // The rows are by swimmer and sorted by neighbour: the next call reads them off the
-  // triangulation, as after a rebuild.
-  m.rows_valid = false;
+  if (m.rows_valid) m.relabel_rows(slot_of);
 }
 
 DelaunayMethod DelaunayNeighbours::method() const { return impl_->method; }

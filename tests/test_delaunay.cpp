@@ -407,18 +407,19 @@ TEST(DelaunayRepair, EqualsARebuildAtEveryStepOfARealRun) {
   EXPECT_GT(c.flips, 0);
 }
 
-TEST(DelaunayRepair, RelabelledForTheSpatialOrderStillEqualsARebuild) {
-  // The simulation re-sorts its 600 fish every 5 steps; this triangulation follows its slots,
-  // relabelled at each re-sort, and repairs (never rebuilds) to the rebuild's graph throughout.
+// The simulation re-sorts its n fish every 5 steps; a triangulation that follows its slots,
+// relabelled (rows included) at each re-sort, repairs (never rebuilds) to the rebuild's graph
+// throughout.
+namespace {
+void expect_relabelled_repairs_equal_rebuilds(int n, int steps) {
   using Space = Kokkos::DefaultHostExecutionSpace;
-  const int n = 600;
   shoal::Simulation<Space> sim(Space(), shoal::ModelParameters{}, 3,
                                shoal::disk_initial_state(n, 3), {},
                                shoal::DelaunayMethod::repair, shoal::Overlap::off, 5);
   shoal::DelaunayNeighbours dn;
   std::vector<std::int64_t> before = sim.order();
   int differing = 0, relabels = 0;
-  for (int s = 0; s <= 200; ++s) {
+  for (int s = 0; s <= steps; ++s) {
     const std::vector<std::int64_t> now = sim.order();
     if (now != before) {
       std::vector<int> slot_now(n), slot_of(n);
@@ -435,9 +436,19 @@ TEST(DelaunayRepair, RelabelledForTheSpatialOrderStillEqualsARebuild) {
     sim.step();
   }
   EXPECT_EQ(differing, 0);
-  EXPECT_EQ(relabels, 40);  // the re-sorts of steps 0, 5, ..., 195
+  EXPECT_EQ(relabels, steps / 5);  // the re-sorts of steps 0, 5, ..., steps - 5
   EXPECT_EQ(dn.counters().rebuilds, 1 + dn.counters().fallbacks);
-  EXPECT_GT(dn.counters().repairs, 190);
+  EXPECT_GT(dn.counters().repairs, steps - 10);
+}
+}  // namespace
+
+TEST(DelaunayRepair, RelabelledForTheSpatialOrderStillEqualsARebuild) {
+  expect_relabelled_repairs_equal_rebuilds(600, 200);
+}
+
+TEST(DelaunayRepair, RelabelledOnTheThreadsStillEqualsARebuild) {
+  // 5,000 fish: over the size from which the repair, and the relabelling of its rows, use threads.
+  expect_relabelled_repairs_equal_rebuilds(5000, 60);
 }
 
 TEST(DelaunayRepair, InParallelEqualsARebuildAtEveryStepAtOneTwoAndFourThreads) {
