@@ -1,56 +1,80 @@
 #!/bin/bash
 # The speed-up of benchmarks from one thread count to another on a noisy machine: runs the
-# benchmarks matching FILTER at each thread count in turn, ROUNDS times over (so that a slow spell
-# of the machine falls on every count alike), and prints each benchmark's median time and median
-# counters per thread count, and the speed-up of the medians against the first count.
+# benchmarks matching FILTER at each thread count in turn, and each benchmark program in turn
+# (-b, as often as wanted: old and new code side by side), ROUNDS times over, so that a slow
+# spell of the machine falls on every count and program alike. Prints each benchmark's median
+# time and median counters per thread count, and its speed-up against the first count: the
+# median of the rounds' own ratios (each round's times measured minutes apart at most), for the
+# time and for each *_ms counter.
 #
-# Usage: perf/thread-scaling.sh [-b BENCH] [-r ROUNDS] [-t "1 2"] [-m MIN_TIME] FILTER
+# Usage: perf/thread-scaling.sh [-b BENCH]... [-r ROUNDS] [-t "1 2"] [-m MIN_TIME] FILTER
 #   e.g. perf/thread-scaling.sh -r 7 'delaunay_repair_phases/100000/'
+#        perf/thread-scaling.sh -b old/perf/shoal_bench -b build/perf/shoal_bench -r 5 \
+#          'whole_step_fmm<Kokkos::OpenMP>/100000/0'
 set -euo pipefail
-bench=build/perf/shoal_bench rounds=5 counts="1 2" min_time=1
+benches=() rounds=5 counts="1 2" min_time=1
 while getopts "b:r:t:m:" o; do
   case $o in
-    b) bench=$OPTARG ;; r) rounds=$OPTARG ;; t) counts=$OPTARG ;; m) min_time=$OPTARG ;;
-    *) sed -n 2,9p "$0"; exit 2 ;;
+    b) benches+=("$OPTARG") ;; r) rounds=$OPTARG ;; t) counts=$OPTARG ;; m) min_time=$OPTARG ;;
+    *) sed -n 2,13p "$0"; exit 2 ;;
   esac
 done
 shift $((OPTIND - 1))
-[ $# -eq 1 ] || { sed -n 2,9p "$0"; exit 2; }
-[ -x "$bench" ] || { echo "thread-scaling.sh: no benchmark program $bench (build perf first)" >&2; exit 2; }
+[ $# -eq 1 ] || { sed -n 2,13p "$0"; exit 2; }
+[ ${#benches[@]} -gt 0 ] || benches=(build/perf/shoal_bench)
+for bench in "${benches[@]}"; do
+  [ -x "$bench" ] || { echo "thread-scaling.sh: no benchmark program $bench (build perf first)" >&2; exit 2; }
+done
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 export OMP_PROC_BIND=spread OMP_PLACES=threads
 for round in $(seq "$rounds"); do
-  for t in $counts; do
-    OMP_NUM_THREADS=$t "$bench" --benchmark_filter="$1" --benchmark_min_time="$min_time" \
-      --benchmark_format=json > "$out/t$t.r$round.json"
+  for b in "${!benches[@]}"; do
+    for t in $counts; do
+      OMP_NUM_THREADS=$t "${benches[$b]}" --benchmark_filter="$1" --benchmark_min_time="$min_time" \
+        --benchmark_format=json > "$out/b$b.t$t.r$round.json"
+    done
   done
 done
-/usr/bin/python3 - "$out" "$counts" "$rounds" <<'EOF'
-import glob, json, statistics, sys
-out, counts, rounds = sys.argv[1], sys.argv[2].split(), int(sys.argv[3])
-runs = {}  # (name, threads) -> list of benchmark records
-for t in counts:
-    for path in glob.glob(f"{out}/t{t}.r*.json"):
-        for b in json.load(open(path))["benchmarks"]:
-            runs.setdefault((b["name"], t), []).append(b)
-names = sorted({name for name, _ in runs}, key=lambda n: [int(p) if p.isdigit() else p for p in n.split("/")])
+/usr/bin/python3 - "$out" "$counts" "$rounds" "${benches[@]}" <<'PY'
+import json, statistics, sys
+out, counts, rounds, benches = sys.argv[1], sys.argv[2].split(), int(sys.argv[3]), sys.argv[4:]
+# runs[(bench, name, threads)][round] = the benchmark's record
+runs = {}
+for b in range(len(benches)):
+    for t in counts:
+        for r in range(1, rounds + 1):
+            for rec in json.load(open(f"{out}/b{b}.t{t}.r{r}.json"))["benchmarks"]:
+                runs.setdefault((b, rec["name"], t), {})[r] = rec
 skip = {"name", "run_name", "run_type", "repetitions", "repetition_index", "threads", "iterations",
         "family_index", "per_family_instance_index", "time_unit", "cpu_time", "aggregate_name"}
-print(f"medians of {rounds} rounds, threads {' '.join(counts)}; speed-up against {counts[0]} thread(s)")
+print(f"medians of {rounds} rounds, threads {' '.join(counts)}; speed-up against {counts[0]} "
+      "thread(s): the median of the rounds' own ratios")
+names = sorted({name for _, name, _ in runs},
+               key=lambda n: [int(p) if p.isdigit() else p for p in n.split("/")])
 for name in names:
     print(name)
-    base = None
-    for t in counts:
-        recs = runs.get((name, t), [])
-        if not recs:
-            continue
-        med = lambda key: statistics.median(r[key] for r in recs if key in r)
-        real = med("real_time")
-        base = base or real
-        keys = sorted(k for k in recs[0] if k not in skip and k != "real_time"
-                      and isinstance(recs[0][k], (int, float)))
-        spread = f"{min(r['real_time'] for r in recs):.3g}-{max(r['real_time'] for r in recs):.3g}"
-        print(f"  {t:>3} threads: {real:.4g} {recs[0]['time_unit']} ({spread}), speed-up {base / real:.2f}x  "
-              + " ".join(f"{k}={med(k):.4g}" for k in keys))
-EOF
+    for b, bench in enumerate(benches):
+        base = runs.get((b, name, counts[0]), {})
+        if len(benches) > 1:
+            print(f"  {bench}")
+        for t in counts:
+            recs = runs.get((b, name, t), {})
+            if not recs:
+                continue
+            first = next(iter(recs.values()))
+            keys = sorted(k for k in first if k not in skip and k != "real_time"
+                          and isinstance(first[k], (int, float)))
+            med = lambda key: statistics.median(r[key] for r in recs.values() if key in r)
+            def speedup(key):
+                ratios = [base[r][key] / recs[r][key] for r in recs
+                          if r in base and recs[r].get(key) and key in base[r]]
+                return statistics.median(ratios) if ratios else float("nan")
+            real = [r["real_time"] for r in recs.values()]
+            timed = [k for k in keys if k.endswith("_ms")]
+            print(f"  {t:>3} threads: {statistics.median(real):.4g} {first['time_unit']} "
+                  f"({min(real):.3g}-{max(real):.3g}), speed-up {speedup('real_time'):.2f}x  "
+                  + " ".join(f"{k}={med(k):.4g}" for k in keys))
+            if t != counts[0] and timed:
+                print("      speed-ups: " + " ".join(f"{k}={speedup(k):.2f}x" for k in timed))
+PY
