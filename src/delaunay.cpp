@@ -169,8 +169,13 @@ struct DelaunayNeighbours::Impl {
   std::vector<std::size_t> chunk_base;
   // Per thread, each on cache lines of its own: the threads push onto these all the time, and
   // vector headers side by side in one line would make each push a miss for the other threads.
+  struct alignas(64) EdgeBucket {
+    std::vector<Edge> edges;
+  };
   struct alignas(64) ThreadScratch {
-    std::vector<Edge> found;           // the edges that need a flip
+    // The edges that need a flip, by the thread that owns their face (the last: no thread, or
+    // one thread in all), bucketed as the search finds them.
+    std::vector<EdgeBucket> found;
     std::vector<FaceHandle> turned;    // the faces turned over
     std::vector<Edge> to_flip;         // its stack of flips inside its strip
     std::vector<Edge> later;           // what it left to the serial flips
@@ -416,9 +421,10 @@ struct DelaunayNeighbours::Impl {
     if (static_cast<int>(scratch.size()) < threads) scratch.resize(threads);
 #pragma omp parallel num_threads(threads)
     {
-      std::vector<Edge>& mine = scratch[omp_get_thread_num()].found;
+      std::vector<EdgeBucket>& mine = scratch[omp_get_thread_num()].found;
       std::vector<FaceHandle>& over = scratch[omp_get_thread_num()].turned;
-      mine.clear();
+      mine.resize(threads + 1);
+      for (EdgeBucket& bucket : mine) bucket.edges.clear();
       over.clear();
       // In chunks dealt in turn: the cost of a face varies along the list (at 10^6 its first half
       // cost 1.45 times its second a face), so halves would leave one thread waiting.
@@ -442,12 +448,12 @@ struct DelaunayNeighbours::Impl {
           continue;
         }
         for (int i = 0; i < 3; ++i)
-          if (seen_from_here(f, i) && flippable(f, i)) mine.emplace_back(f, i);
+          if (seen_from_here(f, i) && flippable(f, i)) {
+            const int t = threads > 1 ? owner_of(f) : -1;
+            mine[t >= 0 ? t : threads].edges.emplace_back(f, i);
+          }
       }
     }
-    stack.clear();
-    for (int t = 0; t < threads; ++t)
-      stack.insert(stack.end(), scratch[t].found.begin(), scratch[t].found.end());
     add_lap(counters.search_seconds);
 
     // Turned-over faces: their corners step back, then any face around a corner that stepped back
@@ -473,6 +479,7 @@ struct DelaunayNeighbours::Impl {
           for (int j = 0; j < 3; ++j) hold(f->vertex(j));
       while (++f != done);
     }
+    stack.clear();
     for (const VertexHandle& v : held) {  // their faces' edges are tested again
       auto f = dt.incident_faces(v), done = f;
       do
@@ -480,7 +487,8 @@ struct DelaunayNeighbours::Impl {
       while (++f != done);
     }
 
-    // The flips: first each thread those inside its strip, then one thread the rest. An entry
+    // The flips: first each thread those inside its strip, then one thread the rest (the search
+    // bucketed what it found; the held swimmers' edges are bucketed here). An entry
     // whose faces have changed since names some edge of the triangulation and is tested again;
     // the edges it named were pushed when their faces changed. Lawson's flips end in the one
     // Delaunay triangulation whatever their order (with CGAL's tie rule), so at any thread count.
@@ -492,6 +500,10 @@ struct DelaunayNeighbours::Impl {
       const int t = threads > 1 ? owner_of(e.first) : -1;
       (t >= 0 ? scratch[t].to_flip : serial).push_back(e);
     }
+    for (int t = 0; t < threads; ++t) {
+      const std::vector<Edge>& found = scratch[t].found[threads].edges;
+      serial.insert(serial.end(), found.begin(), found.end());
+    }
     std::int64_t flips = 0;
     if (threads > 1) {
       std::atomic<bool> too_many{false};
@@ -499,6 +511,10 @@ struct DelaunayNeighbours::Impl {
       {
         const int t = omp_get_thread_num();
         std::vector<Edge>& mine = scratch[t].to_flip;
+        for (int other = 0; other < threads; ++other) {
+          const std::vector<Edge>& found = scratch[other].found[t].edges;
+          mine.insert(mine.end(), found.begin(), found.end());
+        }
         std::vector<Edge>& left = scratch[t].later;  // for thread 0, serial
         if (t > 0) left.clear();
         std::vector<RowEdit>& my_edits = scratch[t].edits;
