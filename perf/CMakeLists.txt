@@ -15,4 +15,11 @@ if(SHOAL_ENABLE_TESTS)
            COMMAND shoal_bench "--benchmark_filter=^(flow|whole_step|hdbscan|correlation|delaunay).*/1000/|^turn_delays/100/|^memory_chase/1/"
                    --benchmark_min_time=0.01)
   set_tests_properties(bench.smoke PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false" LABELS perf)
+  # perf/thread-scaling.sh with two programs (the same one twice) and one round: each gets its
+  # 2-thread line with a speed-up.
+  add_test(NAME bench.thread-scaling
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/thread-scaling.sh -b $<TARGET_FILE:shoal_bench>
+                   -b $<TARGET_FILE:shoal_bench> -r 1 -m 0.01 "^memory_chase/1/1")
+  set_tests_properties(bench.thread-scaling PROPERTIES LABELS perf
+    PASS_REGULAR_EXPRESSION "2 threads: [^\n]*speed-up [0-9.]+x.*2 threads: [^\n]*speed-up [0-9.]+x")
 endif()
