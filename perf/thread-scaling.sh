@@ -71,7 +71,8 @@ for name in names:
                           if r in base and recs[r].get(key) and key in base[r]]
                 return statistics.median(ratios) if ratios else float("nan")
             real = [r["real_time"] for r in recs.values()]
-            timed = [k for k in keys if k.endswith("_ms")]
+            # Counters that stayed 0 (a phase that did not run) have no speed-up to show.
+            timed = [k for k in keys if k.endswith("_ms") and speedup(k) == speedup(k)]
             print(f"  {t:>3} threads: {statistics.median(real):.4g} {first['time_unit']} "
                   f"({min(real):.3g}-{max(real):.3g}), speed-up {speedup('real_time'):.2f}x  "
                   + " ".join(f"{k}={med(k):.4g}" for k in keys))
