@@ -28,7 +28,20 @@ find_package(nlohmann_json 3 REQUIRED CONFIG)
 # MPI is optional: `mpirun -n R shoal sweep` shares a study's runs among ranks where it is in
 # (`shoal --version` says whether).
 if(SHOAL_ENABLE_MPI)
-  find_package(MPI COMPONENTS CXX)
+  # A compiler wrapper without its headers (Debian's openmpi-bin without libopenmpi-dev, which
+  # ParaView's packages bring) stops FindMPI's own checks with an error: try the header first.
+  find_program(SHOAL_MPICXX NAMES mpicxx mpic++ mpiCC)
+  if(SHOAL_MPICXX)
+    file(WRITE "${CMAKE_BINARY_DIR}/shoal-mpi-header.cpp" "#include <mpi.h>\n")
+    execute_process(COMMAND "${SHOAL_MPICXX}" -E "${CMAKE_BINARY_DIR}/shoal-mpi-header.cpp"
+                    RESULT_VARIABLE shoal_mpi_header OUTPUT_QUIET ERROR_QUIET)
+    if(shoal_mpi_header EQUAL 0)
+      find_package(MPI COMPONENTS CXX)
+    else()
+      message(STATUS "MPI: ${SHOAL_MPICXX} cannot find mpi.h (on Debian: apt install "
+                     "libopenmpi-dev); shoal sweep is built without MPI")
+    endif()
+  endif()
 endif()
 # FFTW for the analyses' spectra; Debian's FFTW3Config.cmake is incomplete, its pkg-config file works.
 find_package(PkgConfig REQUIRED)
