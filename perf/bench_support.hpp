@@ -71,6 +71,10 @@ void time_steps(benchmark::State& state, Simulation<Space>& sim) {
   state.counters["dt_flip_ms"] = ms(d.flip_seconds, delaunay_before.flip_seconds);
   state.counters["dt_move_ms"] = ms(d.move_seconds, delaunay_before.move_seconds);
   state.counters["dt_rows_ms"] = ms(d.rows_seconds, delaunay_before.rows_seconds);
+  // Its serial part, and its threads' work summed over them (thread-ms): Amdahl's terms.
+  state.counters["dt_serial_ms"] = state.counters["delaunay_ms"] -
+                                   ms(d.parallel_seconds, delaunay_before.parallel_seconds);
+  state.counters["dt_busy_ms"] = ms(d.busy_thread_seconds, delaunay_before.busy_thread_seconds);
 }
 
 }  // namespace shoal::bench

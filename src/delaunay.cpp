@@ -182,6 +182,8 @@ struct DelaunayNeighbours::Impl {
     std::vector<RowEdit> edits;        // its flips' edits
     std::vector<RowEdit> share_edits;  // every edit of its share of the swimmers, sorted
     std::vector<int> rows;             // the rows of its share of the swimmers
+    std::int64_t flips = 0;            // its flips inside its strip
+    double busy = 0;                   // its time at work in the last parallel region
   };
   std::vector<ThreadScratch> scratch;
   std::vector<char> reread_mark;
@@ -208,6 +210,24 @@ struct DelaunayNeighbours::Impl {
   }
 
   int threads_for(int n) const { return n >= parallel_from ? max_threads : 1; }
+
+  // body(t) on each thread t, timed (DelaunayCounters::parallel_seconds, busy_thread_seconds).
+  // A worksharing loop in body takes `nowait`, so that a thread's time stops when its share
+  // ends, before it waits for the others at the region's end.
+  template <class Body>
+  void in_parallel(int threads, Body&& body) {
+    if (static_cast<int>(scratch.size()) < threads) scratch.resize(threads);
+    const double start = omp_get_wtime();
+#pragma omp parallel num_threads(threads)
+    {
+      const int t = omp_get_thread_num();
+      const double begun = omp_get_wtime();
+      body(t);
+      scratch[t].busy = omp_get_wtime() - begun;
+    }
+    counters.parallel_seconds += omp_get_wtime() - start;
+    for (int t = 0; t < threads; ++t) counters.busy_thread_seconds += scratch[t].busy;
+  }
 
   // The thread owning all three corners of f, or -1 (corners in two strips, or infinite).
   int owner_of(FaceHandle f) const {
@@ -406,29 +426,30 @@ struct DelaunayNeighbours::Impl {
     previous.resize(n);
     owner.resize(n);
     choose_strips(x, n, threads);
-#pragma omp parallel for num_threads(threads) schedule(static)
-    for (int i = 0; i < n; ++i) {
-      // The vertices lie in the triangulation's order, not the swimmers': ask for them ahead.
-      if (i + prefetch_ahead / 2 < n) __builtin_prefetch(&*vertex_of[i + prefetch_ahead / 2], 1);
-      previous[i] = vertex_of[i]->point();
-      vertex_of[i]->set_point(Point(x(i), y(i)));
-      owner[i] = int(std::upper_bound(strip_edges.begin(), strip_edges.end(), x(i)) -
-                     strip_edges.begin());
-    }
+    in_parallel(threads, [&](int) {
+#pragma omp for schedule(static) nowait
+      for (int i = 0; i < n; ++i) {
+        // The vertices lie in the triangulation's order, not the swimmers': ask for them ahead.
+        if (i + prefetch_ahead / 2 < n)
+          __builtin_prefetch(&*vertex_of[i + prefetch_ahead / 2], 1);
+        previous[i] = vertex_of[i]->point();
+        vertex_of[i]->set_point(Point(x(i), y(i)));
+        owner[i] = int(std::upper_bound(strip_edges.begin(), strip_edges.end(), x(i)) -
+                       strip_edges.begin());
+      }
+    });
 
     // The search, in parallel over the faces.
     const std::ptrdiff_t face_count = static_cast<std::ptrdiff_t>(faces.size());
-    if (static_cast<int>(scratch.size()) < threads) scratch.resize(threads);
-#pragma omp parallel num_threads(threads)
-    {
-      std::vector<EdgeBucket>& mine = scratch[omp_get_thread_num()].found;
-      std::vector<FaceHandle>& over = scratch[omp_get_thread_num()].turned;
+    in_parallel(threads, [&](int thread) {
+      std::vector<EdgeBucket>& mine = scratch[thread].found;
+      std::vector<FaceHandle>& over = scratch[thread].turned;
       mine.resize(threads + 1);
       for (EdgeBucket& bucket : mine) bucket.edges.clear();
       over.clear();
       // In chunks dealt in turn: the cost of a face varies along the list (at 10^6 its first half
       // cost 1.45 times its second a face), so halves would leave one thread waiting.
-#pragma omp for schedule(static, search_chunk)
+#pragma omp for schedule(static, search_chunk) nowait
       for (std::ptrdiff_t k = 0; k < face_count; ++k) {
         // Ask for the faces and vertices ahead before they are needed: the face read next but
         // prefetch_ahead, then the neighbours and corners of the one half as far ahead (its
@@ -453,7 +474,7 @@ struct DelaunayNeighbours::Impl {
             mine[t >= 0 ? t : threads].edges.emplace_back(f, i);
           }
       }
-    }
+    });
     add_lap(counters.search_seconds);
 
     // Turned-over faces: their corners step back, then any face around a corner that stepped back
@@ -507,10 +528,10 @@ struct DelaunayNeighbours::Impl {
     std::int64_t flips = 0;
     if (threads > 1) {
       std::atomic<bool> too_many{false};
-#pragma omp parallel num_threads(threads) reduction(+ : flips)
-      {
-        const int t = omp_get_thread_num();
+      in_parallel(threads, [&](int t) {
         std::vector<Edge>& mine = scratch[t].to_flip;
+        std::int64_t& my_flips = scratch[t].flips;
+        my_flips = 0;
         for (int other = 0; other < threads; ++other) {
           const std::vector<Edge>& found = scratch[other].found[t].edges;
           mine.insert(mine.end(), found.begin(), found.end());
@@ -540,10 +561,11 @@ struct DelaunayNeighbours::Impl {
             continue;
           }
           if (!flippable(f, i)) continue;
-          if (++flips > max_flips) too_many.store(true, std::memory_order_relaxed);
+          if (++my_flips > max_flips) too_many.store(true, std::memory_order_relaxed);
           flip(f, i, mine, my_edits);
         }
-      }
+      });
+      for (int t = 0; t < threads; ++t) flips += scratch[t].flips;
       if (flips > max_flips) return false;
       counters.parallel_flips += flips;
     }
@@ -632,13 +654,10 @@ struct DelaunayNeighbours::Impl {
       reread_offsets[k + 1] = static_cast<int>(reread_rows.size());
     }
 
-    if (static_cast<int>(scratch.size()) < threads) scratch.resize(threads);
     chunk_base.assign(threads + 1, 0);
     new_offsets.resize(n + 1);
     auto share = [&](int t) { return int(std::int64_t(n) * t / threads); };
-#pragma omp parallel num_threads(threads)
-    {
-      const int t = omp_get_thread_num();
+    in_parallel(threads, [&](int t) {
       const int first = share(t), last = share(t + 1);
       std::vector<int>& out = scratch[t].rows;
       out.clear();
@@ -684,15 +703,13 @@ struct DelaunayNeighbours::Impl {
         new_offsets[i + 1] = static_cast<int>(out.size());  // within the share, for now
       }
       chunk_base[t + 1] = out.size();
-    }
+    });
     for (int t = 0; t < threads; ++t) chunk_base[t + 1] += chunk_base[t];
     new_indices.resize(chunk_base[threads]);
     size_graph(graph, n, new_indices.size());
     int* offsets = graph.offsets.data();
     int* indices = graph.indices.data();
-#pragma omp parallel num_threads(threads)
-    {
-      const int t = omp_get_thread_num();
+    in_parallel(threads, [&](int t) {
       const int shift = static_cast<int>(chunk_base[t]);
       for (int i = share(t); i < share(t + 1); ++i) {
         new_offsets[i + 1] += shift;
@@ -701,7 +718,7 @@ struct DelaunayNeighbours::Impl {
       const std::vector<int>& rows = scratch[t].rows;
       std::copy(rows.begin(), rows.end(), new_indices.begin() + shift);
       std::copy(rows.begin(), rows.end(), indices + shift);
-    }
+    });
     new_offsets[0] = offsets[0] = 0;
     row_offsets.swap(new_offsets);
     row_indices.swap(new_indices);
@@ -745,9 +762,11 @@ void DelaunayNeighbours::build(Kokkos::View<const double*, Kokkos::HostSpace> x,
 
   // CGAL's predicates are undefined on NaN or infinity (it may loop or crash): refuse them here.
   int first_bad = n;
-#pragma omp parallel for num_threads(m.threads_for(n)) reduction(min : first_bad)
-  for (int i = 0; i < n; ++i)
-    if (!std::isfinite(x(i)) || !std::isfinite(y(i))) first_bad = std::min(first_bad, i);
+  m.in_parallel(m.threads_for(n), [&](int) {
+#pragma omp for reduction(min : first_bad) nowait
+    for (int i = 0; i < n; ++i)
+      if (!std::isfinite(x(i)) || !std::isfinite(y(i))) first_bad = std::min(first_bad, i);
+  });
   if (first_bad < n)
     throw std::domain_error("DelaunayNeighbours::build: swimmer " + std::to_string(first_bad) +
                             " has a non-finite position");

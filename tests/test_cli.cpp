@@ -271,7 +271,10 @@ TEST_F(Cli, spatial_order_is_the_same_run_on_every_thread_count_delaunay_and_res
 TEST_F(Cli, a_file_from_before_the_spatial_order_restarts_in_index_order) {
   // Written by shoal before the order (no sort_every, no /checkpoint/slot*/order): N 60, seed 3,
   // T 0.2, save-every 10. Its restart goes on in index order, as that shoal did, and gives the
-  // frames of a new run in index order.
+  // frames of a new run in index order: a swimmer out of place would be off by about a body
+  // length. The file was computed on another CPU, whose last bits may differ (SHOAL_NATIVE, and
+  // the C library's maths chosen by CPU; seen here: 1e-13 after 40 steps), so not bit for bit:
+  // within 1e-9. Restarts bit for bit on one machine are the tests above and below.
   fs::copy_file(std::string(shoal::test::source_folder()) + "/tests/data/before_order_N60_T0.2.h5",
                 path("old.h5"));
   EXPECT_TRUE(shoal::read_checkpoint(path("old.h5")).order.empty());
@@ -281,7 +284,18 @@ TEST_F(Cli, a_file_from_before_the_spatial_order_restarts_in_index_order) {
                   "--quiet")
                 .status,
             0);
-  EXPECT_TRUE(identical(path("old.h5"), path("new.h5"), "/frames"));
+  const shoal::TrajectoryReader restarted(path("old.h5")), straight(path("new.h5"));
+  ASSERT_EQ(restarted.frame_count(), 5);
+  ASSERT_EQ(straight.frame_count(), 5);
+  for (std::int64_t f = 0; f < 5; ++f) {
+    const shoal::HostState a = restarted.frame(f), b = straight.frame(f);
+    EXPECT_EQ(a.step, b.step);
+    for (std::size_t i = 0; i < 60; ++i) {
+      EXPECT_NEAR(a.x[i], b.x[i], 1e-9) << "frame " << f << " swimmer " << i;
+      EXPECT_NEAR(a.y[i], b.y[i], 1e-9) << "frame " << f << " swimmer " << i;
+      EXPECT_NEAR(a.theta[i], b.theta[i], 1e-9) << "frame " << f << " swimmer " << i;
+    }
+  }
   const shoal::Checkpoint c = shoal::read_checkpoint(path("old.h5"));
   EXPECT_EQ(c.state.step, 40);
   ASSERT_EQ(c.order.size(), 60u);  // written now, the identity

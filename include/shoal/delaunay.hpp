@@ -49,6 +49,11 @@ struct DelaunayCounters {
                parallel_flips = 0;
   double rebuild_seconds = 0, search_seconds = 0, flip_seconds = 0, move_seconds = 0,
          rows_seconds = 0;
+  // Where build's time goes on several threads: the wall time of its parallel regions, and the
+  // threads' time at work in them, summed over the threads. The rest of build's time is one
+  // thread's (serial); threads × parallel − busy is the threads' wait (at a region's start and
+  // end). So a step's Delaunay on p threads would take about serial + busy / p (Amdahl).
+  double parallel_seconds = 0, busy_thread_seconds = 0;
 };
 
 /// \brief The Voronoi neighbours of a school: CGAL's 2D Delaunay triangulation of all positions
