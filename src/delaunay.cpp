@@ -45,7 +45,7 @@ using Edge = Triangulation::Edge;
 constexpr int parallel_from = 4096;
 // How many faces ahead the search prefetches (24-96 measured alike, perf/bench_delaunay.cpp).
 constexpr std::ptrdiff_t prefetch_ahead = 32;
-// The faces a thread searches in one go (a chunk each in turn): small enough to even out the
+// The faces a thread searches in one go (a chunk at a time): small enough to even out the
 // threads, large enough that the prefetch runs ahead within one.
 constexpr int search_chunk = 2048;
 // A repair gives up, and rebuilds, past this many flips per swimmer, or past one swimmer in
@@ -447,9 +447,12 @@ struct DelaunayNeighbours::Impl {
       mine.resize(threads + 1);
       for (EdgeBucket& bucket : mine) bucket.edges.clear();
       over.clear();
-      // In chunks dealt in turn: the cost of a face varies along the list (at 10^6 its first half
-      // cost 1.45 times its second a face), so halves would leave one thread waiting.
-#pragma omp for schedule(static, search_chunk) nowait
+      // In chunks, each taken by the next thread free: the cost of a face varies along the list
+      // (at 10^6 its first half cost 1.45 times its second a face), and so does a core's speed
+      // on a shared machine (at 10^5 one thread's share of the search was seen taking 1.3 ms
+      // more than the other's, chunks dealt in turn). Which thread searches a face changes
+      // nothing found: each face is searched once, and the flips' result is unique.
+#pragma omp for schedule(dynamic, search_chunk) nowait
       for (std::ptrdiff_t k = 0; k < face_count; ++k) {
         // Ask for the faces and vertices ahead before they are needed: the face read next but
         // prefetch_ahead, then the neighbours and corners of the one half as far ahead (its
