@@ -45,6 +45,9 @@ struct Dipoles {
 /// the parts of a step in ms.
 template <class Space>
 void time_steps(benchmark::State& state, Simulation<Space>& sim) {
+  // Timed from the third step: the first triangulates afresh, the second is the first repair,
+  // which allocates the repair's buffers (a long run's steps are the ones after).
+  sim.step();
   sim.step();
   const StepTimings before = sim.timings();
   const DelaunayCounters delaunay_before = sim.delaunay_counters();

@@ -87,13 +87,15 @@ awk -F, -v cores="$cores" '
   {
     name = $col["name"]; gsub(/"/, "", name); split(name, part, "[<>/]"); n = part[4]
     if ($1 == 1) one[n] = $col["real_time"]
-    rows = rows sprintf("| %s | %s | %.1f | %.2fx | %.1f | %.1f | %.1f | %.1f |\n", n, $1, $col["real_time"],
-                        one[n] / $col["real_time"], $col["delaunay_ms"], $col["vision_ms"], $col["flow_ms"],
+    rows = rows sprintf("| %s | %s | %.1f | %.2fx | %.1f | %.2f | %.1f | %.1f | %.1f | %.1f |\n", n, $1,
+                        $col["real_time"], one[n] / $col["real_time"], $col["delaunay_ms"],
+                        $col["dt_serial_ms"], $col["dt_busy_ms"], $col["vision_ms"], $col["flow_ms"],
                         $col["update_ms"])
   }
   END {
     print "The CPU step (FMM 1e-10, repair, OpenMP, no overlap) on this machine'"'"'s " cores " threads, ms per step:\n"
-    print "| N | threads | ms/step | speed-up | Delaunay | vision | flow | update |\n|---|---|---|---|---|---|---|---|"
+    print "(the Delaunay'"'"'s serial part: its time on one thread alone; its work: the time its threads spent at work, summed)\n"
+    print "| N | threads | ms/step | speed-up | Delaunay | its serial part | its work (thread-ms) | vision | flow | update |\n|---|---|---|---|---|---|---|---|---|---|"
     printf "%s\n", rows
   }' "$work/cpu.csv" > "$work/cpu-table.md"
 

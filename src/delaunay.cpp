@@ -108,6 +108,14 @@ void size_graph(NeighbourGraph<Kokkos::HostSpace>& graph, int n, std::size_t ent
   }
 }
 
+// A rows buffer sized for `entries`, with headroom as the graph's: the edges creep up as the
+// hull shrinks, and each reallocation would copy every row on one thread (20-50 ms a step at
+// 10^6 in a run's first steps, where the two buffers had no room to spare).
+void size_rows(std::vector<int>& rows, std::size_t entries) {
+  if (rows.capacity() < entries) rows.reserve(entries + entries / 4 + 16);
+  rows.resize(entries);
+}
+
 // Adds the wall time of its scope to `to`.
 struct AddSeconds {
   double& to;
@@ -625,7 +633,7 @@ struct DelaunayNeighbours::Impl {
 #pragma omp parallel for num_threads(threads) schedule(static)
     for (int i = 0; i < n; ++i) new_offsets[slot_of[i] + 1] = row_offsets[i + 1] - row_offsets[i];
     for (int k = 0; k < n; ++k) new_offsets[k + 1] += new_offsets[k];
-    new_indices.resize(row_indices.size());
+    size_rows(new_indices, row_indices.size());
 #pragma omp parallel for num_threads(threads) schedule(static)
     for (int i = 0; i < n; ++i) {
       int* out = new_indices.data() + new_offsets[slot_of[i]];
@@ -708,7 +716,7 @@ struct DelaunayNeighbours::Impl {
       chunk_base[t + 1] = out.size();
     });
     for (int t = 0; t < threads; ++t) chunk_base[t + 1] += chunk_base[t];
-    new_indices.resize(chunk_base[threads]);
+    size_rows(new_indices, chunk_base[threads]);
     size_graph(graph, n, new_indices.size());
     int* offsets = graph.offsets.data();
     int* indices = graph.indices.data();
@@ -831,7 +839,8 @@ void DelaunayNeighbours::build(Kokkos::View<const double*, Kokkos::HostSpace> x,
   m.rows_valid = m.reusable && edges == NeighbourEdges::delaunay;
   if (m.rows_valid) {
     m.row_offsets.assign(offsets, offsets + n + 1);
-    m.row_indices.assign(indices, indices + offsets[n]);
+    size_rows(m.row_indices, std::size_t(offsets[n]));
+    std::copy(indices, indices + offsets[n], m.row_indices.begin());
   }
 }
 
