@@ -498,6 +498,11 @@ TEST(DelaunayRepair, InParallelEqualsARebuildAtEveryStepAtOneTwoAndFourThreads) 
       EXPECT_EQ(c.parallel_flips, 0);
     else
       EXPECT_GT(c.parallel_flips, c.flips / 2) << threads << " threads: " << c.flips << " flips";
+    // The parallel regions' timing: a thread is at work only inside a region, so the threads'
+    // work is at most the threads times the regions' wall time.
+    EXPECT_GT(c.parallel_seconds, 0) << threads << " threads";
+    EXPECT_GT(c.busy_thread_seconds, 0) << threads << " threads";
+    EXPECT_LE(c.busy_thread_seconds, threads * c.parallel_seconds) << threads << " threads";
     std::printf("%d threads: %lld flips, %lld of them in parallel, %lld fallbacks\n", threads,
                 (long long)c.flips, (long long)c.parallel_flips, (long long)c.fallbacks);
   }
