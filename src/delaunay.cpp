@@ -774,9 +774,14 @@ void DelaunayNeighbours::build(Kokkos::View<const double*, Kokkos::HostSpace> x,
   // CGAL's predicates are undefined on NaN or infinity (it may loop or crash): refuse them here.
   int first_bad = n;
   m.in_parallel(m.threads_for(n), [&](int) {
-#pragma omp for reduction(min : first_bad) nowait
+    int mine = n;  // not a reduction clause: clang refuses one on a variable the lambda shares
+#pragma omp for nowait
     for (int i = 0; i < n; ++i)
-      if (!std::isfinite(x(i)) || !std::isfinite(y(i))) first_bad = std::min(first_bad, i);
+      if (!std::isfinite(x(i)) || !std::isfinite(y(i))) mine = std::min(mine, i);
+    if (mine < n) {
+#pragma omp critical(shoal_delaunay_first_bad)
+      first_bad = std::min(first_bad, mine);
+    }
   });
   if (first_bad < n)
     throw std::domain_error("DelaunayNeighbours::build: swimmer " + std::to_string(first_bad) +

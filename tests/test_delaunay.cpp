@@ -688,6 +688,31 @@ TEST(DelaunayRepair, NonFinitePositionIsRefusedBeforeTheRepair) {
   EXPECT_EQ(dn.counters().rebuilds, 1);  // the refused calls left the triangulation alone
 }
 
+TEST(DelaunayInput, TheFirstNonFinitePositionIsNamedOnEveryThreadCount) {
+  // 10,000 swimmers (the check runs on the threads from 4,096): three bad positions, in two
+  // threads' quarters at 4 threads, so that one thread's find must give way to another's lower
+  // one, and in one thread's share at 2 (the lowest of its own finds).
+  const int n = 10000;
+  std::vector<double> x = uniform(n, -50.0, 50.0, 95), y = uniform(n, -50.0, 50.0, 96);
+  x[9000] = std::nan("");
+  y[8000] = -std::numeric_limits<double>::infinity();
+  x[7000] = std::numeric_limits<double>::infinity();
+  const int threads_before = omp_get_max_threads();
+  for (const int threads : {1, 2, 4}) {
+    omp_set_num_threads(threads);
+    shoal::DelaunayNeighbours dn;
+    Graph graph;
+    try {
+      dn.build(to_view(x, "x"), to_view(y, "y"), graph);
+      ADD_FAILURE() << threads << " threads: no error";
+    } catch (const std::domain_error& e) {
+      EXPECT_NE(std::string(e.what()).find("swimmer 7000 "), std::string::npos)
+          << threads << " threads: " << e.what();
+    }
+  }
+  omp_set_num_threads(threads_before);
+}
+
 TEST(DelaunayRepair, RebuildMethodNeverRepairs) {
   const int n = 500;
   std::vector<double> x = uniform(n, -10.0, 10.0, 93), y = uniform(n, -10.0, 10.0, 94);
