@@ -890,10 +890,12 @@ double kill_polarization(std::int64_t k) { return static_cast<double>(k) / 7.0; 
 /// The writer: a run that appends frames, writes a checkpoint every third frame, and every 20
 /// appends restarts from its last checkpoint (truncate_frames, then appends again), until killed.
 /// Frame k is always kill_frame(k), so the file's content stays predictable.
-[[noreturn]] void run_writer(const std::string& path, std::size_t n) {
+[[noreturn]] void run_writer(const std::string& path, std::size_t n, int created_fd) {
   try {
     shoal::create_trajectory(path, run_info(static_cast<std::int64_t>(n)), kill_frame(0, n),
                              kill_polarization(0), true);
+    const char created = 1;  // tells the parent that the file is in place
+    if (::write(created_fd, &created, 1) != 1) ::_exit(4);
     std::int64_t k = 0, checkpointed = 1;  // the last frame; frame_count of the last checkpoint
     for (int append = 1; append < 1000000; ++append) {
       ++k;
@@ -976,18 +978,33 @@ TEST(TrajectoryKill, SigkillAtRandomMomentsLeavesAReadableFile) {
   const int kills = override_kills != nullptr ? std::atoi(override_kills) : 30;
   std::mt19937 rng(20240611);
   std::uniform_int_distribution<int> delay_us(1000, 50000);
-  int with_file = 0, torn = 0;
+  int with_file = 0, torn = 0, after_made = 0, after_made_with_file = 0;
   for (int i = 0; i < kills && !HasFailure(); ++i) {
     std::cout.flush();
     std::cerr.flush();
+    int created[2];
+    ASSERT_EQ(::pipe(created), 0);
     const pid_t child = ::fork();
     ASSERT_GE(child, 0) << "fork failed";
-    if (child == 0) run_writer(path, n);
-
+    if (child == 0) {
+      ::close(created[0]);
+      run_writer(path, n, created[1]);
+    }
+    ::close(created[1]);
+    // Every other kill waits until the file is made, then lands within its writes; the rest
+    // land from the start, the making of the file among them. (Timed from the start alone, a
+    // slow machine, or the sanitizers, made every kill land before the file existed.)
+    const bool after_it_was_made = i % 2 == 1;
+    if (after_it_was_made) {
+      char byte = 0;
+      ASSERT_EQ(::read(created[0], &byte, 1), 1) << "the writer ended before it made the file";
+      ++after_made;
+    }
     std::this_thread::sleep_for(std::chrono::microseconds(delay_us(rng)));
     ::kill(child, SIGKILL);
     int status = 0;
     ASSERT_EQ(::waitpid(child, &status, 0), child);
+    ::close(created[0]);  // open until the writer is gone, so that its word never meets a closed pipe
     ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL)
         << "the writer ended before it was killed (status " << status << ")";
     // A kill before the rename leaves the temporary file (and the previous run's file, if any).
@@ -996,12 +1013,14 @@ TEST(TrajectoryKill, SigkillAtRandomMomentsLeavesAReadableFile) {
 
     if (!fs::exists(path)) continue;
     ++with_file;
+    if (after_it_was_made) ++after_made_with_file;
     SCOPED_TRACE("kill " + std::to_string(i));
     torn += check_killed_file(path, n) ? 1 : 0;
   }
   std::cout << "[          ] " << kills << " kills, " << with_file << " left a file, " << torn
             << " an incomplete frame\n";
-  EXPECT_GE(with_file, kills / 2) << "most kills came before the file existed: nothing tested";
+  EXPECT_EQ(after_made_with_file, after_made) << "a kill after the file was made left none";
+  EXPECT_GE(after_made, kills / 2);
 }
 
 // ---- the writer's lock --------------------------------------------------------------------------
