@@ -91,6 +91,10 @@ int incircle_if_sure(const Point& a, const Point& b, const Point& c, const Point
   return det > bound ? 1 : -det > bound ? -1 : 0;
 }
 
+// Room for `entries` edge entries and a quarter more, so that a school whose edge count wobbles
+// or creeps up (as the hull shrinks) does not reallocate every step.
+std::size_t with_headroom(std::size_t entries) { return entries + entries / 4 + 16; }
+
 // graph's Views sized for n swimmers and at least `entries` indices.
 void size_graph(NeighbourGraph<Kokkos::HostSpace>& graph, int n, std::size_t entries) {
   // Uninitialised: every entry that is read is written first, and an initialising allocation
@@ -101,18 +105,15 @@ void size_graph(NeighbourGraph<Kokkos::HostSpace>& graph, int n, std::size_t ent
   };
   if (static_cast<int>(graph.offsets.extent(0)) != n + 1)
     graph.offsets = uninitialised("shoal::neighbours::offsets", n + 1);
-  if (graph.indices.extent(0) < entries) {
-    // Headroom so that a school whose edge count wobbles does not reallocate every step.
-    const std::size_t capacity = entries + entries / 4 + 16;
-    graph.indices = uninitialised("shoal::neighbours::indices", capacity);
-  }
+  if (graph.indices.extent(0) < entries)
+    graph.indices = uninitialised("shoal::neighbours::indices", with_headroom(entries));
 }
 
-// A rows buffer sized for `entries`, with headroom as the graph's: the edges creep up as the
-// hull shrinks, and each reallocation would copy every row on one thread (20-50 ms a step at
-// 10^6 in a run's first steps, where the two buffers had no room to spare).
+// A rows buffer sized for `entries`, with the graph's headroom: each reallocation would copy
+// every row on one thread (20-50 ms a step at 10^6 in a run's first steps, before the two
+// buffers had room to spare).
 void size_rows(std::vector<int>& rows, std::size_t entries) {
-  if (rows.capacity() < entries) rows.reserve(entries + entries / 4 + 16);
+  if (rows.capacity() < entries) rows.reserve(with_headroom(entries));
   rows.resize(entries);
 }
 
