@@ -12,7 +12,7 @@ target_link_libraries(shoal_bench PRIVATE shoal_core shoal_analysis benchmark::b
 
 if(SHOAL_ENABLE_TESTS)
   add_test(NAME bench.smoke
-           COMMAND shoal_bench "--benchmark_filter=^(flow|whole_step|hdbscan|correlation|delaunay).*/1000/|^turn_delays/100/|^memory_chase/1/"
+           COMMAND shoal_bench "--benchmark_filter=^(flow|whole_step|hdbscan|correlation|delaunay)[^/]*/1000/|^turn_delays/100/|^memory_chase/1/"
                    --benchmark_min_time=0.01)
   set_tests_properties(bench.smoke PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false" LABELS perf)
   # perf/thread-scaling.sh with two programs (the same one twice) and one round: each gets its

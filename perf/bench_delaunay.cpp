@@ -2,8 +2,10 @@
 // with its vertices moved and flipped back to Delaunay), on the same positions, ms per step.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <random>
 
 #include <Kokkos_Core.hpp>
@@ -112,7 +114,63 @@ void delaunay_repair_phases(benchmark::State& state) {
   state.counters["fallbacks"] = double(c.fallbacks - before.fallbacks);
 }
 
+// The repair as a run ages: two repairs side by side on the same positions, one that never
+// rebuilds and one that rebuilds after every `rebuild_every` repairs, each step's calls in turn
+// (so that a slow spell of the machine falls on both). The swimmers drift among each other while a
+// repair leaves the triangulation where its last rebuild put it in memory. Prints the mean ms per
+// step of each, every 500 steps, and reports those of the last 1,000 (or all, if fewer).
+void delaunay_repair_aged(benchmark::State& state) {
+  const int n = int(state.range(0));
+  const int steps = int(state.range(1));
+  DiscSchool school(n);
+  shoal::DelaunayNeighbours never, every;  // both repair
+  never.set_rebuild_every(0);
+  every.set_rebuild_every(state.range(2));
+  shoal::NeighbourGraph<Kokkos::HostSpace> a, b;
+  const int last = std::min(steps, 1000);
+  double never_s = 0, every_s = 0, never_last = 0, every_last = 0;
+  for (auto _ : state) {
+    for (int k = 1; k <= steps; ++k) {
+      school.step();
+      auto timed = [&](shoal::DelaunayNeighbours& dn, shoal::NeighbourGraph<Kokkos::HostSpace>& g) {
+        Kokkos::Timer timer;
+        dn.build(school.x, school.y, g);
+        return timer.seconds();
+      };
+      double t_never, t_every;
+      if (k % 2) {  // each first on every other step: the first call evicts the second's lines
+        t_never = timed(never, a);
+        t_every = timed(every, b);
+      } else {
+        t_every = timed(every, b);
+        t_never = timed(never, a);
+      }
+      never_s += t_never;
+      every_s += t_every;
+      if (k > steps - last) {
+        never_last += t_never;
+        every_last += t_every;
+      }
+      if (k % 500 == 0) {
+        std::fprintf(stderr, "step %5d  never %.2f ms  every %.2f ms (%lld reorders)\n", k,
+                     1e3 * never_s / 500, 1e3 * every_s / 500,
+                     (long long)every.counters().reorders);
+        never_s = every_s = 0;
+      }
+    }
+    state.SetIterationTime(every_last / last);
+  }
+  state.counters["never_ms"] = 1e3 * never_last / last;
+  state.counters["every_ms"] = 1e3 * every_last / last;
+  state.counters["reorders"] = double(every.counters().reorders);
+  state.counters["fallbacks"] = double(every.counters().fallbacks + never.counters().fallbacks);
+}
+
 BENCHMARK(delaunay_repair_phases)
     ->Arg(100000)->Arg(1000000)->UseManualTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(delaunay_repair_aged)
+    ->Args({1000, 600, 250})  // the smoke test's
+    ->ArgsProduct({{100000, 1000000}, {3000}, {250, 500, 1000}})
+    ->Iterations(1)->UseManualTime()->Unit(benchmark::kMillisecond);
 
 }  // namespace

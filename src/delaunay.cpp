@@ -140,6 +140,9 @@ void sort_row(int* begin, int* end) {
 
 struct DelaunayNeighbours::Impl {
   DelaunayMethod method = DelaunayMethod::repair;
+  // Repairs give way to a rebuild after rebuild_every in a row (DelaunayNeighbours).
+  std::int64_t rebuild_every = 500;
+  std::int64_t repairs_in_a_row = 0;
   // The repair's threads: the constructing thread's count, also where a worker thread calls build
   // (a new thread starts from OpenMP's default count, not from what the program set).
   int max_threads = omp_get_max_threads();
@@ -762,6 +765,13 @@ void DelaunayNeighbours::relabel(const std::vector<int>& slot_of) {
 
 DelaunayMethod DelaunayNeighbours::method() const { return impl_->method; }
 void DelaunayNeighbours::set_method(DelaunayMethod method) { impl_->method = method; }
+std::int64_t DelaunayNeighbours::rebuild_every() const { return impl_->rebuild_every; }
+void DelaunayNeighbours::set_rebuild_every(std::int64_t repairs) {
+  if (repairs < 0)
+    throw std::invalid_argument("DelaunayNeighbours::set_rebuild_every: " +
+                                std::to_string(repairs) + " repairs (at least 0)");
+  impl_->rebuild_every = repairs;
+}
 const DelaunayCounters& DelaunayNeighbours::counters() const { return impl_->counters; }
 
 void DelaunayNeighbours::build(Kokkos::View<const double*, Kokkos::HostSpace> x,
@@ -790,13 +800,22 @@ void DelaunayNeighbours::build(Kokkos::View<const double*, Kokkos::HostSpace> x,
   bool repaired = false;
   if (m.method == DelaunayMethod::repair && m.reusable &&
       static_cast<int>(m.vertex_of.size()) == n) {
-    repaired = m.repair(x, y, n);
-    if (repaired)
-      ++m.counters.repairs;
-    else
-      ++m.counters.fallbacks;
+    if (m.rebuild_every > 0 && m.repairs_in_a_row >= m.rebuild_every) {
+      ++m.counters.reorders;  // the triangulation made again in today's spatial order
+    } else {
+      repaired = m.repair(x, y, n);
+      if (repaired)
+        ++m.counters.repairs;
+      else
+        ++m.counters.fallbacks;
+    }
   }
-  if (!repaired) m.rebuild(x, y, n);
+  if (repaired) {
+    ++m.repairs_in_a_row;
+  } else {
+    m.rebuild(x, y, n);
+    m.repairs_in_a_row = 0;
+  }
   const AddSeconds timer{m.counters.rows_seconds};
 
   if (repaired && m.rows_valid && edges == NeighbourEdges::delaunay) {

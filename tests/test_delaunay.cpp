@@ -399,12 +399,50 @@ TEST(DelaunayRepair, EqualsARebuildAtEveryStepOfARealRun) {
   EXPECT_EQ(differing, 0);
   const shoal::DelaunayCounters& c = dn.counters();
   EXPECT_EQ(c.repairs + c.rebuilds, 1001);
-  EXPECT_EQ(c.rebuilds, 1 + c.fallbacks);  // the first call, then only fallbacks
+  // the first call, then only fallbacks and the rebuilds after 500 repairs in a row
+  EXPECT_EQ(c.rebuilds, 1 + c.fallbacks + c.reorders);
   EXPECT_GT(c.repairs, 990) << "fallbacks " << c.fallbacks;
   std::printf("1000 steps of %d fish: %lld repairs, %lld fallbacks, %lld flips, %lld moved alone\n",
               n, (long long)c.repairs, (long long)c.fallbacks, (long long)c.flips,
               (long long)c.moves);
   EXPECT_GT(c.flips, 0);
+}
+
+// After rebuild_every repairs in a row the next call rebuilds (to put the triangulation back in
+// the school's spatial order in memory): the same graph as a rebuild at every step, and never a
+// longer run of repairs.
+TEST(DelaunayRepair, RebuildsAfterEveryRebuildEveryRepairsToTheSameGraph) {
+  using Space = Kokkos::DefaultHostExecutionSpace;
+  const int n = 600;
+  shoal::Simulation<Space> sim(Space(), shoal::ModelParameters{}, 3,
+                               shoal::disk_initial_state(n, 3));
+  shoal::DelaunayNeighbours dn, never;
+  EXPECT_EQ(dn.rebuild_every(), 500);
+  dn.set_rebuild_every(7);
+  never.set_rebuild_every(0);
+  EXPECT_THROW(dn.set_rebuild_every(-1), std::invalid_argument);
+  int differing = 0, in_a_row = 0, reorders = 0, misplaced = 0;
+  for (int s = 0; s < 80; ++s) {
+    const shoal::HostState state = sim.state();
+    const shoal::DelaunayCounters before = dn.counters();
+    const Repaired r = repaired_and_rebuilt(dn, state.x, state.y);
+    if (r.repaired != r.rebuilt) ++differing;
+    const bool reordered = dn.counters().reorders > before.reorders;
+    if (s > 0 && reordered != (in_a_row == 7)) ++misplaced;  // exactly after 7 in a row
+    reorders += reordered;
+    in_a_row = dn.counters().repairs > before.repairs ? in_a_row + 1 : 0;
+    Graph g;
+    never.build(to_view(state.x, "x"), to_view(state.y, "y"), g);
+    sim.step();
+  }
+  EXPECT_EQ(differing, 0);
+  EXPECT_EQ(misplaced, 0);
+  const shoal::DelaunayCounters& c = dn.counters();
+  EXPECT_EQ(c.reorders, reorders);
+  EXPECT_GE(reorders, 5) << c.fallbacks << " fallbacks";  // 9 (calls 8, 16, ..., 72) without any
+  EXPECT_EQ(c.rebuilds, 1 + c.fallbacks + c.reorders);
+  EXPECT_EQ(never.counters().reorders, 0);
+  EXPECT_EQ(never.counters().rebuilds, 1 + never.counters().fallbacks);
 }
 
 // The simulation re-sorts its n fish every 5 steps; a triangulation that follows its slots,
@@ -437,7 +475,7 @@ void expect_relabelled_repairs_equal_rebuilds(int n, int steps) {
   }
   EXPECT_EQ(differing, 0);
   EXPECT_EQ(relabels, steps / 5);  // the re-sorts of steps 0, 5, ..., steps - 5
-  EXPECT_EQ(dn.counters().rebuilds, 1 + dn.counters().fallbacks);
+  EXPECT_EQ(dn.counters().rebuilds, 1 + dn.counters().fallbacks + dn.counters().reorders);
   EXPECT_GT(dn.counters().repairs, steps - 10);
 }
 }  // namespace
@@ -491,7 +529,7 @@ TEST(DelaunayRepair, InParallelEqualsARebuildAtEveryStepAtOneTwoAndFourThreads) 
     }
     const shoal::DelaunayCounters& c = dn.counters();
     EXPECT_EQ(differing, 0) << threads << " threads";
-    EXPECT_EQ(c.rebuilds, 1 + c.fallbacks) << threads << " threads";
+    EXPECT_EQ(c.rebuilds, 1 + c.fallbacks + c.reorders) << threads << " threads";
     EXPECT_GT(c.repairs, steps - 5) << threads << " threads";
     EXPECT_GT(c.flips, 10 * steps) << threads << " threads";
     if (threads == 1)

@@ -34,18 +34,19 @@ enum class NeighbourEdges { delaunay, voronoi };
 /// lattice repairs to its rebuild); only a removal could still choose other diagonals there.
 enum class DelaunayMethod { repair, rebuild };
 
-/// \brief What the calls so far did: `rebuilds` counts every fresh triangulation (the first call,
-/// a change of N, a degenerate school, `rebuild`, and the fallbacks, which `fallbacks` also
-/// counts), `repairs` the calls that a repair completed, `flips` the edges it flipped and `moves`
-/// the swimmers it removed and reinserted (the corners of triangles that turned over);
-/// `parallel_flips` counts the flips that the threads made at once, each inside its own strip of
-/// the school (the rest, across strips or on the hull, are made by one thread after). The
-/// seconds split the calls' wall time into their phases, for the benchmarks: `rebuild_seconds`
-/// the fresh triangulations; of the repairs, `search_seconds` moving the vertices and finding the
-/// edges to flip, `flip_seconds` the flips (with the held swimmers' stepping back), `move_seconds`
-/// the held swimmers' removals and insertions; `rows_seconds` the graph's rows, from either.
+/// \brief What the calls so far did: `rebuilds` counts every fresh triangulation (the first call, a
+/// change of N, a degenerate school, `rebuild`, the fallbacks, which `fallbacks` also counts, and
+/// those after rebuild_every() repairs in a row, which `reorders` also counts), `repairs` the calls
+/// that a repair completed, `flips` the edges it flipped and `moves` the swimmers it removed and
+/// reinserted (the corners of triangles that turned over); `parallel_flips` counts the flips that
+/// the threads made at once, each inside its own strip of the school (the rest, across strips or on
+/// the hull, are made by one thread after). The seconds split the calls' wall time into their
+/// phases, for the benchmarks: `rebuild_seconds` the fresh triangulations; of the repairs,
+/// `search_seconds` moving the vertices and finding the edges to flip, `flip_seconds` the flips
+/// (with the held swimmers' stepping back), `move_seconds` the held swimmers' removals and
+/// insertions; `rows_seconds` the graph's rows, from either.
 struct DelaunayCounters {
-  std::int64_t rebuilds = 0, repairs = 0, fallbacks = 0, flips = 0, moves = 0,
+  std::int64_t rebuilds = 0, repairs = 0, fallbacks = 0, reorders = 0, flips = 0, moves = 0,
                parallel_flips = 0;
   double rebuild_seconds = 0, search_seconds = 0, flip_seconds = 0, move_seconds = 0,
          rows_seconds = 0;
@@ -82,6 +83,16 @@ class DelaunayNeighbours {
 
   DelaunayMethod method() const;
   void set_method(DelaunayMethod method);
+
+  /// A repair leaves the vertices and faces where the last rebuild put them in memory, in the
+  /// spatial order of the school at that time. As the swimmers drift among each other, faces that
+  /// are neighbours in the school end up far apart in memory, and the repairs slow (at 10^5 fish
+  /// of the default model, by a third in 6,000 steps). So the call after this many repairs in a
+  /// row rebuilds instead (the same graph: the run is unchanged); 0: never. Default 500: the
+  /// rebuild costs about as much as 8 repairs, and a rebuild's memory order pays for it within a
+  /// few hundred steps (perf/bench_delaunay.cpp, delaunay_repair_aged).
+  std::int64_t rebuild_every() const;
+  void set_rebuild_every(std::int64_t repairs);
   const DelaunayCounters& counters() const;
 
  private:
