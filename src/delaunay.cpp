@@ -12,8 +12,11 @@
 
 #include <CGAL/Delaunay_triangulation_2.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Spatial_sort_traits_adapter_2.h>
 #include <CGAL/Triangulation_face_base_with_info_2.h>
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
+#include <CGAL/hilbert_sort.h>
+#include <CGAL/property_map.h>
 #include <omp.h>
 
 namespace shoal {
@@ -201,7 +204,7 @@ struct DelaunayNeighbours::Impl {
   std::vector<char> reread_mark;
   std::vector<int> reread, reread_offsets, reread_rows;
   // Kept between calls; clear() keeps their capacity.
-  std::vector<std::pair<Point, int>> pairs;
+  std::vector<std::pair<Point, int>> pairs, hilbert;
   std::vector<std::pair<int, int>> edges;  // swimmer indices of each finite edge
   std::vector<int> cursor;                 // per swimmer: next free slot of its row
   std::vector<char> has_vertex;
@@ -290,7 +293,21 @@ struct DelaunayNeighbours::Impl {
     pairs.clear();
     for (int i = 0; i < n; ++i) pairs.emplace_back(Point(x(i), y(i)), i);
     dt.clear();
-    dt.insert(pairs.begin(), pairs.end());  // spatially sorted range insertion
+    // In Hilbert order, each point located from the last one's face. The vertices and faces then
+    // lie in memory in that order, which the repairs walk. CGAL's range insertion shuffles and
+    // inserts in rounds (a biased randomized order) and leaves a quarter of them in coarser
+    // rounds: at 10^6 its repairs' search took 5-11 % longer, and the rebuild 9 %.
+    hilbert.assign(pairs.begin(), pairs.end());  // pairs stays in swimmer order (throw_coincident)
+    using ByPoint = CGAL::Spatial_sort_traits_adapter_2<
+        Kernel, CGAL::First_of_pair_property_map<std::pair<Point, int>>>;
+    CGAL::hilbert_sort(hilbert.begin(), hilbert.end(), ByPoint());
+    FaceHandle hint;
+    for (const auto& [p, i] : hilbert) {
+      const auto before = dt.number_of_vertices();
+      const VertexHandle v = dt.insert(p, hint);
+      if (dt.number_of_vertices() > before) v->info() = i;  // else i sits on v's swimmer
+      hint = v->face();
+    }
     if (static_cast<int>(dt.number_of_vertices()) < n) throw_coincident(n);
     if (method != DelaunayMethod::repair || dt.dimension() < 2) return;  // nothing to repair
     vertex_of.resize(n);
