@@ -204,13 +204,14 @@ struct DelaunayNeighbours::Impl {
   std::vector<char> reread_mark;
   std::vector<int> reread, reread_offsets, reread_rows;
   // Kept between calls; clear() keeps their capacity.
-  std::vector<std::pair<Point, int>> pairs, hilbert;
+  std::vector<std::pair<Point, int>> pairs;  // a rebuild's points and swimmers, in Hilbert order
   std::vector<std::pair<int, int>> edges;  // swimmer indices of each finite edge
   std::vector<int> cursor;                 // per swimmer: next free slot of its row
   std::vector<char> has_vertex;
 
   // Called when CGAL merged equal points: names one merged swimmer and the one it sits on.
-  [[noreturn]] void throw_coincident(int n) {
+  [[noreturn]] void throw_coincident(Kokkos::View<const double*, Kokkos::HostSpace> x,
+                                     Kokkos::View<const double*, Kokkos::HostSpace> y, int n) {
     has_vertex.assign(n, 0);
     for (auto v = dt.finite_vertices_begin(); v != dt.finite_vertices_end(); ++v)
       has_vertex[v->info()] = 1;
@@ -218,7 +219,7 @@ struct DelaunayNeighbours::Impl {
       if (has_vertex[i]) continue;
       // A linear scan (error path only) rather than locate(), which has no face in dimension 0.
       for (int j = 0; j < n; ++j)
-        if (j != i && pairs[j].first == pairs[i].first)
+        if (j != i && x(j) == x(i) && y(j) == y(i))
           throw CoincidentSwimmers(std::min(i, j), std::max(i, j));
     }
     throw CoincidentSwimmers(-1, -1);  // unreachable: fewer vertices means a swimmer is missing
@@ -296,19 +297,18 @@ struct DelaunayNeighbours::Impl {
     // In Hilbert order, each point located from the last one's face. The vertices and faces then
     // lie in memory in that order, which the repairs walk. CGAL's range insertion shuffles and
     // inserts in rounds (a biased randomized order) and leaves a quarter of them in coarser
-    // rounds: at 10^6 its repairs' search took 5-11 % longer, and the rebuild 9 %.
-    hilbert.assign(pairs.begin(), pairs.end());  // pairs stays in swimmer order (throw_coincident)
+    // rounds: at 10^6 its repairs took 5-11 % longer, and the rebuild 9 %.
     using ByPoint = CGAL::Spatial_sort_traits_adapter_2<
         Kernel, CGAL::First_of_pair_property_map<std::pair<Point, int>>>;
-    CGAL::hilbert_sort(hilbert.begin(), hilbert.end(), ByPoint());
+    CGAL::hilbert_sort(pairs.begin(), pairs.end(), ByPoint());
     FaceHandle hint;
-    for (const auto& [p, i] : hilbert) {
+    for (const auto& [p, i] : pairs) {
       const auto before = dt.number_of_vertices();
       const VertexHandle v = dt.insert(p, hint);
       if (dt.number_of_vertices() > before) v->info() = i;  // else i sits on v's swimmer
       hint = v->face();
     }
-    if (static_cast<int>(dt.number_of_vertices()) < n) throw_coincident(n);
+    if (static_cast<int>(dt.number_of_vertices()) < n) throw_coincident(x, y, n);
     if (method != DelaunayMethod::repair || dt.dimension() < 2) return;  // nothing to repair
     vertex_of.resize(n);
     for (auto v = dt.finite_vertices_begin(); v != dt.finite_vertices_end(); ++v)

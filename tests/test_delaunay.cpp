@@ -421,7 +421,7 @@ TEST(DelaunayRepair, RebuildsAfterEveryRebuildEveryRepairsToTheSameGraph) {
   dn.set_rebuild_every(7);
   never.set_rebuild_every(0);
   EXPECT_THROW(dn.set_rebuild_every(-1), std::invalid_argument);
-  int differing = 0, in_a_row = 0, reorders = 0, misplaced = 0;
+  int differing = 0, in_a_row = 0, due = 0, misplaced = 0;
   for (int s = 0; s < 80; ++s) {
     const shoal::HostState state = sim.state();
     const shoal::DelaunayCounters before = dn.counters();
@@ -429,7 +429,7 @@ TEST(DelaunayRepair, RebuildsAfterEveryRebuildEveryRepairsToTheSameGraph) {
     if (r.repaired != r.rebuilt) ++differing;
     const bool reordered = dn.counters().reorders > before.reorders;
     if (s > 0 && reordered != (in_a_row == 7)) ++misplaced;  // exactly after 7 in a row
-    reorders += reordered;
+    due += in_a_row == 7;
     in_a_row = dn.counters().repairs > before.repairs ? in_a_row + 1 : 0;
     Graph g;
     never.build(to_view(state.x, "x"), to_view(state.y, "y"), g);
@@ -438,8 +438,8 @@ TEST(DelaunayRepair, RebuildsAfterEveryRebuildEveryRepairsToTheSameGraph) {
   EXPECT_EQ(differing, 0);
   EXPECT_EQ(misplaced, 0);
   const shoal::DelaunayCounters& c = dn.counters();
-  EXPECT_EQ(c.reorders, reorders);
-  EXPECT_GE(reorders, 5) << c.fallbacks << " fallbacks";  // 9 (calls 8, 16, ..., 72) without any
+  EXPECT_EQ(c.reorders, due);
+  EXPECT_GE(due, 5) << c.fallbacks << " fallbacks";  // 9 (calls 8, 16, ..., 72) without any
   EXPECT_EQ(c.rebuilds, 1 + c.fallbacks + c.reorders);
   EXPECT_EQ(never.counters().reorders, 0);
   EXPECT_EQ(never.counters().rebuilds, 1 + never.counters().fallbacks);
