@@ -11,14 +11,18 @@
 #include <Kokkos_Core.hpp>
 
 #include "shoal/delaunay.hpp"
+#include "kernels/spatial_order.hpp"
 #include "shoal/initial_condition.hpp"
 
 namespace {
 
 using HostView = Kokkos::View<double*, Kokkos::HostSpace>;
+using HostConstView = Kokkos::View<const double*, Kokkos::HostSpace>;
 
 // A school's motion without its cost: the default disc (density 1), every fish swimming at unit
 // speed along its heading, the heading diffusing as under the paper's noise (I_n = 0.5), dt = 0.01.
+// The swimmers are numbered as drawn (at random over the disc), or in the Morton order that a
+// run keeps them in (Simulation re-sorts them every few steps).
 struct DiscSchool {
   HostView x, y;
   std::vector<double> theta;
@@ -26,14 +30,23 @@ struct DiscSchool {
   std::normal_distribution<double> normal{0.0, 1.0};
   double dt = 0.01, noise = std::sqrt(2 * 0.5 * 0.01);
 
-  explicit DiscSchool(int n)
+  explicit DiscSchool(int n, bool morton = false)
       : x("shoal::bench::x", n), y("shoal::bench::y", n) {
     const shoal::HostState s = shoal::disk_initial_state(n, 1);
+    Kokkos::View<int*, Kokkos::HostSpace> from("shoal::bench::from", n);
     for (int i = 0; i < n; ++i) {
       x(i) = s.x[i];
       y(i) = s.y[i];
+      from(i) = i;
     }
-    theta = s.theta;
+    if (morton) shoal::morton_order(Kokkos::DefaultHostExecutionSpace(), HostConstView(x),
+                                    HostConstView(y), from);
+    theta.resize(n);
+    for (int i = 0; i < n; ++i) {
+      x(i) = s.x[from(i)];
+      y(i) = s.y[from(i)];
+      theta[i] = s.theta[from(i)];
+    }
   }
   void step() {
     for (std::size_t i = 0; i < theta.size(); ++i) {
@@ -85,10 +98,11 @@ BENCHMARK(delaunay_repair_vs_rebuild)
     ->UseManualTime()->Unit(benchmark::kMillisecond);
 
 // The repair alone, step after step with nothing between (no rebuild to evict its caches), and
-// its phases: for the repair's own scaling with OMP_NUM_THREADS.
-void delaunay_repair_phases(benchmark::State& state) {
+// its phases: for the repair's own scaling with OMP_NUM_THREADS. `_morton`: the swimmers in
+// Morton order, as in a run.
+void repair_phases(benchmark::State& state, bool morton) {
   const int n = int(state.range(0));
-  DiscSchool school(n);
+  DiscSchool school(n, morton);
   shoal::DelaunayNeighbours repair(shoal::DelaunayMethod::repair);
   shoal::NeighbourGraph<Kokkos::HostSpace> graph;
   for (int warm = 0; warm < 3; ++warm) {
@@ -166,7 +180,12 @@ void delaunay_repair_aged(benchmark::State& state) {
   state.counters["fallbacks"] = double(every.counters().fallbacks + never.counters().fallbacks);
 }
 
+void delaunay_repair_phases(benchmark::State& state) { repair_phases(state, false); }
+void delaunay_repair_phases_morton(benchmark::State& state) { repair_phases(state, true); }
+
 BENCHMARK(delaunay_repair_phases)
+    ->Arg(100000)->Arg(1000000)->UseManualTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(delaunay_repair_phases_morton)
     ->Arg(100000)->Arg(1000000)->UseManualTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(delaunay_repair_aged)
     ->Args({1000, 600, 250})  // the smoke test's

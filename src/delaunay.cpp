@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -139,6 +140,59 @@ void sort_row(int* begin, int* end) {
   }
 }
 
+// A loop's chunks dealt out in contiguous shares, one a thread. Each thread takes the chunks of its
+// own share from the front; one whose share is done takes them from the back of the share with
+// the most left. So each thread walks a part of memory of its own, as under a static schedule,
+// and the threads still end together where the chunks' costs or the cores' speeds differ.
+class ChunkShares {
+ public:
+  void deal(std::int64_t chunks, int threads) {
+    if (threads_ < threads) shares_ = std::make_unique<Share[]>(threads);
+    threads_ = std::max(threads_, threads);
+    dealt_ = threads;
+    for (int t = 0; t < threads; ++t)
+      shares_[t].range.store(pack(chunks * t / threads, chunks * (t + 1) / threads),
+                             std::memory_order_relaxed);
+  }
+  // Thread t's next chunk, or -1 when every chunk is taken. Each chunk is taken once: a share's
+  // front and back change together, in one atomic word.
+  std::int64_t next(int t) {
+    if (const std::int64_t c = take(shares_[t], true); c >= 0) return c;
+    for (;;) {
+      int most = -1;
+      std::int64_t most_left = 0;
+      for (int u = 0; u < dealt_; ++u) {
+        const std::uint64_t r = shares_[u].range.load(std::memory_order_relaxed);
+        const std::int64_t left = std::int64_t(r & 0xffffffffu) - std::int64_t(r >> 32);
+        if (left > most_left) most = u, most_left = left;
+      }
+      if (most < 0) return -1;
+      if (const std::int64_t c = take(shares_[most], false); c >= 0) return c;
+    }
+  }
+
+ private:
+  // [front, back) of the chunks left in a share, on a cache line of its own.
+  struct alignas(64) Share {
+    std::atomic<std::uint64_t> range{0};
+  };
+  static std::uint64_t pack(std::int64_t front, std::int64_t back) {
+    return std::uint64_t(front) << 32 | std::uint64_t(back);
+  }
+  static std::int64_t take(Share& share, bool from_front) {
+    std::uint64_t r = share.range.load(std::memory_order_relaxed);
+    for (;;) {
+      const std::int64_t front = std::int64_t(r >> 32), back = std::int64_t(r & 0xffffffffu);
+      if (front >= back) return -1;
+      const std::uint64_t rest = from_front ? pack(front + 1, back) : pack(front, back - 1);
+      if (share.range.compare_exchange_weak(r, rest, std::memory_order_relaxed))
+        return from_front ? front : back - 1;
+    }
+  }
+  std::unique_ptr<Share[]> shares_;
+  int threads_ = 0, dealt_ = 0;
+};
+
 }  // namespace
 
 struct DelaunayNeighbours::Impl {
@@ -162,13 +216,14 @@ struct DelaunayNeighbours::Impl {
   std::vector<char> held_mark;
   std::vector<Edge> stack;
   std::vector<VertexHandle> hull;
-  // The flips in parallel: each thread owns a strip of x holding about as many swimmers as the
-  // others (its edges from a sample of them) and flips the edges whose quadrilateral's four
-  // corners it owns. Such a flip reads and writes only faces with two or three corners of its
-  // owner (its two, and the four around), which no other thread touches; the edges whose corners
-  // lie in two strips, or on the hull, are left to the serial flips after.
-  std::vector<int> owner;  // per swimmer: its strip
-  std::vector<double> strip_edges, sample;
+  // The flips in parallel: each thread owns some swimmers and flips the edges whose
+  // quadrilateral's four corners it owns. Such a flip reads and writes only faces with two or
+  // three corners of its owner (its two, and the four around), which no other thread touches; the
+  // edges whose corners have two owners, or lie on the hull, are left to the serial flips after.
+  // A rebuild deals the swimmers out in equal shares of its vertices in memory order, which is
+  // the school's Hilbert order then: each share a compact part of the school, whose faces lie
+  // mostly in the same share of the faces' list (the search's).
+  std::vector<int> owner;  // per swimmer: the thread that owns it
   // The last Delaunay-edge CSR (valid while rows_valid), so that a repair only edits it: each
   // flip takes one edge out and puts one in (`edits`, per swimmer); the rows of the swimmers
   // around one moved on its own are read off the triangulation (`reread`).
@@ -192,15 +247,16 @@ struct DelaunayNeighbours::Impl {
     // one thread in all), bucketed as the search finds them.
     std::vector<EdgeBucket> found;
     std::vector<FaceHandle> turned;    // the faces turned over
-    std::vector<Edge> to_flip;         // its stack of flips inside its strip
+    std::vector<Edge> to_flip;         // its stack of flips among its own swimmers
     std::vector<Edge> later;           // what it left to the serial flips
     std::vector<RowEdit> edits;        // its flips' edits
     std::vector<RowEdit> share_edits;  // every edit of its share of the swimmers, sorted
     std::vector<int> rows;             // the rows of its share of the swimmers
-    std::int64_t flips = 0;            // its flips inside its strip
+    std::int64_t flips = 0;            // its flips among its own swimmers
     double busy = 0;                   // its time at work in the last parallel region
   };
   std::vector<ThreadScratch> scratch;
+  ChunkShares search_shares;
   std::vector<char> reread_mark;
   std::vector<int> reread, reread_offsets, reread_rows;
   // Kept between calls; clear() keeps their capacity.
@@ -245,7 +301,7 @@ struct DelaunayNeighbours::Impl {
     for (int t = 0; t < threads; ++t) counters.busy_thread_seconds += scratch[t].busy;
   }
 
-  // The thread owning all three corners of f, or -1 (corners in two strips, or infinite).
+  // The thread owning all three corners of f, or -1 (corners of two owners, or infinite).
   int owner_of(FaceHandle f) const {
     int t = -1;
     for (int k = 0; k < 3; ++k) {
@@ -256,19 +312,6 @@ struct DelaunayNeighbours::Impl {
       t = o;
     }
     return t;
-  }
-
-  // The strips' edges: the quantiles of x over every few swimmers (their index order does not
-  // matter, and a strip's size only its thread's share of the work).
-  void choose_strips(Kokkos::View<const double*, Kokkos::HostSpace> x, int n, int threads) {
-    strip_edges.clear();
-    if (threads < 2) return;
-    sample.clear();
-    const int stride = std::max(1, n / (256 * threads));
-    for (int i = 0; i < n; i += stride) sample.push_back(x(i));
-    std::sort(sample.begin(), sample.end());
-    for (int t = 1; t < threads; ++t)
-      strip_edges.push_back(sample[sample.size() * std::size_t(t) / std::size_t(threads)]);
   }
 
   // Flips edge i of f (f and g then share their edges ccw(i) and ccw(gi)): a flip can break the
@@ -311,8 +354,13 @@ struct DelaunayNeighbours::Impl {
     if (static_cast<int>(dt.number_of_vertices()) < n) throw_coincident(x, y, n);
     if (method != DelaunayMethod::repair || dt.dimension() < 2) return;  // nothing to repair
     vertex_of.resize(n);
-    for (auto v = dt.finite_vertices_begin(); v != dt.finite_vertices_end(); ++v)
+    owner.resize(n);
+    const int threads = threads_for(n);
+    std::int64_t k = 0;
+    for (auto v = dt.finite_vertices_begin(); v != dt.finite_vertices_end(); ++v, ++k) {
       vertex_of[v->info()] = v;
+      owner[v->info()] = int(k * threads / n);
+    }
     list_faces();
     reusable = true;
   }
@@ -453,8 +501,6 @@ struct DelaunayNeighbours::Impl {
       lap = now;
     };
     previous.resize(n);
-    owner.resize(n);
-    choose_strips(x, n, threads);
     in_parallel(threads, [&](int) {
 #pragma omp for schedule(static) nowait
       for (int i = 0; i < n; ++i) {
@@ -463,48 +509,50 @@ struct DelaunayNeighbours::Impl {
           __builtin_prefetch(&*vertex_of[i + prefetch_ahead / 2], 1);
         previous[i] = vertex_of[i]->point();
         vertex_of[i]->set_point(Point(x(i), y(i)));
-        owner[i] = int(std::upper_bound(strip_edges.begin(), strip_edges.end(), x(i)) -
-                       strip_edges.begin());
       }
     });
 
-    // The search, in parallel over the faces.
+    // The search, in parallel over the faces, each thread mostly in a contiguous share of the
+    // list: faces near in the list are near in the school, and the corners of its share's faces
+    // are mostly the swimmers it owns. With the chunks dealt to whichever thread was free
+    // (schedule(dynamic)), each thread also read the faces around the other's chunks: at 10^6 the
+    // search took 91-96 thread-ms on two threads against 76-80 on one; in shares, 81-85
+    // (delaunay_repair_phases). Which thread searches a face changes nothing found: each face is
+    // searched once, and the flips' result is unique.
     const std::ptrdiff_t face_count = static_cast<std::ptrdiff_t>(faces.size());
+    search_shares.deal((face_count + search_chunk - 1) / search_chunk, threads);
     in_parallel(threads, [&](int thread) {
       std::vector<EdgeBucket>& mine = scratch[thread].found;
       std::vector<FaceHandle>& over = scratch[thread].turned;
       mine.resize(threads + 1);
       for (EdgeBucket& bucket : mine) bucket.edges.clear();
       over.clear();
-      // In chunks, each taken by the next thread free: the cost of a face varies along the list
-      // (at 10^6 its first half cost 1.45 times its second a face), and so does a core's speed
-      // on a shared machine (at 10^5 one thread's share of the search was seen taking 1.3 ms
-      // more than the other's, chunks dealt in turn). Which thread searches a face changes
-      // nothing found: each face is searched once, and the flips' result is unique.
-#pragma omp for schedule(dynamic, search_chunk) nowait
-      for (std::ptrdiff_t k = 0; k < face_count; ++k) {
-        // Ask for the faces and vertices ahead before they are needed: the face read next but
-        // prefetch_ahead, then the neighbours and corners of the one half as far ahead (its
-        // lines have arrived by then). Without it the search waits on one miss after another.
-        if (k + prefetch_ahead < face_count) __builtin_prefetch(&*faces[k + prefetch_ahead]);
-        if (k + prefetch_ahead / 2 < face_count) {
-          const FaceHandle soon = faces[k + prefetch_ahead / 2];
-          for (int j = 0; j < 3; ++j) {
-            __builtin_prefetch(&*soon->neighbor(j));
-            __builtin_prefetch(&*soon->vertex(j));
+      for (std::int64_t chunk; (chunk = search_shares.next(thread)) >= 0;) {
+        const std::ptrdiff_t end = std::min<std::ptrdiff_t>(face_count, (chunk + 1) * search_chunk);
+        for (std::ptrdiff_t k = chunk * search_chunk; k < end; ++k) {
+          // Ask for the faces and vertices ahead before they are needed: the face read next but
+          // prefetch_ahead, then the neighbours and corners of the one half as far ahead (its
+          // lines have arrived by then). Without it the search waits on one miss after another.
+          if (k + prefetch_ahead < face_count) __builtin_prefetch(&*faces[k + prefetch_ahead]);
+          if (k + prefetch_ahead / 2 < face_count) {
+            const FaceHandle soon = faces[k + prefetch_ahead / 2];
+            for (int j = 0; j < 3; ++j) {
+              __builtin_prefetch(&*soon->neighbor(j));
+              __builtin_prefetch(&*soon->vertex(j));
+            }
           }
-        }
-        if (!listed_at(std::size_t(k))) continue;
-        const FaceHandle f = faces[k];
-        if (!dt.is_infinite(f) && !positive(f)) {
-          over.push_back(f);
-          continue;
-        }
-        for (int i = 0; i < 3; ++i)
-          if (seen_from_here(f, i) && flippable(f, i)) {
-            const int t = threads > 1 ? owner_of(f) : -1;
-            mine[t >= 0 ? t : threads].edges.emplace_back(f, i);
+          if (!listed_at(std::size_t(k))) continue;
+          const FaceHandle f = faces[k];
+          if (!dt.is_infinite(f) && !positive(f)) {
+            over.push_back(f);
+            continue;
           }
+          for (int i = 0; i < 3; ++i)
+            if (seen_from_here(f, i) && flippable(f, i)) {
+              const int t = threads > 1 ? owner_of(f) : -1;
+              mine[t >= 0 ? t : threads].edges.emplace_back(f, i);
+            }
+        }
       }
     });
     add_lap(counters.search_seconds);
@@ -540,8 +588,8 @@ struct DelaunayNeighbours::Impl {
       while (++f != done);
     }
 
-    // The flips: first each thread those inside its strip, then one thread the rest (the search
-    // bucketed what it found; the held swimmers' edges are bucketed here). An entry
+    // The flips: first each thread those among its own swimmers, then one thread the rest (the
+    // search bucketed what it found; the held swimmers' edges are bucketed here). An entry
     // whose faces have changed since names some edge of the triangulation and is tested again;
     // the edges it named were pushed when their faces changed. Lawson's flips end in the one
     // Delaunay triangulation whatever their order (with CGAL's tie rule), so at any thread count.
@@ -771,12 +819,15 @@ void DelaunayNeighbours::relabel(const std::vector<int>& slot_of) {
     throw std::invalid_argument("DelaunayNeighbours::relabel: the swimmer count differs");
   const int n = static_cast<int>(slot_of.size());
   std::vector<VertexHandle> relabelled(m.vertex_of.size());
+  std::vector<int> owner(m.owner.size());
 #pragma omp parallel for num_threads(m.threads_for(n)) schedule(static)
   for (int i = 0; i < n; ++i) {
     relabelled[slot_of[i]] = m.vertex_of[i];
     m.vertex_of[i]->info() = slot_of[i];
+    owner[slot_of[i]] = m.owner[i];
   }
   m.vertex_of.swap(relabelled);
+  m.owner.swap(owner);
   if (m.rows_valid) m.relabel_rows(slot_of);
 }
 

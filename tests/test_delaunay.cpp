@@ -492,7 +492,7 @@ TEST(DelaunayRepair, RelabelledOnTheThreadsStillEqualsARebuild) {
 TEST(DelaunayRepair, InParallelEqualsARebuildAtEveryStepAtOneTwoAndFourThreads) {
   // 5,000 fish (over the size from which the repair uses threads), 80 steps of a real run (the
   // FMM flow): at every step, the repair on 1, 2 and 4 threads gives the rebuild's graph, and
-  // on 2 and 4 threads most flips are made by the threads at once, each in its strip.
+  // on 2 and 4 threads most flips are made by the threads at once, each among its own swimmers.
   using Space = Kokkos::DefaultHostExecutionSpace;
   const int n = 5000, steps = 80;
   shoal::Simulation<Space> sim(Space(), shoal::ModelParameters{}, 5,

@@ -39,12 +39,12 @@ enum class DelaunayMethod { repair, rebuild };
 /// those after rebuild_every() repairs in a row, which `reorders` also counts), `repairs` the calls
 /// that a repair completed, `flips` the edges it flipped and `moves` the swimmers it removed and
 /// reinserted (the corners of triangles that turned over); `parallel_flips` counts the flips that
-/// the threads made at once, each inside its own strip of the school (the rest, across strips or on
-/// the hull, are made by one thread after). The seconds split the calls' wall time into their
-/// phases, for the benchmarks: `rebuild_seconds` the fresh triangulations; of the repairs,
-/// `search_seconds` moving the vertices and finding the edges to flip, `flip_seconds` the flips
-/// (with the held swimmers' stepping back), `move_seconds` the held swimmers' removals and
-/// insertions; `rows_seconds` the graph's rows, from either.
+/// the threads made at once, each among the swimmers it owns, a compact part of the school (the
+/// rest, between two threads' swimmers or on the hull, are made by one thread after). The seconds
+/// split the calls' wall time into their phases, for the benchmarks: `rebuild_seconds` the fresh
+/// triangulations; of the repairs, `search_seconds` moving the vertices and finding the edges to
+/// flip, `flip_seconds` the flips (with the held swimmers' stepping back), `move_seconds` the held
+/// swimmers' removals and insertions; `rows_seconds` the graph's rows, from either.
 struct DelaunayCounters {
   std::int64_t rebuilds = 0, repairs = 0, fallbacks = 0, reorders = 0, flips = 0, moves = 0,
                parallel_flips = 0;
