@@ -10,8 +10,8 @@
 
 #include <Kokkos_Core.hpp>
 
-#include "shoal/delaunay.hpp"
 #include "kernels/spatial_order.hpp"
+#include "shoal/delaunay.hpp"
 #include "shoal/initial_condition.hpp"
 
 namespace {
