@@ -147,8 +147,10 @@ void sort_row(int* begin, int* end) {
 class ChunkShares {
  public:
   void deal(std::int64_t chunks, int threads) {
-    if (threads_ < threads) shares_ = std::make_unique<Share[]>(threads);
-    threads_ = std::max(threads_, threads);
+    if (room_ < threads) {
+      shares_ = std::make_unique<Share[]>(threads);
+      room_ = threads;
+    }
     dealt_ = threads;
     for (int t = 0; t < threads; ++t)
       shares_[t].range.store(pack(chunks * t / threads, chunks * (t + 1) / threads),
@@ -190,7 +192,7 @@ class ChunkShares {
     }
   }
   std::unique_ptr<Share[]> shares_;
-  int threads_ = 0, dealt_ = 0;
+  int room_ = 0, dealt_ = 0;  // shares allocated, and dealt by the last deal
 };
 
 }  // namespace
