@@ -69,6 +69,8 @@ def movie_view(trajectory: io.Trajectory, analysis: io.Analysis | None, indices,
     a snapshot's). Read in blocks of frames."""
     import h5py
 
+    from . import plot
+
     half = 1.0
     arrows = []  # per frame: the arrows' origins about the centre of mass, and their vectors
     k_of = {int(i): k for k, i in enumerate(analysis.index)} if analysis is not None else {}
@@ -100,8 +102,11 @@ def movie_view(trajectory: io.Trajectory, analysis: io.Analysis | None, indices,
                         count = np.bincount(shifted)
                         sum_x = np.bincount(shifted, weights=xs[j] - cx[j, 0])
                         sum_y = np.bincount(shifted, weights=ys[j] - cy[j, 0])
-                        for label, speed, heading in zip(rows_k["label"], rows_k["speed"],
-                                                         rows_k["heading"]):
+                        # the arrows a frame draws (plot.arrows_of)
+                        arrowed = plot.arrowed_clusters(rows_k["size"], len(xs[j]))
+                        for label, speed, heading in zip(rows_k["label"][arrowed],
+                                                         rows_k["speed"][arrowed],
+                                                         rows_k["heading"][arrowed]):
                             n = count[label + 1]
                             origins.append([sum_x[label + 1] / n, sum_y[label + 1] / n])
                             vectors.append([speed * np.cos(heading), speed * np.sin(heading)])

@@ -32,8 +32,15 @@ NOISE_COLOR = "#b4b4b4"   # noise fish (HDBSCAN label -1)
 PLAIN_COLOR = "#3b3b3b"   # fish of a frame without clusters
 SCHOOL_ARROW = "tab:blue"
 CLUSTER_ARROW = "tab:green"
-# The clusters' colours (cluster_colors): tab10 less its blue, green and grey (the arrows, noise).
-CLUSTER_COLORS = [c for i, c in enumerate(matplotlib.colormaps["tab10"].colors) if i not in (0, 2, 7)]
+# The clusters' colours (cluster_colors): tab20 less its blues, greens and greys (the arrows,
+# noise), the seven strong colours first, then their light pairs: 14 before a colour repeats.
+_TAB20 = matplotlib.colormaps["tab20"].colors
+CLUSTER_COLORS = ([c for i, c in enumerate(_TAB20) if i % 2 == 0 and i not in (0, 4, 14)] +
+                  [c for i, c in enumerate(_TAB20) if i % 2 == 1 and i not in (1, 5, 15)])
+# Cluster arrows (arrows_of): the MAX_CLUSTER_ARROWS largest clusters of at least
+# ARROW_FRACTION of the fish; 98 arrows over 5,000 fish hid the school.
+MAX_CLUSTER_ARROWS = 20
+ARROW_FRACTION = 0.01
 
 
 def _new_figure(width=6.4, height=4.8) -> Figure:
@@ -175,10 +182,19 @@ def typical_spacing(x: np.ndarray, y: np.ndarray, view) -> float:
     return math.sqrt(occupied * (2 * hx / cells) * (2 * hy / cells) / max(int(inside.sum()), 1))
 
 
+def arrowed_clusters(sizes, n: int) -> np.ndarray:
+    """The rows of a frame's cluster table that get an arrow: the clusters of at least
+    ARROW_FRACTION of the n fish, the largest first, at most MAX_CLUSTER_ARROWS of them."""
+    sizes = np.asarray(sizes)
+    order = np.argsort(-sizes, kind="stable")
+    order = order[sizes[order] >= ARROW_FRACTION * n]
+    return np.sort(order[:MAX_CLUSTER_ARROWS])
+
+
 def arrows_of(frame: io.Frame):
     """(origins, vectors), one row per arrow: first the school's (at its centre of mass: ⟨v⟩,
-    or the mean heading ⟨p⟩ without an analysis), then each cluster's (at its centre: its mean
-    velocity)."""
+    or the mean heading ⟨p⟩ without an analysis), then each arrowed cluster's (arrowed_clusters;
+    at its centre: its mean velocity)."""
     if frame.velocity is not None:
         v = frame.velocity
     else:  # no analysis, so no flow: the mean heading <p>
@@ -187,7 +203,9 @@ def arrows_of(frame: io.Frame):
     vectors = [list(v)]
     c = frame.clusters
     if c is not None and frame.labels is not None:
-        for k, speed, heading in zip(c["label"], c["speed"], c["heading"]):
+        sizes = c["size"] if "size" in c else [np.count_nonzero(frame.labels == k) for k in c["label"]]
+        rows = arrowed_clusters(sizes, len(frame.x))
+        for k, speed, heading in zip(c["label"][rows], c["speed"][rows], c["heading"][rows]):
             members = frame.labels == k
             origins.append([np.mean(frame.x[members]), np.mean(frame.y[members])])
             vectors.append([speed * np.cos(heading), speed * np.sin(heading)])
@@ -365,7 +383,12 @@ class School:
         if len(origins) > 1:
             self.cluster_arrows = ax.quiver(origins[1:, 0], origins[1:, 1], vectors[1:, 0],
                                             vectors[1:, 1], color=CLUSTER_ARROW, **quiver)
-            legend.append(Line2D([], [], color=CLUSTER_ARROW, lw=2, label="cluster ⟨v⟩"))
+            total = len(frame.clusters["label"])
+            label = "cluster ⟨v⟩"
+            if len(origins) - 1 < total:  # say which clusters have one
+                label += (f" ({len(origins) - 1} of {total}: the largest, "
+                          f"≥ {math.ceil(ARROW_FRACTION * len(frame.x))} fish)")
+            legend.append(Line2D([], [], color=CLUSTER_ARROW, lw=2, label=label))
             legend.append(Line2D([], [], color=NOISE_COLOR, marker="s" if self.dense else "^",
                                  ls="", label="noise"))
         if self.dense:

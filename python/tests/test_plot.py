@@ -260,7 +260,41 @@ def test_clusters_side_by_side_differ_in_colour():
             assert colour[k] != colour[k + 1], (i, j, "above")
     assert len(set(colour.values())) == len(plot.CLUSTER_COLORS)
     cycled = plot.cluster_colors(labels)
-    assert tuple(cycled[labels == 7][0]) == tuple(cycled[labels == 0][0])  # 7 colours, in turn
+    assert tuple(cycled[labels == 14][0]) == tuple(cycled[labels == 0][0])  # 14 colours, in turn
+
+
+def test_the_palette_does_not_repeat_after_seven_clusters():
+    """Fourteen clusters take fourteen colours, none the noise's grey or an arrow's colour."""
+    labels = np.repeat(np.arange(14), 3)
+    rgb = plot.cluster_colors(labels)
+    colours = {tuple(rgb[labels == k][0]) for k in range(14)}
+    assert len(colours) == 14
+    reserved = {matplotlib.colors.to_rgb(c) for c in (plot.NOISE_COLOR, plot.SCHOOL_ARROW,
+                                                        plot.CLUSTER_ARROW, plot.PLAIN_COLOR)}
+    assert not colours & reserved
+
+
+def test_many_clusters_get_arrows_only_for_the_large_ones():
+    """5,000 fish in 98 clusters (8 of 400 fish, 90 of 20): arrows for the clusters of at least
+    1 % of the fish (50), the largest first, at most MAX_CLUSTER_ARROWS; the legend says so."""
+    rng = np.random.default_rng(11)
+    sizes = [400] * 8 + [20] * 90
+    labels = np.concatenate([np.full(n, k) for k, n in enumerate(sizes)] + [np.full(5000 - sum(sizes), -1)])
+    x, y = rng.uniform(0, 200, 5000), rng.uniform(0, 200, 5000)
+    clusters = {"label": np.arange(98), "size": np.array(sizes), "speed": np.full(98, 0.9),
+                "heading": np.linspace(-3, 3, 98)}
+    frame = io.Frame(x=x, y=y, theta=np.zeros(5000), labels=labels, velocity=(0.5, 0.1),
+                     clusters=clusters)
+    ax = plot.snapshot(frame)
+    school, arrows = [c for c in ax.collections if isinstance(c, Quiver)]
+    assert len(arrows.U) == 8
+    np.testing.assert_allclose(arrows.U, 0.9 * np.cos(clusters["heading"][:8]))
+    assert any("8 of 98" in t.get_text() for t in ax.get_legend().get_texts())
+    # More large clusters than the cap: the largest MAX_CLUSTER_ARROWS of them.
+    many = np.arange(60, 0, -1) * 10
+    chosen = plot.arrowed_clusters(many[::-1], int(many.sum()))
+    assert len(chosen) == plot.MAX_CLUSTER_ARROWS
+    np.testing.assert_array_equal(many[::-1][chosen], np.sort(many[:plot.MAX_CLUSTER_ARROWS]))
 
 
 def test_a_redrawn_school_is_the_new_frame(run):
