@@ -7,7 +7,9 @@ returns the Axes (the Figure for several panels). None of them shows or saves: c
 and save as you like (``shoal plot`` saves them).
 
 Units are the model's (``docs/MODEL.md``): swimming speed U = 1 and attraction intensity 1 set the
-units of length and time. Every figure names the run's parameters in a caption line.
+units of length and time. Every figure names the run's parameters in a caption line (keyword
+``caption``): the figure's caption on a figure the function makes, a line under the given Axes
+where it is given ``ax``/``axes``, so that it draws in those Axes only.
 """
 from __future__ import annotations
 
@@ -62,14 +64,34 @@ def _new_panels(axes, rows, cols, width, height, **subplot_kw):
     return fig, list(np.asarray(fig.subplots(rows, cols, **subplot_kw)).reshape(-1))
 
 
+IMPORTED = "shoal import"  # the `source` attribute of shoal import's files (src/import)
+
+
+def units_of(attrs: dict) -> str:
+    """What the lengths and times of a trajectory are: the model's units for a run, and for an
+    imported file (source "shoal import") the CSV's, as the file records them."""
+    if attrs.get("source") != IMPORTED:
+        return "model units: U = 1, attraction 1"
+    csv = attrs.get("import_csv")
+    parts = [f"imported from '{os.path.basename(str(csv))}'" if csv else "imported tracks"]
+    unit, frame_time = attrs.get("import_length_unit"), attrs.get("import_frame_time")
+    if unit is not None:
+        parts.append(f"length 1 = {unit:g} CSV lengths")
+    if frame_time is not None:
+        parts.append(f"frames {frame_time:g} time units apart")
+    return ", ".join(parts) + " (not the model's units)"
+
+
 def caption(attrs: dict) -> str:
     """The run's parameters, as a caption line."""
     parts = []
     for key, name in (("N", "N"), ("I_a", "I_a"), ("I_n", "I_n"), ("I_f", "I_f"),
                       ("gamma", "γ"), ("dt", "dt"), ("seed", "seed")):
+        if key == "dt" and attrs.get("source") == IMPORTED:
+            continue  # an imported file's dt is its frame time, said by units_of
         if attrs.get(key) is not None:
             parts.append(f"{name} = {attrs[key]:g}" if key != "seed" else f"seed {attrs[key]}")
-    return ", ".join(parts) + ("; " if parts else "") + "model units: U = 1, attraction 1"
+    return ", ".join(parts) + ("; " if parts else "") + units_of(attrs)
 
 
 def _caption_of(analysis: io.Analysis) -> str:
@@ -77,6 +99,20 @@ def _caption_of(analysis: io.Analysis) -> str:
     attrs.update({k: analysis.attrs[k] for k in ("N",) if k in analysis.attrs})
     source = analysis.attrs.get("source")
     return (f"{source}: " if source else "") + caption(attrs)
+
+
+def _put_caption(ax, text, *, own: bool):
+    """The caption line (text: None, False or "" draws none). On a figure the function made
+    (own), the figure's caption (supxlabel); on Axes the caller gave, a line under the x label
+    of ax, so that the caller's figure caption and other Axes stay as they are."""
+    if not text:
+        return None
+    if own:
+        return ax.figure.supxlabel(text, fontsize="x-small", color="0.3")
+    # Placed from the x label's box at draw time; the layout engines count it (an Axes text).
+    return ax.annotate(text, xy=(0.5, 0.0), xycoords=ax.xaxis.label, xytext=(0, -3),
+                       textcoords="offset points", ha="center", va="top", fontsize="x-small",
+                       color="0.3", annotation_clip=False)
 
 
 def _signed(v: float) -> str:
@@ -423,7 +459,7 @@ def _frame_of(source, analysis, time):
 
 
 def snapshot(source, *, analysis=None, time=None, ax=None, max_markers=20000, marker_size=None,
-             arrow_scale=None, all_fish=False, **kwargs):
+             arrow_scale=None, all_fish=False, caption=None, **kwargs):
     """The school at one time: each fish a triangle along its heading, coloured by its cluster
     (noise grey), the school's mean velocity ⟨v⟩ (blue arrow, at the centre of mass) and each
     cluster's (green, at the cluster's centre), all to one scale (given in the legend).
@@ -433,8 +469,11 @@ def snapshot(source, *, analysis=None, time=None, ax=None, max_markers=20000, ma
     mean heading ⟨p⟩); time: the frame (default: the last, or the last analysed). Beyond
     max_markers fish the school is drawn as a density image (see School). The view holds every
     fish but the strays (STRAY_FACTOR; all_fish: every fish), and the title says how many fish
-    it leaves out. kwargs go to the fish's PolyCollection (or image). Returns the Axes."""
+    it leaves out. caption: the caption line (default: the run's parameters; False: none), the
+    figure's on a new figure, under this Axes' x label where ax is given (the figure's own caption
+    is left alone). kwargs go to the fish's PolyCollection (or image). Returns the Axes."""
     frame, text = _frame_of(source, analysis, time)
+    own = ax is None
     school = School(None, max_markers=max_markers, marker_size=marker_size,
                     arrow_scale=arrow_scale, all_fish=all_fish, **kwargs)
     if ax is None:  # a figure of the view's shape
@@ -442,16 +481,17 @@ def snapshot(source, *, analysis=None, time=None, ax=None, max_markers=20000, ma
         ax = _new_figure(6.4, 1.2 + 5.0 * float(np.clip(hy / hx, 0.5, 1.6))).add_subplot()
     school.attach(ax)
     school.draw(frame)
-    if text:  # below everything, where the layout keeps room for it
-        ax.figure.supxlabel(text, fontsize="x-small", color="0.3")
+    _put_caption(ax, text if caption is None else caption, own=own)
     return ax
 
 
 # --- series --------------------------------------------------------------------------------------
 
-def series(analysis, *, axes=None, **kwargs) -> Figure:
+def series(analysis, *, axes=None, caption=None, **kwargs) -> Figure:
     """P(t) and cos∠⟨v⟩(t) (the paper's Fig. 2D–E) and the number of clusters, over the analysed
-    frames, in three panels sharing t. kwargs go to each plot. Returns the Figure."""
+    frames, in three panels sharing t. caption: the caption line (default: the run's
+    parameters; False: none), the figure's on a new figure, under the last given Axes where axes
+    are given. kwargs go to each plot. Returns the Figure."""
     a = _analysis(analysis)
     fig, panels = _new_panels(axes, 3, 1, 6.4, 6.4, sharex=True)
     t, s = a.time, a.series
@@ -473,7 +513,7 @@ def series(analysis, *, axes=None, **kwargs) -> Figure:
         ax.grid(alpha=0.3)
     panels[-1].set_xlabel(TIME)
     panels[0].set_title(f"polarization, orientation of ⟨v⟩ and clusters over {len(t)} frames")
-    fig.supxlabel(_caption_of(a), fontsize="x-small", color="0.3")
+    _put_caption(panels[-1], _caption_of(a) if caption is None else caption, own=axes is None)
     return fig
 
 
@@ -549,11 +589,13 @@ def _chosen_frames(a: io.Analysis, times, count=4):
     return [int(pool[i]) for i in picks]
 
 
-def correlation(analysis, *, times=None, axes=None, bins=20, **kwargs) -> Figure:
+def correlation(analysis, *, times=None, axes=None, bins=20, caption=None, **kwargs) -> Figure:
     """The paper's Fig. 3C–G: C(r) of the velocity fluctuations at chosen frames (times; default
     four spread over the run) with ξ marked, the speed correlation likewise, ξ against the
     cluster's length L over the polarized clusters with the fit ξ = a L + b, and the joint density
-    of (L, ξ) as a heat map (bins per axis). kwargs go to the C(r) lines. Returns the Figure."""
+    of (L, ξ) as a heat map (bins per axis). caption: the caption line (default: the run's
+    parameters; False: none), the figure's on a new figure, under the last given Axes where axes
+    are given. kwargs go to the C(r) lines. Returns the Figure."""
     a = _analysis(analysis)
     if a.correlation is None:
         raise io.ShoalFileError(f"'{a.path}' has no correlation (analysed with --no-correlation)")
@@ -605,17 +647,19 @@ def correlation(analysis, *, times=None, axes=None, bins=20, **kwargs) -> Figure
     joint.set_xlabel("L " + LENGTH)
     joint.set_ylabel("ξ " + LENGTH)
     joint.set_title("joint density of (L, ξ)")
-    fig.supxlabel(_caption_of(a), fontsize="x-small", color="0.3")
+    _put_caption(joint, _caption_of(a) if caption is None else caption, own=axes is None)
     return fig
 
 
 # --- turn ----------------------------------------------------------------------------------------
 
-def turn(analysis, *, axes=None, **kwargs) -> Figure:
+def turn(analysis, *, axes=None, caption=None, **kwargs) -> Figure:
     """Information transfer in a turn (the paper's Fig. 4): the curvature κ_i(t) of each fish
     and the delays τ_ij, fish sorted by rank; the turning time against rank; the distance
     d = sqrt(rank/ρ) against the turning time with the fitted information speed c. kwargs go to
-    the scatter plots. Returns the Figure."""
+    the scatter plots. caption: the caption line (default: the run's parameters; False: none),
+    the figure's on a new figure, under the last given Axes where axes are given. Returns the
+    Figure."""
     a = _analysis(analysis)
     if a.turn is None:
         raise io.ShoalFileError(f"'{a.path}' has no turn (analyse with --turn T0:T1)")
@@ -660,7 +704,7 @@ def turn(analysis, *, axes=None, **kwargs) -> Figure:
     speed.set_ylabel("d = sqrt(rank/ρ) " + LENGTH)
     speed.set_title("information speed")
     speed.grid(alpha=0.3)
-    fig.supxlabel(_caption_of(a), fontsize="x-small", color="0.3")
+    _put_caption(speed, _caption_of(a) if caption is None else caption, own=axes is None)
     return fig
 
 

@@ -3,6 +3,7 @@ import csv
 import json
 import os
 
+import h5py
 import matplotlib
 import numpy as np
 import pytest
@@ -207,9 +208,13 @@ def test_study_leaves_out_what_is_not_complete(tmp_path):
 
 def test_figures_compose_into_given_axes(run):
     fig = matplotlib.figure.Figure()
+    fig.supxlabel("mine")
     axes = fig.subplots(3, 1)
     assert plot.series(str(run["analysis"]), axes=axes, color="k") is fig
     assert all(_lines(ax)[0].get_color() == "k" for ax in axes[:3])
+    # Given Axes, the figure's caption stays the caller's; the run's goes under the last Axes.
+    assert fig._supxlabel.get_text() == "mine"
+    assert len(axes[2].texts) == 1 and "N = 150" in axes[2].texts[0].get_text()
     ax = fig.add_subplot(4, 1, 4)
     assert plot.snapshot(str(run["h5"]), ax=ax, alpha=0.5) is ax
 
@@ -353,3 +358,66 @@ def test_strays_are_left_out_of_the_view_and_counted():
     x, y = _disc(rng, 100)
     x[:2], y[:2] = [57800.0, 57800.05], [0.0, 0.0]
     np.testing.assert_array_equal(np.nonzero(plot.strays_of(x, y))[0], [0, 1])
+
+
+def write_trajectory(path, n, attrs, frames=3, seed=0):
+    """A trajectory of n fish scattered over a disc of radius about 10, written with h5py."""
+    rng = np.random.default_rng(seed)
+    with h5py.File(path, "w") as f:
+        f.attrs["format"] = "shoal-trajectory"
+        for key, value in attrs.items():
+            f.attrs[key] = value
+        f["frames/time"] = np.arange(frames, dtype=float)
+        f["frames/step"] = np.arange(frames) * 100
+        for name, scale in (("x", 10.0), ("y", 10.0)):
+            f[f"frames/{name}"] = rng.normal(scale=scale, size=(frames, n))
+        f["frames/theta"] = rng.uniform(-np.pi, np.pi, size=(frames, n))
+    return str(path)
+
+
+def _texts(ax):
+    return [t.get_text() for t in ax.texts]
+
+
+def test_a_snapshot_in_given_axes_draws_there_only(tmp_path):
+    """Two snapshots side by side each carry their own run's caption, under their own Axes, and
+    the figure's caption is the caller's; caption= replaces or (False) leaves out the line."""
+    run = dict(N=40, I_a=9.0, I_n=0.5, I_f=0.01, gamma=1.0, dt=0.01, seed=1)
+    a = write_trajectory(tmp_path / "a.h5", 40, run)
+    b = write_trajectory(tmp_path / "b.h5", 40, {**run, "I_a": 2.0, "seed": 2}, seed=1)
+    fig = matplotlib.figure.Figure(layout="constrained")
+    fig.supxlabel("my caption")
+    left, right = fig.subplots(1, 2)
+    assert plot.snapshot(a, ax=left) is left and plot.snapshot(b, ax=right) is right
+    assert fig._supxlabel.get_text() == "my caption"
+    (one,), (two,) = _texts(left), _texts(right)
+    assert "I_a = 9," in one and "seed 1;" in one
+    assert "I_a = 2," in two and "seed 2;" in two
+    fig.canvas.draw()  # each caption lies under its Axes' x label, within the Axes' column
+    for ax in (left, right):
+        caption, label = ax.texts[0].get_window_extent(), ax.xaxis.label.get_window_extent()
+        assert caption.y1 <= label.y0 + 1e-6
+        box = ax.get_position().transformed(fig.transFigure)
+        assert box.x0 - 40 < (caption.x0 + caption.x1) / 2 < box.x1 + 40
+    ax = matplotlib.figure.Figure().add_subplot()
+    assert _texts(plot.snapshot(a, ax=ax, caption="run A")) == ["run A"]
+    ax = matplotlib.figure.Figure().add_subplot()
+    assert _texts(plot.snapshot(a, ax=ax, caption=False)) == [] and ax.figure._supxlabel is None
+    # On a figure of its own the caption is the figure's, as before.
+    assert "I_a = 9," in plot.snapshot(a).figure._supxlabel.get_text()
+
+
+def test_an_imported_file_is_captioned_in_its_own_units(tmp_path):
+    """shoal import's file records the CSV and its units: the caption says so, not "model
+    units: U = 1"."""
+    from conftest import shoal
+    rows = ["frame,id,x,y"] + [f"{k},{i},{30 * i + 3 * k},{10 * i}" for k in range(4) for i in range(3)]
+    (tmp_path / "tracks.csv").write_text("\n".join(rows) + "\n")
+    shoal("import", tmp_path / "tracks.csv", "--out", tmp_path / "tracks.h5", "--length-unit", 30,
+          "--frame-time", 0.04, "--quiet")
+    text = plot.snapshot(str(tmp_path / "tracks.h5")).figure._supxlabel.get_text()
+    assert text == ("N = 3; imported from 'tracks.csv', length 1 = 30 CSV lengths, frames 0.04 "
+                    "time units apart (not the model's units)")
+    run = write_trajectory(tmp_path / "run.h5", 3, dict(N=3, I_a=9.0))
+    assert plot.snapshot(run).figure._supxlabel.get_text() == \
+        "N = 3, I_a = 9; model units: U = 1, attraction 1"
