@@ -15,7 +15,9 @@ from __future__ import annotations
 
 import math
 import os
+import textwrap
 
+import h5py
 import matplotlib
 import matplotlib.ticker
 import matplotlib.tri
@@ -248,6 +250,13 @@ def arrows_of(frame: io.Frame):
     return np.array(origins, dtype=float), np.array(vectors, dtype=float)
 
 
+def smallest_marker(n: int) -> float:
+    """The least size of a fish's triangle, in points: 10 up to 30 fish, down to 1.5 from 1,300
+    on. The grid of typical_spacing sees a few fish far apart as dense (two fish drew two specks
+    of under 4 points); a few fish leave room for large marks."""
+    return float(np.clip(10.0 * math.sqrt(30.0 / max(n, 1)), 1.5, 10.0))
+
+
 class School:
     """The fish of one frame in an Axes, redrawable frame after frame (the movie does so).
 
@@ -329,10 +338,10 @@ class School:
     def _draw_markers(self, frame, rgb, view):
         ax = self.ax
         size = self.marker_size
-        if size is None:  # 1.5 spacings of the fish, in points, within 1.5 and 12 points
+        if size is None:  # 1.5 spacings of the fish, in points, within smallest_marker and 12
             points_per_unit = self._axes_pixels()[0] * 72.0 / ax.figure.dpi / (2 * max(view[2:]))
             spacing = typical_spacing(frame.x, frame.y, view) * points_per_unit
-            size = float(np.clip(1.5 * spacing, 1.5, 12.0))
+            size = float(np.clip(1.5 * spacing, smallest_marker(len(frame.x)), 12.0))
         verts = self._triangles(frame.theta, size)
         offsets = np.column_stack([frame.x, frame.y])
         if self.fish is None:
@@ -580,6 +589,27 @@ def clusters(analyses, *, labels=None, axes=None, **kwargs) -> Figure:
 
 # --- correlation ---------------------------------------------------------------------------------
 
+def _say(ax, text, width=48):
+    """An empty panel's reason, in its middle, in lines of at most width characters; no ticks
+    (the panel has no data to scale)."""
+    lines = [textwrap.fill(part, width) for part in text.split("\n")]
+    ax.text(0.5, 0.5, "\n".join(lines), ha="center", va="center", transform=ax.transAxes,
+            fontsize="small", color="0.25")
+    ax.set_xticks([])
+    ax.set_yticks([])
+
+
+def _dataset_attribute(a: io.Analysis, dataset: str, name: str):
+    """An attribute of one of the analysis file's datasets (None where it or the file is not
+    there: an Analysis made in memory)."""
+    try:
+        with h5py.File(a.path, "r") as f:
+            value = f[dataset].attrs.get(name) if dataset in f else None
+    except OSError:
+        return None
+    return None if value is None else io._value(value)
+
+
 def _chosen_frames(a: io.Analysis, times, count=4):
     if times is not None:
         return [a.frame_at(t) for t in times]
@@ -603,19 +633,38 @@ def correlation(analysis, *, times=None, axes=None, bins=20, caption=None, **kwa
     r = a.correlation["r"]
     frames = _chosen_frames(a, times)
     colors = matplotlib.colormaps["viridis"](np.linspace(0, 0.85, len(frames)))
-    for k, color in zip(frames, colors):
-        options = dict(color=color, lw=1.2, label=f"t = {a.time[k]:g}")
-        options.update(kwargs)
-        cv.plot(r, a.correlation["velocity"][k], **options)
-        cs.plot(r, a.correlation["speed"][k], **options)
-        xi = a.series["xi"][k]
-        if np.isfinite(xi):
-            cv.plot([xi], [0.0], "o", color=color, ms=5)
     for ax, what in ((cv, "velocity"), (cs, "speed")):
-        ax.axhline(0, color="0.5", lw=0.8)
+        c = np.asarray(a.correlation[what])
         ax.set_xlabel("r " + LENGTH)
         ax.set_ylabel(f"C(r), {what} fluctuations")
         ax.grid(alpha=0.3)
+        # One fish has no pair: shoal analyze writes no bins (F x 0, or 0 x 0).
+        if len(r) == 0 or c.ndim != 2 or c.shape[1] == 0 or c.shape[0] != len(a.time):
+            _say(ax, f"too few fish for C(r) (N = {a.attrs.get('N', len(r))}): no pair")
+            continue
+        drawn = 0
+        for k, color in zip(frames, colors):
+            row = c[k]
+            options = dict(color=color, lw=1.2, label=f"t = {a.time[k]:g}")
+            options.update(kwargs)
+            if not np.any(np.isfinite(row)):  # undefined at this frame: no line, a legend entry
+                ax.plot([], [], ls="none", label=f"t = {a.time[k]:g}: undefined")
+                continue
+            ax.plot(r, row, **options)
+            drawn += 1
+            xi = a.series["xi"][k]
+            if what == "velocity" and np.isfinite(xi):
+                ax.plot([xi], [0.0], "o", color=color, ms=5)
+        if drawn == 0:
+            ax.clear()
+            ax.set_xlabel("r " + LENGTH)
+            ax.set_ylabel(f"C(r), {what} fluctuations")
+            reason = _dataset_attribute(a, f"correlation/{what}", "undefined_reason")
+            times_text = ", ".join(f"{a.time[k]:g}" for k in frames)
+            _say(ax, f"C(r) undefined (NaN) at t = {times_text}" +
+                 (f":\n{reason}" if reason else ""))
+            continue
+        ax.axhline(0, color="0.5", lw=0.8)
         ax.legend(fontsize="small")
     cv.set_title("velocity correlation (dots: ξ)")
     cs.set_title("speed correlation")
@@ -624,7 +673,10 @@ def correlation(analysis, *, times=None, axes=None, bins=20, caption=None, **kwa
     xi = table.get("xi", np.array([]))
     good = np.isfinite(xi)
     length, xi = table.get("group_length", np.array([]))[good], xi[good]
-    fit.scatter(length, xi, s=8, color="tab:blue", alpha=0.6, label="polarized clusters")
+    if len(length):
+        fit.scatter(length, xi, s=8, color="tab:blue", alpha=0.6, label="polarized clusters")
+    else:
+        _say(fit, "no polarized cluster")
     slope, intercept = a.attrs.get("xi_vs_L_slope"), a.attrs.get("xi_vs_L_intercept")
     if len(length) and slope is not None and np.isfinite(slope):
         grid = np.linspace(0, length.max() * 1.05, 50)
@@ -635,15 +687,15 @@ def correlation(analysis, *, times=None, axes=None, bins=20, caption=None, **kwa
     fit.set_ylabel("ξ " + LENGTH)
     fit.set_title("correlation length against cluster length")
     fit.grid(alpha=0.3)
-    fit.legend(fontsize="small")
+    if len(length):
+        fit.legend(fontsize="small")
     if len(length):
         *_, image = joint.hist2d(length, xi, bins=bins, cmap="magma_r", cmin=1)
         bar = fig.colorbar(image, ax=joint, label="clusters")
         bar.locator = matplotlib.ticker.MaxNLocator(integer=True)  # counts
         bar.update_ticks()
     else:
-        joint.text(0.5, 0.5, "no polarized cluster", ha="center", va="center",
-                   transform=joint.transAxes)
+        _say(joint, "no polarized cluster")
     joint.set_xlabel("L " + LENGTH)
     joint.set_ylabel("ξ " + LENGTH)
     joint.set_title("joint density of (L, ξ)")

@@ -421,3 +421,93 @@ def test_an_imported_file_is_captioned_in_its_own_units(tmp_path):
     run = write_trajectory(tmp_path / "run.h5", 3, dict(N=3, I_a=9.0))
     assert plot.snapshot(run).figure._supxlabel.get_text() == \
         "N = 3, I_a = 9; model units: U = 1, attraction 1"
+
+
+def _analysis_copy(run, path, change):
+    """The run's analysis copied to path, then changed by change(h5py.File)."""
+    import shutil
+    shutil.copy(run["analysis"], path)
+    with h5py.File(path, "r+") as f:
+        change(f)
+    return str(path)
+
+
+def _panel_texts(ax):
+    """The panel's texts, lines joined by spaces (a long reason is wrapped)."""
+    return " ".join(" ".join(t.get_text().split()) for t in ax.texts)
+
+
+def test_an_undefined_speed_correlation_is_an_empty_panel_that_says_why(run, tmp_path):
+    """Without flow every speed is 1: the analysis writes NaN rows in /correlation/speed and
+    says why in its attribute undefined_reason. The panel draws no line and gives the reason;
+    where only some frames are NaN, those get a legend entry saying so and no line."""
+    reason = "every fish swims at speed 1 (no flow): no speed fluctuations"
+
+    def undefined(f):
+        f["correlation/speed"][...] = np.nan
+        f["correlation/speed"].attrs["undefined_reason"] = reason
+
+    a = io.read_analysis(_analysis_copy(run, tmp_path / "noflow.analysis.h5", undefined))
+    fig = plot.correlation(a)
+    cv, cs = fig.axes[:2]
+    assert _lines(cs) == [] and reason in _panel_texts(cs) and "undefined" in _panel_texts(cs)
+    assert len([l for l in _lines(cv) if len(l.get_xdata()) == len(a.correlation["r"])]) == 4
+    # Without the attribute: still an empty panel that says the values are NaN.
+    plain = io.read_analysis(_analysis_copy(
+        run, tmp_path / "plain.analysis.h5",
+        lambda f: f["correlation/speed"].__setitem__(Ellipsis, np.nan)))
+    cs = plot.correlation(plain).axes[1]
+    assert _lines(cs) == [] and "undefined (NaN)" in _panel_texts(cs)
+
+    def one_frame(f):
+        f["correlation/speed"][2] = np.nan
+    a = io.read_analysis(_analysis_copy(run, tmp_path / "one.analysis.h5", one_frame))
+    times = [float(a.time[2]), float(a.time[-1])]
+    cs = plot.correlation(a, times=times).axes[1]
+    (line,) = [l for l in _lines(cs) if len(l.get_xdata()) == len(a.correlation["r"])]
+    np.testing.assert_array_equal(line.get_ydata(), a.correlation["speed"][-1])
+    assert f"t = {a.time[2]:g}: undefined" in [t.get_text() for t in cs.get_legend().get_texts()]
+
+
+@pytest.mark.parametrize("shape", [(0, 0), "F x 0"])
+def test_correlation_of_too_few_fish_says_so(run, tmp_path, shape):
+    """One fish has no pair: /correlation/velocity and speed have no bins, (0, 0) or F x 0;
+    both panels say there are too few fish, and the figure is drawn."""
+    def one_fish(f):
+        frames = len(f["frames/time"])
+        dims = (0, 0) if shape == (0, 0) else (frames, 0)
+        for name in ("velocity", "speed"):
+            del f[f"correlation/{name}"]
+            f[f"correlation/{name}"] = np.zeros(dims)
+        del f["correlation/r"]
+        f["correlation/r"] = np.zeros(0)
+        f.attrs["N"] = 1
+
+    a = io.read_analysis(_analysis_copy(run, tmp_path / "one.analysis.h5", one_fish))
+    fig = plot.correlation(a)
+    fig.canvas.draw()
+    for ax in fig.axes[:2]:
+        assert _lines(ax) == [] and "too few fish for C(r) (N = 1)" in _panel_texts(ax)
+
+
+def test_a_real_one_fish_analysis_plots(tmp_path):
+    """shoal run and analyze of one fish, then shoal plot correlation: a figure, no traceback."""
+    from conftest import shoal
+    h5 = tmp_path / "one.h5"
+    shoal("run", "--N", 1, "--T", 1, "--save-every", 25, "--out", h5, "--quiet")
+    shoal("analyze", h5, "--quiet")
+    result = shoal("plot", "correlation", tmp_path / "one.analysis.h5", check=False)
+    assert result.returncode == 0, result.stderr
+    assert (tmp_path / "one.correlation.png").stat().st_size > 0
+
+
+def test_a_few_fish_are_visible_marks(tmp_path):
+    """Two fish far apart (the grid of typical_spacing sees them as dense): each triangle is
+    at least 10 points long."""
+    frame = io.Frame(x=np.array([-1.1, -0.98]), y=np.array([0.86, -0.04]), theta=np.zeros(2))
+    ax = plot.snapshot(frame)
+    fish = [c for c in ax.collections if type(c) is PolyCollection][0]
+    verts = np.array([p.vertices[:3] for p in fish.get_paths()])  # points (the transform: dpi/72)
+    length = verts[:, 0, 0] - verts[:, 1, 0]
+    np.testing.assert_allclose(length, 10.0, rtol=1e-12)
+    assert plot.smallest_marker(10 ** 4) == 1.5
