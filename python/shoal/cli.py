@@ -170,6 +170,7 @@ def movie_parser() -> argparse.ArgumentParser:
     p.add_argument("--max-markers", type=_positive_int, default=20000,
                    help="beyond this many fish draw a density image (default 20000)")
     p.add_argument("--all-fish", action="store_true", help=ALL_FISH)
+    p.add_argument("--overwrite", action="store_true", help="replace an existing --out file")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     return p
 
@@ -181,6 +182,8 @@ def movie_main(argv) -> int:
         raise UsageError(f"--out '{out}': the movie must be .mp4")
     if args.size[0] % 2 or args.size[1] % 2:
         raise UsageError(f"--size {args.size[0]}x{args.size[1]}: H.264 in yuv420p needs even sizes")
+    if os.path.exists(out) and not args.overwrite:  # as shoal run and analyze
+        raise UsageError(f"output file '{out}' exists; pass --overwrite to replace it")
     from . import movie
 
     movie.make(args.run, out, analysis=args.analysis, t0=args.t0, t1=args.t1, every=args.every,

@@ -33,6 +33,21 @@ def test_movie_of_the_analysed_frames(run, tmp_path):
     assert "frames/s" in result.stderr
 
 
+def test_an_existing_movie_is_kept_unless_overwrite(run, tmp_path):
+    """As shoal run and analyze: an existing --out is an error (status 2, the file untouched)
+    unless --overwrite, which replaces it."""
+    out = tmp_path / "m.mp4"
+    out.write_bytes(b"my movie")
+    result = shoal("movie", run["h5"], "--size", "160x160", "--every", 8, "--out", out, "--quiet",
+                   check=False)
+    assert result.returncode == 2
+    assert f"output file '{out}' exists; pass --overwrite to replace it" in result.stderr
+    assert out.read_bytes() == b"my movie"
+    shoal("movie", run["h5"], "--size", "160x160", "--every", 8, "--out", out, "--quiet",
+          "--overwrite")
+    assert int(probe(out)["streams"][0]["nb_read_frames"]) == 4
+
+
 def test_movie_of_every_frame(run, tmp_path):
     out = tmp_path / "all.mp4"
     shoal("movie", run["h5"], "--size", "320x320", "--out", out, "--quiet")
