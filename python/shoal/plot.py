@@ -537,43 +537,95 @@ def size_bins(largest: int) -> np.ndarray:
     return np.append(edges, largest + 1).astype(int)
 
 
-def clusters(analyses, *, labels=None, axes=None, **kwargs) -> Figure:
+RUN_PARAMETERS = (("N", "N"), ("I_a", "I_a"), ("I_n", "I_n"), ("I_f", "I_f"), ("gamma", "γ"),
+                  ("dt", "dt"), ("seed", "seed"))
+
+
+def run_labels(analyses) -> list:
+    """Names that tell the analyses' runs apart: the run parameters whose values differ (``N =
+    30, seed 2``) where they tell every run apart, else the shortest ending of the files' paths
+    that does, less the part all share (a sweep's ``N30_seed2`` for ``N30_seed2/run.analysis.h5``:
+    every run of a sweep is ``run.h5``). One analysis: its run's file name."""
+    analyses = list(analyses)
+    if len(analyses) == 1:
+        a = analyses[0]
+        return [os.path.basename(str(a.attrs.get("source") or a.path))]
+    values = [[a.run_parameter(key) for key, _ in RUN_PARAMETERS] for a in analyses]
+    differ = [j for j in range(len(RUN_PARAMETERS)) if len({repr(v[j]) for v in values}) > 1
+              and all(v[j] is not None for v in values)]
+    if differ:
+        names = [", ".join(f"seed {v[j]}" if RUN_PARAMETERS[j][0] == "seed" else
+                           f"{RUN_PARAMETERS[j][1]} = {v[j]:g}" for j in differ) for v in values]
+        if len(set(names)) == len(names):
+            return names
+    paths = []
+    for a in analyses:
+        path = os.path.normpath(os.path.abspath(str(a.path)))
+        for suffix in (".analysis.h5", ".h5"):
+            if path.endswith(suffix):
+                path = path[: -len(suffix)]
+                break
+        paths.append(path.split(os.sep))
+    common = 0  # trailing parts all paths share (run, or run.analysis)
+    while common < min(len(p) for p in paths) - 1 and len({p[-1 - common] for p in paths}) == 1:
+        common += 1
+    for depth in range(1, max(len(p) for p in paths) + 1):
+        names = [os.path.join(*(p[:len(p) - common][-depth:] or p[-1:])) for p in paths]
+        if len(set(names)) == len(names):
+            return names
+    return [f"{os.path.join(*p[-2:])} #{i + 1}" for i, p in enumerate(paths)]  # the same file
+
+
+def clusters(analyses, *, labels=None, axes=None, caption=None, **kwargs) -> Figure:
     """The distributions of the number of clusters per frame and of fish per cluster (the
     paper's Fig. 2F–G), one step line per analysis (several runs overlaid): the fraction of
     frames with k clusters, and the fraction of clusters with s fish, averaged over logarithmic
     bins of s (size_bins; the fraction of the bin's clusters divided by the number of sizes in
-    it), on log scales. labels: one legend entry per analysis (default: the run's file). kwargs go
-    to the step lines (``Axes.stairs``). Returns the Figure."""
+    it), on log scales; zeros between nonzero values are drawn on a dotted level marked 0 below
+    the data (log scales have no 0). labels: one legend entry per analysis (default: run_labels, the parameters
+    or folders that tell the runs apart). caption: the caption lines (default: the runs'
+    parameters; False: none), the figure's on a new figure, under the right panel where axes are
+    given. kwargs go to the step lines (``Axes.stairs``). Returns the Figure."""
     if isinstance(analyses, (str, io.Analysis)) or not hasattr(analyses, "__iter__"):
         analyses = [analyses]
     analyses = [_analysis(a) for a in analyses]
     for a in analyses:
         if not a.has_clusters:
             raise io.ShoalFileError(f"'{a.path}' has no clusters (analysed with --no-clusters)")
-    labels = labels or [os.path.basename(str(a.attrs.get("source") or a.path)) for a in analyses]
+    labels = labels or run_labels(analyses)
     fig, (left, right) = _new_panels(axes, 1, 2, 9.6, 4.4)
     colors = matplotlib.colormaps["tab10"].colors
     styles = ("-", "--", ":", "-.")  # runs whose lines coincide stay apart
-    for i, (a, label) in enumerate(zip(analyses, labels)):
-        options = dict(lw=1.8, baseline=None, color=colors[i % len(colors)],
-                       ls=styles[i % len(styles)])
-        options.update(kwargs)
+    steps = {left: [], right: []}  # per panel: (values, edges, label) of each analysis
+    for a, label in zip(analyses, labels):
         counts = a.count_distribution / max(a.count_distribution.sum(), 1)
-        frames = len(a.time)
-        left.stairs(np.where(counts > 0, counts, np.nan), np.arange(len(counts) + 1) - 0.5,
-                    label=f"{label} ({frames} frames)", **options)
+        steps[left].append((counts, np.arange(len(counts) + 1) - 0.5,
+                            f"{label} ({len(a.time)} frames)"))
         sizes = a.size_distribution
-        total = max(sizes.sum(), 1)
         edges = size_bins(len(sizes) - 1)
-        per_bin = np.add.reduceat(sizes, edges[:-1]) / total / np.diff(edges)
-        right.stairs(np.where(per_bin > 0, per_bin, np.nan), edges,
-                     label=f"{label} ({int(sizes.sum())} clusters)", **options)
+        per_bin = np.add.reduceat(sizes, edges[:-1]) / max(sizes.sum(), 1) / np.diff(edges)
+        steps[right].append((per_bin, edges, f"{label} ({int(sizes.sum())} clusters)"))
+    for ax, rows in steps.items():
+        # A log scale has no 0: zeros within a line's range are drawn on a level of their own
+        # below the data, marked 0, so that the step line stays one line.
+        positive = [v[v > 0].min() for v, _, _ in rows if np.any(v > 0)]
+        zero = min(positive) / 4 if positive else 1e-3
+        for i, (values, edges, label) in enumerate(rows):
+            options = dict(lw=1.8, baseline=None, color=colors[i % len(colors)],
+                           ls=styles[i % len(styles)])
+            options.update(kwargs)
+            ax.stairs(_support(values, zero), edges, label=label, **options)
+        if any(np.any(_support(v, zero) == zero) for v, _, _ in rows):
+            ax.axhline(zero, color="0.6", lw=0.8, ls=":", zorder=0)
+            ax.annotate("0", xy=(0, zero), xycoords=ax.get_yaxis_transform(), xytext=(-4, 0),
+                        textcoords="offset points", ha="right", va="center", fontsize="small")
+            ax.set_ylim(bottom=zero / 1.5)
     left.set_xlabel("clusters in a frame")
     left.set_ylabel("fraction of frames")
     left.set_yscale("log")
     left.xaxis.get_major_locator().set_params(integer=True)
     right.set_xlabel("fish in a cluster (logarithmic bins)")
-    right.set_ylabel("fraction of clusters, per fish of size")
+    right.set_ylabel("fraction of clusters of s fish (mean over the bin)")
     right.set_xscale("log")
     right.set_yscale("log")
     for ax in (left, right):
@@ -581,10 +633,23 @@ def clusters(analyses, *, labels=None, axes=None, **kwargs) -> Figure:
         ax.legend(fontsize="small")
     left.set_title("number of clusters")
     right.set_title("cluster sizes")
-    fig.supxlabel("\n".join(_caption_of(a) for a in analyses[:4]) +
-                  (f"\nand {len(analyses) - 4} more" if len(analyses) > 4 else ""),
-                  fontsize="x-small", color="0.3")
+    text = "\n".join(f"{label}: {_caption_of(a)}" if len(analyses) > 1 else _caption_of(a)
+                     for a, label in zip(analyses[:4], labels)) + \
+        (f"\nand {len(analyses) - 4} more" if len(analyses) > 4 else "")
+    _put_caption(right, text if caption is None else caption, own=axes is None)
     return fig
+
+
+def _support(values, zero):
+    """The values with NaN (nothing drawn) before the first nonzero and after the last, and the
+    zeros between at the level `zero`."""
+    values = np.asarray(values, dtype=float)
+    nonzero = np.nonzero(values > 0)[0]
+    out = np.full(len(values), np.nan)
+    if len(nonzero):
+        inside = values[nonzero[0]:nonzero[-1] + 1]
+        out[nonzero[0]:nonzero[-1] + 1] = np.where(inside > 0, inside, zero)
+    return out
 
 
 # --- correlation ---------------------------------------------------------------------------------

@@ -76,20 +76,84 @@ def test_clusters_are_the_distributions(run):
     sizes = a.size_distribution / a.size_distribution.sum()
     for ax in (left, right):
         assert [t.get_text().split(" (")[0] for t in ax.get_legend().get_texts()] == ["one", "two"]
+    def drawn(patch):  # the step's values, its zeros (drawn on a level of their own) as 0
+        values, edges, _ = patch.get_data()
+        values = np.nan_to_num(values)
+        zero = [c for c in patch.axes.texts if c.get_text() == "0"]
+        if zero:
+            values[values == zero[0].xy[1]] = 0
+        return values, edges
+
     for patch in left.patches:  # fraction of frames with k clusters, a step centred on k
-        values, edges, _ = patch.get_data()
+        values, edges = drawn(patch)
         np.testing.assert_array_equal(edges, np.arange(len(counts) + 1) - 0.5)
-        np.testing.assert_allclose(np.nan_to_num(values), counts)
+        np.testing.assert_allclose(values, counts)
     for patch in right.patches:  # per log bin: its clusters' fraction over the sizes it holds
-        values, edges, _ = patch.get_data()
+        values, edges = drawn(patch)
         assert edges[0] == 1 and edges[-1] == len(sizes)
         assert np.all(np.diff(edges) >= 1) and len(edges) < 0.5 * len(sizes)
-        np.testing.assert_allclose(np.nan_to_num(values) * np.diff(edges),
+        np.testing.assert_allclose(values * np.diff(edges),
                                    [sizes[lo:hi].sum() for lo, hi in zip(edges[:-1], edges[1:])])
-        assert np.nansum(values * np.diff(edges)) == pytest.approx(1)
+        assert np.sum(values * np.diff(edges)) == pytest.approx(1)
     assert len(left.patches) == len(right.patches) == 2
     with pytest.raises(io.ShoalFileError, match="no clusters"):
         plot.clusters([str(run["bare"])])
+
+
+def _sweep_run(run, folder, **attrs):
+    """The fixture's run and analysis copied as a sweep lays a run out, FOLDER/run.h5 and
+    FOLDER/run.analysis.h5, with the run's attributes attrs changed."""
+    import shutil
+    folder.mkdir(parents=True)
+    shutil.copy(run["h5"], folder / "run.h5")
+    shutil.copy(run["analysis"], folder / "run.analysis.h5")
+    with h5py.File(folder / "run.h5", "r+") as f:
+        f.attrs.update(attrs)
+    with h5py.File(folder / "run.analysis.h5", "r+") as f:
+        f.attrs["source"] = "run.h5"
+    return str(folder / "run.analysis.h5")
+
+
+def test_clusters_of_a_sweep_s_runs_tell_them_apart(run, tmp_path):
+    """Every run of a sweep is run.h5: the legend names the parameters that differ, or, where
+    none does, the runs' folders; the caption names each run by the same label."""
+    one = _sweep_run(run, tmp_path / "study" / "N150_seed3")
+    two = _sweep_run(run, tmp_path / "study" / "N150_seed4", seed=4)
+    fig = plot.clusters([one, two])
+    for ax in fig.axes:
+        assert [t.get_text().split(" (")[0] for t in ax.get_legend().get_texts()] == \
+            ["seed 3", "seed 4"]
+    assert fig._supxlabel.get_text().splitlines()[1].startswith("seed 4: run.h5: N = 150")
+    same = _sweep_run(run, tmp_path / "study" / "again")
+    assert plot.run_labels([io.read_analysis(one), io.read_analysis(same)]) == \
+        ["N150_seed3", "again"]
+    assert plot.run_labels([io.read_analysis(one)]) == ["run.h5"]
+    assert fig.axes[1].get_ylabel() == "fraction of clusters of s fish (mean over the bin)"
+
+
+def test_zeros_of_the_distributions_keep_the_step_lines_whole():
+    """A log scale has no 0: a zero between nonzero fractions is drawn on a level of its own
+    below every nonzero value and above the Axes' bottom, not left out (which broke the line into
+    dashes); nothing is drawn before the first nonzero or after the last."""
+    sizes = np.zeros(61, dtype=int)
+    sizes[[5, 6, 20, 60]] = [6, 3, 1, 1]
+    a = io.Analysis(path="a.analysis.h5", attrs={"N": 60}, index=np.arange(20),
+                    step=np.arange(20), time=np.arange(20.0), series={}, table={},
+                    offsets=np.zeros(21, dtype=int), count_distribution=np.array([0, 8, 0, 0, 12, 0]),
+                    size_distribution=sizes)
+    left, right = plot.clusters(a).axes
+    for ax in (left, right):
+        values, _, _ = ax.patches[0].get_data()
+        inside = values[np.nonzero(np.isfinite(values))[0]]
+        first, last = np.nonzero(np.isfinite(values))[0][[0, -1]]
+        assert np.all(np.isfinite(values[first:last + 1]))
+        level = inside.min()
+        assert ax.get_ylim()[0] < level < 0.5 * np.min(inside[inside > level])
+        assert "0" in [t.get_text() for t in ax.texts]
+    values, _, _ = left.patches[0].get_data()
+    assert np.isnan(values[[0, 5]]).all()
+    np.testing.assert_allclose(values[[1, 4]], [0.4, 0.6])
+    assert values[2] == values[3] == pytest.approx(0.4 / 4)
 
 
 def test_size_bins():
