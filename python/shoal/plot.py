@@ -849,19 +849,46 @@ def _means_by(x, y):
     return keys, np.array([y[x == k].mean() for k in keys]), np.array([y[x == k].std() for k in keys])
 
 
-def study(summary, *, axes=None, **kwargs) -> Figure:
+# The study's parameters (summary.csv's columns), their names and units on the axes.
+STUDY_PARAMETERS = (("N", "N", "N (fish)"), ("Ia", "I_a", "I_a (1/√time)"),
+                    ("In", "I_n", "I_n (1/√time)"), ("If", "I_f", "I_f (length³/time)"))
+
+
+def _spread_scale(ax, values):
+    """A log x axis where the values span a factor of 10 or more (symlog about 0 where one is 0)."""
+    positive = values[values > 0]
+    if len(positive) and positive.max() / positive.min() >= 10:
+        if np.any(values == 0):
+            ax.set_xscale("symlog", linthresh=positive.min(), linscale=0.5)
+        elif len(positive) == len(values):
+            ax.set_xscale("log")
+        else:
+            return
+        distinct = np.unique(values)
+        if len(distinct) <= 8:  # the study's values as ticks (a log axis labels only decades)
+            ax.set_xticks(distinct, [f"{v:g}" for v in distinct])
+            ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+
+
+def study(summary, *, axes=None, caption=None, **kwargs) -> Figure:
     """A study's polarization (the paper's Figs. S-IaIn and Table S1), from the summary.csv of
     ``shoal sweep`` (columns ``run``, ``status``, the run options by config key ``N``, ``Ia``,
     ``In``, ``If``, ..., and the runs' summary values, P being ``polarization_mean_last80``, the
-    mean over the last 80 % of a run), over its complete runs:
+    mean over the last 80 % of a run), over its complete runs, one panel each:
 
     - 1/(1 − P) against I_a/I_n over the runs at the study's I_f (the I_f most runs have, as
-      shoal sweep's fit), with the least-squares line and the paper's (dashed);
-    - P against N at the study's (I_a, I_n, I_f) (the set most runs have): each run, and the mean
-      over its seeds with their standard deviation;
-    - P against I_f at the study's (I_a, I_n), one line per N (means over seeds).
+      shoal sweep's fit), with the least-squares line and the paper's (dashed), where I_a/I_n
+      takes two values or more there (or no parameter varies);
+    - for each parameter of N, I_a, I_n, I_f that varies over the study (none for one that does
+      not), P against it: a line per combination of the values of the other varied parameters
+      that has two values or more of it (the mean over the seeds ± their standard deviation, and
+      each run), and the runs of the combinations with one value as grey points (they are on the
+      lines of the other panels).
 
-    summary: the dict of io.read_study or a summary.csv. kwargs go to the scatter plots. Returns
+    summary: the dict of io.read_study or a summary.csv. axes: as many Axes as panels (1 + the
+    parameters that vary, less the first where it is left out). caption: the caption line
+    (default: the runs complete and what P is; False: none), the figure's on a new figure, under
+    the last given Axes where axes are given. kwargs go to the scatter plots of the runs. Returns
     the Figure."""
     table = summary if isinstance(summary, dict) else io.read_study(str(summary))
     # The file by its folder (the study's) and name, wherever the folder is.
@@ -878,68 +905,88 @@ def study(summary, *, axes=None, **kwargs) -> Figure:
         raise io.ShoalFileError(f"{name} has a value of N, Ia, In, If or {POLARIZATION} that is "
                                 f"not a number") from None
     status = np.asarray(table["status"]).astype(str)
-    p = columns[POLARIZATION]
-    done = (status == "complete") & np.isfinite(p)
+    done = (status == "complete") & np.isfinite(columns[POLARIZATION])
     if not np.any(done):
         raise io.ShoalFileError(f"{name} has no complete run with a polarization yet")
-    n, ia, i_n, i_f, p = (columns[c][done] for c in ("N", "Ia", "In", "If", POLARIZATION))
+    values = {c: columns[c][done] for c in columns}
+    p = values[POLARIZATION]
+    ia, i_n, i_f = values["Ia"], values["In"], values["If"]
     base_f = _most_common([(v,) for v in i_f])[0]
-    base_a, base_n = _most_common([(a_, b) for a_, b, f in zip(ia, i_n, i_f) if f == base_f])
-    fig, (ratio, by_n, by_f) = _new_panels(axes, 1, 3, 13.5, 4.6)
-    options = dict(s=18, color="tab:blue", zorder=3)
-    options.update(kwargs)
-
     at_f = (i_f == base_f) & (i_n > 0) & (p < 1)
     x, y = ia[at_f] / i_n[at_f], 1.0 / (1.0 - p[at_f])
-    ratio.scatter(x, y, label=f"runs ({len(x)})", **options)
-    grid = np.linspace(0, (x.max() if len(x) else 1) * 1.05, 50)
-    if len(np.unique(x)) >= 2:
-        slope, intercept = np.polyfit(x, y, 1)
-        r2 = 1 - np.sum((y - (slope * x + intercept)) ** 2) / np.sum((y - y.mean()) ** 2)
-        ratio.plot(grid, slope * grid + intercept, color="tab:red",
-                   label=f"fit: {slope:.3g} I_a/I_n {_signed(intercept)}, R² = {r2:.3f}")
-    a_, b_, r2_ = PAPER_ORDER_FIT
-    ratio.plot(grid, a_ * grid + b_, color="0.4", ls="--", lw=1,
-               label=f"paper: {a_:g} I_a/I_n + {b_:g}, R² = {r2_:g}")
-    ratio.set_xlabel("I_a / I_n (1/√time)")
-    ratio.set_ylabel("1 / (1 − P)")
-    ratio.set_title(f"1/(1 − P) against I_a/I_n, at I_f = {base_f:g}", fontsize="medium")
-    ratio.legend(fontsize="small")
+    varied = [row for row in STUDY_PARAMETERS if len(np.unique(values[row[0]])) > 1]
+    with_ratio = len(np.unique(x)) >= 2 or not varied
+    count = int(with_ratio) + len(varied)
+    cols = min(count, 3)
+    rows = -(-count // cols)
+    fig, panels = _new_panels(axes, rows, cols, 4.6 * cols, 4.4 * rows)
+    if axes is None:  # the grid's cells past the last panel
+        for extra in panels[count:]:
+            fig.delaxes(extra)
+    elif len(panels) != count:
+        raise ValueError(f"axes: {count} Axes needed, {len(panels)} given")
+    panels = panels[:count]
+    options = dict(s=14, alpha=0.5, zorder=3)
+    options.update(kwargs)
 
-    at_base = (ia == base_a) & (i_n == base_n) & (i_f == base_f)
-    by_n.scatter(n[at_base], p[at_base], alpha=0.5, label="runs", **options)
-    keys, mean, std = _means_by(n[at_base], p[at_base])
-    by_n.errorbar(keys, mean, yerr=std, color="tab:red", lw=1.2, marker="o", ms=4, capsize=3,
-                  label="mean ± s.d. over seeds", zorder=4)
-    if len(keys) and keys.max() / max(keys.min(), 1) >= 10:
-        by_n.set_xscale("log")
-    by_n.set_xlabel("N (fish)")
-    by_n.set_title(f"P against N, at {_fixed(('I_a', 'I_n', 'I_f'), (base_a, base_n, base_f))}",
-                   fontsize="medium")
-    by_n.legend(fontsize="small")
+    if with_ratio:
+        ratio = panels[0]
+        ratio.scatter(x, y, label=f"runs ({len(x)})", **{**options, "color": "tab:blue",
+                                                          "alpha": options.get("alpha", 1.0)})
+        grid = np.linspace(0, (x.max() if len(x) else 1) * 1.05, 50)
+        if len(np.unique(x)) >= 2:
+            slope, intercept = np.polyfit(x, y, 1)
+            r2 = 1 - np.sum((y - (slope * x + intercept)) ** 2) / np.sum((y - y.mean()) ** 2)
+            ratio.plot(grid, slope * grid + intercept, color="tab:red",
+                       label=f"fit: {slope:.3g} I_a/I_n {_signed(intercept)}, R² = {r2:.3f}")
+        a_, b_, r2_ = PAPER_ORDER_FIT
+        ratio.plot(grid, a_ * grid + b_, color="0.4", ls="--", lw=1,
+                   label=f"paper: {a_:g} I_a/I_n + {b_:g}, R² = {r2_:g}")
+        ratio.set_xlabel("I_a / I_n (1/√time)")
+        ratio.set_ylabel("1 / (1 − P)")
+        ratio.set_title(f"1/(1 − P) against I_a/I_n, at I_f = {base_f:g}", fontsize="medium")
+        ratio.legend(fontsize="small")
+        ratio.grid(alpha=0.3)
 
-    at_an = (ia == base_a) & (i_n == base_n)
-    sizes = np.unique(n[at_an])
-    colors = matplotlib.colormaps["viridis"](np.linspace(0, 0.85, max(len(sizes), 1)))
-    for size, color in zip(sizes, colors):
-        these = at_an & (n == size)
-        keys, mean, _ = _means_by(i_f[these], p[these])
-        by_f.plot(keys, mean, color=color, marker="o", ms=4, lw=1.2, label=f"N = {size:g}")
-    positive = i_f[at_an][i_f[at_an] > 0]
-    if len(positive) and positive.max() / positive.min() >= 10:
-        if np.any(i_f[at_an] == 0):  # I_f = 0 (no flow) on a linear stretch about 0
-            by_f.set_xscale("symlog", linthresh=positive.min(), linscale=0.5)
-        else:
-            by_f.set_xscale("log")
-    by_f.set_xlabel("I_f (length³/time)")
-    by_f.set_title(f"P against I_f, at {_fixed(('I_a', 'I_n'), (base_a, base_n))}",
-                   fontsize="medium")
-    by_f.legend(fontsize="small", ncol=2 if len(sizes) > 4 else 1)
-    for ax in (by_n, by_f):
+    for ax, (key, label, axis) in zip(panels[int(with_ratio):], varied):
+        others = [row for row in varied if row[0] != key]
+        combos = (np.unique(np.column_stack([values[o[0]] for o in others]), axis=0)
+                  if others else np.zeros((1, 0)))
+        lines = []
+        lone = np.zeros(len(p), dtype=bool)
+        for combo in combos:
+            these = np.ones(len(p), dtype=bool)
+            for (o, _, _), v in zip(others, combo):
+                these &= values[o] == v
+            if len(np.unique(values[key][these])) < 2:
+                lone |= these
+            else:
+                lines.append((combo, these))
+        colors = (matplotlib.colormaps["tab10"].colors if len(lines) <= 10 else
+                  matplotlib.colormaps["viridis"](np.linspace(0, 0.9, len(lines))))
+        for (combo, these), color in zip(lines, colors):
+            keys, mean, std = _means_by(values[key][these], p[these])
+            ax.scatter(values[key][these], p[these], **{"color": color, **options})
+            ax.errorbar(keys, mean, yerr=std, color=color, lw=1.2, marker="o", ms=4, capsize=3,
+                        zorder=4, label=_fixed([o[1] for o in others], combo) if others
+                        else "mean ± s.d. over seeds")
+        if lone.any():
+            ax.scatter(values[key][lone], p[lone], color="0.6", s=options["s"], zorder=2,
+                       label=f"runs on no line ({int(lone.sum())}: one {label} at their "
+                             f"{', '.join(o[1] for o in others)})")
+        _spread_scale(ax, values[key])
+        ax.set_xlabel(axis)
         ax.set_ylabel("P (mean over the last 80 %)")
-    for ax in (ratio, by_n, by_f):
+        per = f"; a line per {', '.join(o[1] for o in others)}" if others else ""
+        ax.set_title(f"P against {label}{per}", fontsize="medium")
+        if lines or lone.any():
+            ax.legend(fontsize="x-small" if len(lines) > 6 else "small",
+                      ncol=2 if len(lines) > 8 else 1)
         ax.grid(alpha=0.3)
-    fig.supxlabel(f"{name}: {int(done.sum())} of {len(status)} runs complete; P: the mean "
-                  "polarization over the last 80 % of each run; model units: U = 1, attraction 1",
-                  fontsize="x-small", color="0.3")
+    fixed = [f"{row[1]} = {values[row[0]][0]:g}" for row in STUDY_PARAMETERS if row not in varied]
+    text = (f"{name}: {int(done.sum())} of {len(status)} runs complete" +
+            (f" ({', '.join(fixed)} in all)" if fixed else "") +
+            "; P: the mean polarization over the last 80 % of each run; model units: U = 1, "
+            "attraction 1")
+    _put_caption(panels[-1], text if caption is None else caption, own=axes is None)
     return fig

@@ -52,7 +52,7 @@ FIGURES = {
 }
 
 
-SIZES = {"study": (12.0, 4.4)}
+SIZES = {"study": (13.8, 8.8)}  # five panels (every parameter of the sweep varies), 2 x 3
 
 
 @pytest.mark.parametrize("name", sorted(FIGURES))

@@ -222,9 +222,19 @@ def write_study(path, pending=("N60_seed2",)):
     return path
 
 
+def _runs_drawn(ax):
+    """How many runs a study panel draws as points (its scatter plots)."""
+    return sum(len(c.get_offsets()) for c in ax.collections if isinstance(c, PathCollection))
+
+
+def _errorbars(ax):
+    """label -> (x, y) of the errorbar lines (means over seeds) of a study panel."""
+    return {c.get_label(): (c.lines[0].get_xdata(), c.lines[0].get_ydata()) for c in ax.containers}
+
+
 def test_study_points_and_fit_of_a_sweep():
     fig = plot.study(SWEEP_SUMMARY)
-    ratio, by_n, by_f = fig.axes
+    ratio, by_n, by_ia, by_in, by_f = fig.axes  # every parameter varies in this sweep
     s = io.read_study(SWEEP_SUMMARY)
     p = s["polarization_mean_last80"]
     at_f = s["If"] == 0.01  # the study's I_f: shoal sweep's fit is over these runs
@@ -243,27 +253,79 @@ def test_study_points_and_fit_of_a_sweep():
     assert exact == pytest.approx([fit["slope"], fit["intercept"]], rel=1e-12)
     assert np.diff(paper_line.get_ydata())[0] / np.diff(paper_line.get_xdata())[0] == \
         pytest.approx(1.23)
-    # P against N at (9, 0.5, 0.01): every run, and the means over the seeds.
+    # P against N: a line per (I_a, I_n, I_f) with two N, the means over the seeds.
+    lines = _errorbars(by_n)
+    assert sorted(lines) == [f"I_a = 9, I_n = 0.5, I_f = {f}" for f in ("0", "0.01", "0.1")]
+    nx, ny = lines["I_a = 9, I_n = 0.5, I_f = 0.01"]
     base = (s["Ia"] == 9) & (s["In"] == 0.5) & (s["If"] == 0.01)
-    np.testing.assert_array_equal(by_n.collections[0].get_offsets(),
-                                  np.column_stack([s["N"][base], p[base]]))
-    means = by_n.containers[0].lines[0]  # the errorbar's data line
-    np.testing.assert_array_equal(means.get_xdata(), [30, 60])
-    np.testing.assert_allclose(means.get_ydata(), [p[base & (s["N"] == n)].mean() for n in (30, 60)])
-    # P against I_f at (9, 0.5): a line per N.
-    n30, n60 = _lines(by_f)
-    np.testing.assert_array_equal(n30.get_xdata(), [0, 0.001, 0.01, 0.1])
-    np.testing.assert_array_equal(n60.get_xdata(), [0, 0.01, 0.1])
+    np.testing.assert_array_equal(nx, [30, 60])
+    np.testing.assert_allclose(ny, [p[base & (s["N"] == n)].mean() for n in (30, 60)])
+    # P against I_f: a line per N (at I_a = 9, I_n = 0.5, the only such combination).
+    lines = _errorbars(by_f)
+    assert sorted(lines) == ["N = 30, I_a = 9, I_n = 0.5", "N = 60, I_a = 9, I_n = 0.5"]
+    np.testing.assert_array_equal(lines["N = 30, I_a = 9, I_n = 0.5"][0], [0, 0.001, 0.01, 0.1])
+    n60 = lines["N = 60, I_a = 9, I_n = 0.5"]
+    np.testing.assert_array_equal(n60[0], [0, 0.01, 0.1])
     at = (s["N"] == 60) & (s["Ia"] == 9) & (s["In"] == 0.5)
-    np.testing.assert_allclose(n60.get_ydata(), [p[at & (s["If"] == f)].mean() for f in (0, 0.01, 0.1)])
+    np.testing.assert_allclose(n60[1], [p[at & (s["If"] == f)].mean() for f in (0, 0.01, 0.1)])
+    # Every run is in each panel: on a line, or a grey point.
+    for ax in (by_n, by_ia, by_in, by_f):
+        assert _runs_drawn(ax) == 13
     assert "13 of 13 runs complete" in fig._supxlabel.get_text()
+
+
+def write_grid(path, grid, seeds=2):
+    """A summary.csv of a full grid: grid maps N, Ia, In, If to their values; P a known
+    function of them and the seed."""
+    names = ("N", "Ia", "In", "If")
+    rows = [["run", "status", *names, "polarization_mean_last80"]]
+    for point in np.array(np.meshgrid(*[grid[n] for n in names], indexing="ij")).reshape(4, -1).T:
+        n, ia, i_n, i_f = point
+        for seed in range(seeds):
+            p = 0.3 + 0.001 * n + 0.02 * ia - 0.1 * i_n + i_f + 0.01 * seed
+            rows.append([f"N{n:g}_Ia{ia:g}_In{i_n:g}_seed{seed}", "complete", f"{n:g}", f"{ia:g}",
+                         f"{i_n:g}", f"{i_f:g}", repr(p)])
+    with open(path, "w", newline="") as f:
+        csv.writer(f, lineterminator="\n").writerows(rows)
+    return str(path)
+
+
+def test_study_shows_every_run_a_panel_per_varied_parameter(tmp_path):
+    """4 N x 4 I_a: P against N draws a line per I_a (each run of the 32 in one of them), P
+    against I_a a line per N, and there is no panel for I_n and I_f, which do not vary; an
+    I_a x I_n study at one N has no panel for N."""
+    grid = {"N": [25, 50, 100, 250], "Ia": [1, 2, 4, 8], "In": [0.5], "If": [0.01]}
+    fig = plot.study(write_grid(tmp_path / "na.csv", grid))
+    ratio, by_n, by_ia = fig.axes
+    assert by_n.get_title() == "P against N; a line per I_a"
+    assert by_ia.get_title() == "P against I_a; a line per N"
+    lines = _errorbars(by_n)
+    assert sorted(lines) == [f"I_a = {a}" for a in (1, 2, 4, 8)]
+    for a in (1, 2, 4, 8):
+        x, y = lines[f"I_a = {a}"]
+        np.testing.assert_array_equal(x, grid["N"])
+        np.testing.assert_allclose(y, [0.305 + 0.001 * n + 0.02 * a - 0.05 + 0.01 for n in grid["N"]],
+                                   rtol=1e-12)
+    assert _runs_drawn(by_n) == 32
+    assert sorted(_errorbars(by_ia)) == sorted(f"N = {n}" for n in grid["N"])
+    assert by_n.get_xscale() == "log"  # N from 25 to 250
+    assert "I_n = 0.5, I_f = 0.01 in all" in fig._supxlabel.get_text()
+
+    fig = plot.study(write_grid(tmp_path / "ain.csv", {"N": [100], "Ia": [1, 3, 9],
+                                                        "In": [0.25, 0.5], "If": [0.0]}))
+    assert [ax.get_title().split(";")[0] for ax in fig.axes] == \
+        ["1/(1 − P) against I_a/I_n, at I_f = 0", "P against I_a", "P against I_n"]
+    with pytest.raises(ValueError, match="3 Axes needed, 2 given"):
+        plot.study(str(tmp_path / "ain.csv"), axes=matplotlib.figure.Figure().subplots(1, 2))
 
 
 def test_study_leaves_out_what_is_not_complete(tmp_path):
     fig = plot.study(str(write_study(tmp_path / "summary.csv")))
-    ratio, by_n, _ = fig.axes
+    ratio, by_n = fig.axes[:2]
     assert len(ratio.collections[0].get_offsets()) == 7
-    assert len(by_n.collections[0].get_offsets()) == 3
+    assert _runs_drawn(by_n) == 12
+    x, _ = _errorbars(by_n)["I_a = 9, I_n = 0.5, I_f = 0.01"]
+    np.testing.assert_array_equal(x, [30, 60])  # N60_seed1 still there
     assert "12 of 13 runs complete" in fig._supxlabel.get_text()
     everything = [r for r in io.read_study(SWEEP_SUMMARY)["run"]]
     with pytest.raises(io.ShoalFileError, match="no complete run"):
