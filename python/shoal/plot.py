@@ -626,11 +626,17 @@ def clusters(analyses, *, labels=None, axes=None, caption=None, **kwargs) -> Fig
     left.xaxis.get_major_locator().set_params(integer=True)
     right.set_xlabel("fish in a cluster (logarithmic bins)")
     right.set_ylabel("fraction of clusters of s fish (mean over the bin)")
-    right.set_xscale("log")
-    right.set_yscale("log")
+    if any(a.size_distribution.sum() > 0 for a in analyses):
+        right.set_xscale("log")
+        right.set_yscale("log")
+    else:  # too few fish, or none together: nothing to scale
+        for patch in list(right.patches):
+            patch.remove()
+        _say(right, "no cluster in any analysed frame")
     for ax in (left, right):
         ax.grid(alpha=0.3, which="both")
-        ax.legend(fontsize="small")
+        if ax.patches:
+            ax.legend(fontsize="small")
     left.set_title("number of clusters")
     right.set_title("cluster sizes")
     text = "\n".join(f"{label}: {_caption_of(a)}" if len(analyses) > 1 else _caption_of(a)

@@ -152,6 +152,12 @@ def test_zeros_of_the_distributions_keep_the_step_lines_whole():
         assert "0" in [t.get_text() for t in ax.texts]
     values, _, _ = left.patches[0].get_data()
     assert np.isnan(values[[0, 5]]).all()
+    # No cluster at all (one fish): the sizes' panel says so.
+    none = io.Analysis(**{**a.__dict__, "count_distribution": np.array([20]),
+                          "size_distribution": np.zeros(2, dtype=int)})
+    left, right = plot.clusters(none).axes
+    assert len(right.patches) == 0 and _panel_texts(right) == "no cluster in any analysed frame"
+    np.testing.assert_array_equal(left.patches[0].get_data()[0], [1.0])
     np.testing.assert_allclose(values[[1, 4]], [0.4, 0.6])
     assert values[2] == values[3] == pytest.approx(0.4 / 4)
 
