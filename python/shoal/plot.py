@@ -241,7 +241,8 @@ def arrows_of(frame: io.Frame):
     vectors = [list(v)]
     c = frame.clusters
     if c is not None and frame.labels is not None:
-        sizes = c["size"] if "size" in c else [np.count_nonzero(frame.labels == k) for k in c["label"]]
+        sizes = (c["size"] if "size" in c else
+                 [np.count_nonzero(frame.labels == k) for k in c["label"]])
         rows = arrowed_clusters(sizes, len(frame.x))
         for k, speed, heading in zip(c["label"][rows], c["speed"][rows], c["heading"][rows]):
             members = frame.labels == k
@@ -582,8 +583,8 @@ def clusters(analyses, *, labels=None, axes=None, caption=None, **kwargs) -> Fig
     frames with k clusters, and the fraction of clusters with s fish, averaged over logarithmic
     bins of s (size_bins; the fraction of the bin's clusters divided by the number of sizes in
     it), on log scales; zeros between nonzero values are drawn on a dotted level marked 0 below
-    the data (log scales have no 0). labels: one legend entry per analysis (default: run_labels, the parameters
-    or folders that tell the runs apart). caption: the caption lines (default: the runs'
+    the data (log scales have no 0). labels: one legend entry per analysis (default: run_labels,
+    the parameters or folders that tell the runs apart). caption: the caption lines (default: the runs'
     parameters; False: none), the figure's on a new figure, under the right panel where axes are
     given. kwargs go to the step lines (``Axes.stairs``). Returns the Figure."""
     if isinstance(analyses, (str, io.Analysis)) or not hasattr(analyses, "__iter__"):

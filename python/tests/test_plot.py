@@ -139,8 +139,8 @@ def test_zeros_of_the_distributions_keep_the_step_lines_whole():
     sizes[[5, 6, 20, 60]] = [6, 3, 1, 1]
     a = io.Analysis(path="a.analysis.h5", attrs={"N": 60}, index=np.arange(20),
                     step=np.arange(20), time=np.arange(20.0), series={}, table={},
-                    offsets=np.zeros(21, dtype=int), count_distribution=np.array([0, 8, 0, 0, 12, 0]),
-                    size_distribution=sizes)
+                    offsets=np.zeros(21, dtype=int),
+                    count_distribution=np.array([0, 8, 0, 0, 12, 0]), size_distribution=sizes)
     left, right = plot.clusters(a).axes
     for ax in (left, right):
         values, _, _ = ax.patches[0].get_data()
@@ -310,8 +310,8 @@ def test_study_shows_every_run_a_panel_per_varied_parameter(tmp_path):
     for a in (1, 2, 4, 8):
         x, y = lines[f"I_a = {a}"]
         np.testing.assert_array_equal(x, grid["N"])
-        np.testing.assert_allclose(y, [0.305 + 0.001 * n + 0.02 * a - 0.05 + 0.01 for n in grid["N"]],
-                                   rtol=1e-12)
+        expected = [0.3 + 0.001 * n + 0.02 * a - 0.05 + 0.01 + 0.005 for n in grid["N"]]
+        np.testing.assert_allclose(y, expected, rtol=1e-12)  # the mean of seeds 0 and 1
     assert _runs_drawn(by_n) == 32
     assert sorted(_errorbars(by_ia)) == sorted(f"N = {n}" for n in grid["N"])
     assert by_n.get_xscale() == "log"  # N from 25 to 250
@@ -416,7 +416,8 @@ def test_many_clusters_get_arrows_only_for_the_large_ones():
     1 % of the fish (50), the largest first, at most MAX_CLUSTER_ARROWS; the legend says so."""
     rng = np.random.default_rng(11)
     sizes = [400] * 8 + [20] * 90
-    labels = np.concatenate([np.full(n, k) for k, n in enumerate(sizes)] + [np.full(5000 - sum(sizes), -1)])
+    labels = np.concatenate([np.full(n, k) for k, n in enumerate(sizes)] +
+                            [np.full(5000 - sum(sizes), -1)])
     x, y = rng.uniform(0, 200, 5000), rng.uniform(0, 200, 5000)
     clusters = {"label": np.arange(98), "size": np.array(sizes), "speed": np.full(98, 0.9),
                 "heading": np.linspace(-3, 3, 98)}
@@ -543,7 +544,8 @@ def test_an_imported_file_is_captioned_in_its_own_units(tmp_path):
     """shoal import's file records the CSV and its units: the caption says so, not "model
     units: U = 1"."""
     from conftest import shoal
-    rows = ["frame,id,x,y"] + [f"{k},{i},{30 * i + 3 * k},{10 * i}" for k in range(4) for i in range(3)]
+    rows = ["frame,id,x,y"] + [f"{k},{i},{30 * i + 3 * k},{10 * i}"
+                               for k in range(4) for i in range(3)]
     (tmp_path / "tracks.csv").write_text("\n".join(rows) + "\n")
     shoal("import", tmp_path / "tracks.csv", "--out", tmp_path / "tracks.h5", "--length-unit", 30,
           "--frame-time", 0.04, "--quiet")
