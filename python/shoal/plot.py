@@ -7,13 +7,17 @@ returns the Axes (the Figure for several panels). None of them shows or saves: c
 and save as you like (``shoal plot`` saves them).
 
 Units are the model's (``docs/MODEL.md``): swimming speed U = 1 and attraction intensity 1 set the
-units of length and time. Every figure names the run's parameters in a caption line.
+units of length and time. Every figure names the run's parameters in a caption line (keyword
+``caption``): the figure's caption on a figure the function makes, a line under the given Axes
+where it is given ``ax``/``axes``, so that it draws in those Axes only.
 """
 from __future__ import annotations
 
 import math
 import os
+import textwrap
 
+import h5py
 import matplotlib
 import matplotlib.ticker
 import matplotlib.tri
@@ -32,8 +36,15 @@ NOISE_COLOR = "#b4b4b4"   # noise fish (HDBSCAN label -1)
 PLAIN_COLOR = "#3b3b3b"   # fish of a frame without clusters
 SCHOOL_ARROW = "tab:blue"
 CLUSTER_ARROW = "tab:green"
-# The clusters' colours (cluster_colors): tab10 less its blue, green and grey (the arrows, noise).
-CLUSTER_COLORS = [c for i, c in enumerate(matplotlib.colormaps["tab10"].colors) if i not in (0, 2, 7)]
+# The clusters' colours (cluster_colors): tab20 less its blues, greens and greys (the arrows,
+# noise), the seven strong colours first, then their light pairs: 14 before a colour repeats.
+_TAB20 = matplotlib.colormaps["tab20"].colors
+CLUSTER_COLORS = ([c for i, c in enumerate(_TAB20) if i % 2 == 0 and i not in (0, 4, 14)] +
+                  [c for i, c in enumerate(_TAB20) if i % 2 == 1 and i not in (1, 5, 15)])
+# Cluster arrows (arrows_of): the MAX_CLUSTER_ARROWS largest clusters of at least
+# ARROW_FRACTION of the fish; 98 arrows over 5,000 fish hid the school.
+MAX_CLUSTER_ARROWS = 20
+ARROW_FRACTION = 0.01
 
 
 def _new_figure(width=6.4, height=4.8) -> Figure:
@@ -55,14 +66,34 @@ def _new_panels(axes, rows, cols, width, height, **subplot_kw):
     return fig, list(np.asarray(fig.subplots(rows, cols, **subplot_kw)).reshape(-1))
 
 
+IMPORTED = "shoal import"  # the `source` attribute of shoal import's files (src/import)
+
+
+def units_of(attrs: dict) -> str:
+    """What the lengths and times of a trajectory are: the model's units for a run, and for an
+    imported file (source "shoal import") the CSV's, as the file records them."""
+    if attrs.get("source") != IMPORTED:
+        return "model units: U = 1, attraction 1"
+    csv = attrs.get("import_csv")
+    parts = [f"imported from '{os.path.basename(str(csv))}'" if csv else "imported tracks"]
+    unit, frame_time = attrs.get("import_length_unit"), attrs.get("import_frame_time")
+    if unit is not None:
+        parts.append(f"length 1 = {unit:g} CSV lengths")
+    if frame_time is not None:
+        parts.append(f"frames {frame_time:g} time units apart")
+    return ", ".join(parts) + " (not the model's units)"
+
+
 def caption(attrs: dict) -> str:
     """The run's parameters, as a caption line."""
     parts = []
     for key, name in (("N", "N"), ("I_a", "I_a"), ("I_n", "I_n"), ("I_f", "I_f"),
                       ("gamma", "γ"), ("dt", "dt"), ("seed", "seed")):
+        if key == "dt" and attrs.get("source") == IMPORTED:
+            continue  # an imported file's dt is its frame time, said by units_of
         if attrs.get(key) is not None:
             parts.append(f"{name} = {attrs[key]:g}" if key != "seed" else f"seed {attrs[key]}")
-    return ", ".join(parts) + ("; " if parts else "") + "model units: U = 1, attraction 1"
+    return ", ".join(parts) + ("; " if parts else "") + units_of(attrs)
 
 
 def _caption_of(analysis: io.Analysis) -> str:
@@ -70,6 +101,20 @@ def _caption_of(analysis: io.Analysis) -> str:
     attrs.update({k: analysis.attrs[k] for k in ("N",) if k in analysis.attrs})
     source = analysis.attrs.get("source")
     return (f"{source}: " if source else "") + caption(attrs)
+
+
+def _put_caption(ax, text, *, own: bool):
+    """The caption line (text: None, False or "" draws none). On a figure the function made
+    (own), the figure's caption (supxlabel); on Axes the caller gave, a line under the x label
+    of ax, so that the caller's figure caption and other Axes stay as they are."""
+    if not text:
+        return None
+    if own:
+        return ax.figure.supxlabel(text, fontsize="x-small", color="0.3")
+    # Placed from the x label's box at draw time; the layout engines count it (an Axes text).
+    return ax.annotate(text, xy=(0.5, 0.0), xycoords=ax.xaxis.label, xytext=(0, -3),
+                       textcoords="offset points", ha="center", va="top", fontsize="x-small",
+                       color="0.3", annotation_clip=False)
 
 
 def _signed(v: float) -> str:
@@ -175,10 +220,19 @@ def typical_spacing(x: np.ndarray, y: np.ndarray, view) -> float:
     return math.sqrt(occupied * (2 * hx / cells) * (2 * hy / cells) / max(int(inside.sum()), 1))
 
 
+def arrowed_clusters(sizes, n: int) -> np.ndarray:
+    """The rows of a frame's cluster table that get an arrow: the clusters of at least
+    ARROW_FRACTION of the n fish, the largest first, at most MAX_CLUSTER_ARROWS of them."""
+    sizes = np.asarray(sizes)
+    order = np.argsort(-sizes, kind="stable")
+    order = order[sizes[order] >= ARROW_FRACTION * n]
+    return np.sort(order[:MAX_CLUSTER_ARROWS])
+
+
 def arrows_of(frame: io.Frame):
     """(origins, vectors), one row per arrow: first the school's (at its centre of mass: ⟨v⟩,
-    or the mean heading ⟨p⟩ without an analysis), then each cluster's (at its centre: its mean
-    velocity)."""
+    or the mean heading ⟨p⟩ without an analysis), then each arrowed cluster's (arrowed_clusters;
+    at its centre: its mean velocity)."""
     if frame.velocity is not None:
         v = frame.velocity
     else:  # no analysis, so no flow: the mean heading <p>
@@ -187,11 +241,21 @@ def arrows_of(frame: io.Frame):
     vectors = [list(v)]
     c = frame.clusters
     if c is not None and frame.labels is not None:
-        for k, speed, heading in zip(c["label"], c["speed"], c["heading"]):
+        sizes = (c["size"] if "size" in c else
+                 [np.count_nonzero(frame.labels == k) for k in c["label"]])
+        rows = arrowed_clusters(sizes, len(frame.x))
+        for k, speed, heading in zip(c["label"][rows], c["speed"][rows], c["heading"][rows]):
             members = frame.labels == k
             origins.append([np.mean(frame.x[members]), np.mean(frame.y[members])])
             vectors.append([speed * np.cos(heading), speed * np.sin(heading)])
     return np.array(origins, dtype=float), np.array(vectors, dtype=float)
+
+
+def smallest_marker(n: int) -> float:
+    """The least size of a fish's triangle, in points: 10 up to 30 fish, down to 1.5 from 1,300
+    on. The grid of typical_spacing sees a few fish far apart as dense (two fish drew two specks
+    of under 4 points); a few fish leave room for large marks."""
+    return float(np.clip(10.0 * math.sqrt(30.0 / max(n, 1)), 1.5, 10.0))
 
 
 class School:
@@ -275,10 +339,10 @@ class School:
     def _draw_markers(self, frame, rgb, view):
         ax = self.ax
         size = self.marker_size
-        if size is None:  # 1.5 spacings of the fish, in points, within 1.5 and 12 points
+        if size is None:  # 1.5 spacings of the fish, in points, within smallest_marker and 12
             points_per_unit = self._axes_pixels()[0] * 72.0 / ax.figure.dpi / (2 * max(view[2:]))
             spacing = typical_spacing(frame.x, frame.y, view) * points_per_unit
-            size = float(np.clip(1.5 * spacing, 1.5, 12.0))
+            size = float(np.clip(1.5 * spacing, smallest_marker(len(frame.x)), 12.0))
         verts = self._triangles(frame.theta, size)
         offsets = np.column_stack([frame.x, frame.y])
         if self.fish is None:
@@ -365,7 +429,12 @@ class School:
         if len(origins) > 1:
             self.cluster_arrows = ax.quiver(origins[1:, 0], origins[1:, 1], vectors[1:, 0],
                                             vectors[1:, 1], color=CLUSTER_ARROW, **quiver)
-            legend.append(Line2D([], [], color=CLUSTER_ARROW, lw=2, label="cluster ⟨v⟩"))
+            total = len(frame.clusters["label"])
+            label = "cluster ⟨v⟩"
+            if len(origins) - 1 < total:  # say which clusters have one
+                label += (f" ({len(origins) - 1} of {total}: the largest, "
+                          f"≥ {math.ceil(ARROW_FRACTION * len(frame.x))} fish)")
+            legend.append(Line2D([], [], color=CLUSTER_ARROW, lw=2, label=label))
             legend.append(Line2D([], [], color=NOISE_COLOR, marker="s" if self.dense else "^",
                                  ls="", label="noise"))
         if self.dense:
@@ -400,7 +469,7 @@ def _frame_of(source, analysis, time):
 
 
 def snapshot(source, *, analysis=None, time=None, ax=None, max_markers=20000, marker_size=None,
-             arrow_scale=None, all_fish=False, **kwargs):
+             arrow_scale=None, all_fish=False, caption=None, **kwargs):
     """The school at one time: each fish a triangle along its heading, coloured by its cluster
     (noise grey), the school's mean velocity ⟨v⟩ (blue arrow, at the centre of mass) and each
     cluster's (green, at the cluster's centre), all to one scale (given in the legend).
@@ -410,8 +479,11 @@ def snapshot(source, *, analysis=None, time=None, ax=None, max_markers=20000, ma
     mean heading ⟨p⟩); time: the frame (default: the last, or the last analysed). Beyond
     max_markers fish the school is drawn as a density image (see School). The view holds every
     fish but the strays (STRAY_FACTOR; all_fish: every fish), and the title says how many fish
-    it leaves out. kwargs go to the fish's PolyCollection (or image). Returns the Axes."""
+    it leaves out. caption: the caption line (default: the run's parameters; False: none), the
+    figure's on a new figure, under this Axes' x label where ax is given (the figure's own caption
+    is left alone). kwargs go to the fish's PolyCollection (or image). Returns the Axes."""
     frame, text = _frame_of(source, analysis, time)
+    own = ax is None
     school = School(None, max_markers=max_markers, marker_size=marker_size,
                     arrow_scale=arrow_scale, all_fish=all_fish, **kwargs)
     if ax is None:  # a figure of the view's shape
@@ -419,16 +491,17 @@ def snapshot(source, *, analysis=None, time=None, ax=None, max_markers=20000, ma
         ax = _new_figure(6.4, 1.2 + 5.0 * float(np.clip(hy / hx, 0.5, 1.6))).add_subplot()
     school.attach(ax)
     school.draw(frame)
-    if text:  # below everything, where the layout keeps room for it
-        ax.figure.supxlabel(text, fontsize="x-small", color="0.3")
+    _put_caption(ax, text if caption is None else caption, own=own)
     return ax
 
 
 # --- series --------------------------------------------------------------------------------------
 
-def series(analysis, *, axes=None, **kwargs) -> Figure:
+def series(analysis, *, axes=None, caption=None, **kwargs) -> Figure:
     """P(t) and cos∠⟨v⟩(t) (the paper's Fig. 2D–E) and the number of clusters, over the analysed
-    frames, in three panels sharing t. kwargs go to each plot. Returns the Figure."""
+    frames, in three panels sharing t. caption: the caption line (default: the run's
+    parameters; False: none), the figure's on a new figure, under the last given Axes where axes
+    are given. kwargs go to each plot. Returns the Figure."""
     a = _analysis(analysis)
     fig, panels = _new_panels(axes, 3, 1, 6.4, 6.4, sharex=True)
     t, s = a.time, a.series
@@ -450,7 +523,7 @@ def series(analysis, *, axes=None, **kwargs) -> Figure:
         ax.grid(alpha=0.3)
     panels[-1].set_xlabel(TIME)
     panels[0].set_title(f"polarization, orientation of ⟨v⟩ and clusters over {len(t)} frames")
-    fig.supxlabel(_caption_of(a), fontsize="x-small", color="0.3")
+    _put_caption(panels[-1], _caption_of(a) if caption is None else caption, own=axes is None)
     return fig
 
 
@@ -465,57 +538,149 @@ def size_bins(largest: int) -> np.ndarray:
     return np.append(edges, largest + 1).astype(int)
 
 
-def clusters(analyses, *, labels=None, axes=None, **kwargs) -> Figure:
+RUN_PARAMETERS = (("N", "N"), ("I_a", "I_a"), ("I_n", "I_n"), ("I_f", "I_f"), ("gamma", "γ"),
+                  ("dt", "dt"), ("seed", "seed"))
+
+
+def run_labels(analyses) -> list:
+    """Names that tell the analyses' runs apart: the run parameters whose values differ (``N =
+    30, seed 2``) where they tell every run apart, else the shortest ending of the files' paths
+    that does, less the part all share (a sweep's ``N30_seed2`` for ``N30_seed2/run.analysis.h5``:
+    every run of a sweep is ``run.h5``). One analysis: its run's file name."""
+    analyses = list(analyses)
+    if len(analyses) == 1:
+        a = analyses[0]
+        return [os.path.basename(str(a.attrs.get("source") or a.path))]
+    values = [[a.run_parameter(key) for key, _ in RUN_PARAMETERS] for a in analyses]
+    differ = [j for j in range(len(RUN_PARAMETERS)) if len({repr(v[j]) for v in values}) > 1
+              and all(v[j] is not None for v in values)]
+    if differ:
+        names = [", ".join(f"seed {v[j]}" if RUN_PARAMETERS[j][0] == "seed" else
+                           f"{RUN_PARAMETERS[j][1]} = {v[j]:g}" for j in differ) for v in values]
+        if len(set(names)) == len(names):
+            return names
+    paths = []
+    for a in analyses:
+        path = os.path.normpath(os.path.abspath(str(a.path)))
+        for suffix in (".analysis.h5", ".h5"):
+            if path.endswith(suffix):
+                path = path[: -len(suffix)]
+                break
+        paths.append(path.split(os.sep))
+    common = 0  # trailing parts all paths share (run, or run.analysis)
+    while common < min(len(p) for p in paths) - 1 and len({p[-1 - common] for p in paths}) == 1:
+        common += 1
+    for depth in range(1, max(len(p) for p in paths) + 1):
+        names = [os.path.join(*(p[:len(p) - common][-depth:] or p[-1:])) for p in paths]
+        if len(set(names)) == len(names):
+            return names
+    return [f"{os.path.join(*p[-2:])} #{i + 1}" for i, p in enumerate(paths)]  # the same file
+
+
+def clusters(analyses, *, labels=None, axes=None, caption=None, **kwargs) -> Figure:
     """The distributions of the number of clusters per frame and of fish per cluster (the
     paper's Fig. 2F–G), one step line per analysis (several runs overlaid): the fraction of
     frames with k clusters, and the fraction of clusters with s fish, averaged over logarithmic
     bins of s (size_bins; the fraction of the bin's clusters divided by the number of sizes in
-    it), on log scales. labels: one legend entry per analysis (default: the run's file). kwargs go
-    to the step lines (``Axes.stairs``). Returns the Figure."""
+    it), on log scales; zeros between nonzero values are drawn on a dotted level marked 0 below
+    the data (log scales have no 0). labels: one legend entry per analysis (default: run_labels,
+    the parameters or folders that tell the runs apart). caption: the caption lines (default: the runs'
+    parameters; False: none), the figure's on a new figure, under the right panel where axes are
+    given. kwargs go to the step lines (``Axes.stairs``). Returns the Figure."""
     if isinstance(analyses, (str, io.Analysis)) or not hasattr(analyses, "__iter__"):
         analyses = [analyses]
     analyses = [_analysis(a) for a in analyses]
     for a in analyses:
         if not a.has_clusters:
             raise io.ShoalFileError(f"'{a.path}' has no clusters (analysed with --no-clusters)")
-    labels = labels or [os.path.basename(str(a.attrs.get("source") or a.path)) for a in analyses]
+    labels = labels or run_labels(analyses)
     fig, (left, right) = _new_panels(axes, 1, 2, 9.6, 4.4)
     colors = matplotlib.colormaps["tab10"].colors
     styles = ("-", "--", ":", "-.")  # runs whose lines coincide stay apart
-    for i, (a, label) in enumerate(zip(analyses, labels)):
-        options = dict(lw=1.8, baseline=None, color=colors[i % len(colors)],
-                       ls=styles[i % len(styles)])
-        options.update(kwargs)
+    steps = {left: [], right: []}  # per panel: (values, edges, label) of each analysis
+    for a, label in zip(analyses, labels):
         counts = a.count_distribution / max(a.count_distribution.sum(), 1)
-        frames = len(a.time)
-        left.stairs(np.where(counts > 0, counts, np.nan), np.arange(len(counts) + 1) - 0.5,
-                    label=f"{label} ({frames} frames)", **options)
+        steps[left].append((counts, np.arange(len(counts) + 1) - 0.5,
+                            f"{label} ({len(a.time)} frames)"))
         sizes = a.size_distribution
-        total = max(sizes.sum(), 1)
         edges = size_bins(len(sizes) - 1)
-        per_bin = np.add.reduceat(sizes, edges[:-1]) / total / np.diff(edges)
-        right.stairs(np.where(per_bin > 0, per_bin, np.nan), edges,
-                     label=f"{label} ({int(sizes.sum())} clusters)", **options)
+        per_bin = np.add.reduceat(sizes, edges[:-1]) / max(sizes.sum(), 1) / np.diff(edges)
+        steps[right].append((per_bin, edges, f"{label} ({int(sizes.sum())} clusters)"))
+    for ax, rows in steps.items():
+        # A log scale has no 0: zeros within a line's range are drawn on a level of their own
+        # below the data, marked 0, so that the step line stays one line.
+        positive = [v[v > 0].min() for v, _, _ in rows if np.any(v > 0)]
+        zero = min(positive) / 4 if positive else 1e-3
+        for i, (values, edges, label) in enumerate(rows):
+            options = dict(lw=1.8, baseline=None, color=colors[i % len(colors)],
+                           ls=styles[i % len(styles)])
+            options.update(kwargs)
+            ax.stairs(_support(values, zero), edges, label=label, **options)
+        if any(np.any(_support(v, zero) == zero) for v, _, _ in rows):
+            ax.axhline(zero, color="0.6", lw=0.8, ls=":", zorder=0)
+            ax.annotate("0", xy=(0, zero), xycoords=ax.get_yaxis_transform(), xytext=(-4, 0),
+                        textcoords="offset points", ha="right", va="center", fontsize="small")
+            ax.set_ylim(bottom=zero / 1.5)
     left.set_xlabel("clusters in a frame")
     left.set_ylabel("fraction of frames")
     left.set_yscale("log")
     left.xaxis.get_major_locator().set_params(integer=True)
     right.set_xlabel("fish in a cluster (logarithmic bins)")
-    right.set_ylabel("fraction of clusters, per fish of size")
-    right.set_xscale("log")
-    right.set_yscale("log")
+    right.set_ylabel("fraction of clusters of s fish (mean over the bin)")
+    if any(a.size_distribution.sum() > 0 for a in analyses):
+        right.set_xscale("log")
+        right.set_yscale("log")
+    else:  # too few fish, or none together: nothing to scale
+        for patch in list(right.patches):
+            patch.remove()
+        _say(right, "no cluster in any analysed frame")
     for ax in (left, right):
         ax.grid(alpha=0.3, which="both")
-        ax.legend(fontsize="small")
+        if ax.patches:
+            ax.legend(fontsize="small")
     left.set_title("number of clusters")
     right.set_title("cluster sizes")
-    fig.supxlabel("\n".join(_caption_of(a) for a in analyses[:4]) +
-                  (f"\nand {len(analyses) - 4} more" if len(analyses) > 4 else ""),
-                  fontsize="x-small", color="0.3")
+    text = "\n".join(f"{label}: {_caption_of(a)}" if len(analyses) > 1 else _caption_of(a)
+                     for a, label in zip(analyses[:4], labels)) + \
+        (f"\nand {len(analyses) - 4} more" if len(analyses) > 4 else "")
+    _put_caption(right, text if caption is None else caption, own=axes is None)
     return fig
 
 
+def _support(values, zero):
+    """The values with NaN (nothing drawn) before the first nonzero and after the last, and the
+    zeros between at the level `zero`."""
+    values = np.asarray(values, dtype=float)
+    nonzero = np.nonzero(values > 0)[0]
+    out = np.full(len(values), np.nan)
+    if len(nonzero):
+        inside = values[nonzero[0]:nonzero[-1] + 1]
+        out[nonzero[0]:nonzero[-1] + 1] = np.where(inside > 0, inside, zero)
+    return out
+
+
 # --- correlation ---------------------------------------------------------------------------------
+
+def _say(ax, text, width=48):
+    """An empty panel's reason, in its middle, in lines of at most width characters; no ticks
+    (the panel has no data to scale)."""
+    lines = [textwrap.fill(part, width) for part in text.split("\n")]
+    ax.text(0.5, 0.5, "\n".join(lines), ha="center", va="center", transform=ax.transAxes,
+            fontsize="small", color="0.25")
+    ax.set_xticks([])
+    ax.set_yticks([])
+
+
+def _dataset_attribute(a: io.Analysis, dataset: str, name: str):
+    """An attribute of one of the analysis file's datasets (None where it or the file is not
+    there: an Analysis made in memory)."""
+    try:
+        with h5py.File(a.path, "r") as f:
+            value = f[dataset].attrs.get(name) if dataset in f else None
+    except OSError:
+        return None
+    return None if value is None else io._value(value)
+
 
 def _chosen_frames(a: io.Analysis, times, count=4):
     if times is not None:
@@ -526,11 +691,13 @@ def _chosen_frames(a: io.Analysis, times, count=4):
     return [int(pool[i]) for i in picks]
 
 
-def correlation(analysis, *, times=None, axes=None, bins=20, **kwargs) -> Figure:
+def correlation(analysis, *, times=None, axes=None, bins=20, caption=None, **kwargs) -> Figure:
     """The paper's Fig. 3C–G: C(r) of the velocity fluctuations at chosen frames (times; default
     four spread over the run) with ξ marked, the speed correlation likewise, ξ against the
     cluster's length L over the polarized clusters with the fit ξ = a L + b, and the joint density
-    of (L, ξ) as a heat map (bins per axis). kwargs go to the C(r) lines. Returns the Figure."""
+    of (L, ξ) as a heat map (bins per axis). caption: the caption line (default: the run's
+    parameters; False: none), the figure's on a new figure, under the last given Axes where axes
+    are given. kwargs go to the C(r) lines. Returns the Figure."""
     a = _analysis(analysis)
     if a.correlation is None:
         raise io.ShoalFileError(f"'{a.path}' has no correlation (analysed with --no-correlation)")
@@ -538,19 +705,38 @@ def correlation(analysis, *, times=None, axes=None, bins=20, **kwargs) -> Figure
     r = a.correlation["r"]
     frames = _chosen_frames(a, times)
     colors = matplotlib.colormaps["viridis"](np.linspace(0, 0.85, len(frames)))
-    for k, color in zip(frames, colors):
-        options = dict(color=color, lw=1.2, label=f"t = {a.time[k]:g}")
-        options.update(kwargs)
-        cv.plot(r, a.correlation["velocity"][k], **options)
-        cs.plot(r, a.correlation["speed"][k], **options)
-        xi = a.series["xi"][k]
-        if np.isfinite(xi):
-            cv.plot([xi], [0.0], "o", color=color, ms=5)
     for ax, what in ((cv, "velocity"), (cs, "speed")):
-        ax.axhline(0, color="0.5", lw=0.8)
+        c = np.asarray(a.correlation[what])
         ax.set_xlabel("r " + LENGTH)
         ax.set_ylabel(f"C(r), {what} fluctuations")
         ax.grid(alpha=0.3)
+        # One fish has no pair: shoal analyze writes no bins (F x 0, or 0 x 0).
+        if len(r) == 0 or c.ndim != 2 or c.shape[1] == 0 or c.shape[0] != len(a.time):
+            _say(ax, f"too few fish for C(r) (N = {a.attrs.get('N', len(r))}): no pair")
+            continue
+        drawn = 0
+        for k, color in zip(frames, colors):
+            row = c[k]
+            options = dict(color=color, lw=1.2, label=f"t = {a.time[k]:g}")
+            options.update(kwargs)
+            if not np.any(np.isfinite(row)):  # undefined at this frame: no line, a legend entry
+                ax.plot([], [], ls="none", label=f"t = {a.time[k]:g}: undefined")
+                continue
+            ax.plot(r, row, **options)
+            drawn += 1
+            xi = a.series["xi"][k]
+            if what == "velocity" and np.isfinite(xi):
+                ax.plot([xi], [0.0], "o", color=color, ms=5)
+        if drawn == 0:
+            ax.clear()
+            ax.set_xlabel("r " + LENGTH)
+            ax.set_ylabel(f"C(r), {what} fluctuations")
+            reason = _dataset_attribute(a, f"correlation/{what}", "undefined_reason")
+            times_text = ", ".join(f"{a.time[k]:g}" for k in frames)
+            _say(ax, f"C(r) undefined (NaN) at t = {times_text}" +
+                 (f":\n{reason}" if reason else ""))
+            continue
+        ax.axhline(0, color="0.5", lw=0.8)
         ax.legend(fontsize="small")
     cv.set_title("velocity correlation (dots: ξ)")
     cs.set_title("speed correlation")
@@ -559,7 +745,10 @@ def correlation(analysis, *, times=None, axes=None, bins=20, **kwargs) -> Figure
     xi = table.get("xi", np.array([]))
     good = np.isfinite(xi)
     length, xi = table.get("group_length", np.array([]))[good], xi[good]
-    fit.scatter(length, xi, s=8, color="tab:blue", alpha=0.6, label="polarized clusters")
+    if len(length):
+        fit.scatter(length, xi, s=8, color="tab:blue", alpha=0.6, label="polarized clusters")
+    else:
+        _say(fit, "no polarized cluster")
     slope, intercept = a.attrs.get("xi_vs_L_slope"), a.attrs.get("xi_vs_L_intercept")
     if len(length) and slope is not None and np.isfinite(slope):
         grid = np.linspace(0, length.max() * 1.05, 50)
@@ -570,29 +759,31 @@ def correlation(analysis, *, times=None, axes=None, bins=20, **kwargs) -> Figure
     fit.set_ylabel("ξ " + LENGTH)
     fit.set_title("correlation length against cluster length")
     fit.grid(alpha=0.3)
-    fit.legend(fontsize="small")
+    if len(length):
+        fit.legend(fontsize="small")
     if len(length):
         *_, image = joint.hist2d(length, xi, bins=bins, cmap="magma_r", cmin=1)
         bar = fig.colorbar(image, ax=joint, label="clusters")
         bar.locator = matplotlib.ticker.MaxNLocator(integer=True)  # counts
         bar.update_ticks()
     else:
-        joint.text(0.5, 0.5, "no polarized cluster", ha="center", va="center",
-                   transform=joint.transAxes)
+        _say(joint, "no polarized cluster")
     joint.set_xlabel("L " + LENGTH)
     joint.set_ylabel("ξ " + LENGTH)
     joint.set_title("joint density of (L, ξ)")
-    fig.supxlabel(_caption_of(a), fontsize="x-small", color="0.3")
+    _put_caption(joint, _caption_of(a) if caption is None else caption, own=axes is None)
     return fig
 
 
 # --- turn ----------------------------------------------------------------------------------------
 
-def turn(analysis, *, axes=None, **kwargs) -> Figure:
+def turn(analysis, *, axes=None, caption=None, **kwargs) -> Figure:
     """Information transfer in a turn (the paper's Fig. 4): the curvature κ_i(t) of each fish
     and the delays τ_ij, fish sorted by rank; the turning time against rank; the distance
     d = sqrt(rank/ρ) against the turning time with the fitted information speed c. kwargs go to
-    the scatter plots. Returns the Figure."""
+    the scatter plots. caption: the caption line (default: the run's parameters; False: none),
+    the figure's on a new figure, under the last given Axes where axes are given. Returns the
+    Figure."""
     a = _analysis(analysis)
     if a.turn is None:
         raise io.ShoalFileError(f"'{a.path}' has no turn (analyse with --turn T0:T1)")
@@ -637,7 +828,7 @@ def turn(analysis, *, axes=None, **kwargs) -> Figure:
     speed.set_ylabel("d = sqrt(rank/ρ) " + LENGTH)
     speed.set_title("information speed")
     speed.grid(alpha=0.3)
-    fig.supxlabel(_caption_of(a), fontsize="x-small", color="0.3")
+    _put_caption(speed, _caption_of(a) if caption is None else caption, own=axes is None)
     return fig
 
 
@@ -665,19 +856,46 @@ def _means_by(x, y):
     return keys, np.array([y[x == k].mean() for k in keys]), np.array([y[x == k].std() for k in keys])
 
 
-def study(summary, *, axes=None, **kwargs) -> Figure:
+# The study's parameters (summary.csv's columns), their names and units on the axes.
+STUDY_PARAMETERS = (("N", "N", "N (fish)"), ("Ia", "I_a", "I_a (1/√time)"),
+                    ("In", "I_n", "I_n (1/√time)"), ("If", "I_f", "I_f (length³/time)"))
+
+
+def _spread_scale(ax, values):
+    """A log x axis where the values span a factor of 10 or more (symlog about 0 where one is 0)."""
+    positive = values[values > 0]
+    if len(positive) and positive.max() / positive.min() >= 10:
+        if np.any(values == 0):
+            ax.set_xscale("symlog", linthresh=positive.min(), linscale=0.5)
+        elif len(positive) == len(values):
+            ax.set_xscale("log")
+        else:
+            return
+        distinct = np.unique(values)
+        if len(distinct) <= 8:  # the study's values as ticks (a log axis labels only decades)
+            ax.set_xticks(distinct, [f"{v:g}" for v in distinct])
+            ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+
+
+def study(summary, *, axes=None, caption=None, **kwargs) -> Figure:
     """A study's polarization (the paper's Figs. S-IaIn and Table S1), from the summary.csv of
     ``shoal sweep`` (columns ``run``, ``status``, the run options by config key ``N``, ``Ia``,
     ``In``, ``If``, ..., and the runs' summary values, P being ``polarization_mean_last80``, the
-    mean over the last 80 % of a run), over its complete runs:
+    mean over the last 80 % of a run), over its complete runs, one panel each:
 
     - 1/(1 − P) against I_a/I_n over the runs at the study's I_f (the I_f most runs have, as
-      shoal sweep's fit), with the least-squares line and the paper's (dashed);
-    - P against N at the study's (I_a, I_n, I_f) (the set most runs have): each run, and the mean
-      over its seeds with their standard deviation;
-    - P against I_f at the study's (I_a, I_n), one line per N (means over seeds).
+      shoal sweep's fit), with the least-squares line and the paper's (dashed), where I_a/I_n
+      takes two values or more there (or no parameter varies);
+    - for each parameter of N, I_a, I_n, I_f that varies over the study (none for one that does
+      not), P against it: a line per combination of the values of the other varied parameters
+      that has two values or more of it (the mean over the seeds ± their standard deviation, and
+      each run), and the runs of the combinations with one value as grey points (they are on the
+      lines of the other panels).
 
-    summary: the dict of io.read_study or a summary.csv. kwargs go to the scatter plots. Returns
+    summary: the dict of io.read_study or a summary.csv. axes: as many Axes as panels (1 + the
+    parameters that vary, less the first where it is left out). caption: the caption line
+    (default: the runs complete and what P is; False: none), the figure's on a new figure, under
+    the last given Axes where axes are given. kwargs go to the scatter plots of the runs. Returns
     the Figure."""
     table = summary if isinstance(summary, dict) else io.read_study(str(summary))
     # The file by its folder (the study's) and name, wherever the folder is.
@@ -694,68 +912,88 @@ def study(summary, *, axes=None, **kwargs) -> Figure:
         raise io.ShoalFileError(f"{name} has a value of N, Ia, In, If or {POLARIZATION} that is "
                                 f"not a number") from None
     status = np.asarray(table["status"]).astype(str)
-    p = columns[POLARIZATION]
-    done = (status == "complete") & np.isfinite(p)
+    done = (status == "complete") & np.isfinite(columns[POLARIZATION])
     if not np.any(done):
         raise io.ShoalFileError(f"{name} has no complete run with a polarization yet")
-    n, ia, i_n, i_f, p = (columns[c][done] for c in ("N", "Ia", "In", "If", POLARIZATION))
+    values = {c: columns[c][done] for c in columns}
+    p = values[POLARIZATION]
+    ia, i_n, i_f = values["Ia"], values["In"], values["If"]
     base_f = _most_common([(v,) for v in i_f])[0]
-    base_a, base_n = _most_common([(a_, b) for a_, b, f in zip(ia, i_n, i_f) if f == base_f])
-    fig, (ratio, by_n, by_f) = _new_panels(axes, 1, 3, 13.5, 4.6)
-    options = dict(s=18, color="tab:blue", zorder=3)
-    options.update(kwargs)
-
     at_f = (i_f == base_f) & (i_n > 0) & (p < 1)
     x, y = ia[at_f] / i_n[at_f], 1.0 / (1.0 - p[at_f])
-    ratio.scatter(x, y, label=f"runs ({len(x)})", **options)
-    grid = np.linspace(0, (x.max() if len(x) else 1) * 1.05, 50)
-    if len(np.unique(x)) >= 2:
-        slope, intercept = np.polyfit(x, y, 1)
-        r2 = 1 - np.sum((y - (slope * x + intercept)) ** 2) / np.sum((y - y.mean()) ** 2)
-        ratio.plot(grid, slope * grid + intercept, color="tab:red",
-                   label=f"fit: {slope:.3g} I_a/I_n {_signed(intercept)}, R² = {r2:.3f}")
-    a_, b_, r2_ = PAPER_ORDER_FIT
-    ratio.plot(grid, a_ * grid + b_, color="0.4", ls="--", lw=1,
-               label=f"paper: {a_:g} I_a/I_n + {b_:g}, R² = {r2_:g}")
-    ratio.set_xlabel("I_a / I_n (1/√time)")
-    ratio.set_ylabel("1 / (1 − P)")
-    ratio.set_title(f"1/(1 − P) against I_a/I_n, at I_f = {base_f:g}", fontsize="medium")
-    ratio.legend(fontsize="small")
+    varied = [row for row in STUDY_PARAMETERS if len(np.unique(values[row[0]])) > 1]
+    with_ratio = len(np.unique(x)) >= 2 or not varied
+    count = int(with_ratio) + len(varied)
+    cols = min(count, 3)
+    rows = -(-count // cols)
+    fig, panels = _new_panels(axes, rows, cols, 4.6 * cols, 4.4 * rows)
+    if axes is None:  # the grid's cells past the last panel
+        for extra in panels[count:]:
+            fig.delaxes(extra)
+    elif len(panels) != count:
+        raise ValueError(f"axes: {count} Axes needed, {len(panels)} given")
+    panels = panels[:count]
+    options = dict(s=14, alpha=0.5, zorder=3)
+    options.update(kwargs)
 
-    at_base = (ia == base_a) & (i_n == base_n) & (i_f == base_f)
-    by_n.scatter(n[at_base], p[at_base], alpha=0.5, label="runs", **options)
-    keys, mean, std = _means_by(n[at_base], p[at_base])
-    by_n.errorbar(keys, mean, yerr=std, color="tab:red", lw=1.2, marker="o", ms=4, capsize=3,
-                  label="mean ± s.d. over seeds", zorder=4)
-    if len(keys) and keys.max() / max(keys.min(), 1) >= 10:
-        by_n.set_xscale("log")
-    by_n.set_xlabel("N (fish)")
-    by_n.set_title(f"P against N, at {_fixed(('I_a', 'I_n', 'I_f'), (base_a, base_n, base_f))}",
-                   fontsize="medium")
-    by_n.legend(fontsize="small")
+    if with_ratio:
+        ratio = panels[0]
+        ratio.scatter(x, y, label=f"runs ({len(x)})", **{**options, "color": "tab:blue",
+                                                          "alpha": options.get("alpha", 1.0)})
+        grid = np.linspace(0, (x.max() if len(x) else 1) * 1.05, 50)
+        if len(np.unique(x)) >= 2:
+            slope, intercept = np.polyfit(x, y, 1)
+            r2 = 1 - np.sum((y - (slope * x + intercept)) ** 2) / np.sum((y - y.mean()) ** 2)
+            ratio.plot(grid, slope * grid + intercept, color="tab:red",
+                       label=f"fit: {slope:.3g} I_a/I_n {_signed(intercept)}, R² = {r2:.3f}")
+        a_, b_, r2_ = PAPER_ORDER_FIT
+        ratio.plot(grid, a_ * grid + b_, color="0.4", ls="--", lw=1,
+                   label=f"paper: {a_:g} I_a/I_n + {b_:g}, R² = {r2_:g}")
+        ratio.set_xlabel("I_a / I_n (1/√time)")
+        ratio.set_ylabel("1 / (1 − P)")
+        ratio.set_title(f"1/(1 − P) against I_a/I_n, at I_f = {base_f:g}", fontsize="medium")
+        ratio.legend(fontsize="small")
+        ratio.grid(alpha=0.3)
 
-    at_an = (ia == base_a) & (i_n == base_n)
-    sizes = np.unique(n[at_an])
-    colors = matplotlib.colormaps["viridis"](np.linspace(0, 0.85, max(len(sizes), 1)))
-    for size, color in zip(sizes, colors):
-        these = at_an & (n == size)
-        keys, mean, _ = _means_by(i_f[these], p[these])
-        by_f.plot(keys, mean, color=color, marker="o", ms=4, lw=1.2, label=f"N = {size:g}")
-    positive = i_f[at_an][i_f[at_an] > 0]
-    if len(positive) and positive.max() / positive.min() >= 10:
-        if np.any(i_f[at_an] == 0):  # I_f = 0 (no flow) on a linear stretch about 0
-            by_f.set_xscale("symlog", linthresh=positive.min(), linscale=0.5)
-        else:
-            by_f.set_xscale("log")
-    by_f.set_xlabel("I_f (length³/time)")
-    by_f.set_title(f"P against I_f, at {_fixed(('I_a', 'I_n'), (base_a, base_n))}",
-                   fontsize="medium")
-    by_f.legend(fontsize="small", ncol=2 if len(sizes) > 4 else 1)
-    for ax in (by_n, by_f):
+    for ax, (key, label, axis) in zip(panels[int(with_ratio):], varied):
+        others = [row for row in varied if row[0] != key]
+        combos = (np.unique(np.column_stack([values[o[0]] for o in others]), axis=0)
+                  if others else np.zeros((1, 0)))
+        lines = []
+        lone = np.zeros(len(p), dtype=bool)
+        for combo in combos:
+            these = np.ones(len(p), dtype=bool)
+            for (o, _, _), v in zip(others, combo):
+                these &= values[o] == v
+            if len(np.unique(values[key][these])) < 2:
+                lone |= these
+            else:
+                lines.append((combo, these))
+        colors = (matplotlib.colormaps["tab10"].colors if len(lines) <= 10 else
+                  matplotlib.colormaps["viridis"](np.linspace(0, 0.9, len(lines))))
+        for (combo, these), color in zip(lines, colors):
+            keys, mean, std = _means_by(values[key][these], p[these])
+            ax.scatter(values[key][these], p[these], **{"color": color, **options})
+            ax.errorbar(keys, mean, yerr=std, color=color, lw=1.2, marker="o", ms=4, capsize=3,
+                        zorder=4, label=_fixed([o[1] for o in others], combo) if others
+                        else "mean ± s.d. over seeds")
+        if lone.any():
+            ax.scatter(values[key][lone], p[lone], color="0.6", s=options["s"], zorder=2,
+                       label=f"runs on no line ({int(lone.sum())}: one {label} at their "
+                             f"{', '.join(o[1] for o in others)})")
+        _spread_scale(ax, values[key])
+        ax.set_xlabel(axis)
         ax.set_ylabel("P (mean over the last 80 %)")
-    for ax in (ratio, by_n, by_f):
+        per = f"; a line per {', '.join(o[1] for o in others)}" if others else ""
+        ax.set_title(f"P against {label}{per}", fontsize="medium")
+        if lines or lone.any():
+            ax.legend(fontsize="x-small" if len(lines) > 6 else "small",
+                      ncol=2 if len(lines) > 8 else 1)
         ax.grid(alpha=0.3)
-    fig.supxlabel(f"{name}: {int(done.sum())} of {len(status)} runs complete; P: the mean "
-                  "polarization over the last 80 % of each run; model units: U = 1, attraction 1",
-                  fontsize="x-small", color="0.3")
+    fixed = [f"{row[1]} = {values[row[0]][0]:g}" for row in STUDY_PARAMETERS if row not in varied]
+    text = (f"{name}: {int(done.sum())} of {len(status)} runs complete" +
+            (f" ({', '.join(fixed)} in all)" if fixed else "") +
+            "; P: the mean polarization over the last 80 % of each run; model units: U = 1, "
+            "attraction 1")
+    _put_caption(panels[-1], text if caption is None else caption, own=axes is None)
     return fig
