@@ -158,6 +158,15 @@ TEST(StudyFile, every_bad_study_file_names_its_problem) {
       {"name='b'\n[run]\nfrom=10\n[[grid]]\nN=10\n", "belongs in [analyze]"},
       {"name='b'\n[analyze]\nbogus=1\n[[grid]]\nN=10\n", "[analyze]: unknown key 'bogus'"},
       {"name='b'\n[[grid]]\nM=10\n", "grid 1: unknown key 'M'"},
+      // A misspelt key gets the suggestion a config file's gets (options::nearest).
+      {"name='b'\n[run]\nsave_every=10\n[[grid]]\nN=10\n",
+       "[run]: unknown key 'save_every'; did you mean 'save-every'?"},
+      {"name='b'\n[analyze]\ncorr_min_size=5\n[[grid]]\nN=10\n",
+       "[analyze]: unknown key 'corr_min_size'; did you mean 'corr-min-size'?"},
+      {"name='b'\n[[grid]]\nN=10\nsave_every=[10, 20]\n",
+       "grid 1: unknown key 'save_every'; did you mean 'save-every'?"},
+      {"name='b'\n[[grid]]\nN=10\nseed=[1]\nlable='x'\n", "did you mean 'label'?"},
+      {"nmae='b'\n[[grid]]\nN=10\n", "unknown key 'nmae'; did you mean 'name'?"},
       {"name='b'\n[[grid]]\nN=10\n[[grid]]\n", "grid 2 sets no option: an empty grid"},
       {"name='b'\n[[grid]]\nN=[]\n", "key 'N' is an empty list"},
       {"name='b'\n[[grid]]\nN='10:5:1'\n", "bad range \"10:5:1\""},
@@ -214,6 +223,15 @@ TEST(StudyFilter, only_selects_runs_by_their_options_and_grids) {
   EXPECT_EQ(count("flow=fmm"), 0);
   for (const char* bad : {"N", "N~3", "X=1", "N="})
     EXPECT_THROW(Filter{bad}, StudyError) << bad;
+  try {
+    Filter{"save_every=10"};
+    ADD_FAILURE() << "no error";
+  } catch (const StudyError& e) {
+    EXPECT_NE(std::string(e.what()).find("--only: unknown key 'save_every'; did you mean "
+                                         "'save-every'?"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(StudyTableS1, expands_to_the_count_its_comments_explain) {

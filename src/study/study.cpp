@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -91,6 +92,23 @@ namespace {
 
 using options::display;
 
+/// "; did you mean 'save-every'?" for a misspelt key: the suggestion of the options model, which
+/// config files get too (options::nearest); "" if no candidate is close.
+std::string suggestion(const std::string& key, const std::vector<std::string>& candidates) {
+  const std::string guess = options::nearest(key, candidates);
+  return guess.empty() ? "" : "; did you mean '" + guess + "'?";
+}
+
+/// The study keys of one section, or of both (a grid's keys), and any extra names.
+std::vector<std::string> key_names(std::optional<Section> section,
+                                   std::initializer_list<const char*> extra = {}) {
+  std::vector<std::string> names;
+  for (const KeyInfo& k : detail::study_keys())
+    if (!section || k.section == *section) names.push_back(k.key);
+  names.insert(names.end(), extra.begin(), extra.end());
+  return names;
+}
+
 std::string where(const fs::path& file, const toml::source_region& at) {
   return file.string() + ":" + std::to_string(at.begin.line);
 }
@@ -157,7 +175,7 @@ Options fixed_options(const toml::table& table, Section section, const fs::path&
       throw StudyError(context + ": unknown key '" + key + "'" +
                        (k ? std::string(" (it belongs in [") +
                                 (k->section == Section::run ? "run" : "analyze") + "])"
-                          : std::string("")));
+                          : suggestion(key, key_names(section))));
     if (node.is_array())
       throw StudyError(context + ": key '" + key + "' takes one value here (lists go in a [[grid]])");
     options[key] = typed(node, *k, context);
@@ -205,7 +223,9 @@ Grid read_grid(const toml::table& table, int index, const fs::path& file) {
     if (detail::managed_key(key))
       throw StudyError(at + ": key '" + key + "' is set by the sweep for each run");
     const KeyInfo* k = detail::find_key(key);
-    if (k == nullptr) throw StudyError(at + ": unknown key '" + key + "'");
+    if (k == nullptr)
+      throw StudyError(at + ": unknown key '" + key + "'" +
+                       suggestion(key, key_names(std::nullopt, {"seeds", "label", "paper_P"})));
     axes.push_back(Axis{key, values_of(node, *k, at)});
   }
   if (axes.empty()) throw StudyError(context + " sets no option: an empty grid");
@@ -320,8 +340,9 @@ Study study_from(const toml::table& root, const fs::path& file) {
       for (const toml::node& g : *grids)
         study.grids.push_back(read_grid(*g.as_table(), int(study.grids.size()) + 1, file));
     } else {
-      throw StudyError(at + ": unknown key '" + key +
-                       "' (a study has name, description, out, [run], [analyze], [[grid]])");
+      throw StudyError(at + ": unknown key '" + key + "'" +
+                       suggestion(key, {"name", "description", "out", "run", "analyze", "grid"}) +
+                       " (a study has name, description, out, [run], [analyze], [[grid]])");
     }
   }
   if (study.name.empty()) throw StudyError(file.string() + ": the study has no name (name = \"...\")");
@@ -422,7 +443,8 @@ Filter::Filter(const std::string& text) {
     if (c.key.empty() || !known_op || value.empty())
       throw StudyError("--only: '" + item + "' is not KEY=VALUE (or !=, <, <=, >, >=)");
     if (c.key != "grid" && detail::find_key(c.key) == nullptr)
-      throw StudyError("--only: unknown key '" + c.key + "'");
+      throw StudyError("--only: unknown key '" + c.key + "'" +
+                       suggestion(c.key, key_names(std::nullopt, {"grid"})));
     double number = 0;
     if (parse_number(value, number)) c.value = number;
     else c.value = value;
