@@ -65,6 +65,27 @@ TEST_F(Import, TracksImportedThenAnalysed) {
   EXPECT_NEAR(s["nnd_mean"].get<double>(), 2.0, 0.5);
 }
 
+TEST_F(Import, ReportCountsInTheSingularWhereOne) {
+  // Fish b is first seen at frame 1 and lost at frame 3 (no row): one frame dropped, one
+  // position interpolated over a gap of one frame.
+  std::ofstream(path("two.csv")) << "frame,id,x,y\n0,a,0,0\n1,a,1,0\n2,a,2,0\n3,a,3,0\n4,a,4,0\n"
+                                    "1,b,0,5\n2,b,1,5\n4,b,3,5\n";
+  const auto r = shoal("import two.csv --out two.h5");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("1 of the CSV's 5 frames dropped"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("import: 1 lost position interpolated (longest gap 1 frame)\n"),
+            std::string::npos)
+      << r.output;
+  std::ofstream(path("one.csv")) << "frame,id,x,y,heading\n7,a,0,0,1\n";
+  const auto one = shoal("import one.csv --out one.h5");
+  ASSERT_EQ(one.status, 0) << one.output;
+  EXPECT_NE(one.output.find("import: 1 fish, 1 frame (CSV frame 7) into one.h5"), std::string::npos)
+      << one.output;
+  EXPECT_NE(one.output.find("0 of the CSV's 1 frame dropped"), std::string::npos) << one.output;
+  EXPECT_NE(one.output.find("0 lost positions interpolated (longest gap 0 frames)"), std::string::npos)
+      << one.output;
+}
+
 TEST_F(Import, BadInputExitsTwoAndWritesNothing) {
   std::ofstream(path("tracks.csv")) << school_csv();
   std::ofstream(path("broken.csv")) << "frame,id,x\n0,a,1\n";

@@ -1,5 +1,6 @@
 // shoal import: the CSV read, lost fish interpolated or their frames dropped, headings from the
 // velocity, lengths and times scaled; checked against the exact motion the tracks were made from.
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -117,8 +118,25 @@ TEST_F(Import, BadCsvNamesTheProblem) {
             std::string::npos);
   EXPECT_NE(message("frame,id,x,y\n0.5,a,1,2\n").find("frame '0.5' is not an integer"),
             std::string::npos);
-  EXPECT_NE(message("frame,id,x,y\n0,a,1,2\n0,a,1,3\n").find("two rows for frame 0"),
+  // Both rows named by their lines (here with another fish's row between them).
+  EXPECT_NE(message("frame,id,x,y\n0,a,1,2\n0,b,5,5\n\n0,a,1,3\n")
+                .find("lines 2 and 5: fish 'a' has two rows for frame 0"),
+            std::string::npos)
+      << message("frame,id,x,y\n0,a,1,2\n0,b,5,5\n\n0,a,1,3\n");
+  EXPECT_NE(message("frame,id,x,y\n1,a,1,2\n0,a,1,2\n1,a,1,3\n")
+                .find("lines 2 and 4: fish 'a' has two rows for frame 1"),
             std::string::npos);
+  // A header that splits into no known columns says how it was read.
+  EXPECT_NE(message("frame id x y\n0 a 1 2\n")
+                .find("no column 'frame' in the header, which reads as 1 column: 'frame id x y'"),
+            std::string::npos)
+      << message("frame id x y\n0 a 1 2\n");
+  // A semicolon-separated file with decimal commas: the cell, and what to write instead.
+  EXPECT_NE(message("frame;id;x;y\n0;a;1,5;2\n").find("x '1,5' is not a finite number (the "
+                                                      "file is separated by ';': write decimal "
+                                                      "points, 1.5)"),
+            std::string::npos)
+      << message("frame;id;x;y\n0;a;1,5;2\n");
   EXPECT_NE(message("frame,id,x,y\n0,a,1\n").find("3 columns, but the header has 4"),
             std::string::npos);
   EXPECT_NE(message("frame,id,x,y\n0,a,,2\n").find("both given or both lost"), std::string::npos);
@@ -133,6 +151,29 @@ TEST_F(Import, BadCsvNamesTheProblem) {
   } catch (const UsageError& e) {
     EXPECT_NE(std::string(e.what()).find("no frame has every fish"), std::string::npos) << e.what();
   }
+}
+
+TEST_F(Import, SemicolonAndTabSeparatedFilesAreReadLikeCommaSeparatedOnes) {
+  // The separator is the header's: a comma, else a tab, else a semicolon (spreadsheet exports).
+  const std::string commas = "frame,id,x,y,heading\n0,a,1.5,-2,0.25\n1,a,2.5,-2,0.5\n0,b,3,4,1\n1,b,3,5,1\n";
+  std::string tabs = commas, semicolons = commas;
+  std::replace(tabs.begin(), tabs.end(), ',', '\t');
+  std::replace(semicolons.begin(), semicolons.end(), ',', ';');
+  const std::vector<Track> expected = read_tracks_csv(csv(commas));
+  ASSERT_EQ(expected.size(), 2u);
+  for (const std::string& text : {tabs, semicolons}) {
+    const std::vector<Track> got = read_tracks_csv(csv(text));
+    ASSERT_EQ(got.size(), 2u) << text;
+    for (std::size_t i = 0; i < 2; ++i) {
+      EXPECT_EQ(got[i].id, expected[i].id);
+      EXPECT_EQ(got[i].frame, expected[i].frame);
+      EXPECT_EQ(got[i].x, expected[i].x);
+      EXPECT_EQ(got[i].y, expected[i].y);
+      EXPECT_EQ(got[i].heading, expected[i].heading);
+    }
+  }
+  EXPECT_EQ(expected[0].x, (std::vector<double>{1.5, 2.5}));
+  EXPECT_EQ(expected[1].y, (std::vector<double>{4, 5}));
 }
 
 TEST_F(Import, FileIsReadAsATrajectoryWithItsRecord) {

@@ -5,7 +5,8 @@
 /// The CSV has a header row naming the columns `frame` (an integer), `id` (any text), `x`, `y`
 /// and optionally `heading` (radians); other columns are ignored, names are matched without
 /// regard to case or surrounding spaces and quotes. One row per fish and frame; a row whose x or
-/// y is empty or NaN is a fish the tracker lost in that frame, as is a missing row.
+/// y is empty or NaN is a fish the tracker lost in that frame, as is a missing row. The columns
+/// are separated by the header's separator: commas, else tabs, else semicolons.
 ///
 /// Lost fish: the layout needs every fish in every frame.
 ///   - A gap inside a fish's track (lost, then found again) is filled by linear interpolation of
@@ -54,7 +55,8 @@ struct ImportReport {
 };
 
 /// The tracks of a CSV (sorted by id, each by frame). Throws UsageError naming the line and the
-/// problem: a missing column, a value that is not a number, a frame given twice for a fish.
+/// problem: a missing column, a value that is not a number, a frame given twice for a fish (both
+/// lines).
 std::vector<Track> read_tracks_csv(const std::string& path);
 
 /// The frames (lengths in model units, time = step * frame_time, step 0 the first frame kept),

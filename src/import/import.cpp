@@ -256,19 +256,28 @@ int import_tracks(const ImportOptions& o) {
   } catch (const detail::Problem& e) {
     throw std::runtime_error("cannot write '" + o.out + "': " + e.what());
   }
-  if (!o.quiet)
+  if (!o.quiet) {
+    // "1 frame", "2 frames".
+    const auto count = [](std::int64_t n, const std::string& word) {
+      return std::to_string(n) + " " + word + (n == 1 ? "" : "s");
+    };
+    const std::int64_t last = r.first_frame + r.frames - 1;
+    const std::string span = r.frames == 1 ? "CSV frame " + std::to_string(r.first_frame)
+                                           : "CSV frames " + std::to_string(r.first_frame) +
+                                                 " to " + std::to_string(last);
     std::fprintf(stderr,
-                 "import: %lld fish, %lld frames (CSV frames %lld to %lld) into %s\n"
-                 "import: %lld of the CSV's %lld frames dropped (some fish not yet or no longer "
-                 "tracked)\n"
-                 "import: %lld lost positions interpolated (longest gap %lld frames)\n"
-                 "import: %lld headings from the velocity (%lld of them at rest, taken from the "
-                 "nearest moving frame)\n",
-                 (long long)r.fish, (long long)r.frames, (long long)r.first_frame,
-                 (long long)(r.first_frame + r.frames - 1), o.out.c_str(),
-                 (long long)r.dropped_frames, (long long)r.csv_frames,
-                 (long long)r.interpolated_positions, (long long)r.longest_gap,
-                 (long long)r.headings_from_velocity, (long long)r.headings_at_rest);
+                 "import: %lld fish, %s (%s) into %s\n"
+                 "import: %lld of the CSV's %s dropped (some fish not yet or no longer tracked)\n"
+                 "import: %s interpolated (longest gap %s)\n"
+                 "import: %s from the velocity (%lld of them at rest, taken from the nearest "
+                 "moving frame)\n",
+                 (long long)r.fish, count(r.frames, "frame").c_str(), span.c_str(), o.out.c_str(),
+                 (long long)r.dropped_frames, count(r.csv_frames, "frame").c_str(),
+                 count(r.interpolated_positions, "lost position").c_str(),
+                 count(r.longest_gap, "frame").c_str(),
+                 count(r.headings_from_velocity, "heading").c_str(),
+                 (long long)r.headings_at_rest);
+  }
   return 0;
 }
 

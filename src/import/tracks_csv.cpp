@@ -22,11 +22,11 @@ std::string trimmed(const std::string& text) {
   return text.substr(first, text.find_last_not_of(space) - first + 1);
 }
 
-std::vector<std::string> fields(const std::string& line) {
+std::vector<std::string> fields(const std::string& line, char separator) {
   std::vector<std::string> out;
   std::size_t at = 0;
   while (true) {
-    const std::size_t comma = line.find(',', at);
+    const std::size_t comma = line.find(separator, at);
     out.push_back(trimmed(line.substr(at, comma == std::string::npos ? comma : comma - at)));
     if (comma == std::string::npos) return out;
     at = comma + 1;
@@ -52,7 +52,13 @@ std::vector<Track> read_tracks_csv(const std::string& path) {
   while (std::getline(in, line) && trimmed(line).empty()) ++number;
   ++number;
   if (trimmed(line).empty()) throw UsageError("'" + path + "' is empty (no header row)");
-  const std::vector<std::string> header = fields(line);
+  // The header's separator: a comma, else a tab, else a semicolon (spreadsheets in locales with a
+  // decimal comma export these), the same for every row.
+  const char separator = line.find(',') != std::string::npos    ? ','
+                         : line.find('\t') != std::string::npos ? '\t'
+                         : line.find(';') != std::string::npos  ? ';'
+                                                                : ',';
+  const std::vector<std::string> header = fields(line, separator);
   const auto column = [&](const char* name) -> std::optional<std::size_t> {
     for (std::size_t c = 0; c < header.size(); ++c)
       if (lower(header[c]) == name) return c;
@@ -60,9 +66,15 @@ std::vector<Track> read_tracks_csv(const std::string& path) {
   };
   const auto required = [&](const char* name) {
     const auto c = column(name);
-    if (!c)
-      throw problem(number, std::string("no column '") + name +
-                                "' in the header (it needs frame, id, x, y and may have heading)");
+    if (!c) {
+      std::string read;
+      for (const std::string& h : header) read += (read.empty() ? "'" : ", '") + h + "'";
+      throw problem(number, std::string("no column '") + name + "' in the header, which reads as " +
+                                std::to_string(header.size()) +
+                                (header.size() == 1 ? " column: " : " columns: ") + read +
+                                " (it needs frame, id, x, y and may have heading, separated by "
+                                "commas, tabs or semicolons)");
+    }
     return *c;
   };
   const std::size_t frame_c = required("frame"), id_c = required("id"), x_c = required("x"),
@@ -74,16 +86,24 @@ std::vector<Track> read_tracks_csv(const std::string& path) {
     if (cell.empty() || lower(cell) == "nan") return std::nan("");
     char* end = nullptr;
     const double v = std::strtod(cell.c_str(), &end);
-    if (end != cell.c_str() + cell.size() || std::isinf(v))
-      throw problem(number, std::string(name) + " '" + cell + "' is not a finite number");
+    if (end != cell.c_str() + cell.size() || std::isinf(v)) {
+      std::string hint;
+      std::string point = cell;
+      std::replace(point.begin(), point.end(), ',', '.');
+      if (separator != ',' && point != cell)
+        hint = std::string(" (the file is separated by '") + (separator == '\t' ? "\\t" : ";") +
+               "': write decimal points, " + point + ")";
+      throw problem(number, std::string(name) + " '" + cell + "' is not a finite number" + hint);
+    }
     return v;
   };
 
   std::map<std::string, Track> tracks;
+  std::map<std::string, std::vector<std::int64_t>> lines;  // each row's line, for messages
   while (std::getline(in, line)) {
     ++number;
     if (trimmed(line).empty()) continue;
-    const std::vector<std::string> f = fields(line);
+    const std::vector<std::string> f = fields(line, separator);
     if (f.size() != header.size())
       throw problem(number, std::to_string(f.size()) + " columns, but the header has " +
                                 std::to_string(header.size()));
@@ -95,6 +115,7 @@ std::vector<Track> read_tracks_csv(const std::string& path) {
     Track& t = tracks[f[id_c]];
     t.id = f[id_c];
     t.frame.push_back(frame);
+    lines[f[id_c]].push_back(number);
     t.x.push_back(real(f[x_c], "x"));
     t.y.push_back(real(f[y_c], "y"));
     t.heading.push_back(heading_c ? real(f[*heading_c], "heading") : std::nan(""));
@@ -112,12 +133,15 @@ std::vector<Track> read_tracks_csv(const std::string& path) {
     const auto& frames = t.frame;
     std::stable_sort(order.begin(), order.end(),
                      [&](std::size_t a, std::size_t b) { return frames[a] < frames[b]; });
+    const std::vector<std::int64_t>& row_lines = lines[id];
     Track sorted;
     sorted.id = id;
-    for (std::size_t i : order) {
-      if (!sorted.frame.empty() && sorted.frame.back() == t.frame[i])
-        throw UsageError("'" + path + "': fish '" + id + "' has two rows for frame " +
-                         std::to_string(t.frame[i]));
+    for (std::size_t k = 0; k < order.size(); ++k) {
+      const std::size_t i = order[k];
+      if (k > 0 && t.frame[order[k - 1]] == t.frame[i])  // stable: the earlier line first
+        throw UsageError("'" + path + "' lines " + std::to_string(row_lines[order[k - 1]]) +
+                         " and " + std::to_string(row_lines[i]) + ": fish '" + id +
+                         "' has two rows for frame " + std::to_string(t.frame[i]));
       sorted.frame.push_back(t.frame[i]);
       sorted.x.push_back(t.x[i]);
       sorted.y.push_back(t.y[i]);
