@@ -245,6 +245,25 @@ TEST_F(Sweep, quick_end_to_end_then_again_skips_everything) {
   EXPECT_NE(again.output.find("13 of 13 runs complete already"), std::string::npos) << again.output;
 }
 
+TEST_F(Sweep, a_runs_log_holds_what_the_run_and_the_analysis_printed) {
+  // The sweep's --quiet is its own: the runs still print into their run.log.
+  write("study.toml", "name = 'logged'\n[run]\nT = 2\n[[grid]]\nN = 30\n");
+  const Result r = shoal("sweep study.toml --quiet");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::string log = read(path("study/N30_seed1/run.log"));
+  // Each stage's command, then its own lines: the run's last, the analysis's last.
+  const std::size_t run_at = log.find("sweep: shoal run --config config.toml --out run.h5");
+  const std::size_t ran = log.find("shoal: 200 steps of 30 swimmers");
+  const std::size_t analyze_at =
+      log.find("sweep: shoal analyze run.h5 --config config.toml --overwrite");
+  const std::size_t analysed = log.find("analyze: 3 frames of 30 fish; wrote 'run.analysis.h5'");
+  EXPECT_NE(run_at, std::string::npos) << log;
+  EXPECT_NE(ran, std::string::npos) << log;
+  EXPECT_NE(analyze_at, std::string::npos) << log;
+  EXPECT_NE(analysed, std::string::npos) << log;
+  EXPECT_TRUE(run_at < ran && ran < analyze_at && analyze_at < analysed) << log;
+}
+
 TEST_F(Sweep, killed_at_random_moments_and_resumed_ends_with_the_same_files) {
   write("study.toml", small_study);
   const auto began = std::chrono::steady_clock::now();

@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <fstream>
 #include <sstream>
 
@@ -191,16 +192,18 @@ long log_size(const fs::path& folder) {
   return ec ? 0 : long(size);
 }
 
-std::string last_log_line(const fs::path& folder, long from) {
+std::string last_log_line(const fs::path& folder, long from, bool errors_only) {
   std::ifstream in(folder / "run.log");
   in.seekg(from);
-  // The child's own error line if it printed one (Kokkos may print more after it), else its last.
+  // The child's own error line if it printed one (Kokkos may print more after it), else its last
+  // (the sweep's own line that names the command aside).
   std::string line, last, error;
   while (std::getline(in, line)) {
-    if (line.find_first_not_of(" \r\t") != std::string::npos) last = line;
+    if (line.find_first_not_of(" \r\t") != std::string::npos && line.rfind("sweep: ", 0) != 0)
+      last = line;
     if (line.rfind("shoal: error", 0) == 0) error = line;
   }
-  return error.empty() ? last : error;
+  return error.empty() && !errors_only ? last : error;
 }
 
 int spawn(const std::vector<std::string>& args, const fs::path& folder, const Placement& p,
@@ -233,6 +236,15 @@ int spawn(const std::vector<std::string>& args, const fs::path& folder, const Pl
   for (int c : p.cpus) CPU_SET(c, &set);
   const std::string log = (folder / "run.log").string();
   const std::string dir = folder.string();
+  // The log's line before the child's own: which command, when (a resumed run's log has several).
+  std::string command = "shoal";
+  for (const std::string& a : args) command += " " + a;
+  const std::time_t now = std::time(nullptr);
+  std::tm utc{};
+  gmtime_r(&now, &utc);
+  char when[32];
+  std::strftime(when, sizeof when, "%Y-%m-%d %H:%M:%S UTC", &utc);
+  const std::string header = "sweep: " + command + " (" + when + ")\n";
   const pid_t parent = ::getpid();
   sigset_t none;
   sigemptyset(&none);
@@ -254,6 +266,8 @@ int spawn(const std::vector<std::string>& args, const fs::path& folder, const Pl
   if (out < 0 || ::chdir(dir.c_str()) != 0) ::_exit(127);
   ::dup2(out, STDOUT_FILENO);
   ::dup2(out, STDERR_FILENO);
+  if (::write(out, header.data(), header.size()) < 0) {
+  }  // a log that cannot be written does not stop the run
   const int in = ::open("/dev/null", O_RDONLY);
   if (in >= 0) ::dup2(in, STDIN_FILENO);
   if (!p.cpus.empty()) ::sched_setaffinity(0, sizeof set, &set);
@@ -314,20 +328,24 @@ Outcome execute(const fs::path& out, const Run& run, const Placement& p,
     o.exit_status = exit_status_of(status);
     if (o.exit_status != 0) {
       o.stage = name;
-      o.message = last_log_line(folder, from);
+      // Its error line; else, killed by a signal, that (its last line would be a progress line).
+      o.message = last_log_line(folder, from, WIFSIGNALED(status));
+      if (o.message.empty() && WIFSIGNALED(status))
+        o.message = std::string("killed by signal ") + std::to_string(WTERMSIG(status)) + " (" +
+                    ::strsignal(WTERMSIG(status)) + ")";
       o.interrupted = o.exit_status == 130 || (stop && *stop);
     }
     return o.exit_status == 0;
   };
   bool ok = true;
-  // In the run's folder: its config.toml holds every option (config_text).
+  // In the run's folder: its config.toml holds every option (config_text). Not --quiet: what
+  // the run and the analysis print (progress every few seconds, their summaries) is run.log.
   if (state == RunState::absent)
-    ok = stage({"run", "--config", "config.toml", "--out", "run.h5", "--quiet"}, "run");
+    ok = stage({"run", "--config", "config.toml", "--out", "run.h5"}, "run");
   else if (state == RunState::partial)
-    ok = stage({"run", "--restart", "run.h5", "--quiet"}, "run");
+    ok = stage({"run", "--restart", "run.h5"}, "run");
   if (ok)
-    ok = stage({"analyze", "run.h5", "--config", "config.toml", "--overwrite", "--quiet"},
-               "analyze");
+    ok = stage({"analyze", "run.h5", "--config", "config.toml", "--overwrite"}, "analyze");
   o.ok = ok;
   o.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   if (!o.interrupted) write_outcome(folder, o);

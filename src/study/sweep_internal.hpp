@@ -85,8 +85,9 @@ int spawn(const std::vector<std::string>& args, const fs::path& folder, const Pl
           int lock_fd);
 /// The status of a child as the sweep records it: exit status, or 128 + the signal.
 int exit_status_of(int wait_status);
-/// The last non-empty line of folder/run.log from byte `from` on.
-std::string last_log_line(const fs::path& folder, long from);
+/// The child's error line in folder/run.log from byte `from` on, else (unless errors_only) its
+/// last non-empty line.
+std::string last_log_line(const fs::path& folder, long from, bool errors_only = false);
 long log_size(const fs::path& folder);
 
 /// The children running now, so that a stop can be passed on to them (SIGKILL: see spawn).
