@@ -370,6 +370,29 @@ TEST_F(Sweep, a_folder_holding_other_runs_is_refused_and_left_alone) {
   EXPECT_FALSE(fs::exists(path("begun/sweep.json.tmp-12345")));
 }
 
+TEST_F(Sweep, the_summary_names_its_files_and_a_range_its_step) {
+  write("study.toml", "name = 'ranged'\n[run]\nT = 0.5\n[[grid]]\nN = \"20:40:10\"\n");
+  const Result r = shoal("sweep study.toml --only N=20");
+  ASSERT_EQ(r.status, 0) << r.output;
+  // Where the summary is, on the sweep's last line.
+  const std::vector<std::string> out = lines(r.output);
+  ASSERT_FALSE(out.empty());
+  EXPECT_EQ(out.back(), "sweep: summary in study/summary.csv, study/summary.json and study/table.md")
+      << r.output;
+  const std::string table = read(path("study/table.md"));
+  EXPECT_NE(table.find("| 1 | 9 | 0.5 | 0.01 | 20–40, step 10 | 0.5 | 1 | 3 | 1 |"),
+            std::string::npos)
+      << table;
+  const Result again = shoal("sweep study.toml --summary-only");
+  ASSERT_EQ(again.status, 0) << again.output;
+  EXPECT_NE(again.output.find("sweep: summary in study/summary.csv"), std::string::npos)
+      << again.output;
+  // --quiet: nothing but errors.
+  const Result quiet = shoal("sweep study.toml --summary-only --quiet");
+  EXPECT_EQ(quiet.status, 0);
+  EXPECT_EQ(quiet.output, "");
+}
+
 TEST_F(Sweep, summary_only_reports_what_is_complete) {
   write("study.toml", small_study);
   ASSERT_EQ(shoal("sweep study.toml --only N=80,seed=2 --quiet").status, 0);

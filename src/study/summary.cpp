@@ -91,7 +91,7 @@ std::string number(double v, int digits = 3) {
   return buf;
 }
 
-/// A grid's column: the fixed value, or its values ("110–540 (10)" when evenly spaced).
+/// A grid's column: the fixed value, or its values ("110–540, step 10" when evenly spaced).
 std::string column(const Grid& grid, const Options& base, const std::string& key) {
   for (const Axis& a : grid.axes) {
     if (a.key != key) continue;
@@ -105,8 +105,8 @@ std::string column(const Grid& grid, const Options& base, const std::string& key
     for (std::size_t i = 2; even && i < v.size(); ++i)
       even = std::abs((v[i] - v[i - 1]) - (v[1] - v[0])) <= 1e-9 * std::abs(v[1] - v[0]);
     if (even && v[1] > v[0])
-      return options::display(a.values.front()) + "–" + options::display(a.values.back()) + " (" +
-             number(v[1] - v[0], 6) + ")";
+      return options::display(a.values.front()) + "–" + options::display(a.values.back()) +
+             ", step " + number(v[1] - v[0], 6);
     std::string s;
     for (const Value& x : a.values) s += (s.empty() ? "" : ", ") + options::display(x);
     return s;
@@ -117,7 +117,8 @@ std::string column(const Grid& grid, const Options& base, const std::string& key
 
 }  // namespace
 
-void write_summary(const fs::path& out, const Study& study, const std::vector<Run>& runs) {
+void write_summary(const fs::path& out, const Study& study, const std::vector<Run>& runs,
+                   bool quiet) {
   // Slurm's tasks each write it when they end: one at a time, the last one sees every run.
   const int lock = ::open((out / "sweep.json").c_str(), O_RDONLY | O_CLOEXEC);
   if (lock >= 0) ::flock(lock, LOCK_EX);
@@ -281,6 +282,9 @@ void write_summary(const fs::path& out, const Study& study, const std::vector<Ru
   write_text_file((out / "summary.csv").string(), csv.str());
   write_text_file((out / "summary.json").string(), document.dump(2) + "\n");
   write_text_file((out / "table.md").string(), md.str());
+  if (!quiet)
+    std::fprintf(stderr, "sweep: summary in %s, %s and %s\n", (out / "summary.csv").c_str(),
+                 (out / "summary.json").c_str(), (out / "table.md").c_str());
 }
 
 }  // namespace shoal::study::detail

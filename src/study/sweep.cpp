@@ -242,7 +242,7 @@ int sweep(const SweepOptions& o) {
     open_study_folder(out, study, runs, !o.summary_only);
     if (o.summary_only) {
       if (!fs::exists(out)) throw StudyError("output folder '" + out.string() + "' does not exist");
-      write_summary(out, study, runs);
+      write_summary(out, study, runs, o.quiet);
       return 0;
     }
     if (o.slurm) return write_slurm(out, study, todo, o);
@@ -259,11 +259,11 @@ int sweep(const SweepOptions& o) {
       // A task runs its runs one after another on the CPUs Slurm gave it.
       const int task_threads = o.threads_per_run > 0 ? o.threads_per_run : int(usable_cpus().size());
       const int status = sweep_local(out, mine, 1, task_threads, o.quiet);
-      write_summary(out, study, runs);
+      write_summary(out, study, runs, o.quiet);
       return status;
     }
     const int status = sweep_local(out, todo, jobs, threads, o.quiet);
-    if (status != 130) write_summary(out, study, runs);
+    if (status != 130) write_summary(out, study, runs, o.quiet);
     return status;
   } catch (const UsageError& e) {  // StudyError, and the options model's
     std::fprintf(stderr, "shoal: error: %s\n", e.what());

@@ -109,8 +109,10 @@ Outcome execute(const fs::path& out, const Run& run, const Placement& p,
                 const std::atomic<bool>* stop = nullptr, ChildRegistry* children = nullptr);
 void write_outcome(const fs::path& folder, const Outcome& o);
 
-/// summary.csv, summary.json and table.md over every run of the study (complete or not).
-void write_summary(const fs::path& out, const Study& study, const std::vector<Run>& runs);
+/// summary.csv, summary.json and table.md over every run of the study (complete or not); unless
+/// quiet, says where they are (stderr).
+void write_summary(const fs::path& out, const Study& study, const std::vector<Run>& runs,
+                   bool quiet);
 
 /// The estimated cost of a run on one thread of this machine, in seconds (cost.cpp).
 double estimated_seconds(const Run& run);

@@ -136,7 +136,7 @@ int sweep_mpi(const fs::path& out, const Study& study, const std::vector<Run>& a
       if (i < 0) ++stopped;
     }
     own.join();
-    write_summary(out, study, all);
+    write_summary(out, study, all, o.quiet);
   } else {
     int result = -1;
     while (true) {
