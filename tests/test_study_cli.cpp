@@ -107,6 +107,7 @@ class Sweep : public shoal::test::CliFixture {
       } else if (name == "status.json" || name == "summary.json") {
         auto without_wall = [](nlohmann::json j) {
           if (j.contains("wall_s")) j.erase("wall_s");
+          if (j.contains("attempt_wall_s")) j.erase("attempt_wall_s");
           if (j.contains("runs"))
             for (auto& r : j["runs"]) r.erase("wall_s");
           return j;
@@ -307,6 +308,73 @@ TEST_F(Sweep, killed_at_random_moments_and_resumed_ends_with_the_same_files) {
   EXPECT_EQ(kills, 8) << "an uninterrupted sweep took " << whole_ms << " ms";
   EXPECT_GE(run_kills, 1);
   expect_same_files(path("reference"), path("resumed"));
+}
+
+/// "ETA m:ss" at the end of a progress line, in seconds; -1 if none.
+int eta_of(const std::string& line) {
+  const std::size_t at = line.rfind("ETA ");
+  int m = 0, s = 0;
+  if (at == std::string::npos || std::sscanf(line.c_str() + at, "ETA %d:%d", &m, &s) != 2) return -1;
+  return 60 * m + s;
+}
+
+TEST_F(Sweep, a_resumed_run_counts_what_is_left_in_the_eta_and_every_attempt_in_wall_s) {
+  // 40000 steps of 200 fish, estimated at about 7 s here; the sweep is killed (kill -9, its run
+  // with it) once the run's file holds half its 401 frames, then run again.
+  write("study.toml", "name = 'resumed'\n[run]\nT = 400\nsave-every = 100\n[[grid]]\nN = 200\n");
+  const fs::path folder = path("study/N200_seed1");
+  const auto began = std::chrono::steady_clock::now();
+  const pid_t sweep = start("sweep study.toml", "first.log");
+  const std::string frames_cmd = "HDF5_USE_FILE_LOCKING=FALSE h5ls '" + (folder / "run.h5").string() +
+                                 "/frames/step' > '" + path("frames.txt") + "' 2>/dev/null";
+  int frames = 0, raw = 0;
+  bool ended = false;
+  while (frames < 201 && !ended) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    ended = waitpid(sweep, &raw, WNOHANG) == sweep;
+    if (std::system(frames_cmd.c_str()) == 0) {
+      const std::string listing = read(path("frames.txt"));
+      const std::size_t brace = listing.find('{');
+      if (brace != std::string::npos) frames = std::atoi(listing.c_str() + brace + 1);
+    }
+  }
+  ASSERT_FALSE(ended) << "the sweep ended before half its run: " << read(path("first.log"));
+  kill(sweep, SIGKILL);
+  const double killed_after =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
+  waitpid(sweep, &raw, 0);
+  const Result again = shoal("sweep study.toml");
+  ASSERT_EQ(again.status, 0) << again.output;
+
+  // The restart went on from step S: the resumed ETA is the estimate of the steps left (and the
+  // whole analysis), not of the whole run. Tolerance: the two ETAs' rounding to whole seconds
+  // and the analysis's share, which the proportion below does not take out (about 0.3 s).
+  const std::string log = read(folder / "run.log");
+  const std::size_t restart = log.find("sweep: shoal run --restart run.h5");
+  ASSERT_NE(restart, std::string::npos) << log;
+  long long S = -1, total = -1;
+  const std::size_t step = log.find("\nstep ", restart);
+  ASSERT_NE(step, std::string::npos) << log;
+  ASSERT_EQ(std::sscanf(log.c_str() + step, "\nstep %lld/%lld", &S, &total), 2) << log;
+  ASSERT_EQ(total, 40000);
+  EXPECT_GE(S, 20000 - 1);
+  const int full = eta_of(lines(read(path("first.log"))).at(0));
+  const int left = eta_of(lines(again.output).at(0));
+  ASSERT_GT(full, 4) << read(path("first.log"));
+  const double expected = full * double(total - S) / double(total);
+  EXPECT_NEAR(left, expected, 1.5) << again.output << "\nfrom step " << S << " of " << total;
+
+  // wall_s: both attempts; the killed one until its run last wrote (within 0.5 s of the kill).
+  const auto status = nlohmann::json::parse(read(folder / "status.json"));
+  ASSERT_EQ(status["status"], "complete") << status;
+  const double wall = status["wall_s"].get<double>(), attempt = status["attempt_wall_s"].get<double>();
+  EXPECT_GT(attempt, 0.0);
+  EXPECT_NEAR(wall - attempt, killed_after, 0.5) << status;
+  EXPECT_NE(again.output.find("s in all, with its earlier attempts)"), std::string::npos)
+      << again.output;
+  const auto rows = summary_rows(path("study/summary.csv"));
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_NEAR(std::stod(rows[0].at("wall_s")), wall, 1e-9);
 }
 
 TEST_F(Sweep, a_failing_run_is_recorded_and_the_others_finish) {

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "shoal/simulation.hpp"
+#include "shoal/trajectory.hpp"
 #include "src/study/sweep_internal.hpp"
 
 namespace shoal::study::detail {
@@ -33,7 +34,9 @@ const T& option(const Run& run, const char* key) {
 
 }  // namespace
 
-double estimated_seconds(const Run& run) {
+double estimated_seconds(const Run& run) { return estimated_seconds(run, 0, true); }
+
+double estimated_seconds(const Run& run, std::int64_t steps_done, bool simulate) {
   const double n = double(run.N);
   const std::string& flow = option<std::string>(run, "flow");
   const bool fmm = flow == "fmm" || (flow == "auto" && run.N >= fmm_auto_crossover);
@@ -45,7 +48,28 @@ double estimated_seconds(const Run& run) {
   const bool correlation = option<bool>(run, "correlation");
   const double frame_analysis =
       analysis_per_fish_s * n + (correlation ? analysis_per_pair_s * n * n / 2 : 0.0);
-  return start_s + double(run.steps) * step + analysed * frame_analysis;
+  const double steps_left = simulate ? double(std::max<std::int64_t>(0, run.steps - steps_done)) : 0.0;
+  return start_s + steps_left * step + analysed * frame_analysis;
+}
+
+double remaining_seconds(const Run& run, const fs::path& folder) {
+  switch (run_state(folder)) {
+    case RunState::absent:
+      return estimated_seconds(run);
+    case RunState::partial:
+      // The restart goes on from the file's last checkpoint (at its last frame or after it).
+      try {
+        return estimated_seconds(run, read_checkpoint((folder / "run.h5").string()).state.step,
+                                 true);
+      } catch (const TrajectoryError&) {
+        return estimated_seconds(run);
+      }
+    case RunState::simulated:
+      return estimated_seconds(run, run.steps, false);
+    case RunState::complete:
+      break;
+  }
+  return 0.0;
 }
 
 double estimated_wall(const std::vector<Run>& runs, int jobs, int threads) {

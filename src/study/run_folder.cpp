@@ -4,9 +4,11 @@
 #include <signal.h>
 #include <sys/file.h>
 #include <sys/prctl.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <chrono>
@@ -87,7 +89,59 @@ RunState run_state(const fs::path& folder) {
   return RunState::complete;
 }
 
+bool recorded_complete(const fs::path& folder) {
+  try {
+    return nlohmann::json::parse(read_text(folder / "status.json")).value("status", "") == "complete";
+  } catch (const nlohmann::json::exception&) {
+    return false;
+  }
+}
+
 namespace {
+
+double unix_now() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+/// The file's last change in seconds since the epoch, or -1 if there is no file.
+double modified(const fs::path& file) {
+  struct stat st {};
+  if (::stat(file.c_str(), &st) != 0) return -1;
+  return double(st.st_mtim.tv_sec) + 1e-9 * double(st.st_mtim.tv_nsec);
+}
+
+/// The wall time of the run's earlier attempts, from its status.json: a failed or interrupted
+/// attempt's record holds it; an attempt killed with its sweep left its "running" record, and
+/// lasted until its children last wrote (run.h5, run.log: the work after that is redone
+/// anyway). 0 without a record, or after a complete one (a fresh start).
+double earlier_wall(const fs::path& folder) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(read_text(folder / "status.json"));
+  } catch (const nlohmann::json::exception&) {
+    return 0;
+  }
+  const auto number = [&](const char* key) {
+    return j.contains(key) && j[key].is_number() ? j[key].get<double>() : 0.0;
+  };
+  const std::string status = j.value("status", "");
+  if (status == "running") {
+    const double last =
+        std::max(modified(folder / "run.h5"), modified(folder / "run.log"));
+    return number("earlier_wall_s") + std::max(0.0, last - number("started_unix"));
+  }
+  if (status == "failed" || status == "interrupted") return number("wall_s");
+  return 0;
+}
+
+/// The record of an attempt under way, which the next attempt reads if this one is killed.
+void write_running(const fs::path& folder, double started_unix, double earlier) {
+  nlohmann::ordered_json j;
+  j["status"] = "running";
+  j["started_unix"] = started_unix;
+  j["earlier_wall_s"] = earlier;
+  write_text_file((folder / "status.json").string(), j.dump(2) + "\n");
+}
 
 /// Whether a file is a temporary of the marker: what a sweep killed as it began leaves.
 bool marker_temporary(const fs::path& file) {
@@ -283,13 +337,17 @@ int exit_status_of(int status) {
 
 void write_outcome(const fs::path& folder, const Outcome& o) {
   nlohmann::ordered_json j;
-  j["status"] = o.ok ? "complete" : "failed";
-  if (!o.ok) {
+  j["status"] = o.ok ? "complete" : o.interrupted ? "interrupted" : "failed";
+  if (!o.ok && !o.interrupted) {
     j["stage"] = o.stage;
     j["exit_status"] = o.exit_status;
     j["message"] = o.message;
   }
-  j["wall_s"] = o.wall_s < 0 ? nlohmann::json() : nlohmann::json(std::round(o.wall_s * 1000) / 1000);
+  const auto seconds = [](double s) {
+    return s < 0 ? nlohmann::json() : nlohmann::json(std::round(s * 1000) / 1000);
+  };
+  j["wall_s"] = seconds(o.wall_s);  // every attempt's
+  j["attempt_wall_s"] = seconds(o.attempt_wall_s);
   write_text_file((folder / "status.json").string(), j.dump(2) + "\n");
 }
 
@@ -300,11 +358,14 @@ Outcome execute(const fs::path& out, const Run& run, const Placement& p,
   Outcome o;
   const auto started = std::chrono::steady_clock::now();
   const RunState state = run_state(folder);
+  const bool recorded = fs::exists(folder / "status.json");
+  const double earlier = earlier_wall(folder);
   if (state == RunState::complete) {
     // Complete, but the sweep that finished it may have died before its record.
-    if (!fs::exists(folder / "status.json")) {
+    if (!recorded_complete(folder)) {
       o.ok = true;
-      o.wall_s = -1;  // unknown
+      o.wall_s = recorded ? earlier : -1;  // without a record: unknown
+      o.attempt_wall_s = -1;
       write_outcome(folder, o);
     }
     unlock_run(lock);
@@ -312,7 +373,7 @@ Outcome execute(const fs::path& out, const Run& run, const Placement& p,
     o.skipped = true;
     return o;
   }
-  fs::remove(folder / "status.json");
+  write_running(folder, unix_now(), earlier);
   auto stage = [&](const std::vector<std::string>& args, const char* name) {
     if (stop && *stop) {
       o.interrupted = true;
@@ -347,8 +408,10 @@ Outcome execute(const fs::path& out, const Run& run, const Placement& p,
   if (ok)
     ok = stage({"analyze", "run.h5", "--config", "config.toml", "--overwrite"}, "analyze");
   o.ok = ok;
-  o.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  if (!o.interrupted) write_outcome(folder, o);
+  o.attempt_wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  o.wall_s = earlier + o.attempt_wall_s;
+  write_outcome(folder, o);  // an interrupted attempt too: the next one adds its wall time
   unlock_run(lock);
   return o;
 }

@@ -10,6 +10,7 @@
 #include <condition_variable>
 #include <cstdio>
 #include <deque>
+#include <map>
 #include <mutex>
 #include <thread>
 
@@ -92,16 +93,21 @@ int sweep_local(const fs::path& out, const std::vector<Run>& todo, int jobs, int
   // What is complete and recorded already is counted as done, not queued.
   std::deque<const Run*> queue;
   std::size_t already = 0;
+  // What is left of each run: a partial one from its file's checkpoint (the ETA's part of it).
+  std::map<const Run*, double> cost;
   for (const Run& r : todo) {
     const fs::path folder = out / r.name;
-    if (fs::exists(folder / "status.json") && run_state(folder) == RunState::complete) ++already;
-    else queue.push_back(&r);
+    if (recorded_complete(folder) && run_state(folder) == RunState::complete) {
+      ++already;
+    } else {
+      queue.push_back(&r);
+      cost[&r] = fs::exists(folder) ? remaining_seconds(r, folder) : estimated_seconds(r);
+    }
   }
-  std::stable_sort(queue.begin(), queue.end(), [](const Run* a, const Run* b) {
-    return estimated_seconds(*a) > estimated_seconds(*b);
-  });
+  std::stable_sort(queue.begin(), queue.end(),
+                   [&](const Run* a, const Run* b) { return cost[a] > cost[b]; });
   double remaining = 0;
-  for (const Run* r : queue) remaining += estimated_seconds(*r);
+  for (const Run* r : queue) remaining += cost[r];
 
   std::mutex mutex;
   std::condition_variable finished_cv;
@@ -158,24 +164,27 @@ int sweep_local(const fs::path& out, const std::vector<Run>& todo, int jobs, int
       }
       std::lock_guard<std::mutex> hold(mutex);
       running.erase(std::find(running.begin(), running.end(), run->name));
-      const double cost = estimated_seconds(*run);
-      remaining -= cost;
+      remaining -= cost[run];
       if (o.interrupted) {
         progress(run->name + " stopped (resumable)");
         continue;
       }
       ++done;
-      if (!o.skipped) {
-        estimated_done += cost;
-        wall_done += o.wall_s;
+      if (!o.skipped) {  // how this attempt fared against the estimate of what it had left
+        estimated_done += cost[run];
+        wall_done += o.attempt_wall_s;
       }
       if (!o.ok) {
         failed.push_back(run->name + " (" + o.stage + ", exit status " +
                          std::to_string(o.exit_status) + ": " + o.message + ")");
         progress(run->name + " FAILED: " + o.message);
       } else {
-        char wall[32];
-        std::snprintf(wall, sizeof wall, "%.1f s", o.wall_s);
+        char wall[80];
+        if (o.wall_s > o.attempt_wall_s + 0.05)
+          std::snprintf(wall, sizeof wall, "%.1f s (%.1f s in all, with its earlier attempts)",
+                        o.attempt_wall_s, o.wall_s);
+        else
+          std::snprintf(wall, sizeof wall, "%.1f s", o.attempt_wall_s);
         progress(o.skipped ? run->name + " was complete" : run->name + " done in " + wall);
       }
     }

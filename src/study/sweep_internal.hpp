@@ -51,6 +51,8 @@ enum class RunState {
   complete    // run.h5 complete and analysed
 };
 RunState run_state(const fs::path& folder);
+/// Whether the folder's status.json records the run as complete.
+bool recorded_complete(const fs::path& folder);
 
 /// The record a finished attempt leaves in the run's folder (status.json).
 struct Outcome {
@@ -58,7 +60,8 @@ struct Outcome {
   std::string stage;        // "run" or "analyze": where it stopped
   int exit_status = 0;      // the child's exit status, or 128 + signal
   std::string message;      // the last line the child printed, on failure
-  double wall_s = 0;        // this attempt's wall time, run and analysis
+  double wall_s = 0;        // the run's wall time over all its attempts, run and analysis
+  double attempt_wall_s = 0; // this attempt's alone
   bool interrupted = false; // stopped by SIGINT/SIGTERM: not recorded, resumable
   bool skipped = false;     // it was complete already
 };
@@ -116,6 +119,11 @@ void write_summary(const fs::path& out, const Study& study, const std::vector<Ru
 
 /// The estimated cost of a run on one thread of this machine, in seconds (cost.cpp).
 double estimated_seconds(const Run& run);
+/// The same from step steps_done on, the analysis whole; without simulate the analysis alone.
+double estimated_seconds(const Run& run, std::int64_t steps_done, bool simulate);
+/// What is left of the run in its folder: the whole run if absent, from the file's checkpoint if
+/// partial, the analysis if simulated, nothing if complete.
+double remaining_seconds(const Run& run, const fs::path& folder);
 /// The wall time of runs on `jobs` slots of `threads` each, largest first.
 double estimated_wall(const std::vector<Run>& runs, int jobs, int threads);
 std::string clock_time(double seconds);
