@@ -377,6 +377,32 @@ TEST_F(Sweep, a_resumed_run_counts_what_is_left_in_the_eta_and_every_attempt_in_
   EXPECT_NEAR(std::stod(rows[0].at("wall_s")), wall, 1e-9);
 }
 
+TEST_F(Sweep, a_run_killed_by_a_signal_is_recorded_as_such) {
+  // Its last line in run.log is a progress line, which says nothing of why it stopped.
+  write("study.toml", "name = 'killed'\n[run]\nT = 400\n[[grid]]\nN = 200\n");
+  const pid_t sweep = start("sweep study.toml", "sweep.log");
+  const fs::path log = path("study/N200_seed1/run.log");
+  std::vector<pid_t> runs;
+  for (int i = 0; i < 400 && runs.empty(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(25));
+    if (read(log).find("\nstep ") == std::string::npos) continue;
+    for (const auto& task : fs::directory_iterator("/proc/" + std::to_string(sweep) + "/task")) {
+      std::ifstream children(task.path() / "children");
+      for (pid_t child; children >> child;) runs.push_back(child);
+    }
+  }
+  ASSERT_EQ(runs.size(), 1u) << read(log);
+  kill(runs[0], SIGKILL);
+  int raw = 0;
+  waitpid(sweep, &raw, 0);
+  EXPECT_EQ(WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, 1) << read(path("sweep.log"));
+  const auto status = nlohmann::json::parse(read(path("study/N200_seed1/status.json")));
+  EXPECT_EQ(status["status"], "failed");
+  EXPECT_EQ(status["stage"], "run");
+  EXPECT_EQ(status["exit_status"], 128 + SIGKILL);
+  EXPECT_EQ(status["message"], "killed by signal 9 (Killed)") << status;
+}
+
 TEST_F(Sweep, a_failing_run_is_recorded_and_the_others_finish) {
   // I_f = 1.7e308 overflows the flow: that run stops non-finite (status 1) at its first step.
   write("study.toml", "name = 'failing'\n[run]\nT = 2\n[[grid]]\nN = 30\nIf = [0.01, 1.7e308, 0.02]\n");
