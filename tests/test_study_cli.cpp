@@ -343,6 +343,14 @@ TEST_F(Sweep, a_resumed_run_counts_what_is_left_in_the_eta_and_every_attempt_in_
   const double killed_after =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
   waitpid(sweep, &raw, 0);
+  // The dry run shows the run's estimate and what is left of it.
+  const Result dry = shoal("sweep study.toml --dry-run");
+  ASSERT_EQ(dry.status, 0) << dry.output;
+  int dry_full_m = -1, dry_full_s = -1, dry_left_m = -1, dry_left_s = -1;
+  EXPECT_EQ(std::sscanf(dry.output.c_str(), "study/N200_seed1  ~%d:%d (%d:%d left)", &dry_full_m,
+                        &dry_full_s, &dry_left_m, &dry_left_s),
+            4)
+      << dry.output;
   const Result again = shoal("sweep study.toml");
   ASSERT_EQ(again.status, 0) << again.output;
 
@@ -363,6 +371,8 @@ TEST_F(Sweep, a_resumed_run_counts_what_is_left_in_the_eta_and_every_attempt_in_
   ASSERT_GT(full, 4) << read(path("first.log"));
   const double expected = full * double(total - S) / double(total);
   EXPECT_NEAR(left, expected, 1.5) << again.output << "\nfrom step " << S << " of " << total;
+  EXPECT_EQ(60 * dry_full_m + dry_full_s, full) << dry.output;
+  EXPECT_EQ(60 * dry_left_m + dry_left_s, left) << dry.output;
 
   // wall_s: both attempts; the killed one until its run last wrote (within 0.5 s of the kill).
   const auto status = nlohmann::json::parse(read(folder / "status.json"));

@@ -66,18 +66,24 @@ std::string describe(const Run& run) {
 }
 
 int dry_run(const fs::path& out, const std::vector<Run>& runs, int jobs, int threads) {
-  double total = 0;
+  double total = 0, total_left = 0;
   std::int64_t steps = 0;
   for (const Run& run : runs) {
     const double cost = estimated_seconds(run);
+    // A run begun already: what is left of it (its folder's state, as the sweep would find it).
+    const fs::path folder = out / run.name;
+    const double left = fs::exists(folder) ? remaining_seconds(run, folder) : cost;
     total += cost;
+    total_left += left;
     steps += run.steps;
-    std::printf("%s  ~%s%s\n", (out / run.name).string().c_str(), clock_time(cost).c_str(),
+    std::printf("%s  ~%s%s%s\n", folder.string().c_str(), clock_time(cost).c_str(),
+                left < cost ? (" (" + clock_time(left) + " left)").c_str() : "",
                 describe(run).c_str());
   }
-  std::printf("%zu runs, %lld steps, about %s of one core here; about %s on %d job%s of %d "
+  std::printf("%zu runs, %lld steps, about %s of one core here%s; about %s on %d job%s of %d "
               "thread%s\n",
               runs.size(), static_cast<long long>(steps), clock_time(total).c_str(),
+              total_left < total ? (" (" + clock_time(total_left) + " left)").c_str() : "",
               clock_time(estimated_wall(runs, jobs, threads)).c_str(), jobs, jobs == 1 ? "" : "s",
               threads, threads == 1 ? "" : "s");
   return 0;
