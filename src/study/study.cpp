@@ -171,11 +171,21 @@ Options fixed_options(const toml::table& table, Section section, const fs::path&
     const KeyInfo* k = detail::find_key(key);
     if (detail::managed_key(key))
       throw StudyError(context + ": key '" + key + "' is set by the sweep for each run");
-    if (k == nullptr || k->section != section)
+    const auto section_name = [](Section s) { return s == Section::run ? "run" : "analyze"; };
+    if (k == nullptr) {
+      // The nearest key of either section, and where it belongs if not here.
+      const std::string guess = options::nearest(key, key_names(std::nullopt));
+      const KeyInfo* g = guess.empty() ? nullptr : detail::find_key(guess);
       throw StudyError(context + ": unknown key '" + key + "'" +
-                       (k ? std::string(" (it belongs in [") +
-                                (k->section == Section::run ? "run" : "analyze") + "])"
-                          : suggestion(key, key_names(section))));
+                       (g ? "; did you mean '" + guess + "'?" +
+                                (g->section != section
+                                     ? std::string(" (it belongs in [") + section_name(g->section) + "])"
+                                     : std::string())
+                          : std::string()));
+    }
+    if (k->section != section)
+      throw StudyError(context + ": unknown key '" + key + "' (it belongs in [" +
+                       section_name(k->section) + "])");
     if (node.is_array())
       throw StudyError(context + ": key '" + key + "' takes one value here (lists go in a [[grid]])");
     options[key] = typed(node, *k, context);
