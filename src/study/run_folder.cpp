@@ -320,8 +320,8 @@ int spawn(const std::vector<std::string>& args, const fs::path& folder, const Pl
   if (out < 0 || ::chdir(dir.c_str()) != 0) ::_exit(127);
   ::dup2(out, STDOUT_FILENO);
   ::dup2(out, STDERR_FILENO);
-  if (::write(out, header.data(), header.size()) < 0) {
-  }  // a log that cannot be written does not stop the run
+  // A log line that cannot be written does not stop the run.
+  [[maybe_unused]] const ssize_t written = ::write(out, header.data(), header.size());
   const int in = ::open("/dev/null", O_RDONLY);
   if (in >= 0) ::dup2(in, STDIN_FILENO);
   if (!p.cpus.empty()) ::sched_setaffinity(0, sizeof set, &set);
