@@ -374,8 +374,8 @@ TEST_F(Sweep, a_resumed_run_counts_what_is_left_in_the_eta_and_every_attempt_in_
   EXPECT_EQ(60 * dry_full_m + dry_full_s, full) << dry.output;
   EXPECT_EQ(60 * dry_left_m + dry_left_s, left) << dry.output;
 
-  // wall_s: both attempts; the killed one until its run last wrote (within 0.75 s of the kill: the sweep's start and
-  // the last frame before the kill, on a loaded machine).
+  // wall_s: both attempts; the killed one until its run last wrote (within 0.75 s of the kill:
+  // the sweep's start and the last frame before the kill, on a loaded machine).
   const auto status = nlohmann::json::parse(read(folder / "status.json"));
   ASSERT_EQ(status["status"], "complete") << status;
   const double wall = status["wall_s"].get<double>(), attempt = status["attempt_wall_s"].get<double>();
