@@ -82,7 +82,8 @@ TEST_F(Import, ReportCountsInTheSingularWhereOne) {
   EXPECT_NE(one.output.find("import: 1 fish, 1 frame (CSV frame 7) into one.h5"), std::string::npos)
       << one.output;
   EXPECT_NE(one.output.find("0 of the CSV's 1 frame dropped"), std::string::npos) << one.output;
-  EXPECT_NE(one.output.find("0 lost positions interpolated (longest gap 0 frames)"), std::string::npos)
+  EXPECT_NE(one.output.find("0 lost positions interpolated (longest gap 0 frames)"),
+            std::string::npos)
       << one.output;
 }
 

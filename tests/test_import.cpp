@@ -155,7 +155,8 @@ TEST_F(Import, BadCsvNamesTheProblem) {
 
 TEST_F(Import, SemicolonAndTabSeparatedFilesAreReadLikeCommaSeparatedOnes) {
   // The separator is the header's: a comma, else a tab, else a semicolon (spreadsheet exports).
-  const std::string commas = "frame,id,x,y,heading\n0,a,1.5,-2,0.25\n1,a,2.5,-2,0.5\n0,b,3,4,1\n1,b,3,5,1\n";
+  const std::string commas =
+      "frame,id,x,y,heading\n0,a,1.5,-2,0.25\n1,a,2.5,-2,0.5\n0,b,3,4,1\n1,b,3,5,1\n";
   std::string tabs = commas, semicolons = commas;
   std::replace(tabs.begin(), tabs.end(), ',', '\t');
   std::replace(semicolons.begin(), semicolons.end(), ',', ';');

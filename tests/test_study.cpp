@@ -164,7 +164,8 @@ TEST(StudyFile, every_bad_study_file_names_its_problem) {
       {"name='b'\n[analyze]\ncorr_min_size=5\n[[grid]]\nN=10\n",
        "[analyze]: unknown key 'corr_min_size'; did you mean 'corr-min-size'?"},
       {"name='b'\n[run]\ncorr_min_size=5\n[[grid]]\nN=10\n",
-       "[run]: unknown key 'corr_min_size'; did you mean 'corr-min-size'? (it belongs in [analyze])"},
+       "[run]: unknown key 'corr_min_size'; did you mean 'corr-min-size'? (it belongs in "
+       "[analyze])"},
       {"name='b'\n[[grid]]\nN=10\nsave_every=[10, 20]\n",
        "grid 1: unknown key 'save_every'; did you mean 'save-every'?"},
       {"name='b'\n[[grid]]\nN=10\nseed=[1]\nlable='x'\n", "did you mean 'label'?"},

@@ -314,7 +314,8 @@ TEST_F(Sweep, killed_at_random_moments_and_resumed_ends_with_the_same_files) {
 int eta_of(const std::string& line) {
   const std::size_t at = line.rfind("ETA ");
   int m = 0, s = 0;
-  if (at == std::string::npos || std::sscanf(line.c_str() + at, "ETA %d:%d", &m, &s) != 2) return -1;
+  if (at == std::string::npos || std::sscanf(line.c_str() + at, "ETA %d:%d", &m, &s) != 2)
+    return -1;
   return 60 * m + s;
 }
 
@@ -325,8 +326,9 @@ TEST_F(Sweep, a_resumed_run_counts_what_is_left_in_the_eta_and_every_attempt_in_
   const fs::path folder = path("study/N200_seed1");
   const auto began = std::chrono::steady_clock::now();
   const pid_t sweep = start("sweep study.toml", "first.log");
-  const std::string frames_cmd = "HDF5_USE_FILE_LOCKING=FALSE h5ls '" + (folder / "run.h5").string() +
-                                 "/frames/step' > '" + path("frames.txt") + "' 2>/dev/null";
+  const std::string frames_cmd = "HDF5_USE_FILE_LOCKING=FALSE h5ls '" +
+                                 (folder / "run.h5").string() + "/frames/step' > '" +
+                                 path("frames.txt") + "' 2>/dev/null";
   int frames = 0, raw = 0;
   bool ended = false;
   while (frames < 201 && !ended) {
@@ -378,7 +380,8 @@ TEST_F(Sweep, a_resumed_run_counts_what_is_left_in_the_eta_and_every_attempt_in_
   // the sweep's start and the last frame before the kill, on a loaded machine).
   const auto status = nlohmann::json::parse(read(folder / "status.json"));
   ASSERT_EQ(status["status"], "complete") << status;
-  const double wall = status["wall_s"].get<double>(), attempt = status["attempt_wall_s"].get<double>();
+  const double wall = status["wall_s"].get<double>();
+  const double attempt = status["attempt_wall_s"].get<double>();
   EXPECT_GT(attempt, 0.0);
   EXPECT_NEAR(wall - attempt, killed_after, 0.75) << status;
   EXPECT_NE(again.output.find("s in all, with its earlier attempts)"), std::string::npos)
@@ -482,7 +485,8 @@ TEST_F(Sweep, the_summary_names_its_files_and_a_range_its_step) {
   // Where the summary is, on the sweep's last line.
   const std::vector<std::string> out = lines(r.output);
   ASSERT_FALSE(out.empty());
-  EXPECT_EQ(out.back(), "sweep: summary in study/summary.csv, study/summary.json and study/table.md")
+  EXPECT_EQ(out.back(),
+            "sweep: summary in study/summary.csv, study/summary.json and study/table.md")
       << r.output;
   const std::string table = read(path("study/table.md"));
   EXPECT_NE(table.find("| 1 | 9 | 0.5 | 0.01 | 20–40, step 10 | 0.5 | 1 | 3 | 1 |"),

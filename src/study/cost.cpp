@@ -48,7 +48,8 @@ double estimated_seconds(const Run& run, std::int64_t steps_done, bool simulate)
   const bool correlation = option<bool>(run, "correlation");
   const double frame_analysis =
       analysis_per_fish_s * n + (correlation ? analysis_per_pair_s * n * n / 2 : 0.0);
-  const double steps_left = simulate ? double(std::max<std::int64_t>(0, run.steps - steps_done)) : 0.0;
+  const double steps_left =
+      simulate ? double(std::max<std::int64_t>(0, run.steps - steps_done)) : 0.0;
   return start_s + steps_left * step + analysed * frame_analysis;
 }
 

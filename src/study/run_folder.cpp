@@ -91,7 +91,8 @@ RunState run_state(const fs::path& folder) {
 
 bool recorded_complete(const fs::path& folder) {
   try {
-    return nlohmann::json::parse(read_text(folder / "status.json")).value("status", "") == "complete";
+    const nlohmann::json j = nlohmann::json::parse(read_text(folder / "status.json"));
+    return j.value("status", "") == "complete";
   } catch (const nlohmann::json::exception&) {
     return false;
   }

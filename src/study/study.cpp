@@ -178,9 +178,9 @@ Options fixed_options(const toml::table& table, Section section, const fs::path&
       const KeyInfo* g = guess.empty() ? nullptr : detail::find_key(guess);
       throw StudyError(context + ": unknown key '" + key + "'" +
                        (g ? "; did you mean '" + guess + "'?" +
-                                (g->section != section
-                                     ? std::string(" (it belongs in [") + section_name(g->section) + "])"
-                                     : std::string())
+                                (g->section != section ? std::string(" (it belongs in [") +
+                                                             section_name(g->section) + "])"
+                                                       : std::string())
                           : std::string()));
     }
     if (k->section != section)
