@@ -107,6 +107,7 @@ class Sweep : public shoal::test::CliFixture {
       } else if (name == "status.json" || name == "summary.json") {
         auto without_wall = [](nlohmann::json j) {
           if (j.contains("wall_s")) j.erase("wall_s");
+          if (j.contains("attempt_wall_s")) j.erase("attempt_wall_s");
           if (j.contains("runs"))
             for (auto& r : j["runs"]) r.erase("wall_s");
           return j;
@@ -245,6 +246,25 @@ TEST_F(Sweep, quick_end_to_end_then_again_skips_everything) {
   EXPECT_NE(again.output.find("13 of 13 runs complete already"), std::string::npos) << again.output;
 }
 
+TEST_F(Sweep, a_runs_log_holds_what_the_run_and_the_analysis_printed) {
+  // The sweep's --quiet is its own: the runs still print into their run.log.
+  write("study.toml", "name = 'logged'\n[run]\nT = 2\n[[grid]]\nN = 30\n");
+  const Result r = shoal("sweep study.toml --quiet");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::string log = read(path("study/N30_seed1/run.log"));
+  // Each stage's command, then its own lines: the run's last, the analysis's last.
+  const std::size_t run_at = log.find("sweep: shoal run --config config.toml --out run.h5");
+  const std::size_t ran = log.find("shoal: 200 steps of 30 swimmers");
+  const std::size_t analyze_at =
+      log.find("sweep: shoal analyze run.h5 --config config.toml --overwrite");
+  const std::size_t analysed = log.find("analyze: 3 frames of 30 fish; wrote 'run.analysis.h5'");
+  EXPECT_NE(run_at, std::string::npos) << log;
+  EXPECT_NE(ran, std::string::npos) << log;
+  EXPECT_NE(analyze_at, std::string::npos) << log;
+  EXPECT_NE(analysed, std::string::npos) << log;
+  EXPECT_TRUE(run_at < ran && ran < analyze_at && analyze_at < analysed) << log;
+}
+
 TEST_F(Sweep, killed_at_random_moments_and_resumed_ends_with_the_same_files) {
   write("study.toml", small_study);
   const auto began = std::chrono::steady_clock::now();
@@ -288,6 +308,113 @@ TEST_F(Sweep, killed_at_random_moments_and_resumed_ends_with_the_same_files) {
   EXPECT_EQ(kills, 8) << "an uninterrupted sweep took " << whole_ms << " ms";
   EXPECT_GE(run_kills, 1);
   expect_same_files(path("reference"), path("resumed"));
+}
+
+/// "ETA m:ss" at the end of a progress line, in seconds; -1 if none.
+int eta_of(const std::string& line) {
+  const std::size_t at = line.rfind("ETA ");
+  int m = 0, s = 0;
+  if (at == std::string::npos || std::sscanf(line.c_str() + at, "ETA %d:%d", &m, &s) != 2)
+    return -1;
+  return 60 * m + s;
+}
+
+TEST_F(Sweep, a_resumed_run_counts_what_is_left_in_the_eta_and_every_attempt_in_wall_s) {
+  // 40000 steps of 200 fish, estimated at about 7 s here; the sweep is killed (kill -9, its run
+  // with it) once the run's file holds half its 401 frames, then run again.
+  write("study.toml", "name = 'resumed'\n[run]\nT = 400\nsave-every = 100\n[[grid]]\nN = 200\n");
+  const fs::path folder = path("study/N200_seed1");
+  const auto began = std::chrono::steady_clock::now();
+  const pid_t sweep = start("sweep study.toml", "first.log");
+  const std::string frames_cmd = "HDF5_USE_FILE_LOCKING=FALSE h5ls '" +
+                                 (folder / "run.h5").string() + "/frames/step' > '" +
+                                 path("frames.txt") + "' 2>/dev/null";
+  int frames = 0, raw = 0;
+  bool ended = false;
+  while (frames < 201 && !ended) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    ended = waitpid(sweep, &raw, WNOHANG) == sweep;
+    if (std::system(frames_cmd.c_str()) == 0) {
+      const std::string listing = read(path("frames.txt"));
+      const std::size_t brace = listing.find('{');
+      if (brace != std::string::npos) frames = std::atoi(listing.c_str() + brace + 1);
+    }
+  }
+  ASSERT_FALSE(ended) << "the sweep ended before half its run: " << read(path("first.log"));
+  kill(sweep, SIGKILL);
+  const double killed_after =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
+  waitpid(sweep, &raw, 0);
+  // The dry run shows the run's estimate and what is left of it.
+  const Result dry = shoal("sweep study.toml --dry-run");
+  ASSERT_EQ(dry.status, 0) << dry.output;
+  int dry_full_m = -1, dry_full_s = -1, dry_left_m = -1, dry_left_s = -1;
+  EXPECT_EQ(std::sscanf(dry.output.c_str(), "study/N200_seed1  ~%d:%d (%d:%d left)", &dry_full_m,
+                        &dry_full_s, &dry_left_m, &dry_left_s),
+            4)
+      << dry.output;
+  const Result again = shoal("sweep study.toml");
+  ASSERT_EQ(again.status, 0) << again.output;
+
+  // The restart went on from step S: the resumed ETA is the estimate of the steps left (and the
+  // whole analysis), not of the whole run. Tolerance: the two ETAs' rounding to whole seconds
+  // and the analysis's share, which the proportion below does not take out (about 0.3 s).
+  const std::string log = read(folder / "run.log");
+  const std::size_t restart = log.find("sweep: shoal run --restart run.h5");
+  ASSERT_NE(restart, std::string::npos) << log;
+  long long S = -1, total = -1;
+  const std::size_t step = log.find("\nstep ", restart);
+  ASSERT_NE(step, std::string::npos) << log;
+  ASSERT_EQ(std::sscanf(log.c_str() + step, "\nstep %lld/%lld", &S, &total), 2) << log;
+  ASSERT_EQ(total, 40000);
+  EXPECT_GE(S, 20000 - 1);
+  const int full = eta_of(lines(read(path("first.log"))).at(0));
+  const int left = eta_of(lines(again.output).at(0));
+  ASSERT_GT(full, 4) << read(path("first.log"));
+  const double expected = full * double(total - S) / double(total);
+  EXPECT_NEAR(left, expected, 1.5) << again.output << "\nfrom step " << S << " of " << total;
+  EXPECT_EQ(60 * dry_full_m + dry_full_s, full) << dry.output;
+  EXPECT_EQ(60 * dry_left_m + dry_left_s, left) << dry.output;
+
+  // wall_s: both attempts; the killed one until its run last wrote (within 0.75 s of the kill:
+  // the sweep's start and the last frame before the kill, on a loaded machine).
+  const auto status = nlohmann::json::parse(read(folder / "status.json"));
+  ASSERT_EQ(status["status"], "complete") << status;
+  const double wall = status["wall_s"].get<double>();
+  const double attempt = status["attempt_wall_s"].get<double>();
+  EXPECT_GT(attempt, 0.0);
+  EXPECT_NEAR(wall - attempt, killed_after, 0.75) << status;
+  EXPECT_NE(again.output.find("s in all, with its earlier attempts)"), std::string::npos)
+      << again.output;
+  const auto rows = summary_rows(path("study/summary.csv"));
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_NEAR(std::stod(rows[0].at("wall_s")), wall, 1e-9);
+}
+
+TEST_F(Sweep, a_run_killed_by_a_signal_is_recorded_as_such) {
+  // Its last line in run.log is a progress line, which says nothing of why it stopped.
+  write("study.toml", "name = 'killed'\n[run]\nT = 400\n[[grid]]\nN = 200\n");
+  const pid_t sweep = start("sweep study.toml", "sweep.log");
+  const fs::path log = path("study/N200_seed1/run.log");
+  std::vector<pid_t> runs;
+  for (int i = 0; i < 400 && runs.empty(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(25));
+    if (read(log).find("\nstep ") == std::string::npos) continue;
+    for (const auto& task : fs::directory_iterator("/proc/" + std::to_string(sweep) + "/task")) {
+      std::ifstream children(task.path() / "children");
+      for (pid_t child; children >> child;) runs.push_back(child);
+    }
+  }
+  ASSERT_EQ(runs.size(), 1u) << read(log);
+  kill(runs[0], SIGKILL);
+  int raw = 0;
+  waitpid(sweep, &raw, 0);
+  EXPECT_EQ(WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, 1) << read(path("sweep.log"));
+  const auto status = nlohmann::json::parse(read(path("study/N200_seed1/status.json")));
+  EXPECT_EQ(status["status"], "failed");
+  EXPECT_EQ(status["stage"], "run");
+  EXPECT_EQ(status["exit_status"], 128 + SIGKILL);
+  EXPECT_EQ(status["message"], "killed by signal 9 (Killed)") << status;
 }
 
 TEST_F(Sweep, a_failing_run_is_recorded_and_the_others_finish) {
@@ -349,6 +476,30 @@ TEST_F(Sweep, a_folder_holding_other_runs_is_refused_and_left_alone) {
   EXPECT_EQ(r.status, 0) << r.output;
   EXPECT_TRUE(fs::exists(path("begun/sweep.json")));
   EXPECT_FALSE(fs::exists(path("begun/sweep.json.tmp-12345")));
+}
+
+TEST_F(Sweep, the_summary_names_its_files_and_a_range_its_step) {
+  write("study.toml", "name = 'ranged'\n[run]\nT = 0.5\n[[grid]]\nN = \"20:40:10\"\n");
+  const Result r = shoal("sweep study.toml --only N=20");
+  ASSERT_EQ(r.status, 0) << r.output;
+  // Where the summary is, on the sweep's last line.
+  const std::vector<std::string> out = lines(r.output);
+  ASSERT_FALSE(out.empty());
+  EXPECT_EQ(out.back(),
+            "sweep: summary in study/summary.csv, study/summary.json and study/table.md")
+      << r.output;
+  const std::string table = read(path("study/table.md"));
+  EXPECT_NE(table.find("| 1 | 9 | 0.5 | 0.01 | 20–40, step 10 | 0.5 | 1 | 3 | 1 |"),
+            std::string::npos)
+      << table;
+  const Result again = shoal("sweep study.toml --summary-only");
+  ASSERT_EQ(again.status, 0) << again.output;
+  EXPECT_NE(again.output.find("sweep: summary in study/summary.csv"), std::string::npos)
+      << again.output;
+  // --quiet: nothing but errors.
+  const Result quiet = shoal("sweep study.toml --summary-only --quiet");
+  EXPECT_EQ(quiet.status, 0);
+  EXPECT_EQ(quiet.output, "");
 }
 
 TEST_F(Sweep, summary_only_reports_what_is_complete) {
