@@ -521,6 +521,69 @@ TEST_F(Analyze, bad_input_is_refused_with_status_2_and_no_output) {
 
 namespace {
 
+/// The names of an object's attributes, in name order.
+std::vector<std::string> attribute_names(hid_t object) {
+  std::vector<std::string> names;
+  hsize_t index = 0;
+  H5Aiterate2(object, H5_INDEX_NAME, H5_ITER_INC, &index,
+              [](hid_t, const char* name, const H5A_info_t*, void* out) -> herr_t {
+                static_cast<std::vector<std::string>*>(out)->push_back(name);
+                return 0;
+              },
+              &names);
+  return names;
+}
+
+std::string string_attribute(hid_t object, const char* name) {
+  const hid_t a = H5Aopen(object, name, H5P_DEFAULT);
+  if (a < 0) return "(none)";
+  const hid_t type = H5Aget_type(a);
+  char* text = nullptr;
+  H5Aread(a, type, &text);
+  std::string value = text ? text : "";
+  H5free_memory(text);
+  H5Tclose(type);
+  H5Aclose(a);
+  return value;
+}
+
+double double_attribute(hid_t object, const char* name) {
+  double value = std::nan("");
+  const hid_t a = H5Aopen(object, name, H5P_DEFAULT);
+  if (a < 0) return value;
+  H5Aread(a, H5T_NATIVE_DOUBLE, &value);
+  H5Aclose(a);
+  return value;
+}
+
+TEST_F(Analyze, the_analysis_records_the_run_parameters_and_where_the_run_was) {
+  // Analysed from the parent folder, as `shoal analyze runs/a.h5`: the file must name the run
+  // by an absolute path too, and carry the run's attributes, so that it reads from anywhere.
+  fs::create_directories(path("runs"));
+  ASSERT_EQ(shoal("run --N 40 --T 0.2 --save-every 10 --seed 5 --Ia 4 --In 0.3 --quiet "
+                  "--out runs/a.h5").status, 0);
+  ASSERT_EQ(shoal("analyze runs/a.h5 --quiet").status, 0);
+  const hid_t run = H5Fopen(path("runs/a.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  const hid_t analysis = H5Fopen(path("runs/a.analysis.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(run, 0);
+  ASSERT_GE(analysis, 0);
+  EXPECT_EQ(string_attribute(analysis, "source"), "runs/a.h5");  // as given, as before
+  EXPECT_EQ(string_attribute(analysis, "source_absolute"),
+            fs::absolute(path("runs/a.h5")).lexically_normal().string());
+  ASSERT_GT(H5Lexists(analysis, "/run", H5P_DEFAULT), 0) << "no /run group";
+  const hid_t group = H5Gopen2(analysis, "/run", H5P_DEFAULT);
+  ASSERT_GE(group, 0);
+  // Every root attribute of the run, by name; the parameters with their values.
+  EXPECT_EQ(attribute_names(group), attribute_names(run));
+  EXPECT_EQ(double_attribute(group, "I_a"), 4.0);
+  EXPECT_EQ(double_attribute(group, "I_n"), 0.3);
+  EXPECT_EQ(double_attribute(group, "seed"), 5.0);
+  EXPECT_EQ(string_attribute(group, "format"), "shoal-trajectory");
+  H5Gclose(group);
+  H5Fclose(analysis);
+  H5Fclose(run);
+}
+
 TEST_F(Analyze, a_turn_gives_the_information_speed) {
   // The synthetic disc of 300 fish whose turn spreads from the centre at c = 2, as a trajectory.
   const double c = 2.0;

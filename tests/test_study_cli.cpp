@@ -100,7 +100,13 @@ class Sweep : public shoal::test::CliFixture {
       const fs::path name = fs::path(f).filename();
       if (name == "run.log") continue;
       ++compared;
-      if (name.extension() == ".h5") {
+      if (name == "run.analysis.h5") {
+        // Its root attributes are its summary's (run.summary.json, compared as text too) and
+        // source_absolute, the run's absolute path, which differs between the two folders.
+        const std::string cmd = "h5diff -q --exclude-attribute / '" + (a / f).string() + "' '" +
+                                (b / f).string() + "' > /dev/null 2>&1";
+        EXPECT_EQ(std::system(cmd.c_str()), 0) << f;
+      } else if (name.extension() == ".h5") {
         EXPECT_TRUE(identical((a / f).string(), (b / f).string())) << f;
       } else if (name == "summary.csv") {
         EXPECT_EQ(csv_without_wall(a / f), csv_without_wall(b / f)) << f;

@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -164,6 +165,48 @@ void AnalysisFile::attribute(const std::string& object, const std::string& name,
   const Id target = checked(H5Oopen(impl_->file.get(), object.c_str(), H5P_DEFAULT), H5Oclose,
                             "no object " + object);
   impl_->string_attribute(target.get(), object, name, value);
+}
+
+namespace {
+
+/// One attribute of `from` copied onto `to`, read and written in its own file type (so that
+/// nothing is converted); variable-length strings are reclaimed after.
+herr_t copy_attribute(hid_t from, const char* name, const H5A_info_t*, void* to) {
+  try {
+    const Id a = checked(H5Aopen(from, name, H5P_DEFAULT), H5Aclose, "cannot open attribute");
+    const Id type = checked(H5Aget_type(a.get()), H5Tclose, "cannot read attribute type");
+    const Id space = checked(H5Aget_space(a.get()), H5Sclose, "cannot read attribute space");
+    const hssize_t count = H5Sget_simple_extent_npoints(space.get());
+    const std::size_t size = H5Tget_size(type.get());
+    if (count < 0 || size == 0) return -1;
+    std::vector<unsigned char> buffer(std::max<std::size_t>(1, std::size_t(count) * size));
+    if (H5Aread(a.get(), type.get(), buffer.data()) < 0) return -1;
+    const Id copy = checked(H5Acreate2(*static_cast<hid_t*>(to), name, type.get(), space.get(),
+                                       H5P_DEFAULT, H5P_DEFAULT),
+                            H5Aclose, "cannot create attribute");
+    const herr_t written = H5Awrite(copy.get(), type.get(), buffer.data());
+    if (H5Tdetect_class(type.get(), H5T_VLEN) > 0 || H5Tis_variable_str(type.get()) > 0)
+      H5Dvlen_reclaim(type.get(), space.get(), H5P_DEFAULT, buffer.data());
+    return written < 0 ? -1 : 0;
+  } catch (const detail::Problem&) {
+    return -1;
+  }
+}
+
+}  // namespace
+
+void AnalysisFile::copy_root_attributes(const std::string& source, const std::string& group) {
+  const hid_t opened = H5Fopen(source.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (opened < 0) throw std::runtime_error("cannot open '" + source + "' to copy its attributes");
+  const Id from(opened, H5Fclose);
+  const Id links = intermediate_groups();
+  const Id to = checked(H5Gcreate2(impl_->file.get(), group.c_str(), links.get(), H5P_DEFAULT,
+                                   H5P_DEFAULT),
+                        H5Gclose, "cannot create " + group);
+  hid_t target = to.get();
+  hsize_t index = 0;
+  if (H5Aiterate2(from.get(), H5_INDEX_NAME, H5_ITER_INC, &index, copy_attribute, &target) < 0)
+    throw std::runtime_error("cannot copy the attributes of '" + source + "' into " + group);
 }
 
 void AnalysisFile::commit() {

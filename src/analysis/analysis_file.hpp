@@ -38,6 +38,10 @@ class AnalysisFile {
   void attribute(const std::string& object, const std::string& name, std::int64_t value);
   void attribute(const std::string& object, const std::string& name, const std::string& value);
 
+  /// Creates the group `group` with the root attributes of the HDF5 file at `source`, copied as
+  /// they are (names, types, values): the analysed run's record, readable without its file.
+  void copy_root_attributes(const std::string& source, const std::string& group);
+
   /// Closes, syncs and renames the file into place.
   void commit();
 

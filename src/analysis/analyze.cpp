@@ -8,6 +8,7 @@
 #include <csignal>
 #include <limits>
 #include <cstdio>
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <vector>
@@ -883,6 +884,11 @@ int analyze(const AnalyzeOptions& o) {
   };
   attributes(summary, "");
   attributes(options, "option_");
+  // The run as the analysis found it, so that it can be read from any folder, or without the run:
+  // its path made absolute beside `source` (as given), and its root attributes under /run.
+  file.attribute("/", "source_absolute",
+                 std::filesystem::absolute(o.input).lexically_normal().string());
+  file.copy_root_attributes(o.input, "/run");
   stop_if_interrupted();
   file.commit();
   write_text_file(json_path, summary.dump(2) + "\n");
