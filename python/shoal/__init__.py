@@ -3,17 +3,26 @@ movies (shoal.movie), and the compiled core (shoal._core, built into the same pa
 PYTHONPATH=build/python): shoal.Simulation, shoal.run, shoal.analyze and the analyses on arrays
 (shoal.hdbscan, shoal.correlation, shoal.neighbour_distances).
 
-The core is imported on first use, so that shoal.plot and shoal.movie (and their forked workers)
-do not start Kokkos."""
+Each is imported on first use (``shoal.io`` after a bare ``import shoal`` works): ``import shoal``
+loads neither matplotlib nor the core, so that shoal.plot and shoal.movie (and their forked
+workers) do not start Kokkos, and shoal.io does not load matplotlib."""
+import importlib as _importlib
 
 __all__ = ["io", "plot", "movie", "Simulation", "run", "analyze", "hdbscan", "correlation",
            "neighbour_distances"]
 
+_submodules = {"io", "plot", "movie", "cli"}
 _core_names = {"Simulation", "run", "analyze", "hdbscan", "correlation", "neighbour_distances"}
 
 
 def __getattr__(name):
+    if name in _submodules:
+        return _importlib.import_module(f".{name}", __name__)  # also binds it on the package
     if name in _core_names:
         from . import _core
         return getattr(_core, name)
     raise AttributeError(f"module 'shoal' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(__all__)

@@ -9,6 +9,7 @@ from __future__ import annotations
 import csv
 import math
 import os
+import warnings
 from dataclasses import dataclass, field
 
 import h5py
@@ -20,6 +21,45 @@ ANALYSIS_FORMAT = "shoal-analysis"
 
 class ShoalFileError(ValueError):
     """A file that is missing, not of the expected kind, or malformed."""
+
+
+class ShoalFileWarning(UserWarning):
+    """A file that reads, with less than it might: an analysis whose run cannot be found."""
+
+
+# The run's parameters by their trajectory attributes' names (what run_parameter returns them
+# under). The options, config keys and summary.csv columns spell some of them otherwise: Ia for
+# I_a, save-every or save_every; both spellings are accepted.
+RUN_PARAMETERS = ("N", "I_a", "I_n", "I_f", "gamma", "dt", "seed", "T", "save_every",
+                  "checkpoint_every", "flow", "flow_tol", "delaunay", "sort_every", "seed_origin",
+                  "shoal_version", "init_file", "init_frame", "init_step", "init_time",
+                  "init_seed")
+_OPTION_SPELLINGS = {"Ia": "I_a", "In": "I_n", "If": "I_f"}
+
+
+def _parameter_key(name: str) -> str:
+    """A parameter's attribute name from either spelling: Ia -> I_a, save-every -> save_every."""
+    return _OPTION_SPELLINGS.get(name, name.replace("-", "_"))
+
+
+_REQUIRED = object()  # run_parameter's default: none, raise
+
+
+def _run_parameter(name: str, recorded: dict, where: str, problem: str | None, default):
+    """The parameter `name` (either spelling) of the attributes `recorded`; KeyError for a name
+    that is no parameter, ShoalFileError (with `problem`, why nothing was recorded, where given)
+    for one the run did not record, unless there is a default."""
+    key = _parameter_key(name)
+    if key in recorded:
+        return recorded[key]
+    if key not in RUN_PARAMETERS:
+        options = {a: o for o, a in _OPTION_SPELLINGS.items()}
+        known = ", ".join(f"{k} or {options[k]}" if k in options else k for k in RUN_PARAMETERS)
+        raise KeyError(f"{name!r} is not a run parameter; the parameters: {known} (with - or _ "
+                       f"alike: save-every, save_every)")
+    if default is not _REQUIRED:
+        return default
+    raise ShoalFileError(problem or f"the run of {where} records no {key}")
 
 
 def _value(v):
@@ -111,6 +151,12 @@ class Trajectory:
     def frame_count(self) -> int:
         return len(self.time)
 
+    def run_parameter(self, name: str, default=_REQUIRED):
+        """A parameter of the run, by its attribute's name (``I_a``) or its option's (``Ia``).
+        KeyError for a name that is no parameter; ShoalFileError where the file does not have it
+        (a file with the layout alone), unless a default is given."""
+        return _run_parameter(name, self.attrs, f"'{self.path}'", None, default)
+
     def index_at(self, t: float) -> int:
         """The frame at time t (the nearest, within half a frame spacing)."""
         return _index_at(self.time, t, self.path, "frames")
@@ -167,7 +213,10 @@ class Analysis:
 
     ``series``: name -> array over the analysed frames (``/series/...``); ``table``: name ->
     array over the cluster table's rows (``/clusters/table/...``); ``correlation`` (``r``,
-    ``velocity``, ``speed``) and ``turn`` are None where the analysis skipped them."""
+    ``velocity``, ``speed``) and ``turn`` are None where the analysis skipped them.
+    ``run_attrs``: the analysed run's root attributes, as the analysis recorded them (``/run``)
+    or, for an analysis from before it did, as its trajectory has them; empty where neither was
+    found, and then ``run_problem`` says why."""
 
     path: str
     attrs: dict
@@ -182,6 +231,7 @@ class Analysis:
     correlation: dict | None = None
     turn: dict | None = None
     run_attrs: dict = field(default_factory=dict)
+    run_problem: str | None = None
 
     @property
     def N(self) -> int:
@@ -205,9 +255,17 @@ class Analysis:
         rows = slice(int(self.offsets[k]), int(self.offsets[k + 1]))
         return {name: column[rows] for name, column in self.table.items()}
 
-    def run_parameter(self, name: str):
-        """A parameter of the analysed run (from the analysis or, failing that, its trajectory)."""
-        return self.attrs.get(name, self.run_attrs.get(name))
+    def run_parameter(self, name: str, default=_REQUIRED):
+        """A parameter of the analysed run (``run_attrs``; N also from the analysis), by its
+        attribute's name (``I_a``, ``save_every``) or its option's (``Ia``, ``save-every``).
+
+        KeyError, naming the parameters, for a name that is none; ShoalFileError where the run's
+        record was not found (``run_problem``) or lacks the parameter (a file with the layout
+        alone has no model parameters), unless a default is given."""
+        recorded = dict(self.run_attrs)
+        if "N" in self.attrs:
+            recorded.setdefault("N", self.attrs["N"])
+        return _run_parameter(name, recorded, f"'{self.path}'", self.run_problem, default)
 
 
 def _group(f: h5py.File, name: str) -> dict | None:
@@ -216,13 +274,43 @@ def _group(f: h5py.File, name: str) -> dict | None:
     return {k: v[()] for k, v in f[name].items() if isinstance(v, h5py.Dataset)}
 
 
+def _find_run(path: str, attrs: dict) -> tuple[dict, str | None]:
+    """An older analysis's run attributes, from its trajectory: at ``source_absolute``, at
+    ``source`` from the working folder (the folder shoal analyze ran in, as often as not) or
+    from the analysis file's. Returns them, or {} and why not."""
+    source = attrs.get("source")
+    if not isinstance(source, str) or not source:
+        return {}, (f"'{path}' records neither its run's parameters nor its run (no source "
+                    f"attribute)")
+    tried = []
+    for candidate in (attrs.get("source_absolute"), source,
+                      os.path.join(os.path.dirname(path), source)):
+        if not isinstance(candidate, str) or not candidate or candidate in tried:
+            continue
+        tried.append(candidate)
+        if os.path.exists(candidate):
+            try:
+                with _open(candidate, TRAJECTORY_FORMAT, layout="frames/x") as f:
+                    return _attrs(f), None
+            except ShoalFileError:
+                pass
+    return {}, (f"'{path}' does not record its run's parameters (an analysis from before "
+                f"shoal analyze recorded them under /run; analyse the run again to record them) "
+                f"and its run '{source}' is not found (looked for "
+                f"{', '.join(repr(t) for t in tried)})")
+
+
 def read_analysis(path: str) -> Analysis:
     """Everything of an analysis file but the per-fish cluster labels (read per frame with
-    Analysis.labels). The analysed run's attributes are read too where its trajectory (the
-    ``source`` attribute, beside the analysis file) is there."""
+    Analysis.labels). The analysed run's attributes (``run_attrs``) are the analysis's record of
+    them (``/run``); an analysis from before that record reads them from its trajectory (the
+    ``source`` attribute, from the working folder or beside the analysis file), and warns
+    (ShoalFileWarning) where it cannot find it."""
     with _open(path, ANALYSIS_FORMAT) as f:
         try:
             attrs = _attrs(f)
+            recorded = f.get("run")
+            run_attrs = _attrs(recorded) if isinstance(recorded, h5py.Group) else None
             series = _group(f, "series")
             if series is None:
                 raise KeyError("/series")
@@ -238,15 +326,12 @@ def read_analysis(path: str) -> Analysis:
                                 size_distribution=f["clusters/size_distribution"][()])
         except KeyError as e:
             raise ShoalFileError(f"'{path}' lacks {e}") from None
-    source = attrs.get("source")
-    if isinstance(source, str) and source:
-        run = source if os.path.isabs(source) else os.path.join(os.path.dirname(path), source)
-        try:
-            with _open(run, TRAJECTORY_FORMAT) as f:
-                analysis["run_attrs"] = _attrs(f)
-        except ShoalFileError:
-            pass  # the caption then names fewer parameters
-    return Analysis(**analysis)
+    problem = None
+    if run_attrs is None:
+        run_attrs, problem = _find_run(path, attrs)
+        if problem:
+            warnings.warn(problem, ShoalFileWarning, stacklevel=2)
+    return Analysis(**analysis, run_attrs=run_attrs, run_problem=problem)
 
 
 def analysis_frame(trajectory: Trajectory, analysis: Analysis | None, index: int) -> Frame:

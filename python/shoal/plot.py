@@ -551,7 +551,7 @@ def run_labels(analyses) -> list:
     if len(analyses) == 1:
         a = analyses[0]
         return [os.path.basename(str(a.attrs.get("source") or a.path))]
-    values = [[a.run_parameter(key) for key, _ in RUN_PARAMETERS] for a in analyses]
+    values = [[a.run_parameter(key, None) for key, _ in RUN_PARAMETERS] for a in analyses]
     differ = [j for j in range(len(RUN_PARAMETERS)) if len({repr(v[j]) for v in values}) > 1
               and all(v[j] is not None for v in values)]
     if differ:

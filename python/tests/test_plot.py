@@ -111,6 +111,7 @@ def _sweep_run(run, folder, **attrs):
         f.attrs.update(attrs)
     with h5py.File(folder / "run.analysis.h5", "r+") as f:
         f.attrs["source"] = "run.h5"
+        f["run"].attrs.update(attrs)  # the analysis's record of its run
     return str(folder / "run.analysis.h5")
 
 
