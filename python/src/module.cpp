@@ -21,6 +21,7 @@
 #include "shoal/analysis/correlation.hpp"
 #include "shoal/analysis/hdbscan.hpp"
 #include "shoal/analysis/school_measures.hpp"
+#include "shoal/analysis/time_series.hpp"
 #include "shoal/delaunay.hpp"
 #include "shoal/initial_condition.hpp"
 #include "shoal/options/analyze_options.hpp"
@@ -133,6 +134,48 @@ const std::set<std::string> simulation_keys{"N", "Ia", "In", "If", "gamma", "dt"
                                             "flow", "flow-tol", "delaunay", "overlap", "backend",
                                             "sort-every"};
 
+/// A keyword of `shoal run` that a Simulation does not take (it steps as asked and writes on
+/// request): ValueError naming the keyword and what does its work, rather than the command
+/// line's nearest option.
+void refuse_run_keywords(const py::kwargs& keywords) {
+  for (const auto& [name, value] : keywords) {
+    const std::string keyword = py::str(name), key = key_of(keyword);
+    if (simulation_keys.count(key)) continue;
+    bool run_option = false;
+    for (const auto& option : run_options()) run_option = run_option || option.spec.key == key;
+    if (!run_option) continue;  // an unknown key: the command line's message
+    const std::string head = "shoal.Simulation takes no " + keyword + " (an option of shoal.run, "
+                             "which writes a whole run to a file): ";
+    if (key == "T") {
+      // The steps that T stands for, at the dt given (or the default).
+      auto number = [](const py::handle& v) {
+        const bool is_number = !py::isinstance<py::bool_>(v) &&
+                               (py::isinstance<py::int_>(v) || py::isinstance<py::float_>(v));
+        return is_number ? v.cast<double>() : std::nan("");
+      };
+      const double T = number(value);
+      const double dt = keywords.contains("dt") ? number(keywords["dt"]) : RunOptions{}.params.dt;
+      const std::string steps =
+          T > 0 && dt > 0 && std::isfinite(T / dt)
+              ? "sim.step(" + std::to_string(std::llround(T / dt)) + ") for T = " +
+                    options::exact(T) + " at dt = " + options::exact(dt)
+              : "sim.step(k), k = T / dt";
+      throw UsageError(head + "a Simulation advances by steps, " + steps +
+                       "; or shoal.run(T=..., out=...)");
+    }
+    if (key == "out" || key == "overwrite" || key == "save-every" || key == "checkpoint-every")
+      throw UsageError(head + "sim.write(path, overwrite=..., save_every=...) writes a "
+                       "Simulation's state as a trajectory");
+    if (key == "restart")
+      throw UsageError(head + "shoal.Simulation.restart(path) reopens a trajectory at its last "
+                       "checkpoint");
+    if (key == "init")
+      throw UsageError(head + "shoal.run(init=..., ...) starts a run from a trajectory's last "
+                       "frame; shoal.Simulation.restart(path) reopens one at its checkpoint");
+    throw UsageError(head + "shoal.run(" + keyword + "=...) takes it");
+  }
+}
+
 // ---- Kokkos: once per process -------------------------------------------------------------------
 
 void initialize_kokkos() {
@@ -235,6 +278,7 @@ class PySimulation {
   void release() { sim_.reset(); }
 
   static std::unique_ptr<PySimulation> create(const py::kwargs& keywords) {
+    refuse_run_keywords(keywords);
     RunOptions o;
     apply_keywords(run_options(), keywords, "shoal run", o, &o.given, simulation_keys);
     RunInfo info;
@@ -396,7 +440,13 @@ py::dict run_keywords(py::kwargs kw) {
   d["steps"] = s.steps;
   d["frames"] = s.frames;
   d["time"] = s.time;
-  d["mean_polarization"] = s.mean_polarization;
+  d["mean_polarization"] = s.mean_polarization;  // over every frame of the run
+  // As shoal analyze's summary (and summary.csv) name it: the mean over the last 80 % of the
+  // frames, what an analysis of the file with its defaults gives.
+  const analysis::WindowStatistics last80 =
+      analysis::last_fraction_statistics(read_polarization(s.path, s.frames), 0.8);
+  d["polarization_mean_last80"] = last80.mean;
+  d["polarization_std_last80"] = last80.std;
   d["flow"] = s.flow;
   d["wall_s"] = s.wall_s;
   d["ms_per_step"] = s.ms_per_step;
@@ -428,7 +478,10 @@ void export_commands(py::module_& m) {
   m.def("run", &run_keywords, R"(shoal run with keyword arguments: shoal.run(N=1000, T=10, out="a.h5",
 save_every=100, overwrite=True, ...). The keys, ranges and messages of the command line (ValueError,
 TypeError; `config` reads a file as --config does); the same file bit for bit. Returns the summary
-of its final line as a dict. Ctrl-C checkpoints and raises KeyboardInterrupt.)");
+of its final line as a dict: mean_polarization is P over every frame of the run (the line's "mean
+P"); polarization_mean_last80 and polarization_std_last80 are over the last 80 % of its frames, as
+shoal analyze's summary and a study's summary.csv have them. Ctrl-C checkpoints and raises
+KeyboardInterrupt.)");
   m.def("analyze", &analyze_keywords, py::arg("path"), R"(shoal analyze RUN.h5 with keyword arguments
 (from_, every, no clusters: clusters=False, ...); writes RUN.analysis.h5 and RUN.summary.json
 and returns the summary as a dict.)");
@@ -482,10 +535,11 @@ void export_analysis(py::module_& m) {
 
   m.def(
       "correlation",
-      [](py::handle x, py::handle y, py::handle ax, py::object ay, double bin_width, double max_r) {
-        const std::vector<double> vx = to_vector(x, "x"), vy = to_vector(y, "y"),
-                                  vax = to_vector(ax, "ax");
-        const std::vector<double> vay = ay.is_none() ? std::vector<double>{} : to_vector(ay, "ay");
+      [](py::handle x, py::handle y, py::handle ax, py::object ay, double bin_width, double max_r,
+         bool subtract_mean) {
+        const std::vector<double> vx = to_vector(x, "x"), vy = to_vector(y, "y");
+        std::vector<double> vax = to_vector(ax, "ax");
+        std::vector<double> vay = ay.is_none() ? std::vector<double>{} : to_vector(ay, "ay");
         same_length(vx, vy, "x", "y");
         same_length(vx, vax, "x", "ax");
         if (!vay.empty()) same_length(vx, vay, "x", "ay");
@@ -493,6 +547,18 @@ void export_analysis(py::module_& m) {
           throw UsageError("--corr-bin-width must be positive (got " + options::exact(bin_width) + ")");
         if (!(max_r > 0 && std::isfinite(max_r)))
           throw UsageError("max_r must be positive (got " + options::exact(max_r) + ")");
+        // The fluctuations about the mean, summed in order as shoal analyze sums them (so that
+        // the velocities of a frame give its /correlation/velocity to the bit).
+        auto subtract = [](std::vector<double>& v) {
+          double mean = 0;
+          for (const double a : v) mean += a;
+          mean /= double(v.size());
+          for (double& a : v) a -= mean;
+        };
+        if (subtract_mean && !vax.empty()) {
+          subtract(vax);
+          if (!vay.empty()) subtract(vay);
+        }
         analysis::Correlation c;
         {
           py::gil_scoped_release release;
@@ -504,12 +570,21 @@ void export_analysis(py::module_& m) {
         d["pairs"] = to_array(c.pairs);
         d["zero_crossing"] = analysis::zero_crossing(c);
         d["exponential_length"] = analysis::exponential_fit(c).length;
+        // The analysis's names: xi is the zero crossing (of the velocity's C(r)); xi_speed the
+        // exponential length, which the analysis takes of the speed's C(r), a scalar field.
+        d["xi"] = d["zero_crossing"];
+        if (vay.empty()) d["xi_speed"] = d["exponential_length"];
         return d;
       },
       py::arg("x"), py::arg("y"), py::arg("ax"), py::arg("ay") = py::none(), py::kw_only(),
-      py::arg("bin_width") = 0.5, py::arg("max_r"),
-      "C(r) of the field (ax, ay) (or the scalar ax) at (x, y), as shoal analyze bins it: "
-      "r, c, pairs per bin, the zero crossing xi and the exponential fit's length");
+      py::arg("bin_width") = 0.5, py::arg("max_r"), py::arg("subtract_mean") = true,
+      R"(C(r) of the field (ax, ay), or of the scalar field ax, at (x, y), as shoal analyze
+defines and bins it: of the fluctuations about the field's mean (subtract_mean=False: of the
+field as given). The velocities v = p + U of a frame give its /correlation/velocity, their
+magnitudes (the speeds) its /correlation/speed. Returns r (bin centres), c, pairs per bin,
+zero_crossing and exponential_length (the exponential fit's length), and the same under the
+analysis's names: xi (the zero crossing) and, for a scalar field, xi_speed (the exponential
+length).)");
 
   m.def(
       "neighbour_distances",
@@ -536,14 +611,17 @@ void export_analysis(py::module_& m) {
         d["nnd"] = mean.nnd;
         d["vnd"] = mean.vnd;
         d["second_shell"] = mean.second_shell;
+        d["vnd_second_shell"] = mean.second_shell;  // the analysis's name
         d["nnd_per_fish"] = to_array(per.nnd);
         d["vnd_per_fish"] = to_array(per.vnd);
         d["second_shell_per_fish"] = to_array(per.second_shell);
+        d["vnd_second_shell_per_fish"] = to_array(per.second_shell);
         return d;
       },
       py::arg("x"), py::arg("y"),
       "NND, VND and second-shell VND over the strict Voronoi neighbours, as shoal analyze's "
-      "/series/nnd, vnd, vnd_second_shell (means) and per fish");
+      "/series/nnd, vnd, vnd_second_shell (means: nnd, vnd, vnd_second_shell, the last also "
+      "as second_shell) and per fish (nnd_per_fish, ...)");
 }
 
 }  // namespace

@@ -46,7 +46,13 @@ def test_run_is_the_command_bit_for_bit(command_run, tmp_path):
     assert summary["path"] == str(out) and summary["N"] == 60 and summary["flow"] == "direct"
     with h5py.File(out, "r") as f:
         p = f["frames/polarization"][()]
-    assert summary["mean_polarization"] == pytest.approx(p.mean(), rel=1e-13)
+    assert summary["mean_polarization"] == pytest.approx(p.mean(), rel=1e-13)  # every frame
+    # The analysis's P, over the last 80 % of the frames (4 of 6), under the analysis's name.
+    assert summary["polarization_mean_last80"] == pytest.approx(p[2:].mean(), rel=1e-13)
+    assert summary["polarization_std_last80"] == pytest.approx(p[2:].std(), rel=1e-12)
+    analysed = shoal.analyze(out, quiet=True, clusters=False, correlation=False)
+    assert summary["polarization_mean_last80"] == pytest.approx(
+        analysed["polarization_mean_last80"], rel=1e-12)
     assert summary["time"] == 0.5
     # A config file as --config reads it, keywords winning; os.PathLike paths.
     config = tmp_path / "run.toml"
@@ -177,6 +183,8 @@ def test_analyses_on_arrays_are_the_commands(analysed):
             d = shoal.neighbour_distances(x, y)
             assert (d["nnd"], d["vnd"], d["second_shell"]) == (
                 a["series/nnd"][f], a["series/vnd"][f], a["series/vnd_second_shell"][f])
+            assert d["vnd_second_shell"] == d["second_shell"]  # the files' name too
+            np.testing.assert_array_equal(d["vnd_second_shell_per_fish"], d["second_shell_per_fish"])
             assert d["nnd_per_fish"].mean() == pytest.approx(d["nnd"], rel=1e-14)
             # C(r) of the velocity fluctuations, v = p, about the mean (summed in order, as the
             # command does), out to the group length and one bin.
@@ -184,12 +192,29 @@ def test_analyses_on_arrays_are_the_commands(analysed):
             mx = functools.reduce(operator.add, vx) / len(vx)
             my = functools.reduce(operator.add, vy) / len(vy)
             c = shoal.correlation(x, y, np.array(vx) - mx, np.array(vy) - my, bin_width=0.5,
-                                  max_r=a["series/group_length"][f] + 0.5)
+                                  max_r=a["series/group_length"][f] + 0.5, subtract_mean=False)
             row = a["correlation/velocity"][f][:len(c["c"])]
             np.testing.assert_array_equal(c["c"], row)
             np.testing.assert_array_equal(c["r"], a["correlation/r"][:len(c["r"])])
             assert c["zero_crossing"] == a["series/xi"][f]
             assert len(c["c"]) > 4
+            # Given the velocities themselves, the same: the mean is subtracted by default.
+            v = shoal.correlation(x, y, vx, vy, max_r=a["series/group_length"][f] + 0.5)
+            np.testing.assert_allclose(v["c"], row, rtol=1e-12, atol=1e-14)
+            assert v["xi"] == v["zero_crossing"] == pytest.approx(a["series/xi"][f], rel=1e-12)
+            assert "xi_speed" not in v  # the analysis's xi_speed is of the speed, a scalar
+
+
+def test_correlation_of_a_scalar_field_has_the_analysis_names():
+    rng = np.random.default_rng(1)
+    x, y = rng.uniform(0, 10, 200), rng.uniform(0, 10, 200)
+    s = np.sin(x / 3) + 2.0  # a smooth field about a mean near 2
+    c = shoal.correlation(x, y, s, max_r=10)
+    mean = functools.reduce(operator.add, s.tolist()) / len(s)  # in order, as the core sums
+    d = shoal.correlation(x, y, s - mean, max_r=10, subtract_mean=False)
+    np.testing.assert_array_equal(c["c"], d["c"])
+    assert c["xi_speed"] == c["exponential_length"] and math.isfinite(c["xi_speed"])
+    assert c["xi"] == c["zero_crossing"]
 
 
 # Each bad argument: the exception, and the command's arguments that give the same message.
@@ -229,8 +254,16 @@ def test_bad_arguments_raise(analysed, tmp_path):
         shoal.Simulation(flow=1)
     with pytest.raises(ValueError, match=r"--seed must be from 0 to 9223372036854775807"):
         shoal.Simulation(seed=2**70)
-    with pytest.raises(ValueError, match="unknown option --T"):
-        shoal.Simulation(T=5)  # a Simulation steps as asked: no end time
+    # A Simulation steps as asked: no end time, and the message says how to step instead.
+    with pytest.raises(ValueError, match=r"shoal.Simulation takes no T .*sim.step\(500\) for "
+                                         r"T = 5 at dt = 0.01"):
+        shoal.Simulation(T=5)
+    with pytest.raises(ValueError, match=r"sim.step\(250\) for T = 5 at dt = 0.02"):
+        shoal.Simulation(dt=0.02, T=5)
+    with pytest.raises(ValueError, match=r"takes no save_every .*sim.write\(path"):
+        shoal.Simulation(save_every=10)
+    with pytest.raises(ValueError, match="unknown option --n; did you mean --N"):
+        shoal.Simulation(n=10)  # no option of either: the command line's message
     with pytest.raises(ValueError, match=r"--gamma must be in \[0, 1\] \(got 2\)"):
         shoal.Simulation(gamma=2)
     with pytest.raises(ValueError, match="--backend must be one of"):
