@@ -155,7 +155,9 @@ class Trajectory:
         """A parameter of the run, by its attribute's name (``I_a``) or its option's (``Ia``).
         KeyError for a name that is no parameter; ShoalFileError where the file does not have it
         (a file with the layout alone), unless a default is given."""
-        return _run_parameter(name, self.attrs, f"'{self.path}'", None, default)
+        recorded = dict(self.attrs)
+        recorded.setdefault("N", self.fish)
+        return _run_parameter(name, recorded, f"'{self.path}'", None, default)
 
     def index_at(self, t: float) -> int:
         """The frame at time t (the nearest, within half a frame spacing)."""

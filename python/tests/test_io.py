@@ -170,6 +170,7 @@ def test_run_parameters_by_either_spelling_and_unknown_names_fail(from_parent, t
         for name in ("x", "y", "theta", "time"):
             g[f"frames/{name}"] = f[f"frames/{name}"][()]
     bare = io.read_trajectory(str(layout))
+    assert bare.run_parameter("N") == 40  # the frames' width
     with pytest.raises(io.ShoalFileError, match="records no I_a"):
         bare.run_parameter("Ia")
     assert bare.run_parameter("Ia", default=float("nan")) != 0
