@@ -186,7 +186,11 @@ herr_t copy_attribute(hid_t from, const char* name, const H5A_info_t*, void* to)
                             H5Aclose, "cannot create attribute");
     const herr_t written = H5Awrite(copy.get(), type.get(), buffer.data());
     if (H5Tdetect_class(type.get(), H5T_VLEN) > 0 || H5Tis_variable_str(type.get()) > 0)
+#if H5_VERSION_GE(1, 12, 0)
+      H5Treclaim(type.get(), space.get(), H5P_DEFAULT, buffer.data());
+#else
       H5Dvlen_reclaim(type.get(), space.get(), H5P_DEFAULT, buffer.data());
+#endif
     return written < 0 ? -1 : 0;
   } catch (const detail::Problem&) {
     return -1;
