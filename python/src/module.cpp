@@ -156,7 +156,7 @@ void refuse_run_keywords(const py::kwargs& keywords) {
       const double T = number(value);
       const double dt = keywords.contains("dt") ? number(keywords["dt"]) : RunOptions{}.params.dt;
       const std::string steps =
-          T > 0 && dt > 0 && std::isfinite(T / dt)
+          T > 0 && dt > 0 && T / dt < 1e15
               ? "sim.step(" + std::to_string(std::llround(T / dt)) + ") for T = " +
                     options::exact(T) + " at dt = " + options::exact(dt)
               : "sim.step(k), k = T / dt";
