@@ -768,9 +768,10 @@ void create_trajectory(const std::string& path, const RunInfo& info, const HostS
       fail("N = " + std::to_string(info.N) + " but the initial state has " +
            std::to_string(initial.size()) + " swimmers");
 
+    // Without overwrite the name is claimed: of two runs made at once one is refused.
     detail::write_atomically(path, [&](const std::string& temporary) {
       write_new_file(temporary, info, initial, polarization, order);
-    });
+    }, overwrite ? detail::Existing::replace : detail::Existing::refuse);
   });
 }
 

@@ -560,4 +560,70 @@ TEST_F(Analyze, a_turn_gives_the_information_speed) {
   }
 }
 
+// ---- outputs claimed, and correlations where they mean nothing -----------------------------------
+
+TEST_F(Analyze, two_analyses_of_one_run_at_once_the_second_is_refused) {
+  // The second is started while the first is known to be running: the first holds its output's
+  // temporary and is stopped (SIGSTOP) until the second has answered, so no timing decides it.
+  // Both used to exit 0 saying they wrote the files, and only one analysis survived.
+  ASSERT_EQ(shoal("run --N 500 --T 2 --save-every 5 --quiet --out big.h5").status, 0);
+  const auto temporary_exists = [&] {
+    for (const auto& entry : fs::directory_iterator(dir_))
+      if (entry.path().filename().string().rfind("big.analysis.h5.tmp-", 0) == 0) return true;
+    return false;
+  };
+  bool caught = false;
+  for (int attempt = 0; attempt < 5 && !caught; ++attempt) {
+    const pid_t first = fork();
+    ASSERT_GE(first, 0);
+    if (first == 0) {
+      const std::string cmd = "cd '" + dir_.string() + "' && OMP_PROC_BIND=false exec " +
+                              shoal::test::shoal_executable() + " analyze big.h5 > first.log 2>&1";
+      execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    int status = 0;
+    bool exited = false;
+    while (!temporary_exists() && !exited) exited = waitpid(first, &status, WNOHANG) == first;
+    if (exited) {  // done before it was seen running: a very fast machine
+      fs::remove(path("big.analysis.h5"));
+      fs::remove(path("big.summary.json"));
+      continue;
+    }
+    ASSERT_EQ(kill(first, SIGSTOP), 0);
+    const Result second = shoal("analyze big.h5 --every 2 --no-correlation");
+    const Result forced = shoal("analyze big.h5 --every 2 --no-correlation --overwrite");
+    kill(first, SIGCONT);
+    ASSERT_EQ(waitpid(first, &status, 0), first);
+    caught = true;
+    ASSERT_TRUE(WIFEXITED(status)) << bytes("first.log");
+    EXPECT_EQ(WEXITSTATUS(status), 0) << bytes("first.log");
+    EXPECT_NE(bytes("first.log").find("wrote 'big.analysis.h5' and 'big.summary.json'"),
+              std::string::npos) << bytes("first.log");
+    for (const Result& r : {second, forced}) {
+      EXPECT_EQ(r.status, 2) << r.output;
+      EXPECT_NE(r.output.find("another process is writing it"), std::string::npos) << r.output;
+      EXPECT_EQ(r.output.find("wrote"), std::string::npos) << r.output;
+    }
+  }
+  ASSERT_TRUE(caught) << "the first analysis was never seen running";
+  // The first's files survive whole.
+  nlohmann::json s = summary("big.summary.json");
+  EXPECT_EQ(s["options"]["every"], 1);
+  EXPECT_EQ(s["frames_analysed"], 41);
+  EXPECT_EQ(read("big.analysis.h5", "/frames/index").size(), 41u);
+  // Once it has finished, the same refusal; --overwrite replaces a finished analysis.
+  Result r = shoal("analyze big.h5 --every 2 --no-correlation");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("exists; pass --overwrite"), std::string::npos) << r.output;
+  r = shoal("analyze big.h5 --every 2 --no-correlation --overwrite --quiet");
+  ASSERT_EQ(r.status, 0) << r.output;
+  s = summary("big.summary.json");
+  EXPECT_EQ(s["options"]["every"], 2);
+  EXPECT_EQ(read("big.analysis.h5", "/frames/index").size(), 21u);
+  for (const auto& entry : fs::directory_iterator(dir_))
+    EXPECT_EQ(entry.path().filename().string().find(".tmp-"), std::string::npos)
+        << "left behind: " << entry.path().filename();
+}
+
 }  // namespace

@@ -9,7 +9,6 @@
 #include <map>
 #include <stdexcept>
 
-#include "../atomic_file.hpp"
 #include "../hdf5_support.hpp"
 
 namespace shoal::analysis {
@@ -37,6 +36,7 @@ Id simple_space(std::initializer_list<hsize_t> dims) {
 
 struct AnalysisFile::Impl {
   std::string path, temporary;
+  std::unique_ptr<detail::Claim> claim;  // removes the temporary unless published
   Id file;
   std::map<std::string, Id> matrices;  // the row-by-row datasets, open until commit
   bool committed = false;
@@ -84,9 +84,12 @@ struct AnalysisFile::Impl {
   }
 };
 
-AnalysisFile::AnalysisFile(const std::string& path) : impl_(std::make_unique<Impl>()) {
+AnalysisFile::AnalysisFile(const std::string& path, bool overwrite)
+    : impl_(std::make_unique<Impl>()) {
   impl_->path = path;
-  impl_->temporary = detail::temporary_path(path);
+  impl_->claim = std::make_unique<detail::Claim>(
+      path, overwrite ? detail::Existing::replace : detail::Existing::refuse);
+  impl_->temporary = impl_->claim->temporary();
   const hid_t file =
       H5Fcreate(impl_->temporary.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
   if (file < 0) throw std::runtime_error("cannot create '" + impl_->temporary + "'");
@@ -97,7 +100,7 @@ AnalysisFile::~AnalysisFile() {
   if (!impl_->committed) {
     impl_->matrices.clear();
     impl_->file.close();
-    ::unlink(impl_->temporary.c_str());
+    impl_->claim.reset();
   }
 }
 
@@ -170,7 +173,9 @@ void AnalysisFile::commit() {
   impl_->matrices.clear();
   if (!impl_->file.close()) throw std::runtime_error("cannot finish '" + impl_->temporary + "'");
   try {
-    detail::write_atomically(impl_->path, [](const std::string&) {});
+    impl_->claim->publish();
+  } catch (const detail::AlreadyExists&) {
+    throw;
   } catch (const detail::Problem& problem) {
     throw std::runtime_error("cannot write '" + impl_->path + "': " + problem.what());
   }
@@ -187,6 +192,22 @@ void write_text_file(const std::string& path, const std::string& text) {
     });
   } catch (const detail::Problem& problem) {
     throw std::runtime_error("cannot write '" + path + "': " + problem.what());
+  }
+}
+
+void write_text_file(detail::Claim& claim, const std::string& text) {
+  std::FILE* f = std::fopen(claim.temporary().c_str(), "w");
+  if (f == nullptr)
+    throw std::runtime_error("cannot create '" + claim.temporary() + "': " + std::strerror(errno));
+  const bool written = std::fwrite(text.data(), 1, text.size(), f) == text.size();
+  if (std::fclose(f) != 0 || !written)
+    throw std::runtime_error("cannot write '" + claim.temporary() + "'");
+  try {
+    claim.publish();
+  } catch (const detail::AlreadyExists&) {
+    throw;
+  } catch (const detail::Problem& problem) {
+    throw std::runtime_error(problem.what());
   }
 }
 

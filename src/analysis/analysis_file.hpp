@@ -1,17 +1,22 @@
 #pragma once
 // The analysis file (HDF5), written under a temporary name and renamed into place by commit(), so
-// that a file at the final path is always complete. Host code only.
+// that a file at the final path is always complete; the final name is claimed from the start
+// (detail::Claim), so that two analyses writing one name cannot both succeed. Host code only.
 #include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "../atomic_file.hpp"
+
 namespace shoal::analysis {
 
 class AnalysisFile {
  public:
-  /// Creates the temporary file beside path. Throws std::runtime_error naming the file.
-  explicit AnalysisFile(const std::string& path);
+  /// Claims path and creates the temporary file beside it. Throws detail::BeingWritten if
+  /// another process claims path, detail::AlreadyExists if it exists and overwrite is false,
+  /// std::runtime_error naming the file otherwise.
+  AnalysisFile(const std::string& path, bool overwrite);
   ~AnalysisFile();  // removes the temporary file unless committed
   AnalysisFile(const AnalysisFile&) = delete;
   AnalysisFile& operator=(const AnalysisFile&) = delete;
@@ -38,7 +43,8 @@ class AnalysisFile {
   void attribute(const std::string& object, const std::string& name, std::int64_t value);
   void attribute(const std::string& object, const std::string& name, const std::string& value);
 
-  /// Closes, syncs and renames the file into place.
+  /// Closes, syncs and renames the file into place. Without overwrite throws
+  /// detail::AlreadyExists if a file took the name meanwhile (it is kept).
   void commit();
 
  private:
@@ -48,5 +54,7 @@ class AnalysisFile {
 
 /// Writes text to path atomically (the JSON summary).
 void write_text_file(const std::string& path, const std::string& text);
+/// Writes text under the claim's temporary and publishes it (AlreadyExists as Claim::publish).
+void write_text_file(detail::Claim& claim, const std::string& text);
 
 }  // namespace shoal::analysis

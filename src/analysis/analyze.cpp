@@ -537,8 +537,33 @@ int analyze(const AnalyzeOptions& o) {
   const std::size_t n = std::size_t(info.N);
   Progress progress(o.quiet);
   const InterruptHandlers handlers;
+  // Both names are claimed before any work (detail::Claim): an analysis started while another
+  // writes the same files is refused at once, as it is once that one has finished; --overwrite
+  // replaces a finished file, not one being written.
+  const auto refused = [](const std::string& path, const detail::Problem& e) {
+    const bool busy = dynamic_cast<const detail::BeingWritten*>(&e) != nullptr;
+    return UsageError("cannot write '" + path + "': " + e.what() +
+                      (busy ? "; wait for that analysis to end, or write elsewhere with --out and "
+                              "--json"
+                            : ""));
+  };
+  const auto claimed = [&](const std::string& path, auto&& make) {
+    try {
+      return make();
+    } catch (const detail::BeingWritten& e) {
+      throw refused(path, e);
+    } catch (const detail::AlreadyExists& e) {
+      throw refused(path, e);
+    }
+  };
+  const detail::Existing existing = o.overwrite ? detail::Existing::replace
+                                                : detail::Existing::refuse;
   try {
-  AnalysisFile file(out);
+  const auto summary_claim =
+      claimed(json_path, [&] { return std::make_unique<detail::Claim>(json_path, existing); });
+  const auto file_owner =
+      claimed(out, [&] { return std::make_unique<AnalysisFile>(out, o.overwrite); });
+  AnalysisFile& file = *file_owner;
   if (o.clusters)
     file.create_int_matrix("/clusters/labels", frames, n,
                            {"1", "HDBSCAN cluster of each fish, analysed frame x fish (-1: noise); "
@@ -884,8 +909,8 @@ int analyze(const AnalyzeOptions& o) {
   attributes(summary, "");
   attributes(options, "option_");
   stop_if_interrupted();
-  file.commit();
-  write_text_file(json_path, summary.dump(2) + "\n");
+  claimed(out, [&] { file.commit(); return 0; });
+  claimed(json_path, [&] { write_text_file(*summary_claim, summary.dump(2) + "\n"); return 0; });
   } catch (const TrajectoryError& e) {  // a frame past the header is damaged
     throw UsageError(e.what());
   } catch (const Interrupted& stop) {

@@ -250,9 +250,14 @@ int import_tracks(const ImportOptions& o) {
   ImportReport r;
   const std::vector<HostState> frames = tracks_to_frames(tracks, o.length_unit, o.frame_time, r);
   try {
+    // Without --overwrite the name is claimed: of two imports made at once one is refused.
     detail::write_atomically(o.out, [&](const std::string& temporary) {
       write_imported(temporary, o, frames, r);
-    });
+    }, o.overwrite ? detail::Existing::replace : detail::Existing::refuse);
+  } catch (const detail::BeingWritten& e) {
+    throw UsageError("cannot write '" + o.out + "': " + e.what());
+  } catch (const detail::AlreadyExists& e) {
+    throw UsageError("cannot write '" + o.out + "': " + e.what());
   } catch (const detail::Problem& e) {
     throw std::runtime_error("cannot write '" + o.out + "': " + e.what());
   }
