@@ -282,6 +282,52 @@ TEST(Correlation, counts_every_pair_once_and_is_one_at_zero_for_aligned_fields) 
   EXPECT_TRUE(std::isnan(zero_crossing(c)));
 }
 
+TEST(Correlation, a_length_needs_a_crossing_the_data_resolve) {
+  // Many fish: the zero crossing itself (the anti-aligned halves cross at 2/3).
+  const Points p = segment(3000);
+  std::vector<double> ax, ay(p.x.size(), 0.0);
+  for (const double x : p.x) ax.push_back(x < 0 ? 1.0 : -1.0);
+  const Correlation many = correlation_function(p.x, p.y, ax, ay, 0.01, 2.01);
+  const CorrelationLength length = correlation_length(many);
+  EXPECT_EQ(length.xi, zero_crossing(many));
+  EXPECT_STREQ(length.reason, "");
+  // Two fish: the one pair has C = -1; zero_crossing interpolates from C(0) = 1 to half the
+  // bin's centre (0.375 at bins of 0.5), which says nothing about the fish.
+  const Correlation two = correlation_function({0.0, 0.7}, {0.0, 0.0}, {1.0, -1.0}, {0.0, 0.0},
+                                               0.5, 1.0);
+  EXPECT_DOUBLE_EQ(two.c[1], -1.0);
+  EXPECT_DOUBLE_EQ(zero_crossing(two), 0.375);
+  EXPECT_TRUE(std::isnan(correlation_length(two).xi));
+  EXPECT_NE(std::string(correlation_length(two).reason).find("fewer than 10 pairs"),
+            std::string::npos);
+  // Three fish, two alike and close: a positive bin, then the crossing, but one pair a bin.
+  const Correlation three = correlation_function({0.0, 0.2, 1.2}, {0.0, 0.0, 0.0},
+                                                 {1.0, 1.0, -2.0}, {0.0, 0.0, 0.0}, 0.5, 1.5);
+  EXPECT_GT(three.c[0], 0.0);
+  EXPECT_TRUE(std::isfinite(zero_crossing(three)));
+  EXPECT_TRUE(std::isnan(correlation_length(three).xi));
+  EXPECT_NE(std::string(correlation_length(three).reason).find("fewer than 10 pairs"),
+            std::string::npos);
+  // Uncorrelated fluctuations of many fish: C < 0 from the first bin, which holds enough pairs,
+  // so the crossing (below the first bin's centre) stands.
+  std::vector<double> bx, by, alternating;
+  for (int k = 0; k < 400; ++k) {
+    bx.push_back(0.05 * k);
+    by.push_back(0.0);
+    alternating.push_back(k % 2 == 0 ? 1.0 : -1.0);
+  }
+  const Correlation rough = correlation_function(bx, by, alternating, {}, 0.5, 20.5);
+  ASSERT_LE(rough.c[0], 0.0);
+  EXPECT_EQ(correlation_length(rough).xi, zero_crossing(rough));
+  EXPECT_LT(correlation_length(rough).xi, 0.25);
+  // No fish pair at all, and a C(r) that never crosses.
+  EXPECT_NE(std::string(correlation_length(Correlation{}).reason).find("no pair"), std::string::npos);
+  const Points lattice = square_lattice(10, 1.0);
+  const std::vector<double> ones(lattice.x.size(), 1.0);
+  const Correlation aligned = correlation_function(lattice.x, lattice.y, ones, ones, 0.25, 20.0);
+  EXPECT_STREQ(correlation_length(aligned).reason, "C(r) does not cross zero");
+}
+
 TEST(Correlation, refuses_more_bins_than_any_school_needs) {
   const Points p = square_lattice(3, 1.0);
   const std::vector<double> ones(p.x.size(), 1.0);

@@ -562,6 +562,39 @@ TEST_F(Analyze, a_turn_gives_the_information_speed) {
 
 // ---- outputs claimed, and correlations where they mean nothing -----------------------------------
 
+/// The dimensions of a dataset.
+std::vector<hsize_t> dims_of(const std::string& file, const std::string& name) {
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  const hid_t d = H5Dopen2(f, name.c_str(), H5P_DEFAULT);
+  const hid_t space = H5Dget_space(d);
+  std::vector<hsize_t> dims(std::size_t(std::max(H5Sget_simple_extent_ndims(space), 0)));
+  H5Sget_simple_extent_dims(space, dims.data(), nullptr);
+  H5Sclose(space);
+  H5Dclose(d);
+  H5Fclose(f);
+  return dims;
+}
+
+/// A string attribute of an object, or "(absent)".
+std::string string_attribute(const std::string& file, const std::string& object,
+                             const std::string& name) {
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  std::string value = "(absent)";
+  if (H5Aexists_by_name(f, object.c_str(), name.c_str(), H5P_DEFAULT) > 0) {
+    const hid_t a = H5Aopen_by_name(f, object.c_str(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT);
+    const hid_t type = H5Tcopy(H5T_C_S1);
+    H5Tset_size(type, H5T_VARIABLE);
+    H5Tset_cset(type, H5T_CSET_UTF8);
+    char* text = nullptr;
+    if (H5Aread(a, type, &text) >= 0 && text != nullptr) value = text;
+    H5free_memory(text);
+    H5Tclose(type);
+    H5Aclose(a);
+  }
+  H5Fclose(f);
+  return value;
+}
+
 TEST_F(Analyze, two_analyses_of_one_run_at_once_the_second_is_refused) {
   // The second is started while the first is known to be running: the first holds its output's
   // temporary and is stopped (SIGSTOP) until the second has answered, so no timing decides it.
@@ -624,6 +657,77 @@ TEST_F(Analyze, two_analyses_of_one_run_at_once_the_second_is_refused) {
   for (const auto& entry : fs::directory_iterator(dir_))
     EXPECT_EQ(entry.path().filename().string().find(".tmp-"), std::string::npos)
         << "left behind: " << entry.path().filename();
+}
+
+TEST_F(Analyze, without_flow_the_speed_correlation_is_nan_and_says_why) {
+  // --If 0: every |v| = |p| = 1 to rounding (a deviation of about 1e-16), and C(r) of that
+  // rounding reached 0.14. With flow the speed fluctuates (about 1e-3) and keeps its C(r).
+  ASSERT_EQ(shoal("run --N 60 --If 0 --In 0 --T 1 --save-every 20 --quiet --out still.h5").status, 0);
+  ASSERT_EQ(shoal("run --N 60 --T 1 --save-every 20 --quiet --out flow.h5").status, 0);
+  for (const char* run : {"still", "flow"}) {
+    const Result r = shoal(std::string("analyze ") + run + ".h5 --quiet --no-clusters");
+    ASSERT_EQ(r.status, 0) << r.output;
+  }
+  const std::vector<double> still = read("still.analysis.h5", "/correlation/speed");
+  ASSERT_EQ(dims_of(path("still.analysis.h5"), "/correlation/speed").at(0), 6u);
+  ASSERT_GT(still.size(), 6u);
+  for (const double c : still) EXPECT_TRUE(std::isnan(c)) << c;
+  for (const double xi : read("still.analysis.h5", "/series/xi_speed")) EXPECT_TRUE(std::isnan(xi));
+  const std::string reason =
+      string_attribute(path("still.analysis.h5"), "/correlation/speed", "undefined_reason");
+  EXPECT_NE(reason.find("the speed does not fluctuate in 6 of 6 frames"), std::string::npos)
+      << reason;
+  EXPECT_NE(reason.find("rounding level"), std::string::npos) << reason;
+  const nlohmann::json s = summary("still.summary.json");
+  EXPECT_TRUE(s["xi_speed_mean"].is_null());
+  EXPECT_EQ(s["xi_speed_reason"], reason);
+  // The velocity's C(r) is data without flow: the headings fluctuate.
+  std::size_t finite_velocity = 0;
+  for (const double c : read("still.analysis.h5", "/correlation/velocity"))
+    finite_velocity += std::isfinite(c) ? 1 : 0;
+  EXPECT_GT(finite_velocity, 6u);
+
+  std::size_t finite = 0;
+  for (const double c : read("flow.analysis.h5", "/correlation/speed"))
+    finite += std::isfinite(c) ? 1 : 0;
+  EXPECT_GT(finite, 6u);
+  EXPECT_EQ(string_attribute(path("flow.analysis.h5"), "/correlation/speed", "undefined_reason"),
+            "(absent)");
+  EXPECT_TRUE(summary("flow.summary.json")["xi_speed_reason"].is_null());
+  EXPECT_FALSE(summary("flow.summary.json")["xi_speed_mean"].is_null());
+}
+
+TEST_F(Analyze, too_few_fish_give_a_correlation_row_per_frame_and_no_xi) {
+  // N = 1: no pair, no bin, but one row per frame (F x 0; it was 0 x 0). N = 2: the one pair has
+  // C = -1, and the interpolation from C(0) = 1 gave xi = 0.375 in every frame. N = 3: three
+  // pairs, no average. A school of 100 keeps its xi.
+  for (const int n : {1, 2, 3, 100}) {
+    const std::string name = "n" + std::to_string(n);
+    ASSERT_EQ(shoal("run --N " + std::to_string(n) + " --T 1 --save-every 20 --quiet --out " +
+                    name + ".h5").status, 0);
+    const Result r = shoal("analyze " + name + ".h5 --quiet --no-clusters");
+    ASSERT_EQ(r.status, 0) << r.output;
+    const std::string file = path(name + ".analysis.h5");
+    const std::vector<double> xi = read(name + ".analysis.h5", "/series/xi");
+    ASSERT_EQ(xi.size(), 6u) << n;
+    const std::size_t bins = read(name + ".analysis.h5", "/correlation/r").size();
+    for (const char* c : {"/correlation/velocity", "/correlation/speed"})
+      EXPECT_EQ(dims_of(file, c), (std::vector<hsize_t>{6, bins})) << n << " " << c;
+    const std::string reason = string_attribute(file, "/series/xi", "undefined_reason");
+    const nlohmann::json s = summary(name + ".summary.json");
+    if (n == 100) {
+      for (const double x : xi) EXPECT_TRUE(std::isfinite(x) && x > 0) << x;
+      EXPECT_EQ(reason, "(absent)");
+      continue;
+    }
+    for (const double x : xi) EXPECT_TRUE(std::isnan(x)) << n << ": " << x;
+    EXPECT_TRUE(s["xi_mean"].is_null()) << n;
+    const std::string why = n == 1 ? "xi is NaN in 6 of 6 frames: no pair of fish"
+                                   : "xi is NaN in 6 of 6 frames: a bin the zero crossing is "
+                                     "interpolated from holds fewer than 10 pairs";
+    EXPECT_EQ(reason.rfind(why, 0), 0u) << n << ": " << reason;
+    if (n == 1) EXPECT_EQ(bins, 0u);
+  }
 }
 
 }  // namespace

@@ -360,11 +360,24 @@ double correlation_reach(const std::vector<double>& x, const std::vector<double>
   return std::min(group_length, 2.0 * stray_factor * reach);
 }
 
+/// The speed fluctuates only if its standard deviation over the group exceeds this many ulps of
+/// the mean speed. Without flow every |v| = |p| = 1 up to the rounding of cos, sin and hypot (a
+/// few ulps; the deviation is about 1e-17 to 1e-16), and C(r) of that rounding drew values up to
+/// 0.14 as if they were data; 256 ulps (5.7e-14 of the mean) is hundreds of times the rounding
+/// and 10^11 times below the fluctuations that flow gives (0.05 to 0.17 of the mean at
+/// I_f = 0.01, N = 60 and 1000).
+constexpr double speed_rounding_ulps = 256;
+
 /// C(r) of the velocity and of the speed fluctuations of a group about its own means, out to its
-/// correlation_reach; xi is C's zero crossing, xi_speed the exponential fit's length.
+/// correlation_reach; xi is C's zero crossing where it means something (correlation_length),
+/// xi_speed the exponential fit's length. Where the speed does not fluctuate (speed_spread, the
+/// standard deviation over the mean speed, at rounding level) C_v is NaN in every bin.
 struct Fluctuations {
   Correlation velocity, speed;
   double xi = nan, xi_speed = nan;
+  const char* xi_reason = "";
+  bool speed_fluctuates = true;
+  double speed_spread = nan;
 };
 
 Fluctuations fluctuation_correlations(const HostState& s, const Velocities& v,
@@ -383,8 +396,15 @@ Fluctuations fluctuation_correlations(const HostState& s, const Velocities& v,
     mean_speed += ds[k];
   }
   mean_speed /= double(n);
-  for (double& d : ds) d -= mean_speed;
+  double variance = 0;
+  for (double& d : ds) {
+    d -= mean_speed;
+    variance += d * d;
+  }
   Fluctuations f;
+  f.speed_spread = std::sqrt(variance / double(n)) / mean_speed;
+  f.speed_fluctuates =
+      f.speed_spread > speed_rounding_ulps * std::numeric_limits<double>::epsilon();
   // A group length past 10^6 bins is a damaged frame, whatever its strays.
   if ((group_length + bin_width) / bin_width > max_correlation_bins)
     throw UsageError("a group of " + std::to_string(n) + " fish spans " + number(group_length) +
@@ -395,9 +415,27 @@ Fluctuations fluctuation_correlations(const HostState& s, const Velocities& v,
   const double range = correlation_reach(x, y, group_length) + bin_width;
   f.velocity = correlation_function(x, y, dvx, dvy, bin_width, range);
   f.speed = correlation_function(x, y, ds, {}, bin_width, range);
-  f.xi = zero_crossing(f.velocity);
-  f.xi_speed = exponential_fit(f.speed).length;
+  const CorrelationLength length = correlation_length(f.velocity);
+  f.xi = length.xi;
+  f.xi_reason = length.reason;
+  if (f.speed_fluctuates) {
+    f.xi_speed = exponential_fit(f.speed).length;
+  } else {
+    std::fill(f.speed.c.begin(), f.speed.c.end(), nan);
+  }
   return f;
+}
+
+/// What /correlation/speed's undefined_reason says.
+std::string speed_still_reason(std::size_t still, std::size_t frames, double spread) {
+  char text[320];
+  std::snprintf(text, sizeof text,
+                "the speed does not fluctuate in %zu of %zu frames: its standard deviation, at "
+                "most %.2g of the mean speed, is at rounding level (below %g ulps, %.2g of the "
+                "mean); C_v(r) and xi_v are NaN there",
+                still, frames, spread, speed_rounding_ulps,
+                speed_rounding_ulps * std::numeric_limits<double>::epsilon());
+  return text;
 }
 
 /// One row per cluster per frame.
@@ -573,6 +611,9 @@ int analyze(const AnalyzeOptions& o) {
   ClusterTable table;
   std::vector<std::int64_t> cluster_offsets{0};
   std::vector<std::vector<double>> corr_velocity, corr_speed;
+  std::map<std::string, std::size_t> xi_undefined;  // frames of each reason for a NaN xi
+  std::size_t speed_still = 0;                      // frames whose speed does not fluctuate
+  double speed_spread_max = 0;
   std::vector<double> fit_length, fit_xi;  // the (L, xi) of every polarized group
   DelaunayNeighbours delaunay;
   NeighbourGraph<Kokkos::HostSpace> graph;
@@ -625,11 +666,21 @@ int analyze(const AnalyzeOptions& o) {
       corr_speed.push_back(c.speed.c);
       series.xi.push_back(c.xi);
       series.xi_speed.push_back(c.xi_speed);
+      if (*c.xi_reason != '\0') ++xi_undefined[c.xi_reason];
+      if (!c.speed_fluctuates) {
+        ++speed_still;
+        speed_spread_max = std::max(speed_spread_max, c.speed_spread);
+      }
       if (!o.clusters && school.polarization > o.corr_min_polarization && std::isfinite(c.xi)) {
         fit_length.push_back(hull.diameter);
         fit_xi.push_back(c.xi);
       }
     } else {
+      if (o.correlation) {  // one fish: no pair, no bin, but still a row (F x 0)
+        corr_velocity.emplace_back();
+        corr_speed.emplace_back();
+        ++xi_undefined[correlation_length(Correlation{}).reason];
+      }
       series.xi.push_back(nan);
       series.xi_speed.push_back(nan);
     }
@@ -743,6 +794,9 @@ int analyze(const AnalyzeOptions& o) {
   const bool corr = o.correlation;
   summary["xi_mean"] = corr ? finite_or_null(mean_of(series.xi)) : nullptr;
   summary["xi_speed_mean"] = corr ? finite_or_null(mean_of(series.xi_speed)) : nullptr;
+  // Why the speed's C(r) is missing in some frames (null where it is in none).
+  summary["xi_speed_reason"] = or_null(corr && speed_still > 0,
+                                       speed_still_reason(speed_still, frames, speed_spread_max));
   summary["xi_vs_L_points"] = or_null(corr, xi_fit.points);
   summary["xi_vs_L_slope"] = corr ? finite_or_null(xi_fit.slope) : nullptr;
   summary["xi_vs_L_intercept"] = corr ? finite_or_null(xi_fit.intercept) : nullptr;
@@ -825,7 +879,20 @@ int analyze(const AnalyzeOptions& o) {
     file.write("/correlation/velocity", padded(corr_velocity, bins), corr_velocity.size(), bins,
                {"1", "C(r) of the velocity fluctuations, analysed frame x bin (NaN past L)"});
     file.write("/correlation/speed", padded(corr_speed, bins), corr_speed.size(), bins,
-               {"1", "C(r) of the speed fluctuations, analysed frame x bin (NaN past L)"});
+               {"1", "C(r) of the speed fluctuations, analysed frame x bin (NaN past L, and "
+                     "where the speed does not fluctuate)"});
+    const std::string of_frames = " of " + std::to_string(frames) + " frames";
+    if (speed_still > 0) {
+      const std::string reason = speed_still_reason(speed_still, frames, speed_spread_max);
+      file.attribute("/correlation/speed", "undefined_reason", reason);
+      file.attribute("/series/xi_speed", "undefined_reason", reason);
+    }
+    if (!xi_undefined.empty()) {
+      std::string reason;
+      for (const auto& [why, count] : xi_undefined)
+        reason += (reason.empty() ? "" : "; ") + std::to_string(count) + of_frames + ": " + why;
+      file.attribute("/series/xi", "undefined_reason", "xi is NaN in " + reason);
+    }
   }
   if (o.clusters) {
     const std::string uncomputed = " (NaN where P <= " + number(o.corr_min_polarization) +
@@ -851,9 +918,12 @@ int analyze(const AnalyzeOptions& o) {
     file.write("/clusters/table/group_length", table.group_length,
                {length, "group length of the cluster (its hull's diameter)"});
     file.write("/clusters/table/xi", table.xi,
-               {length, "xi of the cluster's velocity fluctuations" + uncomputed});
+               {length, "xi of the cluster's velocity fluctuations" + uncomputed +
+                            "; NaN too where C(r) does not cross zero between bins of 10 pairs "
+                            "or more"});
     file.write("/clusters/table/xi_speed", table.xi_speed,
-               {length, "xi_v of the cluster's speed fluctuations" + uncomputed});
+               {length, "xi_v of the cluster's speed fluctuations" + uncomputed +
+                            "; NaN too where its speed does not fluctuate beyond rounding"});
     // The distributions over the run: frames per cluster count, clusters per size.
     std::int64_t most = 0, largest = 0;
     for (const auto c : series.cluster_count) most = std::max(most, c);

@@ -82,6 +82,29 @@ double zero_crossing(const Correlation& correlation) {
   return nan;
 }
 
+CorrelationLength correlation_length(const Correlation& correlation) {
+  double pairs = 0;
+  for (const double k : correlation.pairs) pairs += k;
+  if (pairs == 0) return {nan, "no pair of fish (fewer than two)"};
+  std::size_t before = correlation.c.size();  // the last bin with C > 0 so far
+  for (std::size_t b = 0; b < correlation.c.size(); ++b) {
+    const double c = correlation.c[b];
+    if (std::isnan(c)) continue;
+    if (c > 0.0) {
+      before = b;
+      continue;
+    }
+    // C(0) = 1 holds by definition; a bin is data only as an average over enough pairs.
+    if (correlation.pairs[b] < min_crossing_pairs ||
+        (before < correlation.c.size() && correlation.pairs[before] < min_crossing_pairs))
+      return {nan, "a bin the zero crossing is interpolated from holds fewer than 10 pairs: too "
+                   "few fish for C(r) to be an average (about the mean, C is -1/(N - 1) on "
+                   "average whatever the fish do; two fish have one pair, C = -1)"};
+    return {zero_crossing(correlation), ""};
+  }
+  return {nan, "C(r) does not cross zero"};
+}
+
 ExponentialFit exponential_fit(const Correlation& correlation) {
   std::vector<double> r, log_c;
   for (std::size_t b = 0; b < correlation.c.size(); ++b) {

@@ -32,6 +32,24 @@ Correlation correlation_function(const std::vector<double>& x, const std::vector
 /// are skipped. NaN when C does not cross zero.
 double zero_crossing(const Correlation& correlation);
 
+/// The fewest pairs in each of the two bins that correlation_length interpolates between.
+inline constexpr double min_crossing_pairs = 10;
+
+/// \brief The correlation length xi of a C(r) of fluctuations about the group's mean, or NaN and
+/// why (reason empty where xi is finite).
+///
+/// Fluctuations about the mean sum to zero, so the pairs' mean of C is -1 / (N - 1) whatever the
+/// fish do: a few fish always give a crossing, and its place says nothing (N = 2: the one pair
+/// has C = -1 and zero_crossing gives half its bin's centre, 0.375 at bins of 0.5). So xi is the
+/// zero crossing only where the bins it is interpolated from (the first with C <= 0, and the last
+/// before it with C > 0 if any; C(0) = 1 holds by definition) each hold at least
+/// min_crossing_pairs pairs: NaN for N = 2 and 3 always, and for N up to 7 or so mostly.
+struct CorrelationLength {
+  double xi;
+  const char* reason;  // "" where xi is finite
+};
+CorrelationLength correlation_length(const Correlation& correlation);
+
 /// \brief C(r) = A exp(-r / length), by least squares on ln C over the bins before the first
 /// non-positive one (at least two), with the coefficient of determination of that linear fit.
 struct ExponentialFit {
