@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -728,6 +729,44 @@ TEST_F(Analyze, too_few_fish_give_a_correlation_row_per_frame_and_no_xi) {
     EXPECT_EQ(reason.rfind(why, 0), 0u) << n << ": " << reason;
     if (n == 1) EXPECT_EQ(bins, 0u);
   }
+}
+
+TEST_F(Analyze, a_school_near_the_single_cluster_boundary_does_not_flip) {
+  // Ten frames of one school, each a fresh draw of two discs of 500 fish 0.8 apart (two neighbour
+  // spacings): the whole school's stability and its clusters' tie, and by the libraries' rule
+  // (--single-cluster-margin 1) the count flipped from frame to frame, as a run from the disc
+  // counted 1, 1, 1, 1, 44, 1, 10. By default every frame is one cluster.
+  std::vector<shoal::HostState> frames;
+  for (unsigned seed = 1; seed <= 10; ++seed) {
+    std::mt19937_64 g(seed);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    shoal::HostState s;
+    for (int d = 0; d < 2; ++d)
+      for (int i = 0; i < 500; ++i) {
+        const double r = 5.0 * std::sqrt(u(g)), a = 2.0 * M_PI * u(g);
+        s.x.push_back(r * std::cos(a) + (d == 1 ? 10.8 : 0.0));
+        s.y.push_back(r * std::sin(a));
+        s.theta.push_back(0.0);
+      }
+    s.time = 0.1 * (seed - 1);
+    s.step = seed - 1;
+    frames.push_back(s);
+  }
+  write_trajectory(path("edge.h5"), frames, frames.back().time);
+  Result r = shoal("analyze edge.h5 --quiet --no-correlation");
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const double c : read("edge.analysis.h5", "/series/cluster_count")) EXPECT_EQ(c, 1.0);
+  EXPECT_EQ(summary("edge.summary.json")["options"]["single_cluster_margin"], 2.0);
+  r = shoal("analyze edge.h5 --quiet --no-correlation --single-cluster-margin 1 --out l.h5 "
+            "--json l.json");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::vector<double> libraries = read("l.h5", "/series/cluster_count");
+  EXPECT_NE(*std::min_element(libraries.begin(), libraries.end()),
+            *std::max_element(libraries.begin(), libraries.end()))
+      << "the construction no longer sits at the libraries' boundary";
+  r = shoal("analyze edge.h5 --quiet --single-cluster-margin 0.5 --out m.h5 --json m.json");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--single-cluster-margin"), std::string::npos) << r.output;
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 #include <stdexcept>
 #include <string>
 #include <utility>
+#include <set>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -178,7 +179,8 @@ void brute_clusters(const Points& p, const HdbscanOptions& o, Reference& r) {
     std::sort(kids.begin(), kids.end());
     double sum = 0;
     for (double s : kids) sum += s;
-    if ((c != 0 || o.allow_single_cluster) && !(sum > clusters[c].stability)) {
+    const double margin = c == 0 ? o.single_cluster_margin : 1.0;
+    if ((c != 0 || o.allow_single_cluster) && !(sum > margin * clusters[c].stability)) {
       chose[c] = 1;
       return clusters[c].stability;
     }
@@ -306,7 +308,7 @@ std::vector<int> library_labels(int n, std::vector<Reference::Edge> mst, const H
   for (int c = num_clusters - 1; c >= (o.allow_single_cluster ? 0 : 1); --c) {
     double sub = 0;
     for (int k : kids[c]) sub += stability[k];
-    if (sub > stability[c]) {
+    if (sub > (c == 0 ? o.single_cluster_margin : 1.0) * stability[c]) {
       is_cluster[c] = 0;
       stability[c] = sub;
     } else {
@@ -564,14 +566,15 @@ TEST(Hdbscan, MatchesBruteForce) {
       for (unsigned seed = 1; seed <= (n > 300 ? 3u : 6u); ++seed) {
         const Points p = make_points(layout, n, 100 * seed + n);
         for (auto [mcs, ms] : params)
-          for (bool single : {false, true}) {
-            const HdbscanOptions o{mcs, ms, single};
+          for (int mode = 0; mode < 3; ++mode) {  // no single cluster; the libraries' rule; shoal's
+            const bool single = mode > 0;
+            const HdbscanOptions o{mcs, ms, single, mode == 1 ? 1.0 : 2.0};
             const Reference r = brute_hdbscan(p, o);
             const int k = ms == 0 ? mcs : ms;
             const std::string where = std::string(name(layout)) + " n=" + std::to_string(n) +
                                       " seed=" + std::to_string(seed) + " mcs=" +
                                       std::to_string(mcs) + " ms=" + std::to_string(ms) +
-                                      (single ? " single" : "");
+                                      (single ? " single margin " + std::to_string(o.single_cluster_margin) : "");
             ASSERT_EQ(shoal::analysis::core_distances(p.x, p.y, k), r.core) << where;
             const auto mst = shoal::analysis::mutual_reachability_mst(p.x, p.y, k);
             ASSERT_EQ(mst.size(), static_cast<std::size_t>(n - 1)) << where;
@@ -596,8 +599,9 @@ TEST(Hdbscan, MatchesTheLibraryWithoutTies) {
       for (unsigned seed = 1; seed <= 8; ++seed) {
         const Points p = make_points(layout, n, 7 * seed + n);
         for (auto [mcs, ms] : {std::pair{5, 1}, {3, 1}, {10, 1}, {5, 0}, {8, 3}})
-          for (bool single : {false, true}) {
-            const HdbscanOptions o{mcs, ms, single};
+          for (int mode = 0; mode < 3; ++mode) {  // no single cluster; the libraries' rule; shoal's
+            const bool single = mode > 0;
+            const HdbscanOptions o{mcs, ms, single, mode == 1 ? 1.0 : 2.0};
             const Reference r = brute_hdbscan(p, o);
             std::vector<double> w;
             for (const auto& e : r.mst) w.push_back(e.w);
@@ -606,11 +610,41 @@ TEST(Hdbscan, MatchesTheLibraryWithoutTies) {
             const Clustering c = shoal::analysis::hdbscan(p.x, p.y, o);
             EXPECT_TRUE(same_partition(c.labels, library_labels(n, r.mst, o)))
                 << name(layout) << " n=" << n << " seed=" << seed << " mcs=" << mcs
-                << " ms=" << ms << (single ? " single" : "");
+                << " ms=" << ms << (single ? " single margin " + std::to_string(o.single_cluster_margin) : "");
             ++compared;
           }
       }
   EXPECT_GT(compared, 100);
+}
+
+/// Two uniform discs of 500 points, radius 5 (neighbour spacing about 0.4), a gap apart.
+Points two_discs(double gap, unsigned seed) {
+  std::mt19937_64 g(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Points p;
+  for (int d = 0; d < 2; ++d)
+    for (int i = 0; i < 500; ++i) {
+      const double r = 5.0 * std::sqrt(u(g)), a = 2.0 * M_PI * u(g);
+      p.x.push_back(r * std::cos(a) + (d == 1 ? 10.0 + gap : 0.0));
+      p.y.push_back(r * std::sin(a));
+    }
+  return p;
+}
+
+TEST(Hdbscan, OneSchoolNearTheBoundaryStaysOneCluster) {
+  // Two discs 0.8 apart, two neighbour spacings, touch as one school: the whole set's stability
+  // and its children's sum tie (ratios 0.6-1.2 over the seeds), so the libraries' rule split some
+  // copies and not others, as it made a run's counts go 1, 44, 1, 10. With the margin every copy
+  // is one cluster; parts 3.0 apart (seven spacings, ratios 3-4.7) are still two.
+  std::set<int> libraries;
+  for (unsigned seed = 1; seed <= 10; ++seed) {
+    const Points p = two_discs(0.8, seed);
+    libraries.insert(shoal::analysis::hdbscan(p.x, p.y, {5, 0, true, 1.0}).count);
+    EXPECT_EQ(shoal::analysis::hdbscan(p.x, p.y, {5, 0, true}).count, 1) << "seed " << seed;
+    const Points apart = two_discs(3.0, seed);
+    EXPECT_EQ(shoal::analysis::hdbscan(apart.x, apart.y, {5, 0, true}).count, 2) << "seed " << seed;
+  }
+  EXPECT_GT(libraries.size(), 1u) << "the construction no longer sits at the libraries' boundary";
 }
 
 TEST(Hdbscan, IndependentOfInputOrder) {

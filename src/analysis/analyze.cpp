@@ -817,6 +817,7 @@ int analyze(const AnalyzeOptions& o) {
   options["min_samples"] = o.hdbscan.min_samples == 0 ? o.hdbscan.min_cluster_size
                                                        : o.hdbscan.min_samples;
   options["allow_single_cluster"] = o.hdbscan.allow_single_cluster;
+  options["single_cluster_margin"] = o.hdbscan.single_cluster_margin;
   options["correlation"] = o.correlation;
   options["corr_bin_width"] = o.corr_bin_width;
   options["corr_min_polarization"] = o.corr_min_polarization;

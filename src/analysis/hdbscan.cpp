@@ -392,7 +392,9 @@ std::vector<int> select_clusters(const Hierarchy& h, int n, const HdbscanOptions
     std::sort(kids.begin(), kids.end());
     const double below = std::accumulate(kids.begin(), kids.end(), 0.0);
     const bool candidate = c > 0 || options.allow_single_cluster;
-    if (candidate && !(below > stability[c])) {
+    // The root (the whole school) needs a margin: see HdbscanOptions::single_cluster_margin.
+    const double margin = c == 0 ? options.single_cluster_margin : 1.0;
+    if (candidate && !(below > margin * stability[c])) {
       chose_self[c] = 1;
     } else {
       stability[c] = below;

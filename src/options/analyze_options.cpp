@@ -132,6 +132,11 @@ std::vector<Option<AnalyzeOptions>> describe() {
       field(Spec{"allow-single-cluster", {},
                  "let one cluster hold the whole school (scikit-learn: false)"},
             &O::hdbscan, &H::allow_single_cluster),
+      field(Spec{"single-cluster-margin", {},
+                 "with allow-single-cluster, split the whole school only where the clusters below "
+                 "it hold more than this many times its stability (1: scikit-learn's rule)"}
+                .within(options::at_least(1)),
+            &O::hdbscan, &H::single_cluster_margin),
       field(Spec{"correlation", {}, "skip the correlation functions C(r)"}.as(Flag::set_false),
             &O::correlation),
       field(Spec{"corr-bin-width", {}, "bin width of C(r)"}.with_units("length").within(

@@ -21,7 +21,8 @@ struct AnalyzeOptions {
 
   bool clusters = true;  // HDBSCAN per frame
   // scikit-learn's defaults, except allow_single_cluster: a cohesive school is one cluster
-  // (scikit-learn's default would always split it).
+  // (scikit-learn's default would always split it), and it takes twice its stability below it
+  // to split it (single_cluster_margin), so that its density's noise does not.
   HdbscanOptions hdbscan{5, 0, true};
 
   bool correlation = true;        // C(r) per frame, whole school and polarized clusters

@@ -7,6 +7,15 @@ struct HdbscanOptions {
   int min_cluster_size = 5;  // scikit-learn's and the hdbscan library's default; at least 2
   int min_samples = 0;       // 0 means "= min_cluster_size"; counts the point itself
   bool allow_single_cluster = false;  // scikit-learn's default
+  /// With allow_single_cluster, the whole set is one cluster unless the clusters below it hold
+  /// more than this many times its stability (1: the libraries' rule, the root loses to any
+  /// larger sum). A cohesive school sits near a tie of the two: the run from shoal's initial
+  /// disc (N = 1000) has ratios 0.91, 1.01, 0.98, 1.01 at t = 3-6, so the libraries' rule gave
+  /// 1, 44, 1, 10 clusters, the density's noise deciding. Two discs of 500 fish (neighbour
+  /// spacing about 0.4) a gap apart reach a ratio of 1 at a gap of 0.8, 2 at 1.5-2.0 and 3-4.7
+  /// at 3.0: with 2 a school is split where its parts are some five spacings apart, and its
+  /// noise no longer does it.
+  double single_cluster_margin = 2.0;
 };
 
 struct Clustering {
@@ -34,8 +43,9 @@ struct Clustering {
 ///   lambda at its birth), the root born at 0, summed level by level in increasing lambda; the sum
 ///   of the children's stabilities is taken in increasing order, so that equal inputs give equal
 ///   sums. Selection bottom-up, the children winning only if their sum is strictly larger; the
-///   root is a candidate only with allow_single_cluster, and if selected it labels only the points
-///   that leave it at its last level or later (the libraries' rule).
+///   root is a candidate only with allow_single_cluster, where its children must beat
+///   single_cluster_margin times its stability (1 for the libraries' rule), and if selected it
+///   labels only the points that leave it at its last level or later (the libraries' rule).
 /// - Coincident points: with at least min_samples copies their core distance is 0, they join at
 ///   lambda = +inf and a cluster holding them has infinite stability, as in the libraries.
 /// - Clusters are numbered in the order of their smallest point index. Fewer than
