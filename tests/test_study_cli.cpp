@@ -288,18 +288,34 @@ TEST_F(Sweep, killed_at_random_moments_and_resumed_ends_with_the_same_files) {
   for (int attempt = 0; attempt < 40 && status != 0; ++attempt) {
     const pid_t sweep = start("sweep study.toml --out resumed --jobs 2", "resumed.log");
     int raw = 0;
+    bool ended = false;
     if (kills < 8) {
       std::this_thread::sleep_for(
           std::chrono::milliseconds(std::max(20L, long(fraction(random) * whole_ms))));
       if (waitpid(sweep, &raw, WNOHANG) == 0) {
         ++kills;
         // The runs are children of the sweep's worker threads: look in every thread's list.
-        std::vector<pid_t> runs;
-        for (const auto& task : fs::directory_iterator("/proc/" + std::to_string(sweep) + "/task")) {
-          std::ifstream children(task.path() / "children");
-          for (pid_t child; children >> child;) runs.push_back(child);
+        const auto runs_of_sweep = [sweep] {
+          std::vector<pid_t> runs;
+          for (const auto& task :
+               fs::directory_iterator("/proc/" + std::to_string(sweep) + "/task")) {
+            std::ifstream children(task.path() / "children");
+            for (pid_t child; children >> child;) runs.push_back(child);
+          }
+          return runs;
+        };
+        const bool kill_a_run = random() % 3 == 0;
+        std::vector<pid_t> runs = runs_of_sweep();
+        // A moment between two of the sweep's runs (seen on a loaded machine) would leave the
+        // run's kill untried: wait up to 0.5 s for the next run to start.
+        for (int wait = 0; kill_a_run && runs.empty() && wait < 50 && !ended; ++wait) {
+          std::this_thread::sleep_for(std::chrono::milliseconds(10));
+          ended = waitpid(sweep, &raw, WNOHANG) != 0;
+          if (!ended) runs = runs_of_sweep();
         }
-        if (random() % 3 == 0 && !runs.empty()) {
+        if (ended) {
+          --kills;  // it finished first: nothing was killed
+        } else if (kill_a_run && !runs.empty()) {
           kill(runs[random() % runs.size()], SIGKILL);
           ++run_kills;
         } else {
@@ -307,7 +323,7 @@ TEST_F(Sweep, killed_at_random_moments_and_resumed_ends_with_the_same_files) {
         }
       }
     }
-    waitpid(sweep, &raw, 0);
+    if (!ended) waitpid(sweep, &raw, 0);
     status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
   }
   ASSERT_EQ(status, 0) << read(path("resumed.log"));
