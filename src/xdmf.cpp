@@ -70,6 +70,22 @@ std::string number(double v) {
   return text;
 }
 
+/// A data file's name as the XDMF gives it. ParaView's Xdmf Reader (Xdmf2) skips the bytes of a
+/// name up to its first one above ' ', as a signed char, so that a name that begins with a byte
+/// of UTF-8 ('école.h5') loses it: a relative name begins with "./", an absolute one with '/'.
+std::string heavy_name(const std::string& file) {
+  if (!file.empty() && file[0] != '/' && file.rfind("./", 0) != 0) return "./" + file;
+  return file;
+}
+
+/// Why the XDMF cannot name this data file ("" if it can): Xdmf2 splits FILE:DATASET at the
+/// first ':' and has no escape for one in FILE.
+std::string unnameable(const std::string& file) {
+  if (file.find(':') == std::string::npos) return {};
+  return "ParaView's Xdmf Reader cannot open a data file whose name holds ':' ('" + file +
+         "'): give the file a name without one";
+}
+
 /// Row `row` of an rows x N dataset, as an XDMF hyperslab (the dataset named as rows x N).
 std::string slab(const std::string& file, const std::string& dataset, std::int64_t row,
                  std::int64_t rows, std::int64_t n, const char* type = "NumberType=\"Float\" "
@@ -78,7 +94,7 @@ std::string slab(const std::string& file, const std::string& dataset, std::int64
   return "<DataItem ItemType=\"HyperSlab\" Dimensions=\"" + N + "\" Type=\"HyperSlab\">"
          "<DataItem Dimensions=\"3 2\" Format=\"XML\">" + std::to_string(row) + " 0 1 1 1 " + N +
          "</DataItem><DataItem Dimensions=\"" + std::to_string(rows) + " " + N + "\" " + type +
-         " Format=\"HDF\">" + escaped(file) + ":" + dataset + "</DataItem></DataItem>";
+         " Format=\"HDF\">" + escaped(heavy_name(file)) + ":" + dataset + "</DataItem></DataItem>";
 }
 
 /// Where the cluster labels of a frame come from: the analysis file and its row.
@@ -243,6 +259,8 @@ void write_xdmf(const std::string& trajectory, const std::string& analysis) {
   const std::int64_t n = reader.info().N, frames = reader.frame_count();
   const std::vector<double> times = reader.times();
   const std::string run = base_name(trajectory);
+  if (const std::string problem = unnameable(run); !problem.empty())
+    throw std::invalid_argument(problem);
   std::string text = header(run);
   if (analysis.empty()) {
     for (std::int64_t i = 0; i < frames; ++i) text += grid(run, i, times[i], n);
@@ -255,6 +273,8 @@ void write_xdmf(const std::string& trajectory, const std::string& analysis) {
                       ? base_name(analysis)
                       : absolute(analysis);
     labels.rows = static_cast<std::int64_t>(rows);
+    if (const std::string problem = unnameable(labels.file); !problem.empty())
+      throw std::invalid_argument(problem);
     for (std::size_t k = 0; k < index.size(); ++k) {
       labels.row = static_cast<std::int64_t>(k);
       text += grid(run, index[k], times[index[k]], n, labels);
@@ -288,6 +308,8 @@ void refresh_xdmf(const std::string& trajectory) noexcept {
 
 void add_frame_to_xdmf(const std::string& trajectory, std::int64_t index, double time,
                        std::int64_t N) noexcept {
+  // refresh_xdmf said at the run's start why there is none; not again at every frame.
+  if (!unnameable(base_name(trajectory)).empty()) return;
   try {
     if (append_in_place(xdmf_path(trajectory), index, grid(base_name(trajectory), index, time, N)))
       return;

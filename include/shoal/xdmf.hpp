@@ -22,8 +22,10 @@ std::string xdmf_path(const std::string& trajectory);
 /// (Re)writes the XDMF beside a trajectory, under a temporary name renamed into place: every
 /// complete frame or, with an analysis file, the analysed frames with their cluster labels; and
 /// links RUN.xdmf2 to it where no RUN.xdmf2 is there.
+/// Data files are named relative to the XDMF's folder as "./NAME" (Xdmf2 drops a leading byte
+/// that is not ASCII); a name with ':' cannot be given to Xdmf2 at all.
 /// Throws TrajectoryError (bad trajectory), std::invalid_argument (an analysis that is not of this
-/// trajectory) or std::runtime_error (cannot write).
+/// trajectory, a name with ':') or std::runtime_error (cannot write).
 void write_xdmf(const std::string& trajectory, const std::string& analysis = {});
 
 /// What `shoal run` calls: write_xdmf, or after a frame was appended (frame `index` at `time` of

@@ -57,6 +57,25 @@ def virtual_display():
         server.wait(timeout=30)
 
 
+def paraview_reads(xdmf, shot):
+    """What ParaView's reader makes of xdmf (paraview_check.py's RESULT), with a screenshot."""
+    # A second try on a fresh Xvfb where ParaView could not connect to the first: once, under a
+    # loaded machine, XOpenDisplay failed on a display that Xvfb had just announced.
+    for attempt in range(2):
+        with virtual_display() as display:
+            result = subprocess.run(["pvpython", os.path.join(HERE, "paraview_check.py"),
+                                     str(xdmf), str(shot)],
+                                    capture_output=True, text=True, timeout=300,
+                                    env=dict(os.environ, DISPLAY=display))
+        if "bad X server connection" not in result.stdout + result.stderr:
+            break
+    lines = [l for l in result.stdout.splitlines() if l.startswith("RESULT ")]
+    assert result.returncode == 0 and lines, result.stdout + result.stderr
+    # The reader's complaints (a data file it cannot open) go to stderr while it carries on.
+    assert "Cannot open" not in result.stderr and "Can't Open" not in result.stderr, result.stderr
+    return json.loads(lines[0][len("RESULT "):])
+
+
 def test_run_writes_and_keeps_the_xdmf(tmp_path):
     h5 = tmp_path / "r.h5"
     shoal("run", "--N", 60, "--T", 1, "--save-every", 20, "--out", h5, "--quiet")
@@ -104,19 +123,7 @@ def test_paraview_reads_the_frames(run, tmp_path):
     shoal("xdmf", h5, "--analysis", tmp_path / "school.analysis.h5")
     assert os.readlink(tmp_path / "school.xdmf2") == "school.xdmf"
     shot = tmp_path / "shot.png"
-    # A second try on a fresh Xvfb where ParaView could not connect to the first: once, under a
-    # loaded machine, XOpenDisplay failed on a display that Xvfb had just announced.
-    for attempt in range(2):
-        with virtual_display() as display:
-            result = subprocess.run(["pvpython", os.path.join(HERE, "paraview_check.py"),
-                                     str(tmp_path / "school.xdmf2"), str(shot)],
-                                    capture_output=True, text=True, timeout=300,
-                                    env=dict(os.environ, DISPLAY=display))
-        if "bad X server connection" not in result.stdout + result.stderr:
-            break
-    lines = [l for l in result.stdout.splitlines() if l.startswith("RESULT ")]
-    assert result.returncode == 0 and lines, result.stdout + result.stderr
-    got = json.loads(lines[0][len("RESULT "):])
+    got = paraview_reads(tmp_path / "school.xdmf2", shot)
     assert got["reader"] == "XdmfReader"  # what ParaView opens .xdmf2 with, unasked
     with h5py.File(h5, "r") as f, h5py.File(tmp_path / "school.analysis.h5", "r") as a:
         index = a["frames/index"][()]
@@ -134,3 +141,34 @@ def test_paraview_reads_the_frames(run, tmp_path):
     pixels = matplotlib.image.imread(shot)[..., :3]
     assert pixels.shape[:2] == (300, 400)
     assert (np.abs(pixels - pixels[0, 0]).sum(axis=-1) > 0.1).sum() > 100  # points were drawn
+
+
+@pytest.mark.parametrize("name", ["école run", "run ü", "two  spaces", "ß", "runé"])
+def test_paraview_reads_a_run_whose_name_is_not_ascii(tmp_path, name):
+    # Xdmf2 reads the name of a data file up to its first byte that is not ASCII (a signed char
+    # below ' ' is skipped as blank): the XDMF names the file so that it gets past that.
+    h5 = tmp_path / (name if name.endswith("é") else f"{name}.h5")  # RUN -> RUN.xdmf
+    shoal("run", "--N", 30, "--T", 0.4, "--save-every", 20, "--out", h5, "--quiet")
+    got = paraview_reads(tmp_path / f"{name}.xdmf2", tmp_path / "shot.png")
+    assert got["reader"] == "XdmfReader"
+    with h5py.File(h5, "r") as f:
+        np.testing.assert_allclose(got["times"], f["frames/time"][()], rtol=0, atol=0)
+        assert len(got["steps"]) == len(f["frames/time"])
+        for i, step in enumerate(got["steps"]):
+            assert step["points"] == 30
+            # The first point exactly, then every point (0.0, 6.9e-310 where the file was not read).
+            assert (step["x"][0], step["y"][0]) == (f["frames/x"][i, 0], f["frames/y"][i, 0])
+            np.testing.assert_array_equal(step["x"], f["frames/x"][i])
+            np.testing.assert_array_equal(step["y"], f["frames/y"][i])
+
+
+def test_no_xdmf_for_a_name_with_a_colon(tmp_path):
+    # Xdmf2 splits FILE:DATASET at the first ':', with no escape: shoal says so, and the run goes on.
+    h5 = tmp_path / "a:b.h5"
+    result = shoal("run", "--N", 20, "--T", 0.2, "--save-every", 10, "--out", h5)
+    warning = "ParaView's Xdmf Reader cannot open a data file whose name holds ':' ('a:b.h5')"
+    assert result.stderr.count(warning) == 1, result.stderr  # once, not at every frame
+    assert not (tmp_path / "a:b.xdmf").exists() and h5.exists()
+    result = shoal("xdmf", h5, check=False)
+    assert result.returncode == 2 and warning in result.stderr
+    assert not (tmp_path / "a:b.xdmf").exists()
