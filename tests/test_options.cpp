@@ -297,6 +297,46 @@ TEST(Options, the_keys_are_listed_with_their_types) {
   EXPECT_EQ(shoal::run_options()[1].spec.kind, opt::Kind::real);     // Ia
 }
 
+/// The comment written after `key = value` in config_toml, for the line of key in its table.
+std::string written_comment(const std::string& text, const std::string& table, const std::string& key) {
+  const std::size_t from = text.find("[" + table + "]\n");
+  const std::size_t at = text.find("\n" + key + " = ", from);
+  if (from == std::string::npos || at == std::string::npos) return "";
+  const std::string line = text.substr(at + 1, text.find('\n', at + 1) - at - 1);
+  const std::size_t hash = line.find("  # ");
+  return hash == std::string::npos ? "" : line.substr(hash + 4);
+}
+
+TEST(Options, a_written_set_false_key_says_what_the_key_means) {
+  // `clusters = true  # skip HDBSCAN` read as the opposite of what it is: the help of a set_false
+  // option describes --no-KEY, the comment of its key describes the key.
+  const std::string text = shoal::config_toml(RunOptions{}, AnalyzeOptions{});
+  EXPECT_EQ(written_comment(text, "analyze", "clusters"),
+            "find the clusters of each frame (HDBSCAN); false: --no-clusters, skip HDBSCAN");
+  EXPECT_EQ(written_comment(text, "analyze", "correlation"),
+            "compute the correlation functions C(r); false: --no-correlation, skip the correlation "
+            "functions C(r)");
+  // Every set_false key of every table: its own description first, then what false does.
+  int checked = 0;
+  const auto each = [&](const auto& list, const std::string& table) {
+    for (const auto& o : list) {
+      if (o.spec.flag != opt::Flag::set_false) continue;
+      ++checked;
+      EXPECT_FALSE(o.spec.key_meaning.empty()) << o.spec.key;
+      EXPECT_EQ(written_comment(text, table, o.spec.key),
+                o.spec.key_meaning + "; false: --no-" + o.spec.key + ", " + o.spec.help)
+          << o.spec.key;
+      EXPECT_NE(written_comment(text, table, o.spec.key).rfind(o.spec.help, 0), 0u) << o.spec.key;
+    }
+  };
+  each(shoal::run_options(), "run");
+  each(shoal::analyze_options(), "analyze");
+  EXPECT_EQ(checked, 2);
+  // The other keys keep their help as the comment.
+  EXPECT_EQ(written_comment(text, "run", "N"), "number of swimmers");
+  EXPECT_EQ(written_comment(text, "analyze", "overwrite"), "replace existing --out and --json files");
+}
+
 TEST(Options, toml_literals_are_exact) {
   for (const double v : {0.1, 1e-10, 9.0, 1.0 / 3.0, 5e-324, 1.7976931348623157e308, -0.0}) {
     const toml::table t = toml::parse("x = " + opt::toml_literal(opt::Value(v)));

@@ -122,7 +122,10 @@ std::vector<Option<AnalyzeOptions>> describe() {
             &O::overwrite),
       field(Spec{"quiet", {}, "nothing but errors (no progress, no final line)"}.as(Flag::set_true),
             &O::quiet),
-      field(Spec{"clusters", {}, "skip HDBSCAN"}.as(Flag::set_false), &O::clusters),
+      field(Spec{"clusters", {}, "skip HDBSCAN"}
+                .as(Flag::set_false)
+                .as_key("find the clusters of each frame (HDBSCAN)"),
+            &O::clusters),
       field(Spec{"min-cluster-size", {}, "HDBSCAN min_cluster_size"}.within(between(2, max_int)),
             &O::hdbscan, &H::min_cluster_size),
       field(Spec{"min-samples", {},
@@ -132,7 +135,9 @@ std::vector<Option<AnalyzeOptions>> describe() {
       field(Spec{"allow-single-cluster", {},
                  "let one cluster hold the whole school (scikit-learn: false)"},
             &O::hdbscan, &H::allow_single_cluster),
-      field(Spec{"correlation", {}, "skip the correlation functions C(r)"}.as(Flag::set_false),
+      field(Spec{"correlation", {}, "skip the correlation functions C(r)"}
+                .as(Flag::set_false)
+                .as_key("compute the correlation functions C(r)"),
             &O::correlation),
       field(Spec{"corr-bin-width", {}, "bin width of C(r)"}.with_units("length").within(
                 options::positive()),

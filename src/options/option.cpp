@@ -96,6 +96,13 @@ std::string Spec::flag_name() const {
   return (flag == Flag::set_false ? "--no-" : "--") + key;
 }
 
+std::string key_comment(const Spec& spec) {
+  std::string text = spec.key_meaning.empty() ? spec.help : spec.key_meaning;
+  if (spec.flag == Flag::set_false && !spec.key_meaning.empty())
+    text += "; false: " + spec.flag_name() + ", " + spec.help;
+  return text + (spec.units.empty() ? "" : " (" + spec.units + ")");
+}
+
 std::string subject_from_flag(const Spec& spec) { return spec.flag_name(); }
 
 std::string subject_from_table(const Spec& spec, const std::string& origin) {

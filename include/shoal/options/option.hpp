@@ -55,6 +55,10 @@ struct Spec {
   bool in_config = true;    // false: command line only (--config, analyze's input)
   std::string placeholder;  // in the help: FILE, T0:T1 (default from the kind: INT, REAL, TEXT)
   std::string unset;        // in the help, the default of an option without one ("every frame")
+  // What the key means in a config file, where help says what the flag does and the two differ:
+  // a set_false option's help describes --no-key ("skip HDBSCAN"), its key clusters = true the
+  // opposite ("find the clusters"). Empty: the help.
+  std::string key_meaning;
 
   Spec& with_units(std::string u) { units = std::move(u); return *this; }
   Spec& within(Range r) { range = r; return *this; }
@@ -63,6 +67,7 @@ struct Spec {
   Spec& command_line_only() { in_config = false; return *this; }
   Spec& shown_as(std::string p) { placeholder = std::move(p); return *this; }
   Spec& unless_set(std::string text) { unset = std::move(text); return *this; }
+  Spec& as_key(std::string meaning) { key_meaning = std::move(meaning); return *this; }
 
   /// "--N", "--no-clusters", "RUN.h5" (positional).
   std::string flag_name() const;
@@ -185,16 +190,18 @@ void check_all(const std::vector<Option<O>>& list, const O& o) {
     if (const std::optional<Value> v = option.get(o)) check(option.spec, *v, option.spec.flag_name());
 }
 
-/// The TOML lines `key = value  # help` of every option of o that has a value, in list order.
+/// The comment of the key in a config file: what the key means (a set_false option's: what true
+/// means, then what false does, "...; false: --no-clusters, skip HDBSCAN"), and its units.
+std::string key_comment(const Spec& spec);
+
+/// The TOML lines `key = value  # comment` of every option of o that has a value, in list order.
 template <class O>
 std::string toml_lines(const std::vector<Option<O>>& list, const O& o) {
   std::string text;
   for (const Option<O>& option : list) {
     if (!option.spec.in_config) continue;
-    if (const std::optional<Value> v = option.get(o)) {
-      text += option.spec.key + " = " + toml_literal(*v) + "  # " + option.spec.help +
-              (option.spec.units.empty() ? "" : " (" + option.spec.units + ")") + "\n";
-    }
+    if (const std::optional<Value> v = option.get(o))
+      text += option.spec.key + " = " + toml_literal(*v) + "  # " + key_comment(option.spec) + "\n";
   }
   return text;
 }
