@@ -287,6 +287,52 @@ TEST(Options, the_command_line_names_the_option_and_suggests_the_nearest) {
   EXPECT_THROW((void)o.was_given("Na"), std::logic_error);  // a typo in the code, not the input
 }
 
+TEST(Options, the_attribute_spellings_I_a_I_n_I_f_are_aliases_of_Ia_In_If) {
+  // The HDF5 attributes say I_a, the options Ia: either names the one option.
+  const std::vector<opt::Spec> specs = opt::specs_of(shoal::run_options());
+  const opt::CommandLine line =
+      opt::parse_command_line(specs, {"--I_a", "3.5", "--I_n=0.25", "--I_f", "0.01"}, "shoal run");
+  RunOptions o;
+  opt::apply(shoal::run_options(), line.assignments, o, &o.given);
+  EXPECT_EQ(o.params.I_a, 3.5);
+  EXPECT_EQ(o.params.I_n, 0.25);
+  EXPECT_EQ(o.params.I_f, 0.01);
+  EXPECT_TRUE(o.was_given("Ia") && o.was_given("In") && o.was_given("If"));
+  const RunOptions c = shoal::run_options_from(
+      shoal::split_config(parse("I_a = 4\n[run]\nI_n = 0.5\nI_f = 0.02\n"), "a").run, "a");
+  EXPECT_EQ(c.params.I_a, 4.0);
+  EXPECT_EQ(c.params.I_n, 0.5);
+  EXPECT_EQ(c.params.I_f, 0.02);
+  EXPECT_TRUE(c.was_given("Ia"));
+  // Messages name the option as it was given; twice under two names is twice (a table's keys
+  // in toml++'s order).
+  auto line_error = [&](std::vector<std::string> args) {
+    return usage_error([&] { opt::parse_command_line(specs, args, "shoal run"); });
+  };
+  EXPECT_EQ(line_error({"--I_a", "-1"}), "--I_a must be at least 0 (got -1)");
+  EXPECT_EQ(line_error({"--Ia", "1", "--I_a", "2"}),
+            "--I_a given twice (as --Ia and --I_a) (shoal run --help)");
+  EXPECT_EQ(usage_error([] { shoal::run_options_from(parse("I_f = -1"), "config file 'a.toml'"); }),
+            "key 'I_f' in config file 'a.toml' must be at least 0 (got -1)");
+  EXPECT_EQ(usage_error([] { shoal::run_options_from(parse("Ia = 1\nI_a = 2\n"), "config file 'a.toml'"); }),
+            "keys 'I_a' and 'Ia' in config file 'a.toml' are one option (Ia): give it once");
+  EXPECT_EQ(usage_error([] {
+              shoal::run_options_from(
+                  shoal::split_config(parse("In = 1\n[run]\nI_n = 2\n"), "config file 'a.toml'").run,
+                  "config file 'a.toml'");
+            }),
+            "keys 'I_n' and 'In' in config file 'a.toml' are one option (In): give it once");
+  // The help: one row an option, its alias in its help; a written config uses the key.
+  const std::string help = opt::help_of(opt::HelpText{"shoal run", "s"}, shoal::run_options());
+  EXPECT_EQ(help.find("  --I_a"), std::string::npos) << help;
+  EXPECT_NE(help.find("also --I_a"), std::string::npos) << help;
+  EXPECT_NE(help.find("also --I_n"), std::string::npos) << help;
+  EXPECT_NE(help.find("also --I_f"), std::string::npos) << help;
+  const std::string text = shoal::config_toml(c, AnalyzeOptions{});
+  EXPECT_NE(text.find("\nIa = 4.0  #"), std::string::npos) << text;
+  EXPECT_EQ(text.find("I_a ="), std::string::npos) << text;
+}
+
 TEST(Options, the_keys_are_listed_with_their_types) {
   std::set<std::string> keys;
   for (const auto& o : shoal::run_options()) EXPECT_TRUE(keys.insert(o.spec.key).second) << o.spec.key;

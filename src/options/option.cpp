@@ -91,9 +91,15 @@ Range at_least(double lo) { return Range{lo, inf, false, false}; }
 Range positive() { return Range{0, inf, true, false}; }
 Range between(double lo, double hi) { return Range{lo, hi, false, false}; }
 
-std::string Spec::flag_name() const {
+std::string Spec::flag_name() const { return flag_name(key); }
+
+std::string Spec::flag_name(const std::string& name) const {
   if (flag == Flag::positional) return placeholder_of(*this);
-  return (flag == Flag::set_false ? "--no-" : "--") + key;
+  return (flag == Flag::set_false ? "--no-" : "--") + name;
+}
+
+bool Spec::named(const std::string& name) const {
+  return name == key || std::find(aliases.begin(), aliases.end(), name) != aliases.end();
 }
 
 std::string key_comment(const Spec& spec) {
@@ -239,7 +245,12 @@ CommandLine parse_command_line(const std::vector<Spec>& specs, const std::vector
     if (s.flag != Flag::positional) flags.push_back(s.flag_name());
   std::set<std::size_t> seen;
   auto assign = [&](std::size_t i, Value v, const std::string& subject) {
-    if (!seen.insert(i).second) throw UsageError(subject + " given twice" + see);
+    if (!seen.insert(i).second) {
+      std::string before;  // the name it was given by first, where another (--Ia, then --I_a)
+      for (const Assignment& a : line.assignments)
+        if (a.option == i && a.subject != subject) before = " (as " + a.subject + " and " + subject + ")";
+      throw UsageError(subject + " given twice" + before + see);
+    }
     check(specs[i], v, subject);
     line.assignments.push_back({i, std::move(v), subject});
   };
@@ -270,7 +281,11 @@ CommandLine parse_command_line(const std::vector<Spec>& specs, const std::vector
       const std::size_t equals = word.find('=');
       const std::string name = word.substr(0, equals);
       const auto found = std::find_if(specs.begin(), specs.end(), [&](const Spec& s) {
-        return s.flag != Flag::positional && s.flag_name() == name;
+        if (s.flag == Flag::positional) return false;
+        if (s.flag_name() == name) return true;
+        for (const std::string& alias : s.aliases)
+          if (s.flag_name(alias) == name) return true;
+        return false;
       });
       if (found == specs.end()) {
         const std::string guess = nearest(name, flags);
@@ -322,6 +337,9 @@ std::string help_text(const HelpText& text, const std::vector<Spec>& specs,
       if (defaults[i]) right += "; default " + display(*defaults[i]);
       else if (!s.unset.empty()) right += "; default " + s.unset;
     }
+    // One row an option: its other names in its help, not as options of their own.
+    for (std::size_t a = 0; a < s.aliases.size(); ++a)
+      right += (a == 0 ? "; also " : ", ") + s.flag_name(s.aliases[a]);
     rows.emplace_back(left, right);
   }
   if (text.kokkos)

@@ -26,14 +26,20 @@ std::vector<Option<RunOptions>> describe() {
   const std::string overlap_from = std::to_string(overlap_auto_from);
   return {
       field(Spec{"N", {}, "number of swimmers"}.within(between(1, max_swimmers)), &O::N),
-      field(Spec{"Ia", {}, "alignment intensity I_a"}.with_units("1/time").within(options::at_least(0)),
+      field(Spec{"Ia", {}, "alignment intensity I_a"}
+                .with_units("1/time")
+                .within(options::at_least(0))
+                .also("I_a"),
             &O::params, &P::I_a),
-      field(Spec{"In", {}, "rotational noise intensity I_n"}.with_units("1/sqrt(time)")
-                .within(options::at_least(0)),
+      field(Spec{"In", {}, "rotational noise intensity I_n"}
+                .with_units("1/sqrt(time)")
+                .within(options::at_least(0))
+                .also("I_n"),
             &O::params, &P::I_n),
       field(Spec{"If", {}, "dipole intensity I_f"}
                 .with_units("length^3/time")
-                .within(options::at_least(0)),
+                .within(options::at_least(0))
+                .also("I_f"),
             &O::params, &P::I_f),
       field(Spec{"gamma", {}, "frontal bias of the visual weight"}.within(between(0, 1)),
             &O::params, &P::gamma),

@@ -65,19 +65,26 @@ std::vector<Assignment> read_table(const std::vector<Spec>& specs, const toml::t
   for (const Spec& s : specs)
     if (s.in_config) keys.push_back(s.key);
   std::vector<Assignment> assignments;
+  std::vector<std::string> names;  // each assignment's key as the table writes it
   for (const auto& [key, node] : table) {
     const std::string name(key.str());
     std::size_t i = 0;
-    while (i < specs.size() && !(specs[i].in_config && specs[i].key == name)) ++i;
+    while (i < specs.size() && !(specs[i].in_config && specs[i].named(name))) ++i;
     if (i == specs.size()) {
       const std::string guess = nearest(name, keys);
       throw UsageError("unknown key '" + name + "' in " + origin +
                        (guess.empty() ? "" : "; did you mean '" + guess + "'?"));
     }
-    const std::string subject = subject_from_table(specs[i], origin);
+    // A key and its alias (Ia and I_a) in one table: the parser sees two keys, the options one.
+    for (std::size_t k = 0; k < assignments.size(); ++k)
+      if (assignments[k].option == i)
+        throw UsageError("keys '" + names[k] + "' and '" + name + "' in " + origin +
+                         " are one option (" + specs[i].key + "): give it once");
+    const std::string subject = "key '" + name + "' in " + origin;
     Value value = from_toml(specs[i], node, subject);
     check(specs[i], value, subject);
     assignments.push_back({i, std::move(value), subject});
+    names.push_back(name);
   }
   return assignments;
 }

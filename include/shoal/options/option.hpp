@@ -59,6 +59,9 @@ struct Spec {
   // a set_false option's help describes --no-key ("skip HDBSCAN"), its key clusters = true the
   // opposite ("find the clusters"). Empty: the help.
   std::string key_meaning;
+  // Other names of the option, as a flag (--I_a) and a key (I_a = 2): the HDF5 attributes'
+  // spellings of Ia, In, If. Help and written configs use the key.
+  std::vector<std::string> aliases;
 
   Spec& with_units(std::string u) { units = std::move(u); return *this; }
   Spec& within(Range r) { range = r; return *this; }
@@ -68,9 +71,14 @@ struct Spec {
   Spec& shown_as(std::string p) { placeholder = std::move(p); return *this; }
   Spec& unless_set(std::string text) { unset = std::move(text); return *this; }
   Spec& as_key(std::string meaning) { key_meaning = std::move(meaning); return *this; }
+  Spec& also(std::string alias) { aliases.push_back(std::move(alias)); return *this; }
 
-  /// "--N", "--no-clusters", "RUN.h5" (positional).
+  /// Whether name is the key or one of its aliases (a config key, a study key).
+  bool named(const std::string& name) const;
+
+  /// "--N", "--no-clusters", "RUN.h5" (positional); with an alias: "--I_a".
   std::string flag_name() const;
+  std::string flag_name(const std::string& name) const;
 };
 
 /// The option's name in messages: "--N" from the command line, "key 'N' in config file 'a.toml'"
