@@ -5,8 +5,10 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <Kokkos_Core.hpp>
 
@@ -23,6 +25,22 @@ namespace shoal {
 namespace {
 
 std::string format_number(double v) { return options::exact(v); }
+
+/// "1 swimmer", "2 swimmers".
+std::string counted(std::int64_t n, const std::string& thing) {
+  return std::to_string(n) + " " + thing + (n == 1 ? "" : "s");
+}
+
+/// The mean of the last 80 % of the values (floor(0.8 n) of them), NaN if that is none: the rule
+/// of shoal analyze's polarization_mean_last80 (analysis::last_fraction_statistics), over every
+/// frame.
+double mean_of_last80(const std::vector<double>& values, std::size_t& count) {
+  count = static_cast<std::size_t>(std::floor(0.8 * double(values.size()) + 1e-9));
+  if (count == 0) return std::numeric_limits<double>::quiet_NaN();
+  double sum = 0;
+  for (std::size_t i = values.size() - count; i < values.size(); ++i) sum += values[i];
+  return sum / double(count);
+}
 
 /// What a run starts from and where it writes, worked out and checked before any file is touched.
 struct Plan {
@@ -113,7 +131,7 @@ Plan plan_restart(const RunOptions& o) {
   plan.checkpoint_every = o.was_given("checkpoint-every") ? o.checkpoint_every : f.checkpoint_every;
   if (std::int64_t(plan.initial.size()) != f.N) {
     throw UsageError("restart file '" + o.restart + "' is malformed: its checkpoint holds " +
-                     std::to_string(plan.initial.size()) + " swimmers, its N is " +
+                     counted(std::int64_t(plan.initial.size()), "swimmer") + ", its N is " +
                      std::to_string(f.N));
   }
   // Without --T a restart finishes the run to the end it was started with.
@@ -169,7 +187,7 @@ Plan plan_new_run(const RunOptions& o) {
     plan.initial.time = 0.0;
     if (o.was_given("N") && std::int64_t(plan.initial.size()) != o.N) {
       throw UsageError("--N " + std::to_string(o.N) + " disagrees with the init file '" + o.init +
-                       "', which holds " + std::to_string(plan.initial.size()) + " swimmers");
+                       "', which holds " + counted(std::int64_t(plan.initial.size()), "swimmer"));
     }
     const std::string problem = check_initial_state(plan.initial);
     if (!problem.empty()) throw UsageError("init file '" + o.init + "': " + problem);
@@ -285,8 +303,8 @@ int run_on(const ExecutionSpace& space, const RunOptions& o, Plan& plan, RunSumm
                                                          : DelaunayMethod::repair,
                                  overlap, plan.info.sort_every);
   if (plan.restart) sim.set_order(plan.order);
-  double output_seconds = 0.0, polarization_sum = 0.0;
-  std::int64_t polarization_count = 0;
+  double output_seconds = 0.0;
+  std::vector<double> polarization;  // of every frame of the run, a restart's earlier ones too
   Kokkos::Timer wall;
   std::int64_t frames = 0, first_step = sim.step_count();
   Kokkos::Timer stepping;
@@ -300,7 +318,13 @@ int run_on(const ExecutionSpace& space, const RunOptions& o, Plan& plan, RunSumm
     summary.steps = steps;
     summary.frames = frames;
     summary.time = sim.time();
-    if (polarization_count) summary.mean_polarization = polarization_sum / polarization_count;
+    if (!polarization.empty()) {
+      double sum = 0;
+      for (const double p : polarization) sum += p;
+      summary.mean_polarization = sum / double(polarization.size());
+    }
+    std::size_t last80 = 0;
+    summary.polarization_mean_last80 = mean_of_last80(polarization, last80);
     summary.wall_s = wall.seconds();
     summary.ms_per_step = steps > 0 ? 1e3 * stepping.seconds() / steps : 0.0;
     return status;
@@ -323,15 +347,13 @@ int run_on(const ExecutionSpace& space, const RunOptions& o, Plan& plan, RunSumm
     });
     refresh_xdmf(plan.path);  // its frames as the trajectory's now
     // The summary's mean P is over the whole run, the frames before the restart included.
-    for (const double p : read_polarization(plan.path, plan.frames)) polarization_sum += p;
-    polarization_count += plan.frames;
+    polarization = read_polarization(plan.path, plan.frames);
   } else {
     const double p0 = sim.polarization();
     create_trajectory(plan.path, plan.info, plan.initial, p0, o.overwrite);  // checkpoints frame 0
     plan.lock = std::make_unique<WriterLock>(plan.path);
     refresh_xdmf(plan.path);
-    polarization_sum += p0;
-    ++polarization_count;
+    polarization.push_back(p0);
   }
   frames = count_frames(plan.path);
   output_seconds += wall.seconds();
@@ -357,8 +379,7 @@ int run_on(const ExecutionSpace& space, const RunOptions& o, Plan& plan, RunSumm
           write_locked(plan, [&](const std::string& file) { append_frame(file, state, p); });
           add_frame_to_xdmf(plan.path, frames, state.time, plan.info.N);
           ++frames;
-          polarization_sum += p;
-          ++polarization_count;
+          polarization.push_back(p);
         }
         // A checkpoint that only the interrupt asks for is marked, so that the next one replaces
         // it and the slots end as an uninterrupted run leaves them.
@@ -382,15 +403,14 @@ int run_on(const ExecutionSpace& space, const RunOptions& o, Plan& plan, RunSumm
     }
   } catch (const NonFiniteState& e) {
     progress.finish();
-    std::fprintf(stderr,
-                 "shoal: error: %s; '%s' keeps its %lld frames and its last checkpoint\n",
-                 e.what(), plan.path.c_str(), static_cast<long long>(frames));
+    std::fprintf(stderr, "shoal: error: %s; '%s' keeps its %s and its last checkpoint\n",
+                 e.what(), plan.path.c_str(), counted(frames, "frame").c_str());
     status = 1;
   } catch (const CoincidentSwimmers& e) {
     progress.finish();
-    std::fprintf(stderr, "shoal: error at step %lld: %s; '%s' keeps its %lld frames\n",
+    std::fprintf(stderr, "shoal: error at step %lld: %s; '%s' keeps its %s\n",
                  static_cast<long long>(sim.step_count()), e.what(), plan.path.c_str(),
-                 static_cast<long long>(frames));
+                 counted(frames, "frame").c_str());
     status = 1;
   }
   if (status != 0) return report(status);
@@ -405,16 +425,22 @@ int run_on(const ExecutionSpace& space, const RunOptions& o, Plan& plan, RunSumm
   // Where the Delaunay ran alongside the flow, both count the time they shared ("overlapped").
   std::string overlapped;
   if (sim.overlaps()) overlapped = ", of which overlapped " + format_number(ms(t.overlapped));
+  // P as shoal analyze's summary names it (over the last 80 % of the frames), then over all.
+  const std::int64_t all = std::int64_t(polarization.size());
+  std::size_t last = 0;
+  const double last80 = mean_of_last80(polarization, last);
+  char p_text[48] = "none";
+  if (!std::isnan(last80)) std::snprintf(p_text, sizeof p_text, "%.4f", last80);
   std::fprintf(stderr,
-               "shoal: %lld steps of %lld swimmers in %.2f s (%.3f ms/step: delaunay %.3f, "
-               "copies %.3f, vision %.3f, flow %.3f, update %.3f, output %.3f%s); flow %s; mean "
-               "P %.4f over %s%lld frames; %s '%s'\n",
-               static_cast<long long>(steps), static_cast<long long>(plan.info.N), wall.seconds(),
-               per_step_ms, ms(t.delaunay), ms(t.positions_to_host + t.graph_to_device),
-               ms(t.vision), ms(t.flow), ms(t.update), ms(output_seconds), overlapped.c_str(),
-               plan.info.flow.c_str(),
-               polarization_count ? polarization_sum / polarization_count : 0.0,
-               plan.restart ? "the whole run's " : "", static_cast<long long>(polarization_count),
+               "shoal: %s of %s in %.2f s (%.3f ms/step: delaunay %.3f, copies %.3f, vision %.3f, "
+               "flow %.3f, update %.3f, output %.3f%s); flow %s; polarization_mean_last80 %s (mean "
+               "P over the last %lld of %s%s; over all: %.4f); %s '%s'\n",
+               counted(steps, "step").c_str(), counted(plan.info.N, "swimmer").c_str(),
+               wall.seconds(), per_step_ms, ms(t.delaunay),
+               ms(t.positions_to_host + t.graph_to_device), ms(t.vision), ms(t.flow), ms(t.update),
+               ms(output_seconds), overlapped.c_str(), plan.info.flow.c_str(), p_text,
+               static_cast<long long>(last), plan.restart ? "the whole run's " : "",
+               counted(all, "frame").c_str(), summary.mean_polarization,
                plan.restart ? "appended to" : "wrote", plan.path.c_str());
   return 0;
 }

@@ -86,7 +86,10 @@ TEST_F(Cli, run_writes_the_trajectory_and_reports) {
   const Result r = shoal("run --N 60 --T 0.55 --save-every 10 --seed 3");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("ms/step"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("mean P"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("55 steps of 60 swimmers"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("polarization_mean_last80 "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("(mean P over the last 5 of 7 frames; over all: "), std::string::npos)
+      << r.output;
   const std::string file = path("shoal-run.h5");
   // Frames at steps 0, 10, ..., 50 and the final one at 55.
   EXPECT_EQ(shoal::count_frames(file), 7);
@@ -527,7 +530,7 @@ TEST_F(Cli, progress_shows_the_step_time_and_a_restart_says_appended_with_the_wh
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("appended to"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("wrote"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("over the whole run's 5 frames"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("over the last 4 of the whole run's 5 frames"), std::string::npos) << r.output;
   std::vector<double> p(5);
   {
     const hid_t f = H5Fopen(path("r.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
@@ -536,9 +539,38 @@ TEST_F(Cli, progress_shows_the_step_time_and_a_restart_says_appended_with_the_wh
     H5Dclose(d);
     H5Fclose(f);
   }
-  char expected[64];
-  std::snprintf(expected, sizeof expected, "mean P %.4f over", (p[0] + p[1] + p[2] + p[3] + p[4]) / 5);
+  char expected[128];
+  std::snprintf(expected, sizeof expected, "polarization_mean_last80 %.4f (", (p[1] + p[2] + p[3] + p[4]) / 4);
   EXPECT_NE(r.output.find(expected), std::string::npos) << expected << "\n" << r.output;
+  std::snprintf(expected, sizeof expected, "over all: %.4f)", (p[0] + p[1] + p[2] + p[3] + p[4]) / 5);
+  EXPECT_NE(r.output.find(expected), std::string::npos) << expected << "\n" << r.output;
+}
+
+TEST_F(Cli, the_final_line_gives_the_analysis_p_under_its_name_and_counts_in_the_singular) {
+  // The final line's P was the mean over every frame, the summary's polarization_mean_last80 the
+  // mean over the last 80 %: the line now gives the latter under that name, then the former.
+  Result r = shoal("run --N 50 --T 0.9 --save-every 10 --seed 4 --out p.h5");
+  ASSERT_EQ(r.status, 0) << r.output;
+  ASSERT_EQ(shoal("analyze p.h5 --quiet --no-clusters --no-correlation").status, 0);
+  std::ifstream json(path("p.summary.json"));
+  std::stringstream summary;
+  summary << json.rdbuf();
+  const std::string key = "\"polarization_mean_last80\": ";
+  const std::size_t at = summary.str().find(key);
+  ASSERT_NE(at, std::string::npos) << summary.str();
+  const double analysed = std::stod(summary.str().substr(at + key.size()));
+  char expected[64];
+  std::snprintf(expected, sizeof expected, "polarization_mean_last80 %.4f (mean P over the last 8 of 10 frames", analysed);
+  EXPECT_NE(r.output.find(expected), std::string::npos) << expected << "\n" << r.output;
+  // One step, one swimmer: "1 step of 1 swimmer", not "1 steps of 1 swimmers".
+  write_minimal_init(path("one.h5"), {0.0}, {0.0}, {0.0});
+  r = shoal("run --init one.h5 --T 0.01 --out one-step.h5");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("shoal: 1 step of 1 swimmer in "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("the last 1 of 2 frames"), std::string::npos) << r.output;
+  r = shoal("run --init one.h5 --N 2 --T 0.01 --out two.h5");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("which holds 1 swimmer\n"), std::string::npos) << r.output;
 }
 
 TEST_F(Cli, non_finite_state_stops_the_run_and_keeps_the_file) {

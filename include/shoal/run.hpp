@@ -16,6 +16,9 @@ struct RunSummary {
   std::int64_t N = 0, steps = 0, frames = 0;  // steps taken now; frames in the file
   double time = 0.0;     // the model time reached
   double mean_polarization = std::numeric_limits<double>::quiet_NaN();  // over the run's frames
+  // Over the last 80 % of them, as shoal analyze's polarization_mean_last80 of every frame
+  // (NaN where that is no frame).
+  double polarization_mean_last80 = std::numeric_limits<double>::quiet_NaN();
   double wall_s = 0.0, ms_per_step = 0.0;
   std::string flow;      // "direct" or "fmm"
 };
