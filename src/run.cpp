@@ -81,6 +81,15 @@ Plan plan_restart(const RunOptions& o) {
   if (!std::filesystem::exists(o.restart)) {
     throw UsageError("restart file '" + o.restart + "' does not exist");
   }
+  // A file with the layout but not a run's record (imported tracks) has nothing to continue, but
+  // a last frame to start from.
+  if (const std::string what = not_a_run(o.restart); !what.empty()) {
+    throw UsageError("'" + o.restart + "' is " +
+                     (what == "imported" ? "an imported trajectory, not a run"
+                                         : "not a run (it lacks the attributes of one: I_a, dt, "
+                                           "T, ...)") +
+                     ": start from its last frame with --init " + o.restart);
+  }
   check_output_path(o.restart, "--restart");
   plan.lock = std::make_unique<WriterLock>(o.restart);  // before its checkpoint is read
   try {

@@ -891,6 +891,21 @@ RunInfo read_info(hid_t file, bool layout_only = false) {
 
 }  // namespace
 
+std::string not_a_run(const std::string& path) {
+  try {
+    return guarded("read", path, [&]() -> std::string {
+      const Id file = open_file(path, H5F_ACC_RDONLY);
+      const Id root = open_group(file.get(), "/");
+      const auto present = [&](const char* name) { return H5Aexists(root.get(), name) > 0; };
+      if (std::all_of(run_record.begin(), run_record.end(), present)) return "";
+      if (present("source") && read_string(root.get(), "source") == "shoal import") return "imported";
+      return has_object(file.get(), frames_path("x")) ? "frames" : "";
+    });
+  } catch (const TrajectoryError&) {
+    return "";  // read_run_info says what is wrong with it
+  }
+}
+
 RunInfo read_run_info(const std::string& path) {
   return guarded("read", path, [&] {
     const Id file = open_file(path, H5F_ACC_RDONLY);

@@ -185,6 +185,30 @@ TEST_F(Cli, flow_fmm_and_flow_direct_agree_after_100_steps) {
   EXPECT_FALSE(identical(path("direct.h5"), path("fmm.h5"), "/frames/x"));  // a different sum
 }
 
+TEST_F(Cli, restart_of_a_file_that_is_no_run_points_to_init) {
+  // An imported trajectory has frames but no run to continue: the restart said "no attribute
+  // 'I_a'"; it points to --init, and leaves the file as it was.
+  std::ofstream(path("tracks.csv")) << "frame,id,x,y\n0,a,0,0\n0,b,1,0\n0,c,0,1\n"
+                                       "1,a,0.1,0\n1,b,1.1,0\n1,c,0.1,1\n";
+  ASSERT_EQ(shoal("import tracks.csv --out tracks.h5").status, 0);
+  const auto before = fs::file_size(path("tracks.h5"));
+  Result r = shoal("run --restart tracks.h5");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.output, "shoal: error: 'tracks.h5' is an imported trajectory, not a run: start from "
+                      "its last frame with --init tracks.h5\n");
+  EXPECT_EQ(fs::file_size(path("tracks.h5")), before);
+  // A file of frames alone (another program's): the same pointer.
+  write_minimal_init(path("frames.h5"), {0.0, 2.0}, {0.0, 0.0}, {0.0, 1.0});
+  r = shoal("run --restart frames.h5");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.output, "shoal: error: 'frames.h5' is not a run (it lacks the attributes of one: "
+                      "I_a, dt, T, ...): start from its last frame with --init frames.h5\n");
+  // And the pointer holds: --init starts a run from its last frame.
+  r = shoal("run --init tracks.h5 --T 0.02 --out from-tracks.h5 --quiet");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(shoal::read_run_info(path("from-tracks.h5")).N, 3);
+}
+
 TEST_F(Cli, restart_sums_the_flow_as_its_run_did) {
   // At 600 fish `--flow auto` is the direct sum; a run started with the FMM must go on with it.
   const std::string args = " --N 600 --save-every 10 --seed 3 --quiet";

@@ -110,6 +110,11 @@ void write_checkpoint(const std::string& path, const Checkpoint& checkpoint);
 /// Checks format and format_version and reads the root attributes.
 RunInfo read_run_info(const std::string& path);
 
+/// Where a file has frames but not a run's record (nothing for --restart to continue): "imported"
+/// (shoal import's), "frames" (any other); "" for a run's file, and for one that is no trajectory
+/// or cannot be read (read_run_info says why).
+std::string not_a_run(const std::string& path);
+
 /// The newest checkpoint whose checksum holds. Throws TrajectoryError if there is none.
 Checkpoint read_checkpoint(const std::string& path);
 
