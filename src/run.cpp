@@ -188,6 +188,7 @@ Plan plan_new_run(const RunOptions& o) {
       plan.initial = std::move(initial.state);
       plan.info.init = initial.source;
       plan.info.init.file = std::filesystem::absolute(o.init).lexically_normal().string();
+      plan.info.init.file_given = o.init;
     } catch (const TrajectoryError& e) {
       throw UsageError(e.what());
     }

@@ -701,6 +701,8 @@ void write_new_file(const std::string& path, const RunInfo& info, const HostStat
     if (!info.seed_origin.empty()) write_attribute(root.get(), "seed_origin", info.seed_origin);
     if (!info.init.file.empty()) {
       write_attribute(root.get(), "init_file", info.init.file);
+      if (!info.init.file_given.empty())
+        write_attribute(root.get(), "init_file_given", info.init.file_given);
       write_attribute(root.get(), "init_frame", info.init.frame);
       write_attribute(root.get(), "init_step", info.init.step);
       write_attribute(root.get(), "init_time", info.init.time);
@@ -880,6 +882,8 @@ RunInfo read_info(hid_t file, bool layout_only = false) {
     info.seed_origin = read_string(root.get(), "seed_origin");
   if (H5Aexists(root.get(), "init_file") > 0) {
     info.init.file = read_string(root.get(), "init_file");
+    if (H5Aexists(root.get(), "init_file_given") > 0)
+      info.init.file_given = read_string(root.get(), "init_file_given");
     info.init.frame = read_int64(root.get(), "init_frame");
     info.init.step = read_int64(root.get(), "init_step");
     info.init.time = read_double(root.get(), "init_time");

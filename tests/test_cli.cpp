@@ -510,6 +510,43 @@ TEST_F(Cli, init_starts_from_the_last_frame_of_a_file) {
   EXPECT_EQ(shoal::read_last_frame(path("again.h5")).step, 10);
 }
 
+TEST_F(Cli, paths_in_a_config_file_are_from_its_folder_and_the_init_file_is_kept_as_given) {
+  // A config file's paths resolved from the working folder, a study file's from the study: a
+  // config file's now resolve from its folder, the command line's from the working folder.
+  fs::create_directories(path("sub"));
+  ASSERT_EQ(shoal("run --N 30 --T 0.2 --save-every 10 --quiet --out sub/source.h5").status, 0);
+  std::ofstream(path("sub/c.toml")) << "init = \"source.h5\"\nout = \"next.h5\"\nT = 0.1\n"
+                                       "quiet = true\n[analyze]\nout = \"next.analysis.h5\"\n"
+                                       "json = \"next.summary.json\"\nclusters = false\n"
+                                       "correlation = false\nquiet = true\n";
+  Result r = shoal("run --config sub/c.toml");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::exists(path("sub/next.h5")));
+  EXPECT_FALSE(fs::exists(path("next.h5")));
+  shoal::RunInfo info = shoal::read_run_info(path("sub/next.h5"));
+  EXPECT_EQ(info.init.file, fs::absolute(path("sub/source.h5")).lexically_normal().string());
+  EXPECT_EQ(info.init.file_given, "sub/source.h5");  // from the working folder the run ran in
+  r = shoal("analyze sub/next.h5 --config sub/c.toml");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::exists(path("sub/next.analysis.h5")));
+  EXPECT_TRUE(fs::exists(path("sub/next.summary.json")));
+  // The command line's paths are from the working folder, and win.
+  r = shoal("run --config sub/c.toml --init ./sub/../sub/source.h5 --out here.h5");
+  ASSERT_EQ(r.status, 0) << r.output;
+  info = shoal::read_run_info(path("here.h5"));
+  EXPECT_EQ(info.init.file_given, "./sub/../sub/source.h5");
+  EXPECT_EQ(info.init.file, fs::absolute(path("sub/source.h5")).lexically_normal().string());
+  // An absolute path in a config file stays as it is; a missing file is named as resolved.
+  std::ofstream(path("sub/abs.toml")) << "init = \"" << path("sub/source.h5") << "\"\nout = \""
+                                      << path("abs.h5") << "\"\nT = 0.1\nquiet = true\n";
+  ASSERT_EQ(shoal("run --config sub/abs.toml").status, 0);
+  EXPECT_EQ(shoal::read_run_info(path("abs.h5")).init.file_given, path("sub/source.h5"));
+  std::ofstream(path("sub/none.toml")) << "init = \"none.h5\"\n";
+  r = shoal("run --config sub/none.toml");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.output, "shoal: error: init file 'sub/none.h5' does not exist\n");
+}
+
 TEST_F(Cli, init_records_its_source_draws_fresh_noise_and_spares_its_source) {
   ASSERT_EQ(shoal("run --N 50 --T 0.3 --save-every 10 --seed 4 --quiet --out source.h5").status, 0);
   ASSERT_EQ(shoal("run --init source.h5 --T 0.2 --quiet --out a.h5").status, 0);

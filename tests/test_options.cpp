@@ -100,10 +100,15 @@ TEST(Options, config_toml_reads_back_to_exactly_the_same_options) {
     std::filesystem::remove(file);
     const RunOptions run_back = shoal::run_options_from(tables.run, "config.toml");
     const AnalyzeOptions analyze_back = shoal::analyze_options_from(tables.analyze, "config.toml");
-    expect_same_options(shoal::run_options(), run, run_back);
+    // The file names come back from the config file's folder.
+    const std::filesystem::path folder = std::filesystem::path(file).parent_path();
+    RunOptions run_there = run;
+    run_there.out = (folder / run.out).string();
+    if (!run.init.empty()) run_there.init = (folder / run.init).string();
+    expect_same_options(shoal::run_options(), run_there, run_back);
     expect_same_options(shoal::analyze_options(), analyze, analyze_back);
     EXPECT_EQ(run_back.seed, run.seed);
-    EXPECT_EQ(run_back.out, run.out);
+    EXPECT_EQ(run_back.out, folder.string() + "/" + run.out);
     EXPECT_EQ(analyze_back.turn_fish, analyze.turn_fish);
     // The keys read back are the options written: every one with a value.
     EXPECT_TRUE(run_back.was_given("N"));

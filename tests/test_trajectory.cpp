@@ -443,11 +443,13 @@ TEST(TrajectoryInit, TheSourceAndTheSeedOriginAreRecordedAndReadBack) {
   RunInfo info = run_info(5);
   info.init = initial.source;
   info.init.file = source;
+  info.init.file_given = "../there/source.h5";
   info.seed = shoal::init_seed_for(initial.source.seed, initial.source.step);
   info.seed_origin = "derived";
   shoal::create_trajectory(path, info, initial.state, 0.5, false);
   const RunInfo back = shoal::read_run_info(path);
   EXPECT_EQ(back.init.file, source);
+  EXPECT_EQ(back.init.file_given, "../there/source.h5");  // as given (init_file_given)
   EXPECT_EQ(back.init.frame, 2);
   EXPECT_EQ(back.init.step, initial.source.step);
   EXPECT_EQ(back.init.time, initial.source.time);

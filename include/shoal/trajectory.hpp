@@ -5,8 +5,8 @@
 ///                    written (files from before they were added lack them) flow ("direct" or
 ///                    "fmm"), flow_tol, delaunay ("repair" or "rebuild"), sort_every (steps
 ///                    between re-sorts into spatial order; absent: 0, never), seed_origin, and for a
-///                    run started with --init: init_file, init_frame, init_step, init_time and,
-///                    where the source has one, init_seed
+///                    run started with --init: init_file (absolute), init_file_given (as given),
+///                    init_frame, init_step, init_time and, where the source has one, init_seed
 ///   /frames/step (F, int64), /frames/time (F, float64), /frames/x, /frames/y, /frames/theta
 ///                    (F x N, float64, chunked, extendible along F), /frames/polarization (F);
 ///                    every dataset has string attributes units and description (newer files)
@@ -39,10 +39,13 @@ struct TrajectoryError : std::runtime_error {
 };
 
 /// \brief The state a run started from with --init: which file, which of its frames, and the
-/// source's own seed where it records one (attributes init_file, init_frame, init_step, init_time,
-/// init_seed).
+/// source's own seed where it records one (attributes init_file, init_file_given, init_frame,
+/// init_step, init_time, init_seed).
 struct InitSource {
   std::string file;  // absolute path; empty: the run did not start from a file
+  // The path as the run was given it, from the folder it ran in (a config file's relative path
+  // joined to that file's folder); attribute init_file_given, absent from older files.
+  std::string file_given;
   std::int64_t frame = -1, step = 0;
   double time = 0.0;
   bool has_seed = false;

@@ -106,9 +106,15 @@ std::vector<Option<AnalyzeOptions>> describe() {
                 .command_line_only()
                 .shown_as("RUN.h5"),
             &O::input),
-      field(Spec{"out", {}, "analysis file to write"}.shown_as("FILE").unless_set("RUN.analysis.h5"),
+      field(Spec{"out", {}, "analysis file to write"}
+                .shown_as("FILE")
+                .unless_set("RUN.analysis.h5")
+                .a_file(),
             &O::out, std::optional<std::string>("")),
-      field(Spec{"json", {}, "summary to write"}.shown_as("FILE").unless_set("RUN.summary.json"),
+      field(Spec{"json", {}, "summary to write"}
+                .shown_as("FILE")
+                .unless_set("RUN.summary.json")
+                .a_file(),
             &O::json, std::optional<std::string>("")),
       field(Spec{"from", {}, "analyse the frames from this time on"}.with_units("time").unless_set(
                 "the first frame"),

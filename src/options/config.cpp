@@ -1,5 +1,7 @@
 #include "shoal/options/config.hpp"
 
+#include <filesystem>
+
 #include "shoal/output_file.hpp"
 #include "shoal/version.hpp"
 
@@ -31,9 +33,34 @@ ConfigTables split_config(const toml::table& document, const std::string& origin
   return tables;
 }
 
+namespace {
+
+/// A relative file name of the table's (a string of a key that names a file) made relative to
+/// folder instead, joined to it; absolute ones, and everything else, as they are.
+template <class O>
+void resolve_files(toml::table& table, const std::vector<options::Option<O>>& list,
+                   const std::filesystem::path& folder) {
+  if (folder.empty()) return;  // the working folder itself
+  for (auto&& [key, node] : table) {
+    toml::value<std::string>* text = node.as_string();
+    if (text == nullptr || text->get().empty()) continue;
+    for (const options::Option<O>& o : list)
+      if (o.spec.names_file && o.spec.named(std::string(key.str())) &&
+          std::filesystem::path(text->get()).is_relative())
+        *text = (folder / text->get()).string();
+  }
+}
+
+}  // namespace
+
 ConfigTables read_config_file(const std::string& path) {
   const std::string origin = "config file '" + path + "'";
   ConfigTables tables = split_config(options::read_toml_file(path, "config file"), origin);
+  // A config file's file names are from its own folder, as a study file's are (the command
+  // line's, from the working folder).
+  const std::filesystem::path folder = std::filesystem::path(path).parent_path();
+  resolve_files(tables.run, run_options(), folder);
+  resolve_files(tables.analyze, analyze_options(), folder);
   // Each command reads its own table and checks the other's keys and values too, so that one
   // file holds both and a mistake in either is found by the first command that reads it.
   RunOptions run;

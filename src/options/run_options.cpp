@@ -52,9 +52,11 @@ std::vector<Option<RunOptions>> describe() {
       field(Spec{"seed", {}, "seed of the initial condition and the noise"}.within(
                 between(0, double(max_seed))),
             &O::seed),
-      field(Spec{"init", {}, "start from the last frame of this trajectory file"}.shown_as("FILE"),
+      field(Spec{"init", {}, "start from the last frame of this trajectory file"}
+                .shown_as("FILE")
+                .a_file(),
             &O::init, std::optional<std::string>("")),
-      field(Spec{"out", {}, "trajectory file to write"}.shown_as("FILE"), &O::out),
+      field(Spec{"out", {}, "trajectory file to write"}.shown_as("FILE").a_file(), &O::out),
       field(Spec{"overwrite", {}, "replace an existing --out file"}.as(Flag::set_true),
             &O::overwrite),
       field(Spec{"save-every", {}, "steps between saved frames"}.within(options::at_least(1)),
@@ -63,7 +65,9 @@ std::vector<Option<RunOptions>> describe() {
                 .within(options::at_least(1))
                 .unless_set("at every saved frame"),
             &O::checkpoint_every, std::optional<std::int64_t>(0)),
-      field(Spec{"restart", {}, "continue the run in this file up to --T"}.shown_as("FILE"),
+      field(Spec{"restart", {}, "continue the run in this file up to --T"}
+                .shown_as("FILE")
+                .a_file(),
             &O::restart, std::optional<std::string>("")),
       field(Spec{"backend", {}, "execution space"}.one_of({"default", "serial", "openmp", "cuda"}),
             &O::backend),

@@ -25,7 +25,9 @@ struct ConfigTables {
 /// [analyze], or a key both at the top level and in [run] ("given twice"). origin names the
 /// document in messages ("config file 'a.toml'").
 ConfigTables split_config(const toml::table& document, const std::string& origin);
-/// Reads and splits the config file at path.
+/// Reads and splits the config file at path. A relative file name in it (init, out, restart;
+/// [analyze]'s out, json) is from the file's folder: it comes back joined to that folder
+/// ("sub/c.toml" with init = "a.h5": "sub/a.h5").
 ConfigTables read_config_file(const std::string& path);
 
 /// A [run] table -> RunOptions over the defaults, its keys recorded in `given`, then validated
@@ -42,7 +44,8 @@ void apply_analyze_table(const toml::table& analyze, const std::string& origin,
                          analysis::AnalyzeOptions& options);
 
 /// The text of a config.toml holding both: `shoal run --config FILE` and `shoal analyze RUN.h5
-/// --config FILE` read back exactly these options (doubles to the bit). Every option with a
+/// --config FILE` read back exactly these options (doubles to the bit; relative file names from
+/// FILE's folder). Every option with a
 /// value is written, defaults included; options without one (no --init, --checkpoint-every at
 /// every frame, ...) are left out.
 std::string config_toml(const RunOptions& run, const analysis::AnalyzeOptions& analyze);

@@ -62,6 +62,8 @@ struct Spec {
   // Other names of the option, as a flag (--I_a) and a key (I_a = 2): the HDF5 attributes'
   // spellings of Ia, In, If. Help and written configs use the key.
   std::vector<std::string> aliases;
+  // A file's name: in a config file, a relative one is from that file's folder.
+  bool names_file = false;
 
   Spec& with_units(std::string u) { units = std::move(u); return *this; }
   Spec& within(Range r) { range = r; return *this; }
@@ -72,6 +74,7 @@ struct Spec {
   Spec& unless_set(std::string text) { unset = std::move(text); return *this; }
   Spec& as_key(std::string meaning) { key_meaning = std::move(meaning); return *this; }
   Spec& also(std::string alias) { aliases.push_back(std::move(alias)); return *this; }
+  Spec& a_file() { names_file = true; return *this; }
 
   /// Whether name is the key or one of its aliases (a config key, a study key).
   bool named(const std::string& name) const;
