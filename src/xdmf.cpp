@@ -129,8 +129,9 @@ std::string grid(const std::string& run, std::int64_t index, double time, std::i
 
 std::string header(const std::string& run) {
   return "<?xml version=\"1.0\" ?>\n"
-         "<!-- written by shoal: the frames of " + escaped(run) +
-         " as hyperslabs (no data copied). ParaView: open with its \"Xdmf Reader\". -->\n"
+         // Not the name in the comment: a comment may not hold "--" ("a--b.h5").
+         "<!-- written by shoal: the frames of the trajectory as hyperslabs (no data copied). "
+         "ParaView: open with its \"Xdmf Reader\". -->\n"
          "<Xdmf Version=\"2.0\">\n <Domain>\n"
          "  <Grid Name=\"" + escaped(run) + "\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
 }

@@ -143,10 +143,11 @@ def test_paraview_reads_the_frames(run, tmp_path):
     assert (np.abs(pixels - pixels[0, 0]).sum(axis=-1) > 0.1).sum() > 100  # points were drawn
 
 
-@pytest.mark.parametrize("name", ["école run", "run ü", "two  spaces", "ß", "runé"])
-def test_paraview_reads_a_run_whose_name_is_not_ascii(tmp_path, name):
-    # Xdmf2 reads the name of a data file up to its first byte that is not ASCII (a signed char
-    # below ' ' is skipped as blank): the XDMF names the file so that it gets past that.
+@pytest.mark.parametrize("name", ["école run", "run ü", "two  spaces", "ß", "runé", "a--b & <c>"])
+def test_paraview_reads_a_run_whose_name_is_not_plain_ascii(tmp_path, name):
+    # Xdmf2 skips the leading bytes of a data file's name that are not ASCII (a signed char below
+    # ' ' is blank to it): the XDMF names the file so that they stay. And "--" may not go in an
+    # XML comment, '&' and '<' are escaped.
     h5 = tmp_path / (name if name.endswith("é") else f"{name}.h5")  # RUN -> RUN.xdmf
     shoal("run", "--N", 30, "--T", 0.4, "--save-every", 20, "--out", h5, "--quiet")
     got = paraview_reads(tmp_path / f"{name}.xdmf2", tmp_path / "shot.png")
