@@ -97,8 +97,9 @@ int run_command(const std::vector<std::string>& args) {
                            "Simulate a school of fish and write its trajectory (HDF5).",
                            "A config file holds the same keys as the flags, `key = value` (N = 1000, "
                            "save-every = 50,\noverwrite = true), at the top level or in a [run] "
-                           "table; an [analyze] table is\nshoal analyze's. A run's config.toml "
-                           "(shoal sweep) is such a file."};
+                           "table; an [analyze] table is\nshoal analyze's. Its relative paths "
+                           "are from its folder. A run's config.toml (shoal sweep) is\nsuch a "
+                           "file."};
     text.heading = "Options (the model's units: swimming speed U = 1, attraction rate 1)";
     std::cout << help_with_config(text, list, table);
     return 0;
