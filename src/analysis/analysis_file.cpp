@@ -3,13 +3,13 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <map>
 #include <stdexcept>
 
-#include "../atomic_file.hpp"
 #include "../hdf5_support.hpp"
 
 namespace shoal::analysis {
@@ -37,6 +37,7 @@ Id simple_space(std::initializer_list<hsize_t> dims) {
 
 struct AnalysisFile::Impl {
   std::string path, temporary;
+  std::unique_ptr<detail::Claim> claim;  // removes the temporary unless published
   Id file;
   std::map<std::string, Id> matrices;  // the row-by-row datasets, open until commit
   bool committed = false;
@@ -84,9 +85,12 @@ struct AnalysisFile::Impl {
   }
 };
 
-AnalysisFile::AnalysisFile(const std::string& path) : impl_(std::make_unique<Impl>()) {
+AnalysisFile::AnalysisFile(const std::string& path, bool overwrite)
+    : impl_(std::make_unique<Impl>()) {
   impl_->path = path;
-  impl_->temporary = detail::temporary_path(path);
+  impl_->claim = std::make_unique<detail::Claim>(
+      path, overwrite ? detail::Existing::replace : detail::Existing::refuse);
+  impl_->temporary = impl_->claim->temporary();
   const hid_t file =
       H5Fcreate(impl_->temporary.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
   if (file < 0) throw std::runtime_error("cannot create '" + impl_->temporary + "'");
@@ -97,7 +101,7 @@ AnalysisFile::~AnalysisFile() {
   if (!impl_->committed) {
     impl_->matrices.clear();
     impl_->file.close();
-    ::unlink(impl_->temporary.c_str());
+    impl_->claim.reset();
   }
 }
 
@@ -166,11 +170,59 @@ void AnalysisFile::attribute(const std::string& object, const std::string& name,
   impl_->string_attribute(target.get(), object, name, value);
 }
 
+namespace {
+
+/// One attribute of `from` copied onto `to`, read and written in its own file type (so that
+/// nothing is converted); variable-length strings are reclaimed after.
+herr_t copy_attribute(hid_t from, const char* name, const H5A_info_t*, void* to) {
+  try {
+    const Id a = checked(H5Aopen(from, name, H5P_DEFAULT), H5Aclose, "cannot open attribute");
+    const Id type = checked(H5Aget_type(a.get()), H5Tclose, "cannot read attribute type");
+    const Id space = checked(H5Aget_space(a.get()), H5Sclose, "cannot read attribute space");
+    const hssize_t count = H5Sget_simple_extent_npoints(space.get());
+    const std::size_t size = H5Tget_size(type.get());
+    if (count < 0 || size == 0) return -1;
+    std::vector<unsigned char> buffer(std::max<std::size_t>(1, std::size_t(count) * size));
+    if (H5Aread(a.get(), type.get(), buffer.data()) < 0) return -1;
+    const Id copy = checked(H5Acreate2(*static_cast<hid_t*>(to), name, type.get(), space.get(),
+                                       H5P_DEFAULT, H5P_DEFAULT),
+                            H5Aclose, "cannot create attribute");
+    const herr_t written = H5Awrite(copy.get(), type.get(), buffer.data());
+    if (H5Tdetect_class(type.get(), H5T_VLEN) > 0 || H5Tis_variable_str(type.get()) > 0)
+#if H5_VERSION_GE(1, 12, 0)
+      H5Treclaim(type.get(), space.get(), H5P_DEFAULT, buffer.data());
+#else
+      H5Dvlen_reclaim(type.get(), space.get(), H5P_DEFAULT, buffer.data());
+#endif
+    return written < 0 ? -1 : 0;
+  } catch (const detail::Problem&) {
+    return -1;
+  }
+}
+
+}  // namespace
+
+void AnalysisFile::copy_root_attributes(const std::string& source, const std::string& group) {
+  const hid_t opened = H5Fopen(source.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (opened < 0) throw std::runtime_error("cannot open '" + source + "' to copy its attributes");
+  const Id from(opened, H5Fclose);
+  const Id links = intermediate_groups();
+  const Id to = checked(H5Gcreate2(impl_->file.get(), group.c_str(), links.get(), H5P_DEFAULT,
+                                   H5P_DEFAULT),
+                        H5Gclose, "cannot create " + group);
+  hid_t target = to.get();
+  hsize_t index = 0;
+  if (H5Aiterate2(from.get(), H5_INDEX_NAME, H5_ITER_INC, &index, copy_attribute, &target) < 0)
+    throw std::runtime_error("cannot copy the attributes of '" + source + "' into " + group);
+}
+
 void AnalysisFile::commit() {
   impl_->matrices.clear();
   if (!impl_->file.close()) throw std::runtime_error("cannot finish '" + impl_->temporary + "'");
   try {
-    detail::write_atomically(impl_->path, [](const std::string&) {});
+    impl_->claim->publish();
+  } catch (const detail::AlreadyExists&) {
+    throw;
   } catch (const detail::Problem& problem) {
     throw std::runtime_error("cannot write '" + impl_->path + "': " + problem.what());
   }
@@ -187,6 +239,22 @@ void write_text_file(const std::string& path, const std::string& text) {
     });
   } catch (const detail::Problem& problem) {
     throw std::runtime_error("cannot write '" + path + "': " + problem.what());
+  }
+}
+
+void write_text_file(detail::Claim& claim, const std::string& text) {
+  std::FILE* f = std::fopen(claim.temporary().c_str(), "w");
+  if (f == nullptr)
+    throw std::runtime_error("cannot create '" + claim.temporary() + "': " + std::strerror(errno));
+  const bool written = std::fwrite(text.data(), 1, text.size(), f) == text.size();
+  if (std::fclose(f) != 0 || !written)
+    throw std::runtime_error("cannot write '" + claim.temporary() + "'");
+  try {
+    claim.publish();
+  } catch (const detail::AlreadyExists&) {
+    throw;
+  } catch (const detail::Problem& problem) {
+    throw std::runtime_error(problem.what());
   }
 }
 

@@ -10,6 +10,7 @@
 #include <condition_variable>
 #include <cstdio>
 #include <deque>
+#include <map>
 #include <mutex>
 #include <thread>
 
@@ -65,18 +66,24 @@ std::string describe(const Run& run) {
 }
 
 int dry_run(const fs::path& out, const std::vector<Run>& runs, int jobs, int threads) {
-  double total = 0;
+  double total = 0, total_left = 0;
   std::int64_t steps = 0;
   for (const Run& run : runs) {
     const double cost = estimated_seconds(run);
+    // A run begun already: what is left of it (its folder's state, as the sweep would find it).
+    const fs::path folder = out / run.name;
+    const double left = fs::exists(folder) ? remaining_seconds(run, folder) : cost;
     total += cost;
+    total_left += left;
     steps += run.steps;
-    std::printf("%s  ~%s%s\n", (out / run.name).string().c_str(), clock_time(cost).c_str(),
+    std::printf("%s  ~%s%s%s\n", folder.string().c_str(), clock_time(cost).c_str(),
+                left < cost ? (" (" + clock_time(left) + " left)").c_str() : "",
                 describe(run).c_str());
   }
-  std::printf("%zu runs, %lld steps, about %s of one core here; about %s on %d job%s of %d "
+  std::printf("%zu runs, %lld steps, about %s of one core here%s; about %s on %d job%s of %d "
               "thread%s\n",
               runs.size(), static_cast<long long>(steps), clock_time(total).c_str(),
+              total_left < total ? (" (" + clock_time(total_left) + " left)").c_str() : "",
               clock_time(estimated_wall(runs, jobs, threads)).c_str(), jobs, jobs == 1 ? "" : "s",
               threads, threads == 1 ? "" : "s");
   return 0;
@@ -92,16 +99,21 @@ int sweep_local(const fs::path& out, const std::vector<Run>& todo, int jobs, int
   // What is complete and recorded already is counted as done, not queued.
   std::deque<const Run*> queue;
   std::size_t already = 0;
+  // What is left of each run: a partial one from its file's checkpoint (the ETA's part of it).
+  std::map<const Run*, double> cost;
   for (const Run& r : todo) {
     const fs::path folder = out / r.name;
-    if (fs::exists(folder / "status.json") && run_state(folder) == RunState::complete) ++already;
-    else queue.push_back(&r);
+    if (recorded_complete(folder) && run_state(folder) == RunState::complete) {
+      ++already;
+    } else {
+      queue.push_back(&r);
+      cost[&r] = fs::exists(folder) ? remaining_seconds(r, folder) : estimated_seconds(r);
+    }
   }
-  std::stable_sort(queue.begin(), queue.end(), [](const Run* a, const Run* b) {
-    return estimated_seconds(*a) > estimated_seconds(*b);
-  });
+  std::stable_sort(queue.begin(), queue.end(),
+                   [&](const Run* a, const Run* b) { return cost[a] > cost[b]; });
   double remaining = 0;
-  for (const Run* r : queue) remaining += estimated_seconds(*r);
+  for (const Run* r : queue) remaining += cost[r];
 
   std::mutex mutex;
   std::condition_variable finished_cv;
@@ -158,24 +170,27 @@ int sweep_local(const fs::path& out, const std::vector<Run>& todo, int jobs, int
       }
       std::lock_guard<std::mutex> hold(mutex);
       running.erase(std::find(running.begin(), running.end(), run->name));
-      const double cost = estimated_seconds(*run);
-      remaining -= cost;
+      remaining -= cost[run];
       if (o.interrupted) {
         progress(run->name + " stopped (resumable)");
         continue;
       }
       ++done;
-      if (!o.skipped) {
-        estimated_done += cost;
-        wall_done += o.wall_s;
+      if (!o.skipped) {  // how this attempt fared against the estimate of what it had left
+        estimated_done += cost[run];
+        wall_done += o.attempt_wall_s;
       }
       if (!o.ok) {
         failed.push_back(run->name + " (" + o.stage + ", exit status " +
                          std::to_string(o.exit_status) + ": " + o.message + ")");
         progress(run->name + " FAILED: " + o.message);
       } else {
-        char wall[32];
-        std::snprintf(wall, sizeof wall, "%.1f s", o.wall_s);
+        char wall[80];
+        if (o.wall_s > o.attempt_wall_s + 0.05)
+          std::snprintf(wall, sizeof wall, "%.1f s (%.1f s in all, with its earlier attempts)",
+                        o.attempt_wall_s, o.wall_s);
+        else
+          std::snprintf(wall, sizeof wall, "%.1f s", o.attempt_wall_s);
         progress(o.skipped ? run->name + " was complete" : run->name + " done in " + wall);
       }
     }
@@ -242,7 +257,7 @@ int sweep(const SweepOptions& o) {
     open_study_folder(out, study, runs, !o.summary_only);
     if (o.summary_only) {
       if (!fs::exists(out)) throw StudyError("output folder '" + out.string() + "' does not exist");
-      write_summary(out, study, runs);
+      write_summary(out, study, runs, o.quiet);
       return 0;
     }
     if (o.slurm) return write_slurm(out, study, todo, o);
@@ -259,11 +274,11 @@ int sweep(const SweepOptions& o) {
       // A task runs its runs one after another on the CPUs Slurm gave it.
       const int task_threads = o.threads_per_run > 0 ? o.threads_per_run : int(usable_cpus().size());
       const int status = sweep_local(out, mine, 1, task_threads, o.quiet);
-      write_summary(out, study, runs);
+      write_summary(out, study, runs, o.quiet);
       return status;
     }
     const int status = sweep_local(out, todo, jobs, threads, o.quiet);
-    if (status != 130) write_summary(out, study, runs);
+    if (status != 130) write_summary(out, study, runs, o.quiet);
     return status;
   } catch (const UsageError& e) {  // StudyError, and the options model's
     std::fprintf(stderr, "shoal: error: %s\n", e.what());
