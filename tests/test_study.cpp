@@ -109,6 +109,35 @@ TEST(StudyExpand, the_order_of_keys_in_the_file_does_not_change_names_or_order) 
   EXPECT_EQ(a[2].name, "N20_Ia1_seed1");
 }
 
+TEST(StudyExpand, the_attribute_spellings_I_a_I_n_I_f_name_the_same_runs) {
+  // I_a, I_n, I_f (the trajectory's attributes) are Ia, In, If here too: the same runs, the same
+  // folder names and keys, however a study spells them.
+  const std::vector<shoal::study::Run> a =
+      runs_of("name = 'a'\n[run]\nI_f = 0.02\n[[grid]]\nN = [10, 20]\nI_a = [1, 2]\n");
+  const std::vector<shoal::study::Run> b =
+      runs_of("name = 'a'\n[run]\nIf = 0.02\n[[grid]]\nN = [10, 20]\nIa = [1, 2]\n");
+  ASSERT_EQ(a.size(), 4u);
+  ASSERT_EQ(b.size(), 4u);
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].name, b[i].name);
+    EXPECT_EQ(a[i].run, b[i].run);
+  }
+  EXPECT_EQ(a[1].name, "N10_Ia2_seed1");
+  EXPECT_EQ(a[1].run.at("If"), Value(0.02));
+  EXPECT_EQ(a[1].run.count("I_a"), 0u);
+  const Filter f("I_a=2");
+  EXPECT_EQ(std::count_if(a.begin(), a.end(), [&](const shoal::study::Run& r) { return f.accepts(r); }), 2);
+  // One option under two names, in one table or one grid, is given twice.
+  EXPECT_NE(error_of("name = 'a'\n[run]\nIn = 1\nI_n = 2\n").find(
+                "keys 'I_n' and 'In' are one option: give it once"),
+            std::string::npos)
+      << error_of("name = 'a'\n[run]\nIn = 1\nI_n = 2\n");
+  EXPECT_NE(error_of("name = 'a'\n[[grid]]\nIa = [1]\nI_a = [2]\n").find(
+                "keys 'I_a' and 'Ia' are one option: give it once"),
+            std::string::npos)
+      << error_of("name = 'a'\n[[grid]]\nIa = [1]\nI_a = [2]\n");
+}
+
 TEST(StudyExpand, a_study_is_the_union_of_its_grids) {
   // Grid 2 names N = 100 at the default I_f (0.01) with seeds 1-2: the runs of grid 1.
   const std::vector<shoal::study::Run> runs = runs_of(R"(

@@ -1,5 +1,6 @@
 #include "shoal/study/study.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -31,7 +32,7 @@ void add_keys(std::vector<KeyInfo>& keys, const std::vector<options::Option<O>>&
   const O defaults{};
   for (const options::Option<O>& o : list)
     if (o.spec.in_config && !managed_key(o.spec.key) && o.spec.key != "seed")
-      keys.push_back({o.spec.key, section, o.spec.kind, o.get(defaults)});
+      keys.push_back({o.spec.key, section, o.spec.kind, o.get(defaults), o.spec.aliases});
 }
 
 toml::table to_table(const Options& options) {
@@ -56,7 +57,8 @@ const std::vector<KeyInfo>& study_keys() {
 
 const KeyInfo* find_key(const std::string& key) {
   for (const KeyInfo& k : study_keys())
-    if (k.key == key) return &k;
+    if (k.key == key || std::find(k.aliases.begin(), k.aliases.end(), key) != k.aliases.end())
+      return &k;
   return nullptr;
 }
 
@@ -107,6 +109,13 @@ std::vector<std::string> key_names(std::optional<Section> section,
     if (!section || k.section == *section) names.push_back(k.key);
   names.insert(names.end(), extra.begin(), extra.end());
   return names;
+}
+
+/// The first of the table's names for the key k (its own or an alias), in the table's order.
+std::string first_name(const toml::table& table, const KeyInfo& k) {
+  for (const auto& [name, node] : table)
+    if (detail::find_key(std::string(name.str())) == &k) return std::string(name.str());
+  return k.key;
 }
 
 std::string where(const fs::path& file, const toml::source_region& at) {
@@ -188,7 +197,10 @@ Options fixed_options(const toml::table& table, Section section, const fs::path&
                        section_name(k->section) + "])");
     if (node.is_array())
       throw StudyError(context + ": key '" + key + "' takes one value here (lists go in a [[grid]])");
-    options[key] = typed(node, *k, context);
+    if (options.count(k->key))  // under its alias too (Ia and I_a)
+      throw StudyError(context + ": keys '" + first_name(table, *k) + "' and '" + key +
+                       "' are one option: give it once");
+    options[k->key] = typed(node, *k, context);
   }
   return options;
 }
@@ -236,7 +248,11 @@ Grid read_grid(const toml::table& table, int index, const fs::path& file) {
     if (k == nullptr)
       throw StudyError(at + ": unknown key '" + key + "'" +
                        suggestion(key, key_names(std::nullopt, {"seeds", "label", "paper_P"})));
-    axes.push_back(Axis{key, values_of(node, *k, at)});
+    for (const Axis& a : axes)
+      if (a.key == k->key)  // under its alias too (Ia and I_a)
+        throw StudyError(at + ": keys '" + first_name(table, *k) + "' and '" + key +
+                         "' are one option: give it once");
+    axes.push_back(Axis{k->key, values_of(node, *k, at)});
   }
   if (axes.empty()) throw StudyError(context + " sets no option: an empty grid");
   // The option list's order, so that a folder's name does not depend on how the file is written.
@@ -455,6 +471,7 @@ Filter::Filter(const std::string& text) {
     if (c.key != "grid" && detail::find_key(c.key) == nullptr)
       throw StudyError("--only: unknown key '" + c.key + "'" +
                        suggestion(c.key, key_names(std::nullopt, {"grid"})));
+    if (c.key != "grid") c.key = detail::find_key(c.key)->key;  // I_a: Ia
     double number = 0;
     if (parse_number(value, number)) c.value = number;
     else c.value = value;

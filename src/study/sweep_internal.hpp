@@ -27,9 +27,10 @@ struct KeyInfo {
   Section section;
   options::Kind kind;
   std::optional<Value> default_value;  // none: absent unless set (e.g. analyze's `from`)
+  std::vector<std::string> aliases;    // other names of the key (I_a for Ia): the options'
 };
 const std::vector<KeyInfo>& study_keys();
-/// The key's entry, or nullptr.
+/// The key's entry, or nullptr; an alias (I_a) gives its key's (Ia), whose name the study uses.
 const KeyInfo* find_key(const std::string& key);
 /// Keys the sweep sets itself (out, overwrite, quiet, restart, init, ...): a study may not.
 bool managed_key(const std::string& key);
