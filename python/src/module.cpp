@@ -103,7 +103,11 @@ void apply_keywords(const std::vector<options::Option<O>>& list, const py::dict&
   std::set<std::string> seen;
   std::vector<options::Assignment> assignments;
   for (const auto& [name, value] : keywords) {
-    const std::string key = key_of(py::str(name));
+    const std::string keyword = py::str(name);
+    std::string key = key_of(keyword), as_given = key;
+    // An option's alias as it is spelt (I_a for Ia), which key_of would make I-a.
+    for (const options::Option<O>& option : list)
+      if (option.spec.named(keyword) && keyword != option.spec.key) key = option.spec.key, as_given = keyword;
     std::size_t index = list.size();
     for (std::size_t i = 0; i < list.size(); ++i)
       if (list[i].spec.key == key && list[i].spec.flag != options::Flag::positional &&
@@ -115,7 +119,7 @@ void apply_keywords(const std::vector<options::Option<O>>& list, const py::dict&
       throw UsageError("unknown option --" + key + " (" + command + " --help)");
     }
     const options::Spec& spec = list[index].spec;
-    const std::string subject = "--" + key;
+    const std::string subject = "--" + as_given;
     if (!seen.insert(key).second) throw UsageError(subject + " given twice");
     // --no-clusters is clusters = false, as in a config file.
     const options::Value v = value_of(spec, value, subject);

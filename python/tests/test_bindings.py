@@ -62,6 +62,21 @@ def test_run_is_the_command_bit_for_bit(command_run, tmp_path):
     assert h5diff(command_run, tmp_path / "config.h5")[0] == 0
 
 
+def test_the_attribute_spellings_are_keywords_too(command_run, tmp_path):
+    # I_a, I_n, I_f (the files' attributes) name Ia, In, If, as on the command line.
+    out = tmp_path / "aliases.h5"
+    shoal.run(N=60, T=0.5, save_every=10, seed=4, I_a=9.0, I_n=0.5, I_f=0.01, out=out, quiet=True)
+    assert h5diff(command_run, out)[0] == 0
+    sim = shoal.Simulation(N=60, seed=4, I_a=3.0)
+    with h5py.File(out, "r") as f:
+        assert f.attrs["I_a"] == 9.0
+    assert shoal.Simulation(N=60, seed=4, Ia=3.0).x.tolist() == sim.x.tolist()
+    with pytest.raises(ValueError, match="--I_a must be at least 0"):
+        shoal.run(I_a=-1, out=tmp_path / "bad.h5")
+    with pytest.raises(ValueError, match="given twice"):
+        shoal.run(Ia=1, I_a=2, out=tmp_path / "bad.h5")
+
+
 def test_simulation_steps_as_the_command(command_run):
     sim = shoal.Simulation(N=60, seed=4)
     assert sim.step_count == 0 and sim.time == 0.0 and sim.N == 60 and sim.flow == "direct"
