@@ -903,7 +903,8 @@ std::string not_a_run(const std::string& path) {
       const Id root = open_group(file.get(), "/");
       const auto present = [&](const char* name) { return H5Aexists(root.get(), name) > 0; };
       if (std::all_of(run_record.begin(), run_record.end(), present)) return "";
-      if (present("source") && read_string(root.get(), "source") == "shoal import") return "imported";
+      if (present("source") && read_string(root.get(), "source") == "shoal import")
+        return "imported";
       return has_object(file.get(), frames_path("x")) ? "frames" : "";
     });
   } catch (const TrajectoryError&) {

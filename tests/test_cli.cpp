@@ -591,7 +591,8 @@ TEST_F(Cli, progress_shows_the_step_time_and_a_restart_says_appended_with_the_wh
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("appended to"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("wrote"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("over the last 4 of the whole run's 5 frames"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("over the last 4 of the whole run's 5 frames"), std::string::npos)
+      << r.output;
   std::vector<double> p(5);
   {
     const hid_t f = H5Fopen(path("r.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
@@ -601,9 +602,11 @@ TEST_F(Cli, progress_shows_the_step_time_and_a_restart_says_appended_with_the_wh
     H5Fclose(f);
   }
   char expected[128];
-  std::snprintf(expected, sizeof expected, "polarization_mean_last80 %.4f (", (p[1] + p[2] + p[3] + p[4]) / 4);
+  std::snprintf(expected, sizeof expected, "polarization_mean_last80 %.4f (",
+                (p[1] + p[2] + p[3] + p[4]) / 4);
   EXPECT_NE(r.output.find(expected), std::string::npos) << expected << "\n" << r.output;
-  std::snprintf(expected, sizeof expected, "over all: %.4f)", (p[0] + p[1] + p[2] + p[3] + p[4]) / 5);
+  std::snprintf(expected, sizeof expected, "over all: %.4f)",
+                (p[0] + p[1] + p[2] + p[3] + p[4]) / 5);
   EXPECT_NE(r.output.find(expected), std::string::npos) << expected << "\n" << r.output;
 }
 
@@ -621,7 +624,8 @@ TEST_F(Cli, the_final_line_gives_the_analysis_p_under_its_name_and_counts_in_the
   ASSERT_NE(at, std::string::npos) << summary.str();
   const double analysed = std::stod(summary.str().substr(at + key.size()));
   char expected[64];
-  std::snprintf(expected, sizeof expected, "polarization_mean_last80 %.4f (mean P over the last 8 of 10 frames", analysed);
+  std::snprintf(expected, sizeof expected,
+                "polarization_mean_last80 %.4f (mean P over the last 8 of 10 frames", analysed);
   EXPECT_NE(r.output.find(expected), std::string::npos) << expected << "\n" << r.output;
   // One step, one swimmer: "1 step of 1 swimmer", not "1 steps of 1 swimmers".
   write_minimal_init(path("one.h5"), {0.0}, {0.0}, {0.0});

@@ -319,12 +319,14 @@ TEST(Options, the_attribute_spellings_I_a_I_n_I_f_are_aliases_of_Ia_In_If) {
             "--I_a given twice (as --Ia and --I_a) (shoal run --help)");
   EXPECT_EQ(usage_error([] { shoal::run_options_from(parse("I_f = -1"), "config file 'a.toml'"); }),
             "key 'I_f' in config file 'a.toml' must be at least 0 (got -1)");
-  EXPECT_EQ(usage_error([] { shoal::run_options_from(parse("Ia = 1\nI_a = 2\n"), "config file 'a.toml'"); }),
+  EXPECT_EQ(usage_error([] {
+              shoal::run_options_from(parse("Ia = 1\nI_a = 2\n"), "config file 'a.toml'");
+            }),
             "keys 'I_a' and 'Ia' in config file 'a.toml' are one option (Ia): give it once");
   EXPECT_EQ(usage_error([] {
+              const std::string origin = "config file 'a.toml'";
               shoal::run_options_from(
-                  shoal::split_config(parse("In = 1\n[run]\nI_n = 2\n"), "config file 'a.toml'").run,
-                  "config file 'a.toml'");
+                  shoal::split_config(parse("In = 1\n[run]\nI_n = 2\n"), origin).run, origin);
             }),
             "keys 'I_n' and 'In' in config file 'a.toml' are one option (In): give it once");
   // The help: one row an option, its alias in its help; a written config uses the key.
@@ -349,7 +351,8 @@ TEST(Options, the_keys_are_listed_with_their_types) {
 }
 
 /// The comment written after `key = value` in config_toml, for the line of key in its table.
-std::string written_comment(const std::string& text, const std::string& table, const std::string& key) {
+std::string written_comment(const std::string& text, const std::string& table,
+                            const std::string& key) {
   const std::size_t from = text.find("[" + table + "]\n");
   const std::size_t at = text.find("\n" + key + " = ", from);
   if (from == std::string::npos || at == std::string::npos) return "";
@@ -385,7 +388,8 @@ TEST(Options, a_written_set_false_key_says_what_the_key_means) {
   EXPECT_EQ(checked, 2);
   // The other keys keep their help as the comment.
   EXPECT_EQ(written_comment(text, "run", "N"), "number of swimmers");
-  EXPECT_EQ(written_comment(text, "analyze", "overwrite"), "replace existing --out and --json files");
+  EXPECT_EQ(written_comment(text, "analyze", "overwrite"),
+            "replace existing --out and --json files");
 }
 
 TEST(Options, toml_literals_are_exact) {

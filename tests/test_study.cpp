@@ -126,7 +126,9 @@ TEST(StudyExpand, the_attribute_spellings_I_a_I_n_I_f_name_the_same_runs) {
   EXPECT_EQ(a[1].run.at("If"), Value(0.02));
   EXPECT_EQ(a[1].run.count("I_a"), 0u);
   const Filter f("I_a=2");
-  EXPECT_EQ(std::count_if(a.begin(), a.end(), [&](const shoal::study::Run& r) { return f.accepts(r); }), 2);
+  EXPECT_EQ(std::count_if(a.begin(), a.end(),
+                          [&](const shoal::study::Run& r) { return f.accepts(r); }),
+            2);
   // One option under two names, in one table or one grid, is given twice.
   EXPECT_NE(error_of("name = 'a'\n[run]\nIn = 1\nI_n = 2\n").find(
                 "keys 'I_n' and 'In' are one option: give it once"),

@@ -107,7 +107,10 @@ void apply_keywords(const std::vector<options::Option<O>>& list, const py::dict&
     std::string key = key_of(keyword), as_given = key;
     // An option's alias as it is spelt (I_a for Ia), which key_of would make I-a.
     for (const options::Option<O>& option : list)
-      if (option.spec.named(keyword) && keyword != option.spec.key) key = option.spec.key, as_given = keyword;
+      if (option.spec.named(keyword) && keyword != option.spec.key) {
+        key = option.spec.key;
+        as_given = keyword;
+      }
     std::size_t index = list.size();
     for (std::size_t i = 0; i < list.size(); ++i)
       if (list[i].spec.key == key && list[i].spec.flag != options::Flag::positional &&

@@ -143,7 +143,8 @@ def test_paraview_reads_the_frames(run, tmp_path):
     assert (np.abs(pixels - pixels[0, 0]).sum(axis=-1) > 0.1).sum() > 100  # points were drawn
 
 
-@pytest.mark.parametrize("name", ["école run", "run ü", "two  spaces", "ß", "runé", "a--b & <c>"])
+@pytest.mark.parametrize("name",
+                         ["école run", "run ü", "two  spaces", "ß", "runé", "a--b & <c>"])
 def test_paraview_reads_a_run_whose_name_is_not_plain_ascii(tmp_path, name):
     # Xdmf2 skips the leading bytes of a data file's name that are not ASCII (a signed char below
     # ' ' is blank to it): the XDMF names the file so that they stay. And "--" may not go in an
@@ -164,7 +165,7 @@ def test_paraview_reads_a_run_whose_name_is_not_plain_ascii(tmp_path, name):
 
 
 def test_no_xdmf_for_a_name_with_a_colon(tmp_path):
-    # Xdmf2 splits FILE:DATASET at the first ':', with no escape: shoal says so, and the run goes on.
+    # Xdmf2 splits FILE:DATASET at the first ':', with no escape: shoal says so, the run goes on.
     h5 = tmp_path / "a:b.h5"
     result = shoal("run", "--N", 20, "--T", 0.2, "--save-every", 10, "--out", h5)
     warning = "ParaView's Xdmf Reader cannot open a data file whose name holds ':' ('a:b.h5')"

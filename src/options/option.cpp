@@ -248,7 +248,8 @@ CommandLine parse_command_line(const std::vector<Spec>& specs, const std::vector
     if (!seen.insert(i).second) {
       std::string before;  // the name it was given by first, where another (--Ia, then --I_a)
       for (const Assignment& a : line.assignments)
-        if (a.option == i && a.subject != subject) before = " (as " + a.subject + " and " + subject + ")";
+        if (a.option == i && a.subject != subject)
+          before = " (as " + a.subject + " and " + subject + ")";
       throw UsageError(subject + " given twice" + before + see);
     }
     check(specs[i], v, subject);
