@@ -701,6 +701,8 @@ void write_new_file(const std::string& path, const RunInfo& info, const HostStat
     if (!info.seed_origin.empty()) write_attribute(root.get(), "seed_origin", info.seed_origin);
     if (!info.init.file.empty()) {
       write_attribute(root.get(), "init_file", info.init.file);
+      if (!info.init.file_given.empty())
+        write_attribute(root.get(), "init_file_given", info.init.file_given);
       write_attribute(root.get(), "init_frame", info.init.frame);
       write_attribute(root.get(), "init_step", info.init.step);
       write_attribute(root.get(), "init_time", info.init.time);
@@ -881,6 +883,8 @@ RunInfo read_info(hid_t file, bool layout_only = false) {
     info.seed_origin = read_string(root.get(), "seed_origin");
   if (H5Aexists(root.get(), "init_file") > 0) {
     info.init.file = read_string(root.get(), "init_file");
+    if (H5Aexists(root.get(), "init_file_given") > 0)
+      info.init.file_given = read_string(root.get(), "init_file_given");
     info.init.frame = read_int64(root.get(), "init_frame");
     info.init.step = read_int64(root.get(), "init_step");
     info.init.time = read_double(root.get(), "init_time");
@@ -891,6 +895,22 @@ RunInfo read_info(hid_t file, bool layout_only = false) {
 }
 
 }  // namespace
+
+std::string not_a_run(const std::string& path) {
+  try {
+    return guarded("read", path, [&]() -> std::string {
+      const Id file = open_file(path, H5F_ACC_RDONLY);
+      const Id root = open_group(file.get(), "/");
+      const auto present = [&](const char* name) { return H5Aexists(root.get(), name) > 0; };
+      if (std::all_of(run_record.begin(), run_record.end(), present)) return "";
+      if (present("source") && read_string(root.get(), "source") == "shoal import")
+        return "imported";
+      return has_object(file.get(), frames_path("x")) ? "frames" : "";
+    });
+  } catch (const TrajectoryError&) {
+    return "";  // read_run_info says what is wrong with it
+  }
+}
 
 RunInfo read_run_info(const std::string& path) {
   return guarded("read", path, [&] {

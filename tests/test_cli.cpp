@@ -86,7 +86,10 @@ TEST_F(Cli, run_writes_the_trajectory_and_reports) {
   const Result r = shoal("run --N 60 --T 0.55 --save-every 10 --seed 3");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("ms/step"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("mean P"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("55 steps of 60 swimmers"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("polarization_mean_last80 "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("(mean P over the last 5 of 7 frames; over all: "), std::string::npos)
+      << r.output;
   const std::string file = path("shoal-run.h5");
   // Frames at steps 0, 10, ..., 50 and the final one at 55.
   EXPECT_EQ(shoal::count_frames(file), 7);
@@ -180,6 +183,30 @@ TEST_F(Cli, flow_fmm_and_flow_direct_agree_after_100_steps) {
   }
   EXPECT_LE(worst, 1e-8);
   EXPECT_FALSE(identical(path("direct.h5"), path("fmm.h5"), "/frames/x"));  // a different sum
+}
+
+TEST_F(Cli, restart_of_a_file_that_is_no_run_points_to_init) {
+  // An imported trajectory has frames but no run to continue: the restart said "no attribute
+  // 'I_a'"; it points to --init, and leaves the file as it was.
+  std::ofstream(path("tracks.csv")) << "frame,id,x,y\n0,a,0,0\n0,b,1,0\n0,c,0,1\n"
+                                       "1,a,0.1,0\n1,b,1.1,0\n1,c,0.1,1\n";
+  ASSERT_EQ(shoal("import tracks.csv --out tracks.h5").status, 0);
+  const auto before = fs::file_size(path("tracks.h5"));
+  Result r = shoal("run --restart tracks.h5");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.output, "shoal: error: 'tracks.h5' is an imported trajectory, not a run: start from "
+                      "its last frame with --init tracks.h5\n");
+  EXPECT_EQ(fs::file_size(path("tracks.h5")), before);
+  // A file of frames alone (another program's): the same pointer.
+  write_minimal_init(path("frames.h5"), {0.0, 2.0}, {0.0, 0.0}, {0.0, 1.0});
+  r = shoal("run --restart frames.h5");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.output, "shoal: error: 'frames.h5' is not a run (it lacks the attributes of one: "
+                      "I_a, dt, T, ...): start from its last frame with --init frames.h5\n");
+  // And the pointer holds: --init starts a run from its last frame.
+  r = shoal("run --init tracks.h5 --T 0.02 --out from-tracks.h5 --quiet");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(shoal::read_run_info(path("from-tracks.h5")).N, 3);
 }
 
 TEST_F(Cli, restart_sums_the_flow_as_its_run_did) {
@@ -483,6 +510,43 @@ TEST_F(Cli, init_starts_from_the_last_frame_of_a_file) {
   EXPECT_EQ(shoal::read_last_frame(path("again.h5")).step, 10);
 }
 
+TEST_F(Cli, paths_in_a_config_file_are_from_its_folder_and_the_init_file_is_kept_as_given) {
+  // A config file's paths resolved from the working folder, a study file's from the study: a
+  // config file's now resolve from its folder, the command line's from the working folder.
+  fs::create_directories(path("sub"));
+  ASSERT_EQ(shoal("run --N 30 --T 0.2 --save-every 10 --quiet --out sub/source.h5").status, 0);
+  std::ofstream(path("sub/c.toml")) << "init = \"source.h5\"\nout = \"next.h5\"\nT = 0.1\n"
+                                       "quiet = true\n[analyze]\nout = \"next.analysis.h5\"\n"
+                                       "json = \"next.summary.json\"\nclusters = false\n"
+                                       "correlation = false\nquiet = true\n";
+  Result r = shoal("run --config sub/c.toml");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::exists(path("sub/next.h5")));
+  EXPECT_FALSE(fs::exists(path("next.h5")));
+  shoal::RunInfo info = shoal::read_run_info(path("sub/next.h5"));
+  EXPECT_EQ(info.init.file, fs::absolute(path("sub/source.h5")).lexically_normal().string());
+  EXPECT_EQ(info.init.file_given, "sub/source.h5");  // from the working folder the run ran in
+  r = shoal("analyze sub/next.h5 --config sub/c.toml");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::exists(path("sub/next.analysis.h5")));
+  EXPECT_TRUE(fs::exists(path("sub/next.summary.json")));
+  // The command line's paths are from the working folder, and win.
+  r = shoal("run --config sub/c.toml --init ./sub/../sub/source.h5 --out here.h5");
+  ASSERT_EQ(r.status, 0) << r.output;
+  info = shoal::read_run_info(path("here.h5"));
+  EXPECT_EQ(info.init.file_given, "./sub/../sub/source.h5");
+  EXPECT_EQ(info.init.file, fs::absolute(path("sub/source.h5")).lexically_normal().string());
+  // An absolute path in a config file stays as it is; a missing file is named as resolved.
+  std::ofstream(path("sub/abs.toml")) << "init = \"" << path("sub/source.h5") << "\"\nout = \""
+                                      << path("abs.h5") << "\"\nT = 0.1\nquiet = true\n";
+  ASSERT_EQ(shoal("run --config sub/abs.toml").status, 0);
+  EXPECT_EQ(shoal::read_run_info(path("abs.h5")).init.file_given, path("sub/source.h5"));
+  std::ofstream(path("sub/none.toml")) << "init = \"none.h5\"\n";
+  r = shoal("run --config sub/none.toml");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.output, "shoal: error: init file 'sub/none.h5' does not exist\n");
+}
+
 TEST_F(Cli, init_records_its_source_draws_fresh_noise_and_spares_its_source) {
   ASSERT_EQ(shoal("run --N 50 --T 0.3 --save-every 10 --seed 4 --quiet --out source.h5").status, 0);
   ASSERT_EQ(shoal("run --init source.h5 --T 0.2 --quiet --out a.h5").status, 0);
@@ -527,7 +591,8 @@ TEST_F(Cli, progress_shows_the_step_time_and_a_restart_says_appended_with_the_wh
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("appended to"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("wrote"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("over the whole run's 5 frames"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("over the last 4 of the whole run's 5 frames"), std::string::npos)
+      << r.output;
   std::vector<double> p(5);
   {
     const hid_t f = H5Fopen(path("r.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
@@ -536,9 +601,41 @@ TEST_F(Cli, progress_shows_the_step_time_and_a_restart_says_appended_with_the_wh
     H5Dclose(d);
     H5Fclose(f);
   }
-  char expected[64];
-  std::snprintf(expected, sizeof expected, "mean P %.4f over", (p[0] + p[1] + p[2] + p[3] + p[4]) / 5);
+  char expected[128];
+  std::snprintf(expected, sizeof expected, "polarization_mean_last80 %.4f (",
+                (p[1] + p[2] + p[3] + p[4]) / 4);
   EXPECT_NE(r.output.find(expected), std::string::npos) << expected << "\n" << r.output;
+  std::snprintf(expected, sizeof expected, "over all: %.4f)",
+                (p[0] + p[1] + p[2] + p[3] + p[4]) / 5);
+  EXPECT_NE(r.output.find(expected), std::string::npos) << expected << "\n" << r.output;
+}
+
+TEST_F(Cli, the_final_line_gives_the_analysis_p_under_its_name_and_counts_in_the_singular) {
+  // The final line's P was the mean over every frame, the summary's polarization_mean_last80 the
+  // mean over the last 80 %: the line now gives the latter under that name, then the former.
+  Result r = shoal("run --N 50 --T 0.9 --save-every 10 --seed 4 --out p.h5");
+  ASSERT_EQ(r.status, 0) << r.output;
+  ASSERT_EQ(shoal("analyze p.h5 --quiet --no-clusters --no-correlation").status, 0);
+  std::ifstream json(path("p.summary.json"));
+  std::stringstream summary;
+  summary << json.rdbuf();
+  const std::string key = "\"polarization_mean_last80\": ";
+  const std::size_t at = summary.str().find(key);
+  ASSERT_NE(at, std::string::npos) << summary.str();
+  const double analysed = std::stod(summary.str().substr(at + key.size()));
+  char expected[64];
+  std::snprintf(expected, sizeof expected,
+                "polarization_mean_last80 %.4f (mean P over the last 8 of 10 frames", analysed);
+  EXPECT_NE(r.output.find(expected), std::string::npos) << expected << "\n" << r.output;
+  // One step, one swimmer: "1 step of 1 swimmer", not "1 steps of 1 swimmers".
+  write_minimal_init(path("one.h5"), {0.0}, {0.0}, {0.0});
+  r = shoal("run --init one.h5 --T 0.01 --out one-step.h5");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("shoal: 1 step of 1 swimmer in "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("the last 1 of 2 frames"), std::string::npos) << r.output;
+  r = shoal("run --init one.h5 --N 2 --T 0.01 --out two.h5");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("which holds 1 swimmer\n"), std::string::npos) << r.output;
 }
 
 TEST_F(Cli, non_finite_state_stops_the_run_and_keeps_the_file) {

@@ -100,10 +100,15 @@ TEST(Options, config_toml_reads_back_to_exactly_the_same_options) {
     std::filesystem::remove(file);
     const RunOptions run_back = shoal::run_options_from(tables.run, "config.toml");
     const AnalyzeOptions analyze_back = shoal::analyze_options_from(tables.analyze, "config.toml");
-    expect_same_options(shoal::run_options(), run, run_back);
+    // The file names come back from the config file's folder.
+    const std::filesystem::path folder = std::filesystem::path(file).parent_path();
+    RunOptions run_there = run;
+    run_there.out = (folder / run.out).string();
+    if (!run.init.empty()) run_there.init = (folder / run.init).string();
+    expect_same_options(shoal::run_options(), run_there, run_back);
     expect_same_options(shoal::analyze_options(), analyze, analyze_back);
     EXPECT_EQ(run_back.seed, run.seed);
-    EXPECT_EQ(run_back.out, run.out);
+    EXPECT_EQ(run_back.out, folder.string() + "/" + run.out);
     EXPECT_EQ(analyze_back.turn_fish, analyze.turn_fish);
     // The keys read back are the options written: every one with a value.
     EXPECT_TRUE(run_back.was_given("N"));
@@ -287,6 +292,54 @@ TEST(Options, the_command_line_names_the_option_and_suggests_the_nearest) {
   EXPECT_THROW((void)o.was_given("Na"), std::logic_error);  // a typo in the code, not the input
 }
 
+TEST(Options, the_attribute_spellings_I_a_I_n_I_f_are_aliases_of_Ia_In_If) {
+  // The HDF5 attributes say I_a, the options Ia: either names the one option.
+  const std::vector<opt::Spec> specs = opt::specs_of(shoal::run_options());
+  const opt::CommandLine line =
+      opt::parse_command_line(specs, {"--I_a", "3.5", "--I_n=0.25", "--I_f", "0.01"}, "shoal run");
+  RunOptions o;
+  opt::apply(shoal::run_options(), line.assignments, o, &o.given);
+  EXPECT_EQ(o.params.I_a, 3.5);
+  EXPECT_EQ(o.params.I_n, 0.25);
+  EXPECT_EQ(o.params.I_f, 0.01);
+  EXPECT_TRUE(o.was_given("Ia") && o.was_given("In") && o.was_given("If"));
+  const RunOptions c = shoal::run_options_from(
+      shoal::split_config(parse("I_a = 4\n[run]\nI_n = 0.5\nI_f = 0.02\n"), "a").run, "a");
+  EXPECT_EQ(c.params.I_a, 4.0);
+  EXPECT_EQ(c.params.I_n, 0.5);
+  EXPECT_EQ(c.params.I_f, 0.02);
+  EXPECT_TRUE(c.was_given("Ia"));
+  // Messages name the option as it was given; twice under two names is twice (a table's keys
+  // in toml++'s order).
+  auto line_error = [&](std::vector<std::string> args) {
+    return usage_error([&] { opt::parse_command_line(specs, args, "shoal run"); });
+  };
+  EXPECT_EQ(line_error({"--I_a", "-1"}), "--I_a must be at least 0 (got -1)");
+  EXPECT_EQ(line_error({"--Ia", "1", "--I_a", "2"}),
+            "--I_a given twice (as --Ia and --I_a) (shoal run --help)");
+  EXPECT_EQ(usage_error([] { shoal::run_options_from(parse("I_f = -1"), "config file 'a.toml'"); }),
+            "key 'I_f' in config file 'a.toml' must be at least 0 (got -1)");
+  EXPECT_EQ(usage_error([] {
+              shoal::run_options_from(parse("Ia = 1\nI_a = 2\n"), "config file 'a.toml'");
+            }),
+            "keys 'I_a' and 'Ia' in config file 'a.toml' are one option (Ia): give it once");
+  EXPECT_EQ(usage_error([] {
+              const std::string origin = "config file 'a.toml'";
+              shoal::run_options_from(
+                  shoal::split_config(parse("In = 1\n[run]\nI_n = 2\n"), origin).run, origin);
+            }),
+            "keys 'I_n' and 'In' in config file 'a.toml' are one option (In): give it once");
+  // The help: one row an option, its alias in its help; a written config uses the key.
+  const std::string help = opt::help_of(opt::HelpText{"shoal run", "s"}, shoal::run_options());
+  EXPECT_EQ(help.find("  --I_a"), std::string::npos) << help;
+  EXPECT_NE(help.find("also --I_a"), std::string::npos) << help;
+  EXPECT_NE(help.find("also --I_n"), std::string::npos) << help;
+  EXPECT_NE(help.find("also --I_f"), std::string::npos) << help;
+  const std::string text = shoal::config_toml(c, AnalyzeOptions{});
+  EXPECT_NE(text.find("\nIa = 4.0  #"), std::string::npos) << text;
+  EXPECT_EQ(text.find("I_a ="), std::string::npos) << text;
+}
+
 TEST(Options, the_keys_are_listed_with_their_types) {
   std::set<std::string> keys;
   for (const auto& o : shoal::run_options()) EXPECT_TRUE(keys.insert(o.spec.key).second) << o.spec.key;
@@ -295,6 +348,48 @@ TEST(Options, the_keys_are_listed_with_their_types) {
     EXPECT_TRUE(keys.count(k)) << k;
   EXPECT_EQ(shoal::run_options()[0].spec.kind, opt::Kind::integer);  // N
   EXPECT_EQ(shoal::run_options()[1].spec.kind, opt::Kind::real);     // Ia
+}
+
+/// The comment written after `key = value` in config_toml, for the line of key in its table.
+std::string written_comment(const std::string& text, const std::string& table,
+                            const std::string& key) {
+  const std::size_t from = text.find("[" + table + "]\n");
+  const std::size_t at = text.find("\n" + key + " = ", from);
+  if (from == std::string::npos || at == std::string::npos) return "";
+  const std::string line = text.substr(at + 1, text.find('\n', at + 1) - at - 1);
+  const std::size_t hash = line.find("  # ");
+  return hash == std::string::npos ? "" : line.substr(hash + 4);
+}
+
+TEST(Options, a_written_set_false_key_says_what_the_key_means) {
+  // `clusters = true  # skip HDBSCAN` read as the opposite of what it is: the help of a set_false
+  // option describes --no-KEY, the comment of its key describes the key.
+  const std::string text = shoal::config_toml(RunOptions{}, AnalyzeOptions{});
+  EXPECT_EQ(written_comment(text, "analyze", "clusters"),
+            "find the clusters of each frame (HDBSCAN); false: --no-clusters, skip HDBSCAN");
+  EXPECT_EQ(written_comment(text, "analyze", "correlation"),
+            "compute the correlation functions C(r); false: --no-correlation, skip the correlation "
+            "functions C(r)");
+  // Every set_false key of every table: its own description first, then what false does.
+  int checked = 0;
+  const auto each = [&](const auto& list, const std::string& table) {
+    for (const auto& o : list) {
+      if (o.spec.flag != opt::Flag::set_false) continue;
+      ++checked;
+      EXPECT_FALSE(o.spec.key_meaning.empty()) << o.spec.key;
+      EXPECT_EQ(written_comment(text, table, o.spec.key),
+                o.spec.key_meaning + "; false: --no-" + o.spec.key + ", " + o.spec.help)
+          << o.spec.key;
+      EXPECT_NE(written_comment(text, table, o.spec.key).rfind(o.spec.help, 0), 0u) << o.spec.key;
+    }
+  };
+  each(shoal::run_options(), "run");
+  each(shoal::analyze_options(), "analyze");
+  EXPECT_EQ(checked, 2);
+  // The other keys keep their help as the comment.
+  EXPECT_EQ(written_comment(text, "run", "N"), "number of swimmers");
+  EXPECT_EQ(written_comment(text, "analyze", "overwrite"),
+            "replace existing --out and --json files");
 }
 
 TEST(Options, toml_literals_are_exact) {

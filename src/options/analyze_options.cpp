@@ -106,9 +106,15 @@ std::vector<Option<AnalyzeOptions>> describe() {
                 .command_line_only()
                 .shown_as("RUN.h5"),
             &O::input),
-      field(Spec{"out", {}, "analysis file to write"}.shown_as("FILE").unless_set("RUN.analysis.h5"),
+      field(Spec{"out", {}, "analysis file to write"}
+                .shown_as("FILE")
+                .unless_set("RUN.analysis.h5")
+                .a_file(),
             &O::out, std::optional<std::string>("")),
-      field(Spec{"json", {}, "summary to write"}.shown_as("FILE").unless_set("RUN.summary.json"),
+      field(Spec{"json", {}, "summary to write"}
+                .shown_as("FILE")
+                .unless_set("RUN.summary.json")
+                .a_file(),
             &O::json, std::optional<std::string>("")),
       field(Spec{"from", {}, "analyse the frames from this time on"}.with_units("time").unless_set(
                 "the first frame"),
@@ -122,7 +128,10 @@ std::vector<Option<AnalyzeOptions>> describe() {
             &O::overwrite),
       field(Spec{"quiet", {}, "nothing but errors (no progress, no final line)"}.as(Flag::set_true),
             &O::quiet),
-      field(Spec{"clusters", {}, "skip HDBSCAN"}.as(Flag::set_false), &O::clusters),
+      field(Spec{"clusters", {}, "skip HDBSCAN"}
+                .as(Flag::set_false)
+                .as_key("find the clusters of each frame (HDBSCAN)"),
+            &O::clusters),
       field(Spec{"min-cluster-size", {}, "HDBSCAN min_cluster_size"}.within(between(2, max_int)),
             &O::hdbscan, &H::min_cluster_size),
       field(Spec{"min-samples", {},
@@ -137,7 +146,9 @@ std::vector<Option<AnalyzeOptions>> describe() {
                  "it hold more than this many times its stability (1: scikit-learn's rule)"}
                 .within(options::at_least(1)),
             &O::hdbscan, &H::single_cluster_margin),
-      field(Spec{"correlation", {}, "skip the correlation functions C(r)"}.as(Flag::set_false),
+      field(Spec{"correlation", {}, "skip the correlation functions C(r)"}
+                .as(Flag::set_false)
+                .as_key("compute the correlation functions C(r)"),
             &O::correlation),
       field(Spec{"corr-bin-width", {}, "bin width of C(r)"}.with_units("length").within(
                 options::positive()),

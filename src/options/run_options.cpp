@@ -26,14 +26,20 @@ std::vector<Option<RunOptions>> describe() {
   const std::string overlap_from = std::to_string(overlap_auto_from);
   return {
       field(Spec{"N", {}, "number of swimmers"}.within(between(1, max_swimmers)), &O::N),
-      field(Spec{"Ia", {}, "alignment intensity I_a"}.with_units("1/time").within(options::at_least(0)),
+      field(Spec{"Ia", {}, "alignment intensity I_a"}
+                .with_units("1/time")
+                .within(options::at_least(0))
+                .also("I_a"),
             &O::params, &P::I_a),
-      field(Spec{"In", {}, "rotational noise intensity I_n"}.with_units("1/sqrt(time)")
-                .within(options::at_least(0)),
+      field(Spec{"In", {}, "rotational noise intensity I_n"}
+                .with_units("1/sqrt(time)")
+                .within(options::at_least(0))
+                .also("I_n"),
             &O::params, &P::I_n),
       field(Spec{"If", {}, "dipole intensity I_f"}
                 .with_units("length^3/time")
-                .within(options::at_least(0)),
+                .within(options::at_least(0))
+                .also("I_f"),
             &O::params, &P::I_f),
       field(Spec{"gamma", {}, "frontal bias of the visual weight"}.within(between(0, 1)),
             &O::params, &P::gamma),
@@ -46,9 +52,11 @@ std::vector<Option<RunOptions>> describe() {
       field(Spec{"seed", {}, "seed of the initial condition and the noise"}.within(
                 between(0, double(max_seed))),
             &O::seed),
-      field(Spec{"init", {}, "start from the last frame of this trajectory file"}.shown_as("FILE"),
+      field(Spec{"init", {}, "start from the last frame of this trajectory file"}
+                .shown_as("FILE")
+                .a_file(),
             &O::init, std::optional<std::string>("")),
-      field(Spec{"out", {}, "trajectory file to write"}.shown_as("FILE"), &O::out),
+      field(Spec{"out", {}, "trajectory file to write"}.shown_as("FILE").a_file(), &O::out),
       field(Spec{"overwrite", {}, "replace an existing --out file"}.as(Flag::set_true),
             &O::overwrite),
       field(Spec{"save-every", {}, "steps between saved frames"}.within(options::at_least(1)),
@@ -57,7 +65,9 @@ std::vector<Option<RunOptions>> describe() {
                 .within(options::at_least(1))
                 .unless_set("at every saved frame"),
             &O::checkpoint_every, std::optional<std::int64_t>(0)),
-      field(Spec{"restart", {}, "continue the run in this file up to --T"}.shown_as("FILE"),
+      field(Spec{"restart", {}, "continue the run in this file up to --T"}
+                .shown_as("FILE")
+                .a_file(),
             &O::restart, std::optional<std::string>("")),
       field(Spec{"backend", {}, "execution space"}.one_of({"default", "serial", "openmp", "cuda"}),
             &O::backend),

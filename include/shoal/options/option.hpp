@@ -55,6 +55,15 @@ struct Spec {
   bool in_config = true;    // false: command line only (--config, analyze's input)
   std::string placeholder;  // in the help: FILE, T0:T1 (default from the kind: INT, REAL, TEXT)
   std::string unset;        // in the help, the default of an option without one ("every frame")
+  // What the key means in a config file, where help says what the flag does and the two differ:
+  // a set_false option's help describes --no-key ("skip HDBSCAN"), its key clusters = true the
+  // opposite ("find the clusters"). Empty: the help.
+  std::string key_meaning;
+  // Other names of the option, as a flag (--I_a) and a key (I_a = 2): the HDF5 attributes'
+  // spellings of Ia, In, If. Help and written configs use the key.
+  std::vector<std::string> aliases;
+  // A file's name: in a config file, a relative one is from that file's folder.
+  bool names_file = false;
 
   Spec& with_units(std::string u) { units = std::move(u); return *this; }
   Spec& within(Range r) { range = r; return *this; }
@@ -63,9 +72,16 @@ struct Spec {
   Spec& command_line_only() { in_config = false; return *this; }
   Spec& shown_as(std::string p) { placeholder = std::move(p); return *this; }
   Spec& unless_set(std::string text) { unset = std::move(text); return *this; }
+  Spec& as_key(std::string meaning) { key_meaning = std::move(meaning); return *this; }
+  Spec& also(std::string alias) { aliases.push_back(std::move(alias)); return *this; }
+  Spec& a_file() { names_file = true; return *this; }
 
-  /// "--N", "--no-clusters", "RUN.h5" (positional).
+  /// Whether name is the key or one of its aliases (a config key, a study key).
+  bool named(const std::string& name) const;
+
+  /// "--N", "--no-clusters", "RUN.h5" (positional); with an alias: "--I_a".
   std::string flag_name() const;
+  std::string flag_name(const std::string& name) const;
 };
 
 /// The option's name in messages: "--N" from the command line, "key 'N' in config file 'a.toml'"
@@ -185,16 +201,18 @@ void check_all(const std::vector<Option<O>>& list, const O& o) {
     if (const std::optional<Value> v = option.get(o)) check(option.spec, *v, option.spec.flag_name());
 }
 
-/// The TOML lines `key = value  # help` of every option of o that has a value, in list order.
+/// The comment of the key in a config file: what the key means (a set_false option's: what true
+/// means, then what false does, "...; false: --no-clusters, skip HDBSCAN"), and its units.
+std::string key_comment(const Spec& spec);
+
+/// The TOML lines `key = value  # comment` of every option of o that has a value, in list order.
 template <class O>
 std::string toml_lines(const std::vector<Option<O>>& list, const O& o) {
   std::string text;
   for (const Option<O>& option : list) {
     if (!option.spec.in_config) continue;
-    if (const std::optional<Value> v = option.get(o)) {
-      text += option.spec.key + " = " + toml_literal(*v) + "  # " + option.spec.help +
-              (option.spec.units.empty() ? "" : " (" + option.spec.units + ")") + "\n";
-    }
+    if (const std::optional<Value> v = option.get(o))
+      text += option.spec.key + " = " + toml_literal(*v) + "  # " + key_comment(option.spec) + "\n";
   }
   return text;
 }
