@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <limits>
 #include <string>
 #include <sys/stat.h>
@@ -196,7 +197,9 @@ void write_imported(const std::string& path, const ImportOptions& o,
     attribute(root.get(), "N", r.fish);
     attribute(root.get(), "dt", o.frame_time);  // time = step * dt, one step per frame
     attribute(root.get(), "source", std::string("shoal import"));
-    attribute(root.get(), "import_csv", o.input);
+    attribute(root.get(), "import_csv", o.input);  // as given
+    attribute(root.get(), "import_csv_absolute",
+              std::filesystem::absolute(o.input).lexically_normal().string());
     attribute(root.get(), "import_length_unit", o.length_unit);
     attribute(root.get(), "import_frame_time", o.frame_time);
     attribute(root.get(), "import_first_frame", r.first_frame);
