@@ -577,9 +577,12 @@ void export_analysis(py::module_& m) {
         d["pairs"] = to_array(c.pairs);
         d["zero_crossing"] = analysis::zero_crossing(c);
         d["exponential_length"] = analysis::exponential_fit(c).length;
-        // The analysis's names: xi is the zero crossing (of the velocity's C(r)); xi_speed the
+        // The analysis's names: xi is the zero crossing where it means something (the
+        // analysis's correlation_length: NaN and why where too few pairs make it), xi_speed the
         // exponential length, which the analysis takes of the speed's C(r), a scalar field.
-        d["xi"] = d["zero_crossing"];
+        const analysis::CorrelationLength length = analysis::correlation_length(c);
+        d["xi"] = length.xi;
+        d["xi_reason"] = length.reason;
         if (vay.empty()) d["xi_speed"] = d["exponential_length"];
         return d;
       },
@@ -589,9 +592,10 @@ void export_analysis(py::module_& m) {
 defines and bins it: of the fluctuations about the field's mean (subtract_mean=False: of the
 field as given). The velocities v = p + U of a frame give its /correlation/velocity, their
 magnitudes (the speeds) its /correlation/speed. Returns r (bin centres), c, pairs per bin,
-zero_crossing and exponential_length (the exponential fit's length), and the same under the
-analysis's names: xi (the zero crossing) and, for a scalar field, xi_speed (the exponential
-length).)");
+zero_crossing and exponential_length (the exponential fit's length), and the analysis's
+values under its names: xi (the zero crossing where the bins it is interpolated from hold enough
+pairs, else NaN, with xi_reason saying why; "" where xi is finite) and, for a scalar field,
+xi_speed (the exponential length).)");
 
   m.def(
       "neighbour_distances",

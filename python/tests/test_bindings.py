@@ -229,7 +229,16 @@ def test_correlation_of_a_scalar_field_has_the_analysis_names():
     d = shoal.correlation(x, y, s - mean, max_r=10, subtract_mean=False)
     np.testing.assert_array_equal(c["c"], d["c"])
     assert c["xi_speed"] == c["exponential_length"] and math.isfinite(c["xi_speed"])
-    assert c["xi"] == c["zero_crossing"]
+    assert c["xi"] == c["zero_crossing"] and c["xi_reason"] == ""
+
+
+def test_correlation_of_too_few_fish_has_no_xi_as_the_analysis():
+    # Two fish: the one pair's fluctuations are opposite (C = -1), and the interpolation from
+    # C(0) = 1 crosses at half the bin's centre whatever the fish do: the analysis writes NaN.
+    c = shoal.correlation(np.array([0.0, 0.3]), np.array([0.0, 0.0]), np.array([1.0, 0.2]),
+                          np.array([0.0, 0.1]), max_r=2)
+    assert c["zero_crossing"] == pytest.approx(0.125)
+    assert math.isnan(c["xi"]) and "pairs" in c["xi_reason"]
 
 
 # Each bad argument: the exception, and the command's arguments that give the same message.

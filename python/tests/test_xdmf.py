@@ -7,6 +7,7 @@ import os
 import select
 import shutil
 import subprocess
+import time
 import xml.etree.ElementTree as ET
 
 import h5py
@@ -59,9 +60,11 @@ def virtual_display():
 
 def paraview_reads(xdmf, shot):
     """What ParaView's reader makes of xdmf (paraview_check.py's RESULT), with a screenshot."""
-    # A second try on a fresh Xvfb where ParaView could not connect to the first: once, under a
-    # loaded machine, XOpenDisplay failed on a display that Xvfb had just announced.
-    for attempt in range(2):
+    # More tries, each on a fresh Xvfb, where ParaView could not connect: under a loaded machine
+    # XOpenDisplay failed on a display that Xvfb had just announced (seen twice in a row).
+    for attempt in range(4):
+        if attempt:
+            time.sleep(2 * attempt)
         with virtual_display() as display:
             result = subprocess.run(["pvpython", os.path.join(HERE, "paraview_check.py"),
                                      str(xdmf), str(shot)],
