@@ -26,18 +26,12 @@ struct FlowField {
         dw_im(Kokkos::view_alloc(Kokkos::WithoutInitializing, "shoal::flow::dw_im"), n) {}
 };
 
-/// The sum of one source j's contribution to w and to w'/(-2) at a target, accumulated into
-/// (w_re, w_im) and (w3_re, w3_im). One division, no transcendental function.
-/// A source at the target itself (r^2 = 0: the self term) contributes nothing.
-KOKKOS_FORCEINLINE_FUNCTION void accumulate_dipole(double dx, double dy, double c_re, double c_im,
-                                                   double& w_re, double& w_im, double& w3_re,
-                                                   double& w3_im) {
-  const double r2 = dx * dx + dy * dy;
-  // No condition here: GCC (under its default -ftrapping-math) vectorises no loop with one, so
-  // `r2 > 0 ? 1 / r2 : 0` ran the sums scalar, 10x slower. Adding the smallest normal double
-  // leaves every r2 >= 2^-968 unchanged (it is below half an ulp), so 1 / r2 is exact as before,
-  // and at r2 = 0 it keeps 1 / r2 finite, so that dx = dy = 0 make q = 0.
-  const double inv_r2 = 1.0 / (r2 + 0x1p-1022);
+/// One source's term given inv_r2 = 1 / |d|^2 (0 for d = 0): c q^2 into (w_re, w_im) and
+/// c q^3 into (w3_re, w3_im), q = 1 / (z_i - z_j).
+KOKKOS_FORCEINLINE_FUNCTION void accumulate_dipole_term(double dx, double dy, double inv_r2,
+                                                        double c_re, double c_im, double& w_re,
+                                                        double& w_im, double& w3_re,
+                                                        double& w3_im) {
   // q = 1 / (z_i - z_j) = conj(d) / |d|^2
   const double q_re = dx * inv_r2;
   const double q_im = -dy * inv_r2;
@@ -50,6 +44,34 @@ KOKKOS_FORCEINLINE_FUNCTION void accumulate_dipole(double dx, double dy, double 
   w_im += t_im;
   w3_re += t_re * q_re - t_im * q_im;
   w3_im += t_re * q_im + t_im * q_re;
+}
+
+/// The sum of one source j's contribution to w and to w'/(-2) at a target, accumulated into
+/// (w_re, w_im) and (w3_re, w3_im). One division, no transcendental function.
+/// A source at the target itself (r^2 = 0: the self term) contributes nothing.
+KOKKOS_FORCEINLINE_FUNCTION void accumulate_dipole(double dx, double dy, double c_re, double c_im,
+                                                   double& w_re, double& w_im, double& w3_re,
+                                                   double& w3_im) {
+  const double r2 = dx * dx + dy * dy;
+  // No condition here: GCC (under its default -ftrapping-math) vectorises no loop with one, so
+  // `r2 > 0 ? 1 / r2 : 0` ran the sums scalar, 10x slower. Adding the smallest normal double
+  // leaves every r2 >= 2^-968 unchanged (it is below half an ulp), so 1 / r2 is exact as before,
+  // and at r2 = 0 it keeps 1 / r2 finite, so that dx = dy = 0 make q = 0.
+  accumulate_dipole_term(dx, dy, 1.0 / (r2 + 0x1p-1022), c_re, c_im, w_re, w_im, w3_re, w3_im);
+}
+
+/// accumulate_dipole for the FMM's near field (P2P), where the SIMD lanes are 8 targets and each
+/// source is broadcast: the same terms, and a self pair or two coincident fish (r^2 = 0) again
+/// contribute nothing, by a 0/1 factor (no conditional division, so it vectorises without
+/// AVX-512's masks too). There the `r2 + 2^-1022` of accumulate_dipole made GCC 12 (AVX-512)
+/// split the 8 lanes into two 4-wide halves and spill the sums, 1.3x slower. The two agree for
+/// every r2 >= 2^-968.
+KOKKOS_FORCEINLINE_FUNCTION void accumulate_dipole_near(double dx, double dy, double c_re,
+                                                        double c_im, double& w_re, double& w_im,
+                                                        double& w3_re, double& w3_im) {
+  const double r2 = dx * dx + dy * dy;
+  const double keep = r2 > 0 ? 1.0 : 0.0;
+  accumulate_dipole_term(dx, dy, keep / (r2 + (1.0 - keep)), c_re, c_im, w_re, w_im, w3_re, w3_im);
 }
 
 /// Direct all-pairs sum, flat: one thread per target streams over all sources, vectorised on

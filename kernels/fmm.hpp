@@ -611,7 +611,7 @@ void FmmFlow<ExecutionSpace>::evaluate(ExecutionSpace const& space,
 #pragma omp simd
 #endif
                 for (int t = 0; t < lanes; ++t) {
-                  accumulate_dipole(tx[t] - sx, ty[t] - sy, sr, si, a[t], bb[t], c[t], d[t]);
+                  accumulate_dipole_near(tx[t] - sx, ty[t] - sy, sr, si, a[t], bb[t], c[t], d[t]);
                 }
               }
             }
@@ -667,7 +667,8 @@ void FmmFlow<ExecutionSpace>::evaluate(ExecutionSpace const& space,
           for (int s = p2p_off(leaf); s < p2p_off(leaf + 1); ++s) {
             const int src = p2p_src(s);
             for (int j = b(src); j < e(src); ++j) {
-              accumulate_dipole(xi - xs(j), yi - ys(j), cr(j), ci(j), w_re, w_im, w3_re, w3_im);
+              accumulate_dipole_near(xi - xs(j), yi - ys(j), cr(j), ci(j), w_re, w_im, w3_re,
+                                     w3_im);
             }
           }
           const int k = index(i);
