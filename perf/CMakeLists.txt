@@ -15,6 +15,15 @@ if(SHOAL_ENABLE_TESTS)
            COMMAND shoal_bench "--benchmark_filter=^(flow|whole_step|hdbscan|correlation|delaunay)[^/]*/1000/|^turn_delays/100/|^memory_chase/1/"
                    --benchmark_min_time=0.01)
   set_tests_properties(bench.smoke PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false" LABELS perf)
+  # The FMM's near field against the direct sum at 1000 fish (flow_fmm_near, also in the smoke
+  # above): fails where the near field costs 1.5 times the direct sum's time per pair or more
+  # (1.2 measured; 1.95 when its inner loop lost half its SIMD width). One thread: on a busy
+  # machine the fastest of its iterations is then steady to 1 %, at two it is not.
+  add_test(NAME bench.near-field
+           COMMAND shoal_bench "--benchmark_filter=^flow_fmm_near<Kokkos::OpenMP>/1000/")
+  set_tests_properties(bench.near-field PROPERTIES
+    ENVIRONMENT "OMP_NUM_THREADS=1;OMP_PROC_BIND=false" LABELS perf
+    PASS_REGULAR_EXPRESSION "near_over_direct=(0\\.[0-9]+|1|1\\.[0-4][0-9]*)\n")
   # perf/thread-scaling.sh with two programs (the same one twice) and one round: each gets its
   # 2-thread line with a speed-up.
   add_test(NAME bench.thread-scaling

@@ -6,6 +6,7 @@
 
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -97,6 +98,48 @@ void flow_fmm(benchmark::State& state) {
   state.counters["max_rss_MB"] = max_rss_mb();
 }
 
+/// The FMM's near field against the direct sum on the same school, the two in turn in every
+/// iteration: one leaf holds every point (leaf_size = N), so the FMM's evaluation is its P2P over
+/// all N^2 pairs (and the L2P of an empty local expansion). The fastest iteration of each, in ns
+/// per pair, and their ratio near_over_direct: the two add the same terms, vectorised over the
+/// targets and over the sources, so a ratio well above 1 says that the near field's inner loop
+/// lost its vectorisation (bench.smoke fails above 1.5).
+template <class Space>
+void flow_fmm_near(benchmark::State& state) {
+  using Memory = typename Space::memory_space;
+  const int n = int(state.range(0));
+  const shoal::bench::Dipoles<Space> d(shoal::disk_initial_state(n, 1));
+  Space space;
+  shoal::FlowField<Memory> near(n), direct(n);
+  shoal::FmmParameters parameters{1e-10};
+  parameters.leaf_size = n;
+  shoal::FmmFlow<Space> fmm(parameters);
+  fmm.compute(space, d.x, d.y, d.c_re, d.c_im, near);  // warm-up: the workspace
+  space.fence();
+  double best_near = 1e300, best_direct = 1e300;
+  for (auto _ : state) {
+    Kokkos::Timer timer;
+    fmm.compute(space, d.x, d.y, d.c_re, d.c_im, near);
+    space.fence();
+    const double fmm_seconds = timer.seconds();
+    best_near = std::min(best_near, fmm.statistics().evaluate);
+    timer.reset();
+    shoal::direct_flow<Space, Memory>(space, d.x, d.y, d.c_re, d.c_im, direct);
+    space.fence();
+    const double direct_seconds = timer.seconds();
+    best_direct = std::min(best_direct, direct_seconds);
+    state.SetIterationTime(fmm_seconds + direct_seconds);
+  }
+  if (fmm.statistics().leaves != 1) {
+    state.SkipWithError("the FMM's tree has more than one leaf: its far field would be timed too");
+    return;
+  }
+  const double pairs = double(n) * double(n);
+  state.counters["near_ns_per_pair"] = 1e9 * best_near / pairs;
+  state.counters["direct_ns_per_pair"] = 1e9 * best_direct / pairs;
+  state.counters["near_over_direct"] = best_near / best_direct;
+}
+
 /// A whole step with the FMM (ms per step, its parts, and the process's peak memory), the
 /// Delaunay after the flow (overlap 0) or alongside it (1).
 template <class Space>
@@ -134,6 +177,11 @@ void whole_step_order(benchmark::State& state) {
 #ifdef KOKKOS_ENABLE_OPENMP
 BENCHMARK_TEMPLATE(flow_fmm, Kokkos::OpenMP) SHOAL_FMM_ARGS(benchmark::CreateRange(1000, 1000000, 10));
 BENCHMARK_TEMPLATE(flow_fmm, Kokkos::OpenMP) SHOAL_FMM_CROSSOVER;
+// The near field against the direct sum, at the size that bench.smoke runs and two more.
+// At least 0.2 s each (bench.smoke's --benchmark_min_time does not shorten it): the fastest of
+// some 50 iterations at 1000 fish, so that a busy machine rarely moves the ratio.
+BENCHMARK_TEMPLATE(flow_fmm_near, Kokkos::OpenMP)->Arg(1000)->Arg(3000)->Arg(10000)
+    ->MinTime(0.2)->UseManualTime()->Unit(benchmark::kMillisecond);
 // How a step's parts grow with N (the README's scaling table), then the overlap at five sizes.
 // At least 5 s of steps each (a dozen at 10^6): the first steps after the initial disc cost more
 // (its first repairs flip and allocate most), so one or two steps would overstate the cost.
