@@ -482,6 +482,53 @@ TEST(SHOAL_TEST_SUITE, fmm_handles_tiny_and_degenerate_schools) {
   }
 }
 
+TEST(SHOAL_TEST_SUITE, fmm_near_field_adds_the_direct_sums_terms) {
+  // accumulate_dipole_near (P2P) and accumulate_dipole (the direct sum) guard r^2 = 0 in two
+  // forms: the same bits for r^2 from 2^-968 (here from about 1e-282) to 1e12, nothing at
+  // r^2 = 0.
+  std::mt19937_64 gen(41);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  int differ = 0;
+  for (int k = 0; k < 20000; ++k) {
+    const double scale = std::pow(10.0, -140 + 146 * (0.5 + 0.5 * unit(gen)));
+    const double dx = scale * unit(gen), dy = scale * unit(gen);
+    double a[4] = {0.1, -0.2, 0.3, 0.4}, b[4] = {0.1, -0.2, 0.3, 0.4};
+    accumulate_dipole(dx, dy, 0.7, -0.3, a[0], a[1], a[2], a[3]);
+    accumulate_dipole_near(dx, dy, 0.7, -0.3, b[0], b[1], b[2], b[3]);
+    differ += std::memcmp(a, b, sizeof a) != 0;
+  }
+  EXPECT_EQ(differ, 0);
+  double w[4] = {0.5, 0.25, -1.0, 2.0};
+  accumulate_dipole_near(0.0, 0.0, 0.7, -0.3, w[0], w[1], w[2], w[3]);
+  EXPECT_EQ(w[0], 0.5);
+  EXPECT_EQ(w[1], 0.25);
+  EXPECT_EQ(w[2], -1.0);
+  EXPECT_EQ(w[3], 2.0);
+}
+
+TEST(SHOAL_TEST_SUITE, fmm_drops_coincident_fish_as_the_direct_sum_does) {
+  // Fish at one position (twice, and three times) add nothing to one another, in the FMM's near
+  // field as in the direct sum: the same finite field, to rounding.
+  Sources s = uniform_disc(600, 42);
+  for (const int i : {3, 3, 17, 250}) {
+    s.x.push_back(s.x[i]);
+    s.y.push_back(s.y[i]);
+    s.c_re.push_back(-s.c_im[i]);
+    s.c_im.push_back(s.c_re[i]);
+  }
+  const HostField f = fmm_field(s, FmmParameters{1e-10}), d = direct_field(s);
+  int finite = 0;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    finite += std::isfinite(f.u[i]) && std::isfinite(f.v[i]) && std::isfinite(f.dw_re[i]) &&
+              std::isfinite(f.dw_im[i]);
+  }
+  EXPECT_EQ(finite, int(s.size()));
+  EXPECT_LT(rel_inf_err(f.u, d.u), 1e-13);
+  EXPECT_LT(rel_inf_err(f.v, d.v), 1e-13);
+  EXPECT_LT(rel_inf_err(f.dw_re, d.dw_re), 1e-13);
+  EXPECT_LT(rel_inf_err(f.dw_im, d.dw_im), 1e-13);
+}
+
 TEST(SHOAL_TEST_SUITE, simulation_with_the_fmm_follows_the_direct_sum) {
   // 100 steps at N = 2000: the FMM's error (1e-10 and far below it in fact) stays below 1e-8
   // in every position.
