@@ -10,6 +10,8 @@
 #include <cstdio>
 #include <cstring>
 
+#include "byte_lock.hpp"
+
 namespace shoal::detail {
 
 namespace {
@@ -32,24 +34,6 @@ void sync_directory_of(const std::string& path) {
   ::fsync(fd);
   ::close(fd);
 }
-
-/// The claim's byte: far past any file's data, and next to (not on) WriterLock's, so that a
-/// claim and a run's lock never meet. HDF5 locks with flock, which on a local Linux file system
-/// never meets an fcntl lock.
-constexpr off_t claimed_byte = (off_t{1} << 60) + 1;
-
-struct flock claim_request(short type) {
-  struct flock request {};
-  request.l_type = type;
-  request.l_whence = SEEK_SET;
-  request.l_start = claimed_byte;
-  request.l_len = 1;
-  return request;
-}
-
-/// A file system without open-file-description locks: go on unclaimed, guarded by the
-/// no-replace rename alone, as HDF5 goes on where flock is missing.
-bool locks_unsupported(int error) { return error == EINVAL || error == ENOLCK || error == ENOSYS; }
 
 bool same_file(const struct stat& a, const struct stat& b) {
   return a.st_dev == b.st_dev && a.st_ino == b.st_ino;
@@ -91,7 +75,7 @@ Claim::Claim(const std::string& path, Existing existing, bool wait)
   for (int attempt = 0; fd_ < 0; ++attempt) {
     const int fd = ::open(temporary_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
     if (fd < 0) fail("cannot create '" + temporary_ + "': " + std::strerror(errno));
-    struct flock request = claim_request(F_WRLCK);
+    struct flock request = one_byte_lock(claim_lock_byte, F_WRLCK);
     int status;
     while ((status = ::fcntl(fd, wait ? F_OFD_SETLKW : F_OFD_SETLK, &request)) != 0 &&
            errno == EINTR) {
@@ -122,7 +106,7 @@ Claim::Claim(const std::string& path, Existing existing, bool wait)
     const bool flock_meets_it = ::flock(probe, LOCK_EX | LOCK_NB) != 0 && errno == EWOULDBLOCK;
     ::close(probe);
     if (flock_meets_it) {
-      struct flock request = claim_request(F_UNLCK);
+      struct flock request = one_byte_lock(claim_lock_byte, F_UNLCK);
       ::fcntl(fd_, F_OFD_SETLK, &request);
     }
   }

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "byte_lock.hpp"
 #include "shoal/usage_error.hpp"
 
 namespace shoal {
@@ -58,24 +59,6 @@ void write_text_file(const std::string& path, const std::string& text) {
 
 namespace {
 
-/// The byte that the lock covers: far past any trajectory's end, so that a lock on a range of the
-/// file's data does not meet it. HDF5 and h5py lock with flock, which on a local Linux file
-/// system never meets an fcntl lock.
-constexpr off_t locked_byte = off_t{1} << 60;
-
-struct flock lock_request(short type) {
-  struct flock request {};
-  request.l_type = type;
-  request.l_whence = SEEK_SET;
-  request.l_start = locked_byte;
-  request.l_len = 1;
-  return request;
-}
-
-/// A file system without open-file-description locks (EINVAL, ENOLCK): go on unlocked, as HDF5
-/// does where flock is missing.
-bool locks_unsupported(int error) { return error == EINVAL || error == ENOLCK || error == ENOSYS; }
-
 UsageError held_by_another(const std::string& path) {
   return UsageError("'" + path + "' is being written by another shoal process (a run or a "
                     "restart of it): wait for that one to end, or write to another file");
@@ -94,10 +77,10 @@ WriterLock::WriterLock(const std::string& path) : path_(path), file_(path) {
   struct stat through {};
   if (::stat(own.c_str(), &through) == 0 && through.st_ino == inode_ && through.st_dev == device_)
     file_ = own;
-  struct flock request = lock_request(F_WRLCK);
+  struct flock request = detail::one_byte_lock(detail::writer_lock_byte, F_WRLCK);
   if (::fcntl(fd_, F_OFD_SETLK, &request) != 0) {
     const int error = errno;
-    if (locks_unsupported(error)) return;
+    if (detail::locks_unsupported(error)) return;
     ::close(fd_);
     if (error == EAGAIN || error == EACCES) throw held_by_another(path);
     throw std::runtime_error("cannot lock '" + path + "': " + std::strerror(error));
@@ -123,7 +106,7 @@ WriterLock::~WriterLock() {
 void WriterLock::check_free(const std::string& path) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) return;  // no such file (or none we could lock either): nothing holds it
-  struct flock request = lock_request(F_WRLCK);
+  struct flock request = detail::one_byte_lock(detail::writer_lock_byte, F_WRLCK);
   const bool held = ::fcntl(fd, F_OFD_GETLK, &request) == 0 && request.l_type != F_UNLCK;
   ::close(fd);
   if (held) throw held_by_another(path);
