@@ -9,7 +9,7 @@
 
 namespace shoal {
 
-HostState disk_initial_state(std::int64_t n, std::uint64_t seed) {
+HostState disk_initial_state(std::int64_t n, std::uint64_t seed, bool aligned) {
   constexpr double pi = 3.141592653589793238462643383279502884;
   const double radius = std::sqrt(double(n) / pi);
   HostState s;
@@ -21,7 +21,8 @@ HostState disk_initial_state(std::int64_t n, std::uint64_t seed) {
     const double phi = 2.0 * pi * uniform_draw(seed, 1, i);
     s.x[i] = r * std::cos(phi);
     s.y[i] = r * std::sin(phi);
-    s.theta[i] = wrap_angle(2.0 * pi * uniform_draw(seed, 2, i));
+    // Counter-based draws: skipping the headings' stream leaves the positions as they are.
+    s.theta[i] = aligned ? 0.0 : wrap_angle(2.0 * pi * uniform_draw(seed, 2, i));
   }
   return s;
 }

@@ -117,6 +117,14 @@ Plan plan_restart(const RunOptions& o) {
   check_agrees(o, double(o.seed), double(f.seed), "seed", o.restart);
   check_agrees(o, double(o.save_every), double(f.save_every), "save-every",
                o.restart);
+  // The switch changes the model: a restart goes on with its run's H (0 in files before it).
+  check_agrees(o, o.params.flow_switch_distance, f.params.flow_switch_distance,
+               "flow-switch-distance", o.restart);
+  if (o.was_given("initial-headings") && !f.initial_headings.empty() &&
+      o.initial_headings != f.initial_headings) {
+    throw UsageError("--initial-headings " + o.initial_headings + " disagrees with the restart file '" +
+                     o.restart + "', whose run started from " + f.initial_headings + " headings");
+  }
   // The flow method changes the numbers (the FMM agrees with the direct sum to its tolerance), so
   // a restart sums the flow as the run did. A file that predates the record takes the options.
   if (f.flow.empty()) {
@@ -202,7 +210,8 @@ Plan plan_new_run(const RunOptions& o) {
     const std::string problem = check_initial_state(plan.initial);
     if (!problem.empty()) throw UsageError("init file '" + o.init + "': " + problem);
   } else {
-    plan.initial = disk_initial_state(o.N, o.seed);
+    plan.initial = disk_initial_state(o.N, o.seed, o.initial_headings == "aligned");
+    plan.info.initial_headings = o.initial_headings;
   }
   plan.info.N = std::int64_t(plan.initial.size());
   plan.info.params = o.params;

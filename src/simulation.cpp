@@ -9,6 +9,7 @@
 
 #include "kernels/flow.hpp"
 #include "kernels/fmm.hpp"
+#include "kernels/flow_switch.hpp"
 #include "kernels/spatial_order.hpp"
 #include "kernels/observables.hpp"
 #include "kernels/update.hpp"
@@ -159,6 +160,12 @@ void Simulation<ExecutionSpace>::compute_rates() {
                       graph_host_.indices);
   }
   lap(timings_.graph_to_device);
+
+  // The switch needs the neighbours, so it comes after them; at H = 0 nothing is touched.
+  if (params_.flow_switch_distance > 0) {
+    apply_flow_switch<ES, MS>(space_, params_.flow_switch_distance, x_, y_, graph_, flow_);
+    lap(timings_.flow);
+  }
 
   vision<ES, MS>(space_, params_.I_a, params_.gamma,
                  HeadingViews<MS>{x_, y_, cos_theta_, sin_theta_}, graph_, vision_rate_);

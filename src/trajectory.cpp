@@ -28,6 +28,7 @@
 #include <array>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fcntl.h>
 #include <iterator>
@@ -698,6 +699,9 @@ void write_new_file(const std::string& path, const RunInfo& info, const HostStat
     }
     if (!info.delaunay.empty()) write_attribute(root.get(), "delaunay", info.delaunay);
     write_attribute(root.get(), "sort_every", info.sort_every);
+    write_attribute(root.get(), "flow_switch_distance", info.params.flow_switch_distance);
+    if (!info.initial_headings.empty())
+      write_attribute(root.get(), "initial_headings", info.initial_headings);
     if (!info.seed_origin.empty()) write_attribute(root.get(), "seed_origin", info.seed_origin);
     if (!info.init.file.empty()) {
       write_attribute(root.get(), "init_file", info.init.file);
@@ -818,6 +822,27 @@ constexpr std::array<const char*, 10> run_record = {
     "I_a", "I_n", "I_f", "gamma", "dt", "seed", "shoal_version", "save_every", "checkpoint_every",
     "T"};
 
+/// The switch's H and the initial headings, where recorded: a file from before them has H = 0
+/// (off) and, started from the disc, random headings. After init_file (which says which start).
+void read_model_options(hid_t root, RunInfo& info) {
+  if (H5Aexists(root, "flow_switch_distance") > 0) {
+    const double H = read_double(root, "flow_switch_distance");
+    if (!(H >= 0 && std::isfinite(H))) {
+      char text[32];
+      std::snprintf(text, sizeof text, "%.17g", H);
+      fail("flow_switch_distance " + std::string(text) + " is not a finite number >= 0");
+    }
+    info.params.flow_switch_distance = H;
+  }
+  if (H5Aexists(root, "initial_headings") > 0) {
+    info.initial_headings = read_string(root, "initial_headings");
+    if (info.initial_headings != "random" && info.initial_headings != "aligned")
+      fail("initial_headings '" + info.initial_headings + "' is neither 'random' nor 'aligned'");
+  } else if (info.init.file.empty()) {
+    info.initial_headings = "random";
+  }
+}
+
 /// Checks format and format_version and reads the root attributes of an open file. With
 /// `layout_only` (the analyses) a file that lacks the run's record is read too: format and
 /// format_version are checked where present, N and the attributes present are read, and
@@ -845,6 +870,8 @@ RunInfo read_info(hid_t file, bool layout_only = false) {
     info.N = present("N") ? read_int64(root.get(), "N") : -1;  // -1: the frames' width
     info.params = {number("I_a"), number("I_n"), number("I_f"), number("gamma"), number("dt")};
     info.T = number("T");
+    read_model_options(root.get(), info);
+    if (!present("initial_headings")) info.initial_headings.clear();  // not a run's: unknown
     if (present("flow")) info.flow = read_string(root.get(), "flow");
     if (present("flow_tol")) info.flow_tol = read_double(root.get(), "flow_tol");
     return info;
@@ -891,6 +918,7 @@ RunInfo read_info(hid_t file, bool layout_only = false) {
     info.init.has_seed = H5Aexists(root.get(), "init_seed") > 0;
     if (info.init.has_seed) info.init.seed = read_uint64(root.get(), "init_seed");
   }
+  read_model_options(root.get(), info);
   return info;
 }
 

@@ -497,6 +497,95 @@ TEST_F(Cli, a_second_writer_is_refused_and_a_run_whose_file_is_replaced_stops) {
   EXPECT_TRUE(identical(path("other.h5"), live)) << "the run wrote into the file that replaced its";
 }
 
+TEST_F(Cli, flow_switch_distance_is_recorded_kept_by_a_restart_and_another_refused) {
+  const std::string args = " --N 80 --save-every 10 --seed 4 --If 0.05 --quiet";
+  ASSERT_EQ(shoal("run --T 0.4 --flow-switch-distance 0.1 --out straight.h5" + args).status, 0);
+  ASSERT_EQ(shoal("run --T 0.2 --flow-switch-distance 0.1 --out resumed.h5" + args).status, 0);
+  EXPECT_EQ(shoal::read_run_info(path("straight.h5")).params.flow_switch_distance, 0.1);
+  // Another H is refused, and the file is left as it was.
+  Result r = shoal("run --restart resumed.h5 --T 0.4 --flow-switch-distance 0.05 --quiet");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("--flow-switch-distance 0.05 disagrees with the restart file"),
+            std::string::npos)
+      << r.output;
+  EXPECT_EQ(shoal::count_frames(path("resumed.h5")), 3);
+  // Without the option the restart goes on with the file's H: the run never interrupted.
+  r = shoal("run --restart resumed.h5 --T 0.4 --quiet");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(identical(path("straight.h5"), path("resumed.h5")));
+  // The switch changes the run; H = 0 is the run without the option, bit for bit.
+  ASSERT_EQ(shoal("run --T 0.4 --out plain.h5" + args).status, 0);
+  ASSERT_EQ(shoal("run --T 0.4 --flow-switch-distance 0 --out zero.h5" + args).status, 0);
+  EXPECT_FALSE(identical(path("straight.h5"), path("plain.h5"), "/frames/x"));
+  EXPECT_TRUE(identical(path("plain.h5"), path("zero.h5"), "/frames"));
+  EXPECT_EQ(shoal::read_run_info(path("plain.h5")).params.flow_switch_distance, 0.0);
+  // --init takes the new run's value, not its source's.
+  ASSERT_EQ(shoal("run --init straight.h5 --T 0.1 --out from.h5 --quiet").status, 0);
+  EXPECT_EQ(shoal::read_run_info(path("from.h5")).params.flow_switch_distance, 0.0);
+  ASSERT_EQ(shoal("run --init straight.h5 --T 0.1 --flow-switch-distance 0.06 --out from6.h5 "
+                  "--quiet")
+                .status,
+            0);
+  EXPECT_EQ(shoal::read_run_info(path("from6.h5")).params.flow_switch_distance, 0.06);
+  // Bad values: a clear message, exit 2, nothing written.
+  for (const char* bad : {"-0.1", "inf", "nan"}) {
+    r = shoal(std::string("run --T 0.1 --out bad.h5 --flow-switch-distance ") + bad + args);
+    EXPECT_EQ(r.status, 2) << bad;
+    EXPECT_NE(r.output.find("--flow-switch-distance must be"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(path("bad.h5")));
+  }
+  // A file from before the record: H = 0 and random headings.
+  fs::copy_file(std::string(shoal::test::source_folder()) + "/tests/data/before_order_N60_T0.2.h5",
+                path("old.h5"));
+  const shoal::RunInfo old = shoal::read_run_info(path("old.h5"));
+  EXPECT_EQ(old.params.flow_switch_distance, 0.0);
+  EXPECT_EQ(old.initial_headings, "random");
+}
+
+TEST_F(Cli, aligned_initial_headings_are_zero_on_the_positions_of_the_random_start) {
+  const std::string args = " --N 200 --T 0.2 --save-every 10 --seed 8 --quiet";
+  ASSERT_EQ(shoal("run --initial-headings aligned --out aligned.h5" + args).status, 0);
+  ASSERT_EQ(shoal("run --out random.h5" + args).status, 0);
+  const shoal::TrajectoryReader aligned(path("aligned.h5")), random(path("random.h5"));
+  const shoal::HostState a = aligned.frame(0), b = random.frame(0);
+  EXPECT_EQ(a.x, b.x);
+  EXPECT_EQ(a.y, b.y);
+  int nonzero = 0, spread = 0;
+  for (std::size_t i = 0; i < a.theta.size(); ++i) {
+    nonzero += a.theta[i] != 0.0;
+    spread += std::abs(b.theta[i]) > 0.1;
+  }
+  EXPECT_EQ(nonzero, 0);
+  EXPECT_GT(spread, 150);  // the random start's headings are not aligned
+  EXPECT_EQ(aligned.info().initial_headings, "aligned");
+  EXPECT_EQ(random.info().initial_headings, "random");
+  // A restart keeps the record, and refuses another.
+  ASSERT_EQ(shoal("run --initial-headings aligned --N 200 --T 0.1 --save-every 10 --seed 8 "
+                  "--out half.h5 --quiet")
+                .status,
+            0);
+  Result r = shoal("run --restart half.h5 --T 0.2 --initial-headings random --quiet");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("--initial-headings random disagrees with the restart file"),
+            std::string::npos)
+      << r.output;
+  r = shoal("run --restart half.h5 --T 0.2 --quiet");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(shoal::read_run_info(path("half.h5")).initial_headings, "aligned");
+  EXPECT_TRUE(identical(path("aligned.h5"), path("half.h5"), "/frames"));
+  // A run from --init has the file's headings: aligned ones would be dropped, so refused.
+  r = shoal("run --init aligned.h5 --initial-headings aligned --T 0.1 --out from.h5 --quiet");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("a run from --init takes the init file's headings"), std::string::npos)
+      << r.output;
+  ASSERT_EQ(shoal("run --init aligned.h5 --T 0.1 --out from.h5 --quiet").status, 0);
+  EXPECT_EQ(shoal::read_run_info(path("from.h5")).initial_headings, "");
+  r = shoal("run --initial-headings parallel --out bad.h5" + args);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("--initial-headings must be one of random, aligned"), std::string::npos)
+      << r.output;
+}
+
 TEST_F(Cli, init_starts_from_the_last_frame_of_a_file) {
   write_minimal_init(path("init.h5"), ring(30, 3.0), ring_y(30, 3.0), std::vector<double>(30, 0.2));
   Result r = shoal("run --init init.h5 --T 0.1 --out from-init.h5 --quiet");

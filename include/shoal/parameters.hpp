@@ -8,6 +8,9 @@ struct ModelParameters {
   double I_f = 0.01;    // dipole intensity
   double gamma = 1.0;   // frontal bias of the visual weight, in [0, 1]
   double dt = 0.01;     // time step
+  // H of the flow's short-distance switch (kernels/flow_switch.hpp), an option beyond the paper;
+  // 0: off, the model as written.
+  double flow_switch_distance = 0.0;
 };
 
 }  // namespace shoal

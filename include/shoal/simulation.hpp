@@ -146,6 +146,7 @@ class Simulation {
   /// The right-hand sides of the current state without stepping: neighbours, vision rate V,
   /// flow; read them through the accessors below (in the simulation's order, as x()).
   void compute_rates();
+  /// U and w' at each swimmer, times the short-distance switch's f_i where it is on (H > 0).
   const FlowField<memory_space>& flow() const { return flow_; }
   Kokkos::View<const double*, memory_space> vision_rate() const { return vision_rate_; }
   const NeighbourGraph<memory_space>& neighbours() const { return graph_; }

@@ -4,9 +4,12 @@
 ///                    seed, shoal_version, save_every, checkpoint_every, T, and where
 ///                    written (files from before they were added lack them) flow ("direct" or
 ///                    "fmm"), flow_tol, delaunay ("repair" or "rebuild"), sort_every (steps
-///                    between re-sorts into spatial order; absent: 0, never), seed_origin, and for a
-///                    run started with --init: init_file (absolute), init_file_given (as given),
-///                    init_frame, init_step, init_time and, where the source has one, init_seed
+///                    between re-sorts into spatial order; absent: 0, never), flow_switch_distance
+///                    (H of the flow's short-distance switch; absent: 0, off), initial_headings
+///                    ("random" or "aligned", for a run from the disc; absent: "random"),
+///                    seed_origin, and for a run started with --init: init_file (absolute),
+///                    init_file_given (as given), init_frame, init_step, init_time and, where the
+///                    source has one, init_seed
 ///   /frames/step (F, int64), /frames/time (F, float64), /frames/x, /frames/y, /frames/theta
 ///                    (F x N, float64, chunked, extendible along F), /frames/polarization (F);
 ///                    every dataset has string attributes units and description (newer files)
@@ -77,6 +80,9 @@ struct RunInfo {
   // Where the seed came from: "given" (--seed or a config file), "default", or "derived" (a run
   // from --init without a seed: init_seed_for(source seed, source step)). Empty in older files.
   std::string seed_origin;
+  // The disc's headings, "random" or "aligned" (attribute initial_headings; a file from before
+  // it reads as "random"); empty for a run from --init, which took the file's.
+  std::string initial_headings;
   InitSource init;  // for a run started with --init; empty file otherwise
   // False for a file with the layout but not the run's record (imported tracks, another
   // program's output), which only TrajectoryReader opens: then the attributes it lacks read as

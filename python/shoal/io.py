@@ -33,7 +33,7 @@ class ShoalFileWarning(UserWarning):
 RUN_PARAMETERS = ("N", "I_a", "I_n", "I_f", "gamma", "dt", "seed", "T", "save_every",
                   "checkpoint_every", "flow", "flow_tol", "delaunay", "sort_every", "seed_origin",
                   "shoal_version", "init_file", "init_frame", "init_step", "init_time",
-                  "init_seed")
+                  "init_seed", "flow_switch_distance", "initial_headings")
 _OPTION_SPELLINGS = {"Ia": "I_a", "In": "I_n", "If": "I_f"}
 
 

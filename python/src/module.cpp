@@ -139,7 +139,8 @@ std::string path_of(const py::handle& value, const std::string& subject) {
 
 const std::set<std::string> simulation_keys{"N", "Ia", "In", "If", "gamma", "dt", "seed",
                                             "flow", "flow-tol", "delaunay", "overlap", "backend",
-                                            "sort-every"};
+                                            "sort-every", "flow-switch-distance",
+                                            "initial-headings"};
 
 /// A keyword of `shoal run` that a Simulation does not take (it steps as asked and writes on
 /// request): ValueError naming the keyword and what does its work, rather than the command
@@ -297,8 +298,9 @@ class PySimulation {
     info.flow_tol = o.flow_tol;
     info.delaunay = o.delaunay;
     info.sort_every = sort_every_for(o.sort_every, o.N);
+    info.initial_headings = o.initial_headings;
     info.shoal_version = version();
-    HostState initial = disk_initial_state(o.N, o.seed);
+    HostState initial = disk_initial_state(o.N, o.seed, o.initial_headings == "aligned");
     return std::make_unique<PySimulation>(std::move(info), initial, o.backend, o.overlap);
   }
 
@@ -380,7 +382,8 @@ void export_simulation(py::module_& m) {
   py::class_<PySimulation>(m, "Simulation", R"(A school stepped in this process.
 
 Simulation(N=1000, Ia=9, In=0.5, If=0.01, gamma=1, dt=0.01, seed=1, flow="auto",
-flow_tol=1e-10, delaunay="repair", overlap="auto", backend="default"): the keys, ranges and
+flow_tol=1e-10, delaunay="repair", overlap="auto", backend="default",
+flow_switch_distance=0, initial_headings="random"): the keys, ranges and
 messages of `shoal run` (ValueError, TypeError); the initial disc of that run. x, y and theta are
 numpy views of the simulation's memory on the host backends, valid while it lives.)")
       .def(py::init(&PySimulation::create))

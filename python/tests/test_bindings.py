@@ -131,6 +131,37 @@ def test_write_and_restart(tmp_path):
         sim.write(path)
 
 
+def test_flow_switch_and_initial_headings_as_the_command(tmp_path):
+    h5 = tmp_path / "command.h5"
+    shoal_command("run", "--N", 60, "--T", 0.3, "--save-every", 10, "--seed", 4, "--If", 0.05,
+                  "--flow-switch-distance", 0.1, "--initial-headings", "aligned", "--out", h5,
+                  "--quiet")
+    sim = shoal.Simulation(N=60, seed=4, If=0.05, flow_switch_distance=0.1,
+                           initial_headings="aligned")
+    assert (sim.theta == 0).all()
+    sim.step(30)
+    with h5py.File(h5, "r") as f:
+        assert f.attrs["flow_switch_distance"] == 0.1
+        assert f.attrs["initial_headings"] == "aligned"
+        np.testing.assert_array_equal(sim.x, f["frames/x"][-1])
+        np.testing.assert_array_equal(sim.theta, f["frames/theta"][-1])
+    # Written and restarted, the Simulation keeps its H (and the command goes on with it).
+    path = tmp_path / "state.h5"
+    sim.write(path)
+    with h5py.File(path, "r") as f:
+        assert f.attrs["flow_switch_distance"] == 0.1
+        assert f.attrs["initial_headings"] == "aligned"
+    again = shoal.Simulation.restart(path)
+    sim.step(10)
+    again.step(10)
+    np.testing.assert_array_equal(again.x, sim.x)
+    out = tmp_path / "python.h5"
+    shoal.run(N=60, T=0.3, save_every=10, seed=4, If=0.05, flow_switch_distance=0.1,
+              initial_headings="aligned", out=str(out), quiet=True)
+    assert h5diff(h5, out)[0] == 0
+    assert shoal.io.read_trajectory(out).run_parameter("flow_switch_distance") == 0.1
+
+
 def test_ctrl_c_stops_a_long_step_cleanly():
     sim = shoal.Simulation(N=30, seed=1)
     timer = threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT))

@@ -52,6 +52,11 @@ std::vector<Option<RunOptions>> describe() {
       field(Spec{"seed", {}, "seed of the initial condition and the noise"}.within(
                 between(0, double(max_seed))),
             &O::seed),
+      field(Spec{"initial-headings", {},
+                 "headings of the disc's start: random (uniform) or aligned (all 0); the same "
+                 "positions either way"}
+                .one_of({"random", "aligned"}),
+            &O::initial_headings),
       field(Spec{"init", {}, "start from the last frame of this trajectory file"}
                 .shown_as("FILE")
                 .a_file(),
@@ -85,6 +90,13 @@ std::vector<Option<RunOptions>> describe() {
                  "the FMM's tolerance, relative to each far source's term in U and w'"}
                 .within({0, 1, true, true}),
             &O::flow_tol),
+      field(Spec{"flow-switch-distance", {},
+                 "H of the flow's short-distance switch: U and Omega of a swimmer times "
+                 "1 / (1 + exp(10 (H - d) / H)), d the distance to its nearest neighbour; 0: off, "
+                 "the model as written"}
+                .with_units("length")
+                .within(options::at_least(0)),
+            &O::params, &P::flow_switch_distance),
       field(Spec{"overlap", {},
                  "find the neighbours while the flow is summed: auto (on a GPU, and on CPUs from " +
                      overlap_from + " swimmers); the same run either way"}
@@ -136,6 +148,12 @@ void validate_options(const RunOptions& o) {
   options::check_all(run_options(), o);
   if (!o.init.empty() && !o.restart.empty()) {
     throw UsageError("--init and --restart exclude each other");
+  }
+  // A run from --init takes the file's headings; aligned ones would be silently dropped.
+  if (!o.init.empty() && o.initial_headings != "random") {
+    throw UsageError("--initial-headings " + o.initial_headings +
+                     " sets the headings of the disc's start; a run from --init takes the init "
+                     "file's headings");
   }
   // A restart takes dt (and T, unless given) from its file: plan_restart checks them there.
   if (o.restart.empty()) {

@@ -16,6 +16,7 @@ struct RunOptions {
   ModelParameters params;
   double T = 10.0;
   std::uint64_t seed = 1;
+  std::string initial_headings = "random";  // random | aligned: the disc's headings
   std::string init, out = "shoal-run.h5", restart;
   bool overwrite = false;
   std::int64_t save_every = 100;
