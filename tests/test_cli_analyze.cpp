@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <complex>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -209,6 +210,43 @@ TEST_F(Analyze, the_mean_velocity_sums_the_flow_as_the_run_did) {
     EXPECT_NEAR(read("lattice.analysis.h5", "/series/mean_velocity_x")[0], vx, 2e-11);
     EXPECT_NEAR(read("lattice.analysis.h5", "/series/mean_velocity_y")[0], vy, 2e-11);
   }
+}
+
+TEST_F(Analyze, the_mean_velocity_has_the_runs_short_distance_switch) {
+  // Four fish at distances exact in binary, nearest neighbours d = 1/16, 1/8, 1/4, 1/16; the file
+  // says H = 1/8: <v> = <p + f U>, f_i = 1 / (1 + exp(10 (H - d_i) / H)), U by std::complex.
+  shoal::HostState s;
+  s.x = {0.0, 0.125, 0.0, -0.0625};
+  s.y = {0.0, 0.0, 0.25, 0.0};
+  s.theta = {0.3, -1.1, 2.0, 0.7};
+  const double I_f = 0.01, H = 0.125, d[] = {0.0625, 0.125, 0.25, 0.0625};
+  double vx = 0, vy = 0, vx_off = 0;
+  for (int i = 0; i < 4; ++i) {
+    std::complex<double> w = 0;
+    for (int k = 0; k < 4; ++k) {
+      if (k == i) continue;
+      const std::complex<double> dz(s.x[i] - s.x[k], s.y[i] - s.y[k]);
+      w += I_f / M_PI * std::polar(1.0, s.theta[k]) / (dz * dz);
+    }
+    const double f = 1.0 / (1.0 + std::exp(10.0 * (H - d[i]) / H));
+    vx += (std::cos(s.theta[i]) + f * w.real()) / 4;
+    vy += (std::sin(s.theta[i]) - f * w.imag()) / 4;
+    vx_off += (std::cos(s.theta[i]) + w.real()) / 4;
+  }
+  ASSERT_GT(std::abs(vx - vx_off), 0.01) << "the switch must matter to <v>";
+  shoal::RunInfo info;
+  info.N = 4;
+  info.params.I_f = I_f;
+  info.params.flow_switch_distance = H;
+  info.T = 0;
+  info.flow = "direct";
+  info.flow_tol = 1e-10;
+  shoal::create_trajectory(path("switch.h5"), info, s, 0.0, true);
+  const Result r = shoal("analyze switch.h5 --no-clusters --no-correlation --quiet");
+  ASSERT_EQ(r.status, 0) << r.output;
+  // Relative 1e-12 of the flow (|U| < 2 here): sums of four terms.
+  EXPECT_NEAR(read("switch.analysis.h5", "/series/mean_velocity_x")[0], vx, 1e-12);
+  EXPECT_NEAR(read("switch.analysis.h5", "/series/mean_velocity_y")[0], vy, 1e-12);
 }
 
 TEST_F(Analyze, a_run_cut_short_is_analysed_to_its_last_frame_and_says_so) {

@@ -78,6 +78,8 @@ TEST(Options, config_toml_reads_back_to_exactly_the_same_options) {
     run.flow_tol = std::pow(10.0, -1 - 12 * unit(gen));
     run.delaunay = "rebuild";
     run.overlap = "on";
+    run.params.flow_switch_distance = trial % 3 == 1 ? 0.0 : 0.2 * unit(gen);
+    run.initial_headings = run.init.empty() && trial % 4 == 0 ? "aligned" : "random";
     AnalyzeOptions analyze;
     analyze.from = 100 * unit(gen);
     analyze.to = trial % 2 ? analyze.from + unit(gen) : std::numeric_limits<double>::infinity();

@@ -18,6 +18,7 @@
 
 #include "analysis_file.hpp"
 #include "kernels/flow.hpp"
+#include "kernels/flow_switch.hpp"
 #include "kernels/fmm.hpp"
 #include "kernels/update.hpp"
 #include "shoal/analysis/correlation.hpp"
@@ -265,14 +266,17 @@ class ActualVelocities {
 
   /// A file without I_f (imported tracks): v = p, U is not summed.
   explicit ActualVelocities(const RunInfo& info)
-      : I_f_(std::isnan(info.params.I_f) ? 0.0 : info.params.I_f) {
+      : I_f_(std::isnan(info.params.I_f) ? 0.0 : info.params.I_f),
+        switch_distance_(info.params.flow_switch_distance) {
     const FlowMethod method =
         FlowMethod::named(info.flow, info.flow_tol > 0 ? info.flow_tol : FlowMethod{}.tolerance);
     if (method.uses_fmm(info.N))
       fmm_ = std::make_unique<FmmFlow<Space>>(FmmParameters{method.tolerance});
   }
 
-  Velocities operator()(const HostState& s) {
+  /// `graph`: the frame's neighbours, from which the run's short-distance switch (if it had one)
+  /// takes each fish's nearest neighbour, as the run's step did.
+  Velocities operator()(const HostState& s, const NeighbourGraph<Kokkos::HostSpace>& graph) {
     using View = Kokkos::View<double*, Memory>;
     const std::size_t n = s.size();
     auto to_device = [](const char* label, const std::vector<double>& values) {
@@ -302,6 +306,12 @@ class ActualVelocities {
     } else {
       direct_flow<Space, Memory>(space, x, y, c_re, c_im, flow);
     }
+    if (switch_distance_ > 0) {
+      const NeighbourGraph<Memory> on_device{
+          Kokkos::create_mirror_view_and_copy(Memory(), graph.offsets),
+          Kokkos::create_mirror_view_and_copy(Memory(), graph.indices)};
+      apply_flow_switch<Space, Memory>(space, switch_distance_, x, y, on_device, flow);
+    }
     const auto u = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), flow.u);
     const auto v = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), flow.v);
     for (std::size_t i = 0; i < n; ++i) {
@@ -313,6 +323,7 @@ class ActualVelocities {
 
  private:
   double I_f_;
+  double switch_distance_;  // H of the run's short-distance switch; 0: none
   std::unique_ptr<FmmFlow<Space>> fmm_;  // null: the direct sum
 };
 
@@ -624,10 +635,6 @@ int analyze(const AnalyzeOptions& o) {
   for (std::size_t f = 0; f < frames; ++f) {
     stop_if_interrupted();
     const HostState s = reader->frame(selected[f]);
-    const Velocities v = actual_velocities(s);
-    const Motion school = group_motion(s, v, {});
-    const Hull hull = convex_hull(s.x, s.y);
-
     Kokkos::View<const double*, Kokkos::HostSpace, Kokkos::MemoryUnmanaged> hx(s.x.data(), n),
         hy(s.y.data(), n);
     try {
@@ -636,6 +643,9 @@ int analyze(const AnalyzeOptions& o) {
       throw UsageError("frame " + std::to_string(selected[f]) + " of '" + o.input +
                        "' cannot be triangulated: " + e.what());
     }
+    const Velocities v = actual_velocities(s, graph);
+    const Motion school = group_motion(s, v, {});
+    const Hull hull = convex_hull(s.x, s.y);
     const NeighbourDistances spacing = neighbour_distances(s.x, s.y, graph);
     auto correlations = [&](const std::vector<int>& members, const Motion& motion, double length) {
       try {
