@@ -120,10 +120,13 @@ Plan plan_restart(const RunOptions& o) {
   // The switch changes the model: a restart goes on with its run's H (0 in files before it).
   check_agrees(o, o.params.flow_switch_distance, f.params.flow_switch_distance,
                "flow-switch-distance", o.restart);
-  if (o.was_given("initial-headings") && !f.initial_headings.empty() &&
-      o.initial_headings != f.initial_headings) {
-    throw UsageError("--initial-headings " + o.initial_headings + " disagrees with the restart file '" +
-                     o.restart + "', whose run started from " + f.initial_headings + " headings");
+  // A run from --init records none (its headings were the file's): only `aligned` disagrees.
+  const std::string started = f.initial_headings.empty() ? "the init file's" : f.initial_headings;
+  if (o.was_given("initial-headings") && o.initial_headings != f.initial_headings &&
+      !(f.initial_headings.empty() && o.initial_headings == "random")) {
+    throw UsageError("--initial-headings " + o.initial_headings +
+                     " disagrees with the restart file '" + o.restart + "', whose run started from " +
+                     started + " headings");
   }
   // The flow method changes the numbers (the FMM agrees with the direct sum to its tolerance), so
   // a restart sums the flow as the run did. A file that predates the record takes the options.

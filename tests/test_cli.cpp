@@ -580,6 +580,10 @@ TEST_F(Cli, aligned_initial_headings_are_zero_on_the_positions_of_the_random_sta
       << r.output;
   ASSERT_EQ(shoal("run --init aligned.h5 --T 0.1 --out from.h5 --quiet").status, 0);
   EXPECT_EQ(shoal::read_run_info(path("from.h5")).initial_headings, "");
+  r = shoal("run --restart from.h5 --T 0.2 --initial-headings aligned --quiet");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("whose run started from the init file's headings"), std::string::npos)
+      << r.output;
   r = shoal("run --initial-headings parallel --out bad.h5" + args);
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.output.find("--initial-headings must be one of random, aligned"), std::string::npos)
