@@ -25,7 +25,8 @@ template <class ExecutionSpace, class MemorySpace>
 void apply_flow_switch(ExecutionSpace const& space, double H,
                        Kokkos::View<const double*, MemorySpace> x,
                        Kokkos::View<const double*, MemorySpace> y,
-                       NeighbourGraph<MemorySpace> const& graph, FlowField<MemorySpace> const& flow) {
+                       NeighbourGraph<MemorySpace> const& graph,
+                       FlowField<MemorySpace> const& flow) {
   auto offsets = graph.offsets;
   auto indices = graph.indices;
   auto u = flow.u;

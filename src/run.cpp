@@ -125,8 +125,8 @@ Plan plan_restart(const RunOptions& o) {
   if (o.was_given("initial-headings") && o.initial_headings != f.initial_headings &&
       !(f.initial_headings.empty() && o.initial_headings == "random")) {
     throw UsageError("--initial-headings " + o.initial_headings +
-                     " disagrees with the restart file '" + o.restart + "', whose run started from " +
-                     started + " headings");
+                     " disagrees with the restart file '" + o.restart +
+                     "', whose run started from " + started + " headings");
   }
   // The flow method changes the numbers (the FMM agrees with the direct sum to its tolerance), so
   // a restart sums the flow as the run did. A file that predates the record takes the options.

@@ -3,7 +3,8 @@ find_package(nlohmann_json REQUIRED CONFIG)
 
 # Kernel tests are written once against SHOAL_TEST_SPACE and compiled once per enabled backend
 # (one generated translation unit per topic and backend). Host-only tests are compiled once.
-set(shoal_backend_topics flow flow_switch fmm vision update observables simulation reference correlation turn)
+set(shoal_backend_topics flow flow_switch fmm vision update observables simulation reference correlation
+    turn)
 set(shoal_host_topics delaunay trajectory random hdbscan analysis options import atomic_file)
 
 set(shoal_backends)

@@ -53,12 +53,14 @@ TEST(SHOAL_TEST_SUITE, flow_switch_scales_U_and_Omega_by_the_formula) {
   params.flow_switch_distance = H;
   Simulation<Space> sim(Space(), params, 1, s);
   sim.compute_rates();
-  const std::vector<double> u = host_copy(sim.flow().u), v = host_copy(sim.flow().v),
-                            dw_re = host_copy(sim.flow().dw_re), dw_im = host_copy(sim.flow().dw_im);
+  const std::vector<double> u = host_copy(sim.flow().u), v = host_copy(sim.flow().v);
+  const std::vector<double> dw_re = host_copy(sim.flow().dw_re);
+  const std::vector<double> dw_im = host_copy(sim.flow().dw_im);
   const Exact e = exact_flow(s, params.I_f);
   for (int i = 0; i < 4; ++i) {
     const double f = 1.0 / (1.0 + std::exp(10.0 * (H - d[i]) / H));
-    const double omega = flow_rotation(dw_re[i], dw_im[i], std::cos(s.theta[i]), std::sin(s.theta[i]));
+    const double omega =
+        flow_rotation(dw_re[i], dw_im[i], std::cos(s.theta[i]), std::sin(s.theta[i]));
     // Relative 1e-12: a few roundings of sums of four terms.
     const double scale = std::hypot(e.u[i], e.v[i]);
     EXPECT_NEAR(u[i], f * e.u[i], 1e-12 * scale) << "fish " << i;
