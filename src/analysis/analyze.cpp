@@ -307,9 +307,12 @@ class ActualVelocities {
       direct_flow<Space, Memory>(space, x, y, c_re, c_im, flow);
     }
     if (switch_distance_ > 0) {
+      // Copied as the simulation copies its graph (a GPU's Views are not the host's).
       const NeighbourGraph<Memory> on_device{
-          Kokkos::create_mirror_view_and_copy(Memory(), graph.offsets),
-          Kokkos::create_mirror_view_and_copy(Memory(), graph.indices)};
+          Kokkos::View<int*, Memory>("shoal::analyze::offsets", graph.offsets.extent(0)),
+          Kokkos::View<int*, Memory>("shoal::analyze::indices", graph.indices.extent(0))};
+      Kokkos::deep_copy(space, on_device.offsets, graph.offsets);
+      Kokkos::deep_copy(space, on_device.indices, graph.indices);
       apply_flow_switch<Space, Memory>(space, switch_distance_, x, y, on_device, flow);
     }
     const auto u = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), flow.u);
