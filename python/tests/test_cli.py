@@ -99,10 +99,12 @@ def test_study_of_a_sweep_made_now(tmp_path):
     from shoal import io
     made, kept = (io.read_study(str(p)) for p in (tmp_path / "tiny" / "summary.csv",
                                                   os.path.join(DATA, "sweep-summary.csv")))
-    # The sweep's own columns (run, status, the options, steps, wall_s) as committed; the
+    # The sweep's own columns (run, status, the options, steps, wall_s) as committed, in their
+    # order, with any option added since among them (names are kept, new ones may join); the
     # summary's keys after them may grow with shoal analyze, P among them.
     fixed = list(kept)[:list(kept).index("wall_s") + 1]
-    assert list(made)[:len(fixed)] == fixed and "polarization_mean_last80" in made
+    own = list(made)[:list(made).index("wall_s") + 1]
+    assert [c for c in own if c in fixed] == fixed and "polarization_mean_last80" in made
     for key in ("run", "status", "N", "Ia", "In", "If", "seed"):
         np.testing.assert_array_equal(made[key], kept[key])
 
