@@ -463,6 +463,43 @@ TEST_F(Sweep, a_failing_run_is_recorded_and_the_others_finish) {
   EXPECT_NE(again.output.find("N30_If1.7e+308_seed1 FAILED"), std::string::npos) << again.output;
 }
 
+/// The config.toml of a run folder with the lines of the given keys taken out, as a shoal from
+/// before those keys wrote it.
+void forget_keys(const std::string& file, const std::vector<std::string>& keys) {
+  std::ifstream in(file);
+  std::string text, line;
+  while (std::getline(in, line)) {
+    bool drop = false;
+    for (const std::string& k : keys) drop = drop || line.rfind(k + " =", 0) == 0;
+    if (!drop) text += line + "\n";
+  }
+  std::ofstream(file) << text;
+}
+
+TEST_F(Sweep, a_folder_made_before_an_option_existed_is_resumed_as_it_was_made) {
+  // A run folder from before --flow-switch-distance, --initial-headings and
+  // --single-cluster-margin: its runs had 0, random and the libraries' rule (1).
+  write("study.toml", "name = 'old'\n[run]\nT = 1\n[[grid]]\nN = 30\n");
+  ASSERT_EQ(shoal("sweep study.toml --quiet").status, 0);
+  const std::string config = path("study/N30_seed1/config.toml");
+  ASSERT_NE(read(config).find("single-cluster-margin ="), std::string::npos) << read(config);
+  forget_keys(config, {"flow-switch-distance", "initial-headings", "single-cluster-margin"});
+  // Today's default margin (2) is not what that folder's analysis had: refused, saying how to
+  // keep it.
+  Result r = shoal("sweep study.toml");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("was made before [analyze] single-cluster-margin existed, as with "
+                          "single-cluster-margin = 1; the study says 2"),
+            std::string::npos)
+      << r.output;
+  // The study that says what the folder was made with resumes it (nothing to redo).
+  write("study.toml",
+        "name = 'old'\n[run]\nT = 1\n[analyze]\nsingle-cluster-margin = 1\n[[grid]]\nN = 30\n");
+  r = shoal("sweep study.toml");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("1 of 1 runs complete already"), std::string::npos) << r.output;
+}
+
 TEST_F(Sweep, a_folder_holding_other_runs_is_refused_and_left_alone) {
   write("study.toml", small_study);
   ASSERT_EQ(shoal("sweep study.toml --only N=40 --quiet").status, 0);

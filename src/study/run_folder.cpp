@@ -19,6 +19,7 @@
 #include <cstring>
 #include <ctime>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -63,6 +64,19 @@ void read_config(const fs::path& file, Options& run, Options& analyze) {
   } catch (const UsageError& e) {
     throw StudyError(e.what());
   }
+}
+
+/// The value that a key added to the options after a study's runs were made had then (the
+/// behaviour before the key), or null for a key that is no such: a run folder whose config.toml
+/// lacks it holds a run made with that value.
+const options::Value* value_before_the_key(const std::string& section, const std::string& key) {
+  static const std::map<std::pair<std::string, std::string>, options::Value> before = {
+      {{"run", "flow-switch-distance"}, options::Value{0.0}},
+      {{"run", "initial-headings"}, options::Value{std::string("random")}},
+      {{"analyze", "single-cluster-margin"}, options::Value{1.0}},
+  };
+  const auto found = before.find({section, key});
+  return found == before.end() ? nullptr : &found->second;
 }
 
 }  // namespace
@@ -199,6 +213,18 @@ void open_study_folder(const fs::path& out, const Study& study, const std::vecto
       for (const auto& [k, v] : *theirs) keys.insert(k);
       for (const std::string& k : keys) {
         const auto a = mine->find(k), b = theirs->find(k);
+        if (a != mine->end() && b == theirs->end()) {
+          // A config.toml written before the key existed: its run had the key's value of then.
+          if (const options::Value* then = value_before_the_key(section, k)) {
+            if (a->second == *then) continue;
+            throw StudyError("run folder '" + (out / run.name).string() + "' was made before [" +
+                             section + "] " + k + " existed, as with " + k + " = " +
+                             options::display(*then) + "; the study says " +
+                             options::display(a->second) + " (to keep its runs, set " + k +
+                             " = " + options::display(*then) + " in the study's [" + section +
+                             "]; or give another --out)");
+          }
+        }
         const std::string want = a == mine->end() ? "(unset)" : options::display(a->second);
         const std::string have = b == theirs->end() ? "(unset)" : options::display(b->second);
         if (a == mine->end() || b == theirs->end() || !(a->second == b->second))
