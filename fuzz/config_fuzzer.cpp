@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 
 #include "fuzz_support.hpp"
 #include "shoal/options/config.hpp"
@@ -31,9 +32,23 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   } catch (const shoal::UsageError&) {
     return 0;  // the clean refusal
   }
-  const std::string& again = shoal::fuzz::scratch_path(".again.toml");
-  shoal::fuzz::write_bytes(again, reinterpret_cast<const std::uint8_t*>(text.data()), text.size());
-  const std::string twice = read_back_text(again);  // a UsageError here escapes: a crash
+  const std::filesystem::path again = shoal::fuzz::scratch_path(".again.toml");
+  shoal::fuzz::write_bytes(again.string(), reinterpret_cast<const std::uint8_t*>(text.data()),
+                           text.size());
+  // A relative path in a config file is from the file's folder. The first read joined the
+  // input's paths to the scratch folder but left the defaults' (out = "shoal-run.h5") as they
+  // are: so the text is read back from its own folder, by a name without one, where a relative
+  // path means what it meant in the text.
+  const std::filesystem::path working = std::filesystem::current_path();
+  std::filesystem::current_path(again.parent_path());
+  std::string twice;
+  try {
+    twice = read_back_text(again.filename().string());  // a UsageError here escapes: a crash
+  } catch (...) {
+    std::filesystem::current_path(working);
+    throw;
+  }
+  std::filesystem::current_path(working);
   if (twice != text) {
     std::fprintf(stderr, "config_toml does not read back to itself:\n%s\n---\n%s\n", text.c_str(),
                  twice.c_str());
