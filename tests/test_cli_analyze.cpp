@@ -23,6 +23,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_fixture.hpp"
+#include "hdf5_attributes.hpp"
 #include "shoal/trajectory.hpp"
 #include "test_helpers.hpp"
 
@@ -573,6 +574,8 @@ std::vector<std::string> attribute_names(hid_t object) {
   return names;
 }
 
+using shoal::test::string_attribute;  // of a file's object by name (hdf5_attributes.hpp)
+
 std::string string_attribute(hid_t object, const char* name) {
   const hid_t a = H5Aopen(object, name, H5P_DEFAULT);
   if (a < 0) return "(none)";
@@ -675,26 +678,6 @@ std::vector<hsize_t> dims_of(const std::string& file, const std::string& name) {
   H5Dclose(d);
   H5Fclose(f);
   return dims;
-}
-
-/// A string attribute of an object, or "(absent)".
-std::string string_attribute(const std::string& file, const std::string& object,
-                             const std::string& name) {
-  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  std::string value = "(absent)";
-  if (H5Aexists_by_name(f, object.c_str(), name.c_str(), H5P_DEFAULT) > 0) {
-    const hid_t a = H5Aopen_by_name(f, object.c_str(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT);
-    const hid_t type = H5Tcopy(H5T_C_S1);
-    H5Tset_size(type, H5T_VARIABLE);
-    H5Tset_cset(type, H5T_CSET_UTF8);
-    char* text = nullptr;
-    if (H5Aread(a, type, &text) >= 0 && text != nullptr) value = text;
-    H5free_memory(text);
-    H5Tclose(type);
-    H5Aclose(a);
-  }
-  H5Fclose(f);
-  return value;
 }
 
 TEST_F(Analyze, two_analyses_of_one_run_at_once_the_second_is_refused) {

@@ -12,8 +12,11 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_fixture.hpp"
+#include "hdf5_attributes.hpp"
 
 namespace {
+
+using shoal::test::string_attribute;
 
 class Import : public shoal::test::CliFixture {
  protected:
@@ -65,31 +68,13 @@ TEST_F(Import, TracksImportedThenAnalysed) {
   EXPECT_NEAR(s["nnd_mean"].get<double>(), 2.0, 0.5);
 }
 
-/// A root string attribute of an HDF5 file, "(none)" where it has none.
-std::string root_string_attribute(const std::string& file, const char* name) {
-  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  if (f < 0) return "(no file)";
-  std::string value = "(none)";
-  if (H5Aexists(f, name) > 0) {
-    const hid_t a = H5Aopen(f, name, H5P_DEFAULT);
-    const hid_t type = H5Aget_type(a);
-    char* text = nullptr;
-    if (H5Aread(a, type, &text) >= 0 && text != nullptr) value = text;
-    H5free_memory(text);
-    H5Tclose(type);
-    H5Aclose(a);
-  }
-  H5Fclose(f);
-  return value;
-}
-
 TEST_F(Import, TheCsvIsNamedAsGivenAndByItsAbsolutePath) {
   // As a run names its init file and an analysis its run: readable from any folder.
   std::filesystem::create_directories(path("tracked"));
   std::ofstream(path("tracked/school.csv")) << school_csv();
   ASSERT_EQ(shoal("import tracked/school.csv --out tracked/school.h5 --quiet").status, 0);
-  EXPECT_EQ(root_string_attribute(path("tracked/school.h5"), "import_csv"), "tracked/school.csv");
-  EXPECT_EQ(root_string_attribute(path("tracked/school.h5"), "import_csv_absolute"),
+  EXPECT_EQ(string_attribute(path("tracked/school.h5"), "/", "import_csv"), "tracked/school.csv");
+  EXPECT_EQ(string_attribute(path("tracked/school.h5"), "/", "import_csv_absolute"),
             std::filesystem::absolute(path("tracked/school.csv")).lexically_normal().string());
 }
 
