@@ -16,7 +16,7 @@ foreach(fuzzer config trajectory trajectory_layout)
   target_link_options(shoal_${fuzzer}_fuzzer PRIVATE -fsanitize=fuzzer)
   target_link_libraries(shoal_${fuzzer}_fuzzer PRIVATE shoal_fuzz_support)
 endforeach()
-target_link_libraries(shoal_config_fuzzer PRIVATE shoal_analysis)
+target_link_libraries(shoal_config_fuzzer PRIVATE shoal_config)
 target_link_libraries(shoal_trajectory_layout_fuzzer PRIVATE HDF5::HDF5)
 
 # The trajectory fuzzers' seed: a small valid file, made by the build (seeds/trajectory/).

@@ -8,8 +8,8 @@
 #include <filesystem>
 
 #include "fuzz_support.hpp"
-#include "shoal/options/config.hpp"
-#include "shoal/usage_error.hpp"
+#include "shoal/config/config.hpp"
+#include "shoal/core/usage_error.hpp"
 
 namespace {
 

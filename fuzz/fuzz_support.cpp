@@ -5,7 +5,7 @@
 #include <map>
 #include <unistd.h>
 
-#include "shoal/trajectory.hpp"
+#include "shoal/io/trajectory.hpp"
 
 namespace shoal::fuzz {
 

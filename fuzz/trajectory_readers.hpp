@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <string>
 
-#include "shoal/trajectory.hpp"
+#include "shoal/io/trajectory.hpp"
 
 namespace shoal::fuzz {
 

@@ -7,7 +7,7 @@ find_package(benchmark REQUIRED)
 add_executable(shoal_bench bench_main.cpp bench_flow.cpp bench_fmm.cpp bench_step.cpp
                            bench_hdbscan.cpp bench_analysis.cpp bench_delaunay.cpp
                            bench_memory.cpp)
-target_link_libraries(shoal_bench PRIVATE shoal_core shoal_analysis benchmark::benchmark
+target_link_libraries(shoal_bench PRIVATE shoal::shoal benchmark::benchmark
                                           OpenMP::OpenMP_CXX)
 
 if(SHOAL_ENABLE_TESTS)

@@ -11,7 +11,7 @@
 
 #include "kernels/turn_delays.hpp"
 #include "shoal/analysis/correlation.hpp"
-#include "shoal/initial_condition.hpp"
+#include "shoal/core/initial_condition.hpp"
 
 namespace {
 

@@ -11,8 +11,8 @@
 #include <Kokkos_Core.hpp>
 
 #include "kernels/spatial_order.hpp"
-#include "shoal/delaunay.hpp"
-#include "shoal/initial_condition.hpp"
+#include "shoal/neighbours/delaunay.hpp"
+#include "shoal/core/initial_condition.hpp"
 
 namespace {
 

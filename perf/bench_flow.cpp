@@ -7,7 +7,7 @@
 
 #include "kernels/flow.hpp"
 #include "bench_support.hpp"
-#include "shoal/initial_condition.hpp"
+#include "shoal/core/initial_condition.hpp"
 
 namespace {
 

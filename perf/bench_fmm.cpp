@@ -17,8 +17,8 @@
 #include "kernels/fmm.hpp"
 #include "kernels/update.hpp"
 #include "bench_support.hpp"
-#include "shoal/initial_condition.hpp"
-#include "shoal/simulation.hpp"
+#include "shoal/core/initial_condition.hpp"
+#include "shoal/core/simulation.hpp"
 
 namespace {
 

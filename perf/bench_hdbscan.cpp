@@ -10,7 +10,7 @@
 #include <benchmark/benchmark.h>
 
 #include "shoal/analysis/hdbscan.hpp"
-#include "shoal/initial_condition.hpp"
+#include "shoal/core/initial_condition.hpp"
 
 namespace {
 

@@ -4,7 +4,7 @@
 
 #include <Kokkos_Core.hpp>
 
-#include "shoal/version.hpp"
+#include "shoal/core/version.hpp"
 
 int main(int argc, char** argv) {
   Kokkos::ScopeGuard kokkos(argc, argv);

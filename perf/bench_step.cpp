@@ -9,9 +9,9 @@
 #include <Kokkos_Core.hpp>
 
 #include "bench_support.hpp"
-#include "shoal/initial_condition.hpp"
-#include "shoal/simulation.hpp"
-#include "shoal/trajectory.hpp"
+#include "shoal/core/initial_condition.hpp"
+#include "shoal/core/simulation.hpp"
+#include "shoal/io/trajectory.hpp"
 
 namespace {
 

@@ -8,7 +8,7 @@
 #include <Kokkos_Core.hpp>
 
 #include "kernels/update.hpp"
-#include "shoal/simulation.hpp"
+#include "shoal/core/simulation.hpp"
 
 namespace shoal::bench {
 

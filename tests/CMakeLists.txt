@@ -1,11 +1,14 @@
 find_package(GTest REQUIRED)
 find_package(nlohmann_json REQUIRED CONFIG)
 
+# The folders mirror src/ (and kernels/); support/ holds what the tests share: the gtest main,
+# the helpers, the backends' fixtures, the command-line fixture.
 # Kernel tests are written once against SHOAL_TEST_SPACE and compiled once per enabled backend
 # (one generated translation unit per topic and backend). Host-only tests are compiled once.
-set(shoal_backend_topics flow flow_switch fmm vision update observables simulation reference correlation
-    turn)
-set(shoal_host_topics delaunay trajectory random hdbscan analysis options import atomic_file)
+set(shoal_backend_topics kernels/flow kernels/flow_switch kernels/fmm kernels/vision kernels/update
+    kernels/observables core/simulation core/reference kernels/correlation kernels/turn)
+set(shoal_host_topics neighbours/delaunay io/trajectory kernels/random analysis/hdbscan
+    analysis/analysis options/options import/import io/atomic_file)
 
 set(shoal_backends)
 kokkos_check(DEVICES Serial RETURN_VALUE has_serial)
@@ -22,43 +25,45 @@ if(has_cuda)
 endif()
 
 # Host code (CGAL, HDF5, the generator): one binary.
-set(host_sources main.cpp helpers.cpp)
+set(host_sources support/main.cpp support/helpers.cpp)
 foreach(topic IN LISTS shoal_host_topics)
-  list(APPEND host_sources test_${topic}.cpp)
+  get_filename_component(folder ${topic} DIRECTORY)
+  get_filename_component(name ${topic} NAME)
+  list(APPEND host_sources ${folder}/test_${name}.cpp)
 endforeach()
 add_executable(shoal_host_tests ${host_sources})
-target_link_libraries(shoal_host_tests PRIVATE shoal_neighbours shoal_io shoal_analysis shoal_import
+target_link_libraries(shoal_host_tests PRIVATE shoal::shoal
                       HDF5::HDF5 GTest::gtest nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
 # nvcc cannot parse toml++'s headers; the options' tests have no device code (src/CMakeLists.txt).
-if(CMAKE_CXX_COMPILER MATCHES "nvcc_wrapper")
-  set_property(SOURCE test_options.cpp APPEND PROPERTY COMPILE_OPTIONS --host-only)
-endif()
+shoal_host_only(options/test_options.cpp)
 # The brute-force HDBSCAN must round every distance as the library does (no FMA contraction).
-set_source_files_properties(test_hdbscan.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+set_source_files_properties(analysis/test_hdbscan.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 
 # Kernels and the simulation: one binary, each topic compiled once per backend.
-set(kernel_sources main.cpp helpers.cpp)
+set(kernel_sources support/main.cpp support/helpers.cpp)
 foreach(backend IN LISTS shoal_backends)
   foreach(topic IN LISTS shoal_backend_topics)
-    set(generated ${CMAKE_CURRENT_BINARY_DIR}/generated/test_${topic}_${backend}.cpp)
+    get_filename_component(folder ${topic} DIRECTORY)
+    get_filename_component(name ${topic} NAME)
+    set(generated ${CMAKE_CURRENT_BINARY_DIR}/generated/test_${name}_${backend}.cpp)
     file(WRITE ${generated}.in
       "#define SHOAL_TEST_SPACE Kokkos::${backend}\n"
       "#define SHOAL_TEST_SUITE ${backend}\n"
-      "#include \"test_${topic}.hpp\"\n")  # found through tests/ on the include path
+      "#include \"${folder}/test_${name}.hpp\"\n")  # found through tests/ on the include path
     configure_file(${generated}.in ${generated} COPYONLY)
     list(APPEND kernel_sources ${generated})
   endforeach()
 endforeach()
 add_executable(shoal_kernel_tests ${kernel_sources})
-target_link_libraries(shoal_kernel_tests PRIVATE shoal_core shoal_analysis GTest::gtest
+target_link_libraries(shoal_kernel_tests PRIVATE shoal::shoal GTest::gtest
                       nlohmann_json::nlohmann_json)
 
 foreach(t shoal_host_tests shoal_kernel_tests)
-  target_include_directories(${t} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(${t} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/support)
 endforeach()
 # The build's absolute paths go into two small files only, so that ccache shares every other
 # object between clones of the project.
-set_source_files_properties(helpers.cpp PROPERTIES
+set_source_files_properties(support/helpers.cpp PROPERTIES
   COMPILE_DEFINITIONS SHOAL_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 
 add_test(NAME host COMMAND shoal_host_tests)
@@ -75,17 +80,17 @@ set_tests_properties(physics PROPERTIES
   ENVIRONMENT "OMP_NUM_THREADS=2;OMP_PROC_BIND=false" LABELS physics TIMEOUT 1800)
 
 # The executable end to end (needs h5diff from hdf5-tools).
-add_executable(shoal_cli_tests test_cli.cpp cli_executable.cpp)
+add_executable(shoal_cli_tests cli/test_cli.cpp support/cli_executable.cpp)
 target_link_libraries(shoal_cli_tests PRIVATE shoal_io HDF5::HDF5 GTest::gtest_main)
-set_source_files_properties(cli_executable.cpp PROPERTIES
+set_source_files_properties(support/cli_executable.cpp PROPERTIES
   COMPILE_DEFINITIONS "SHOAL_EXECUTABLE=\"$<TARGET_FILE:shoal>\";SHOAL_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\"")
 add_dependencies(shoal_cli_tests shoal)
-add_executable(shoal_cli_analyze_tests test_cli_analyze.cpp test_cli_import.cpp helpers.cpp
-                                       cli_executable.cpp)
+add_executable(shoal_cli_analyze_tests cli/test_cli_analyze.cpp cli/test_cli_import.cpp
+                                       support/helpers.cpp support/cli_executable.cpp)
 target_link_libraries(shoal_cli_analyze_tests PRIVATE shoal_io HDF5::HDF5 GTest::gtest_main
                       nlohmann_json::nlohmann_json)
-target_include_directories(shoal_cli_analyze_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_include_directories(shoal_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(shoal_cli_analyze_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_include_directories(shoal_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 add_dependencies(shoal_cli_analyze_tests shoal)
 # cli.threads: the runs that start the overlap's std::thread or compare thread counts, on their
 # own for the tsan preset (CMakePresets.json); cli: the rest.
@@ -98,14 +103,15 @@ set_tests_properties(cli cli.threads PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false
 
 # Studies: the study file and its expansion (test_study.cpp); `shoal sweep` end to end, killed and
 # resumed, with a failing run, under MPI (test_study_cli.cpp); against a real Slurm (label slurm).
-add_executable(shoal_study_tests test_study.cpp cli_executable.cpp)
+add_executable(shoal_study_tests study/test_study.cpp support/cli_executable.cpp)
 target_link_libraries(shoal_study_tests PRIVATE shoal_study GTest::gtest_main)
+target_include_directories(shoal_study_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 add_test(NAME study COMMAND shoal_study_tests)
 set_tests_properties(study PROPERTIES LABELS unit)
 
-add_executable(shoal_study_cli_tests test_study_cli.cpp cli_executable.cpp)
+add_executable(shoal_study_cli_tests study/test_study_cli.cpp support/cli_executable.cpp)
 target_link_libraries(shoal_study_cli_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
-target_include_directories(shoal_study_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(shoal_study_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 add_dependencies(shoal_study_cli_tests shoal)
 add_test(NAME study.cli COMMAND shoal_study_cli_tests --gtest_filter=-*Slurm*)
 set_tests_properties(study.cli PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false" LABELS cli TIMEOUT 300)
@@ -121,10 +127,10 @@ set_tests_properties(python PROPERTIES
   ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;SHOAL_EXECUTABLE=$<TARGET_FILE:shoal>;PYTHONDONTWRITEBYTECODE=1;MPLBACKEND=Agg;OMP_PROC_BIND=false;SHOAL_PYTHON_BINDINGS=${SHOAL_ENABLE_PYTHON_BINDINGS}"
   LABELS python TIMEOUT 1200)
 
-# The installed package used by a program of its own (tests/package): install, move, build, run.
+# The installed package used by programs of one's own (examples/): install, move, build, run.
 add_test(NAME package.consumer
          COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR}
-                 -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/package
+                 -DSOURCE=${PROJECT_SOURCE_DIR}/examples -DPYTHON=${SHOAL_PYTHON}
                  -DWORK=${CMAKE_CURRENT_BINARY_DIR}/package-consumer
                  "-DKOKKOS_PREFIX=${CMAKE_PREFIX_PATH}" -DCXX=${CMAKE_CXX_COMPILER}
                  -DCC=${CMAKE_C_COMPILER} -DLAUNCHER=${SHOAL_CCACHE}
@@ -133,9 +139,9 @@ set_tests_properties(package.consumer PROPERTIES ENVIRONMENT "OMP_PROC_BIND=fals
                      TIMEOUT 900)
 
 # A slice of the paper's reproduction against the paper's values (docs/PAPER.md): a few minutes.
-add_executable(shoal_paper_tests test_paper.cpp cli_executable.cpp)
+add_executable(shoal_paper_tests paper/test_paper.cpp support/cli_executable.cpp)
 target_link_libraries(shoal_paper_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
-target_include_directories(shoal_paper_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(shoal_paper_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 add_dependencies(shoal_paper_tests shoal)
 add_test(NAME paper COMMAND shoal_paper_tests)
 set_tests_properties(paper PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false" LABELS paper TIMEOUT 900)

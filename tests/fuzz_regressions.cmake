@@ -6,10 +6,10 @@
 #   trajectory/         trajectory files: shoal analyze, shoal run --init, shoal run --restart
 #   trajectory_layout/  edits of the layout fuzzer's valid file (written out by the fuzzer)
 # cmake -DSHOAL=... -DFUZZERS=build/fuzz -DDATA=tests/data/fuzz -DWORK=... -P fuzz_regressions.cmake
-# Slow unwinding, as scripts/ci-sanitize.sh runs the trajectory fuzzers: the leaks inside HDF5
+# Slow unwinding, as scripts/ci/sanitize.sh runs the trajectory fuzzers: the leaks inside HDF5
 # that sanitize/lsan.supp suppresses are matched by frames inside libhdf5, which the fast unwinder
 # does not name. Cheap here: a few inputs. A malloc of gigabytes that a damaged length asks of
-# HDF5 fails, as on a real machine, where HDF5 then reports an error (scripts/ci-sanitize.sh).
+# HDF5 fails, as on a real machine, where HDF5 then reports an error (scripts/ci/sanitize.sh).
 if(DEFINED ENV{ASAN_OPTIONS})
   set(ENV{ASAN_OPTIONS}
       "$ENV{ASAN_OPTIONS}:fast_unwind_on_malloc=0:malloc_context_size=30:allocator_may_return_null=1")

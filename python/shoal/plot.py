@@ -181,7 +181,7 @@ def cluster_colors(labels: np.ndarray, x: np.ndarray | None = None,
 # the dipole flow's 1/r² is large, fling pairs of fish far out: ten fish of the 50,000-fish run
 # ended 2,000-23,000 away from a body 400 across, and a view that held them showed the school as a
 # dot. A compact, split or milling school has none. `shoal analyze` bins C(r) out to twice the
-# same distance (correlation_reach in src/analysis/analyze.cpp): keep the two alike.
+# same distance (correlation_reach in src/analyze/analyze.cpp): keep the two alike.
 STRAY_FACTOR = 3.0
 
 

@@ -17,22 +17,22 @@
 
 #include <Kokkos_Core.hpp>
 
-#include "shoal/analysis/analyze.hpp"
+#include "shoal/analyze/analyze.hpp"
 #include "shoal/analysis/correlation.hpp"
 #include "shoal/analysis/hdbscan.hpp"
 #include "shoal/analysis/school_measures.hpp"
 #include "shoal/analysis/time_series.hpp"
-#include "shoal/delaunay.hpp"
-#include "shoal/initial_condition.hpp"
-#include "shoal/options/analyze_options.hpp"
-#include "shoal/options/config.hpp"
-#include "shoal/options/run_options.hpp"
-#include "shoal/output_file.hpp"
-#include "shoal/run.hpp"
-#include "shoal/simulation.hpp"
-#include "shoal/trajectory.hpp"
-#include "shoal/usage_error.hpp"
-#include "shoal/version.hpp"
+#include "shoal/neighbours/delaunay.hpp"
+#include "shoal/core/initial_condition.hpp"
+#include "shoal/analyze/analyze_options.hpp"
+#include "shoal/config/config.hpp"
+#include "shoal/run/run_options.hpp"
+#include "shoal/io/output_file.hpp"
+#include "shoal/run/run.hpp"
+#include "shoal/core/simulation.hpp"
+#include "shoal/io/trajectory.hpp"
+#include "shoal/core/usage_error.hpp"
+#include "shoal/core/version.hpp"
 
 namespace py = pybind11;
 

@@ -12,11 +12,11 @@
 #include <sys/stat.h>
 #include <vector>
 
-#include "atomic_file.hpp"
-#include "hdf5_support.hpp"
-#include "shoal/import.hpp"
-#include "shoal/usage_error.hpp"
-#include "shoal/trajectory.hpp"
+#include "shoal/io/atomic_file.hpp"
+#include "shoal/io/hdf5_support.hpp"
+#include "shoal/import/import.hpp"
+#include "shoal/core/usage_error.hpp"
+#include "shoal/io/trajectory.hpp"
 
 namespace shoal {
 

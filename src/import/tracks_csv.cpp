@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "shoal/import.hpp"
-#include "shoal/usage_error.hpp"
+#include "shoal/import/import.hpp"
+#include "shoal/core/usage_error.hpp"
 
 namespace shoal {
 

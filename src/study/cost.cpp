@@ -5,9 +5,9 @@
 #include <queue>
 #include <vector>
 
-#include "shoal/simulation.hpp"
-#include "shoal/trajectory.hpp"
-#include "src/study/sweep_internal.hpp"
+#include "shoal/core/simulation.hpp"
+#include "shoal/io/trajectory.hpp"
+#include "sweep_internal.hpp"
 
 namespace shoal::study::detail {
 

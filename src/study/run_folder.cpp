@@ -24,10 +24,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "shoal/options/config.hpp"
-#include "shoal/output_file.hpp"
-#include "shoal/trajectory.hpp"
-#include "src/study/sweep_internal.hpp"
+#include "shoal/config/config.hpp"
+#include "shoal/io/output_file.hpp"
+#include "shoal/io/trajectory.hpp"
+#include "sweep_internal.hpp"
 
 namespace shoal::study::detail {
 

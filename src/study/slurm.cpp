@@ -4,8 +4,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "shoal/output_file.hpp"
-#include "src/study/sweep_internal.hpp"
+#include "shoal/io/output_file.hpp"
+#include "sweep_internal.hpp"
 
 namespace shoal::study::detail {
 

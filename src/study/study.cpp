@@ -11,9 +11,9 @@
 
 #include <toml++/toml.h>
 
-#include "shoal/options/config.hpp"
+#include "shoal/config/config.hpp"
 #include "shoal/options/toml.hpp"
-#include "src/study/sweep_internal.hpp"
+#include "sweep_internal.hpp"
 
 namespace shoal::study {
 

@@ -15,8 +15,8 @@
 #include <nlohmann/json.hpp>
 
 #include "shoal/analysis/correlation.hpp"
-#include "shoal/output_file.hpp"
-#include "src/study/sweep_internal.hpp"
+#include "shoal/io/output_file.hpp"
+#include "sweep_internal.hpp"
 
 namespace shoal::study::detail {
 

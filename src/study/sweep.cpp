@@ -14,7 +14,7 @@
 #include <mutex>
 #include <thread>
 
-#include "src/study/sweep_internal.hpp"
+#include "sweep_internal.hpp"
 
 namespace shoal::study {
 

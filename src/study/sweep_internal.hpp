@@ -9,8 +9,8 @@
 #include <utility>
 #include <vector>
 
-#include "shoal/analysis/analyze.hpp"
-#include "shoal/options/run_options.hpp"
+#include "shoal/analyze/analyze.hpp"
+#include "shoal/run/run_options.hpp"
 #include "shoal/study/study.hpp"
 #include "shoal/study/sweep.hpp"
 

@@ -16,7 +16,7 @@
 #include <mpi.h>
 #endif
 
-#include "src/study/sweep_internal.hpp"
+#include "sweep_internal.hpp"
 
 namespace shoal::study {
 

@@ -1,7 +1,9 @@
 # ctest's package.consumer (cmake -P): installs this build into a prefix, moves the prefix (the
-# package must be relocatable), builds tests/package against it alone, runs that program and
-# analyses its trajectory with the installed `shoal`.
-#   -DBUILD=<shoal's build folder> -DSOURCE=<tests/package> -DWORK=<scratch folder>
+# package must be relocatable), builds examples/ against it alone as a project of its own (C++
+# only, as a user's may be), runs its programs, analyses a trajectory with the installed `shoal`,
+# and runs the Python example with the installed Python package.
+#   -DBUILD=<shoal's build folder> -DSOURCE=<examples> -DWORK=<scratch folder>
+#   -DPYTHON=<the python3 of shoal plot>
 #   -DKOKKOS_PREFIX=<where Kokkos is> -DCXX=<the C++ compiler> -DCC=<the C compiler>
 #   -DLAUNCHER=<ccache or empty>
 function(run)
@@ -37,11 +39,15 @@ endif()
 string(REPLACE ";" ":" kokkos_path "${KOKKOS_PREFIX}")
 set(ENV{CMAKE_PREFIX_PATH} "${prefix}:${kokkos_path}")
 run(${CMAKE_COMMAND} -S ${SOURCE} -B ${WORK}/build -G Ninja -DCMAKE_BUILD_TYPE=Release
-    -DCMAKE_CXX_COMPILER=${CXX}
-    -DCMAKE_C_COMPILER=${CC} ${launcher})
+    -DCMAKE_CXX_COMPILER=${CXX} ${launcher})
 run(${CMAKE_COMMAND} --build ${WORK}/build)
-run(${WORK}/build/school_consumer ${WORK}/school.h5)
+run(${WORK}/build/school ${WORK}/school.h5)
 run(${prefix}/bin/shoal analyze ${WORK}/school.h5)
 if(NOT EXISTS ${WORK}/school.analysis.h5)
   message(FATAL_ERROR "package.consumer: the installed shoal analyze wrote no school.analysis.h5")
 endif()
+
+# The Python example with the installed package (lib/shoal/python) and the installed shoal.
+set(ENV{PYTHONPATH} ${prefix}/lib/shoal/python)
+set(ENV{MPLBACKEND} Agg)
+run(${PYTHON} ${SOURCE}/python/first_school.py ${WORK}/python)

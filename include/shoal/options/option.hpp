@@ -12,7 +12,7 @@
 #include <variant>
 #include <vector>
 
-#include "shoal/usage_error.hpp"
+#include "shoal/core/usage_error.hpp"
 
 namespace shoal::options {
 

@@ -22,7 +22,7 @@
 #include <vector>
 
 #include "shoal/options/option.hpp"
-#include "shoal/usage_error.hpp"
+#include "shoal/core/usage_error.hpp"
 
 namespace shoal::study {
 

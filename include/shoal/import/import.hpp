@@ -1,0 +1,74 @@
+#pragma once
+/// `shoal import`: fish tracked in an experiment (a CSV, the common export of video trackers)
+/// turned into the trajectory layout, so that `shoal analyze` measures them as it measures a run.
+///
+/// The CSV has a header row naming the columns `frame` (an integer), `id` (any text), `x`, `y`
+/// and optionally `heading` (radians); other columns are ignored, names are matched without
+/// regard to case or surrounding spaces and quotes. One row per fish and frame; a row whose x or
+/// y is empty or NaN is a fish the tracker lost in that frame, as is a missing row. The columns
+/// are separated by the header's separator: commas, else tabs, else semicolons.
+///
+/// Lost fish: the layout needs every fish in every frame.
+///   - A gap inside a fish's track (lost, then found again) is filled by linear interpolation of
+///     x and y between the frames on either side (and of a given heading along the shorter arc).
+///   - Frames before a fish is first seen or after it is last seen cannot be filled: they are
+///     dropped, so the file spans the frames in which every fish has been seen and is seen again.
+/// Headings where the CSV has none: the direction of the velocity by central differences of the
+/// (filled) positions, one-sided at the ends; where a fish does not move, its heading at the
+/// nearest frame where it does (0 for a fish that never moves). The ImportReport counts each case.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "shoal/core/state.hpp"
+#include "shoal/core/usage_error.hpp"
+
+namespace shoal {
+
+struct ImportOptions {
+  std::string input;             // TRACKS.csv
+  std::string out;               // RUN.h5
+  double length_unit = 1.0;      // the CSV length that is one model length unit
+  double frame_time = 1.0;       // model time units between consecutive frame numbers
+  bool overwrite = false;
+  bool quiet = false;            // no report on stderr
+};
+
+/// One fish's observations in CSV frame order; NaN x/y: lost in that frame.
+struct Track {
+  std::string id;
+  std::vector<std::int64_t> frame;
+  std::vector<double> x, y, heading;  // heading: NaN where the CSV gives none
+};
+
+/// What the import did, printed and recorded in the file's attributes.
+struct ImportReport {
+  std::int64_t fish = 0;                     // N
+  std::int64_t frames = 0;                   // frames written
+  std::int64_t first_frame = 0;              // the CSV frame number of the file's frame 0
+  std::int64_t csv_frames = 0;               // frame numbers the CSV spans (last - first + 1)
+  std::int64_t dropped_frames = 0;           // csv_frames - frames: a fish not yet or no more seen
+  std::int64_t interpolated_positions = 0;   // (fish, frame) pairs filled inside a gap
+  std::int64_t longest_gap = 0;              // frames, the longest gap filled
+  std::int64_t headings_from_velocity = 0;   // (fish, frame) headings computed, not read
+  std::int64_t headings_at_rest = 0;         // ... of those, taken from a nearby frame (no motion)
+};
+
+/// The tracks of a CSV (sorted by id, each by frame). Throws UsageError naming the line and the
+/// problem: a missing column, a value that is not a number, a frame given twice for a fish (both
+/// lines).
+std::vector<Track> read_tracks_csv(const std::string& path);
+
+/// The frames (lengths in model units, time = step * frame_time, step 0 the first frame kept),
+/// lost fish handled as described above. Throws UsageError if no frame has every fish.
+std::vector<HostState> tracks_to_frames(const std::vector<Track>& tracks, double length_unit,
+                                        double frame_time, ImportReport& report);
+
+/// Reads, converts, writes options.out (atomically; refuses an existing file without
+/// overwrite) and reports on stderr. Returns 0; throws UsageError on bad input.
+int import_tracks(const ImportOptions& options);
+
+/// `shoal import TRACKS.csv --out RUN.h5 [OPTIONS]`: the words after `import`.
+int import_command(const std::vector<std::string>& args);
+
+}  // namespace shoal

@@ -1,0 +1,7 @@
+# `shoal analyze`: the measures of analysis/ over a trajectory's frames, into an analysis file
+# and a JSON summary.
+shoal_library(shoal_analyze analyze.cpp analysis_file.cpp analyze_options.cpp)
+target_link_libraries(shoal_analyze PUBLIC shoal_analysis shoal_options
+                      PRIVATE shoal_run shoal_io OpenMP::OpenMP_CXX CGAL::CGAL HDF5::HDF5
+                              nlohmann_json::nlohmann_json)
+shoal_fuzzed(analyze_options.cpp)

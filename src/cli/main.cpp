@@ -1,0 +1,12 @@
+#include <hdf5.h>
+
+#include "cli.hpp"
+
+int main(int argc, char** argv) {
+  // shoal turns every HDF5 failure into its own one-line error (QuietHdf5 in trajectory.cpp).
+  // Silenced for the whole process, HDF5 also keeps quiet at exit, where a damaged file that it
+  // leaked an object of would make it print "infinite loop closing library" and its interfaces
+  // (tests/data/fuzz/trajectory/chunk-index-leak).
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  return shoal::main_cli(argc, argv);
+}

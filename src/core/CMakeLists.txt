@@ -1,0 +1,4 @@
+# The model: its parameters and state, the Simulation's step (kernels/), the initial condition.
+shoal_library(shoal_core simulation.cpp initial_condition.cpp version.cpp)
+target_link_libraries(shoal_core PUBLIC shoal_neighbours Kokkos::kokkos)
+target_compile_definitions(shoal_core PRIVATE SHOAL_VERSION_STRING="${PROJECT_VERSION}")

@@ -1,0 +1,322 @@
+// The XDMF beside a trajectory (layout in include/shoal/xdmf.hpp).
+//
+// The file is a header, one <Grid> per frame, and a fixed tail. A run adds a frame by writing
+// that frame's grid and the tail over the old tail, one write() call: the file is consistent after
+// each append, and a reader never sees a frame the trajectory lacks (the grid goes in after the
+// frame is on disk). Where the file does not end as this code wrote it (a kill mid-write, a file
+// rewritten with an analysis, a restart that cut frames), it is rewritten whole from the
+// trajectory, under a temporary name.
+#include "shoal/io/xdmf.hpp"
+
+#include <hdf5.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "shoal/io/atomic_file.hpp"
+#include "shoal/io/hdf5_support.hpp"
+#include "shoal/io/trajectory.hpp"
+
+namespace shoal {
+namespace {
+
+using detail::checked;
+using detail::Id;
+
+const std::string tail = "  </Grid>\n </Domain>\n</Xdmf>\n";
+
+std::string base_name(const std::string& path) {
+  const std::size_t slash = path.rfind('/');
+  return slash == std::string::npos ? path : path.substr(slash + 1);
+}
+
+std::string directory_of(const std::string& path) {
+  const std::size_t slash = path.rfind('/');
+  return slash == std::string::npos ? "." : path.substr(0, slash);
+}
+
+std::string absolute(const std::string& path) {
+  char* real = ::realpath(path.c_str(), nullptr);
+  if (real == nullptr) return path;
+  std::string out(real);
+  std::free(real);
+  return out;
+}
+
+std::string escaped(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+std::string number(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.17g", v);
+  return text;
+}
+
+/// A data file's name as the XDMF gives it. ParaView's Xdmf Reader (Xdmf2) skips the bytes of a
+/// name up to its first one above ' ', as a signed char, so that a name that begins with a byte
+/// of UTF-8 ('école.h5') loses it: a relative name begins with "./", an absolute one with '/'.
+std::string heavy_name(const std::string& file) {
+  if (!file.empty() && file[0] != '/' && file.rfind("./", 0) != 0) return "./" + file;
+  return file;
+}
+
+/// Why the XDMF cannot name this data file ("" if it can): Xdmf2 splits FILE:DATASET at the
+/// first ':' and has no escape for one in FILE.
+std::string unnameable(const std::string& file) {
+  if (file.find(':') == std::string::npos) return {};
+  return "ParaView's Xdmf Reader cannot open a data file whose name holds ':' ('" + file +
+         "'): give the file a name without one";
+}
+
+/// Row `row` of an rows x N dataset, as an XDMF hyperslab (the dataset named as rows x N).
+std::string slab(const std::string& file, const std::string& dataset, std::int64_t row,
+                 std::int64_t rows, std::int64_t n, const char* type = "NumberType=\"Float\" "
+                                                                      "Precision=\"8\"") {
+  const std::string N = std::to_string(n);
+  return "<DataItem ItemType=\"HyperSlab\" Dimensions=\"" + N + "\" Type=\"HyperSlab\">"
+         "<DataItem Dimensions=\"3 2\" Format=\"XML\">" + std::to_string(row) + " 0 1 1 1 " + N +
+         "</DataItem><DataItem Dimensions=\"" + std::to_string(rows) + " " + N + "\" " + type +
+         " Format=\"HDF\">" + escaped(heavy_name(file)) + ":" + dataset + "</DataItem></DataItem>";
+}
+
+/// Where the cluster labels of a frame come from: the analysis file and its row.
+struct Labels {
+  std::string file;  // as the XDMF names it (relative to the XDMF's folder where beside it)
+  std::int64_t row = -1, rows = 0;
+};
+
+std::string grid(const std::string& run, std::int64_t index, double time, std::int64_t n,
+                 const Labels& labels = {}) {
+  const std::int64_t rows = index + 1;  // frames 0..index exist whenever this grid does
+  std::string g = "   <Grid Name=\"frame " + std::to_string(index) + "\" GridType=\"Uniform\">\n";
+  g += "    <Time Value=\"" + number(time) + "\"/>\n";
+  g += "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" + std::to_string(n) +
+       "\" NodesPerElement=\"1\"/>\n";
+  g += "    <Geometry GeometryType=\"X_Y\">" + slab(run, "/frames/x", index, rows, n) +
+       slab(run, "/frames/y", index, rows, n) + "</Geometry>\n";
+  g += "    <Attribute Name=\"theta\" AttributeType=\"Scalar\" Center=\"Node\">" +
+       slab(run, "/frames/theta", index, rows, n) + "</Attribute>\n";
+  g += "    <Attribute Name=\"heading\" AttributeType=\"Vector\" Center=\"Node\"><DataItem "
+       "ItemType=\"Function\" Function=\"JOIN(cos($0), sin($0), 0 * $0)\" Dimensions=\"" +
+       std::to_string(n) + " 3\">" + slab(run, "/frames/theta", index, rows, n) +
+       "</DataItem></Attribute>\n";
+  if (labels.row >= 0) {
+    g += "    <Attribute Name=\"cluster\" AttributeType=\"Scalar\" Center=\"Node\">" +
+         slab(labels.file, "/clusters/labels", labels.row, labels.rows, n,
+              "NumberType=\"Int\" Precision=\"4\"") +
+         "</Attribute>\n";
+  }
+  return g + "   </Grid>\n";
+}
+
+std::string header(const std::string& run) {
+  return "<?xml version=\"1.0\" ?>\n"
+         // Not the name in the comment: a comment may not hold "--" ("a--b.h5").
+         "<!-- written by shoal: the frames of the trajectory as hyperslabs (no data copied). "
+         "ParaView: open with its \"Xdmf Reader\". -->\n"
+         "<Xdmf Version=\"2.0\">\n <Domain>\n"
+         "  <Grid Name=\"" + escaped(run) + "\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+}
+
+/// A string attribute, fixed or variable length.
+std::string string_attribute(hid_t object, const char* name) {
+  if (H5Aexists(object, name) <= 0) return {};
+  const Id a = checked(H5Aopen(object, name, H5P_DEFAULT), H5Aclose, "cannot open attribute");
+  const Id type = checked(H5Aget_type(a.get()), H5Tclose, "cannot read attribute type");
+  if (H5Tget_class(type.get()) != H5T_STRING) return {};
+  if (H5Tis_variable_str(type.get()) > 0) {
+    char* value = nullptr;
+    const Id memory = checked(H5Tget_native_type(type.get(), H5T_DIR_ASCEND), H5Tclose,
+                              "cannot make a string type");
+    if (H5Aread(a.get(), memory.get(), &value) < 0 || value == nullptr) return {};
+    std::string out(value);
+    H5free_memory(value);
+    return out;
+  }
+  std::vector<char> value(H5Tget_size(type.get()) + 1, '\0');
+  if (H5Aread(a.get(), type.get(), value.data()) < 0) return {};
+  return value.data();
+}
+
+/// The analysed frames' trajectory indices, checked against the trajectory.
+std::vector<std::int64_t> analysed_frames(const std::string& analysis, std::int64_t n,
+                                          std::int64_t frames, hsize_t& label_rows) {
+  const auto bad = [&](const std::string& problem) {
+    return std::invalid_argument("'" + analysis + "' " + problem);
+  };
+  H5E_auto2_t func = nullptr;
+  void* data = nullptr;
+  H5Eget_auto2(H5E_DEFAULT, &func, &data);
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  struct Restore {
+    H5E_auto2_t f;
+    void* d;
+    ~Restore() { H5Eset_auto2(H5E_DEFAULT, f, d); }
+  } restore{func, data};
+
+  FILE* probe = std::fopen(analysis.c_str(), "rb");
+  if (probe == nullptr) throw bad("does not exist or cannot be read");
+  std::fclose(probe);
+  if (H5Fis_hdf5(analysis.c_str()) <= 0) throw bad("is not an HDF5 file");
+  const Id file = checked(H5Fopen(analysis.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose,
+                          "cannot open '" + analysis + "'");
+  if (string_attribute(file.get(), "format") != "shoal-analysis")
+    throw bad("is not a shoal analysis file (no format \"shoal-analysis\")");
+  if (H5Lexists(file.get(), "/clusters", H5P_DEFAULT) <= 0 ||
+      H5Lexists(file.get(), "/clusters/labels", H5P_DEFAULT) <= 0)
+    throw bad("has no cluster labels (analysed with --no-clusters)");
+  const Id index_set = checked(H5Dopen2(file.get(), "/frames/index", H5P_DEFAULT), H5Dclose,
+                               "'" + analysis + "' has no /frames/index");
+  const Id index_space = checked(H5Dget_space(index_set.get()), H5Sclose, "cannot read index");
+  const hssize_t count = H5Sget_simple_extent_npoints(index_space.get());
+  std::vector<std::int64_t> index(static_cast<std::size_t>(std::max<hssize_t>(count, 0)));
+  if (!index.empty() && H5Dread(index_set.get(), H5T_NATIVE_INT64, H5S_ALL, H5S_ALL,
+                                H5P_DEFAULT, index.data()) < 0)
+    throw bad("has an unreadable /frames/index");
+  const Id labels = checked(H5Dopen2(file.get(), "/clusters/labels", H5P_DEFAULT), H5Dclose,
+                            "cannot open labels");
+  const Id space = checked(H5Dget_space(labels.get()), H5Sclose, "cannot read labels");
+  hsize_t dims[2] = {0, 0};
+  if (H5Sget_simple_extent_ndims(space.get()) != 2 ||
+      H5Sget_simple_extent_dims(space.get(), dims, nullptr) != 2)
+    throw bad("has /clusters/labels of the wrong rank");
+  if (static_cast<std::int64_t>(dims[1]) != n)
+    throw bad("labels " + std::to_string(dims[1]) + " fish, the trajectory has " +
+              std::to_string(n) + ": not its analysis");
+  if (dims[0] != index.size()) throw bad("has /clusters/labels and /frames/index of other lengths");
+  for (const std::int64_t i : index)
+    if (i < 0 || i >= frames)
+      throw bad("analyses frame " + std::to_string(i) + ", the trajectory has " +
+                std::to_string(frames) + ": not its analysis");
+  label_rows = dims[0];
+  return index;
+}
+
+void write_whole(const std::string& path, const std::string& text) {
+  detail::write_atomically(path, [&](const std::string& temporary) {
+    std::FILE* f = std::fopen(temporary.c_str(), "wb");
+    if (f == nullptr) detail::fail("cannot create '" + temporary + "'");
+    const bool written = std::fwrite(text.data(), 1, text.size(), f) == text.size();
+    if (std::fclose(f) != 0 || !written) detail::fail("cannot write '" + temporary + "'");
+  });
+}
+
+/// Adds the grid in place if the file ends with frame index - 1's grid and the tail.
+bool append_in_place(const std::string& path, std::int64_t index, const std::string& text) {
+  std::FILE* f = std::fopen(path.c_str(), "r+b");
+  if (f == nullptr) return false;
+  bool done = false;
+  const long look = 4096;
+  if (std::fseek(f, 0, SEEK_END) == 0) {
+    const long size = std::ftell(f);
+    const long from = std::max(0L, size - look);
+    std::string end(static_cast<std::size_t>(size - from), '\0');
+    if (size > 0 && std::fseek(f, from, SEEK_SET) == 0 &&
+        std::fread(end.data(), 1, end.size(), f) == end.size() && end.size() >= tail.size() &&
+        end.compare(end.size() - tail.size(), tail.size(), tail) == 0) {
+      const std::string last = "<Grid Name=\"frame " + std::to_string(index - 1) + "\"";
+      const std::size_t at = end.rfind("<Grid Name=\"frame ");
+      if (at != std::string::npos && end.compare(at, last.size(), last) == 0 &&
+          end.find("Name=\"cluster\"", at) == std::string::npos &&
+          std::fseek(f, size - static_cast<long>(tail.size()), SEEK_SET) == 0) {
+        const std::string added = text + tail;
+        done = std::fwrite(added.data(), 1, added.size(), f) == added.size();
+      }
+    }
+  }
+  return std::fclose(f) == 0 && done;
+}
+
+}  // namespace
+
+std::string xdmf_path(const std::string& trajectory) {
+  const std::string h5 = ".h5";
+  if (trajectory.size() > h5.size() &&
+      trajectory.compare(trajectory.size() - h5.size(), h5.size(), h5) == 0)
+    return trajectory.substr(0, trajectory.size() - h5.size()) + ".xdmf";
+  return trajectory + ".xdmf";
+}
+
+void write_xdmf(const std::string& trajectory, const std::string& analysis) {
+  const TrajectoryReader reader(trajectory);  // checks the trajectory; throws TrajectoryError
+  const std::int64_t n = reader.info().N, frames = reader.frame_count();
+  const std::vector<double> times = reader.times();
+  const std::string run = base_name(trajectory);
+  if (const std::string problem = unnameable(run); !problem.empty())
+    throw std::invalid_argument(problem);
+  std::string text = header(run);
+  if (analysis.empty()) {
+    for (std::int64_t i = 0; i < frames; ++i) text += grid(run, i, times[i], n);
+  } else {
+    hsize_t rows = 0;
+    const std::vector<std::int64_t> index = analysed_frames(analysis, n, frames, rows);
+    Labels labels;
+    // Beside the trajectory: by its name (the pair moves together); elsewhere: absolute.
+    labels.file = absolute(directory_of(analysis)) == absolute(directory_of(trajectory))
+                      ? base_name(analysis)
+                      : absolute(analysis);
+    labels.rows = static_cast<std::int64_t>(rows);
+    if (const std::string problem = unnameable(labels.file); !problem.empty())
+      throw std::invalid_argument(problem);
+    for (std::size_t k = 0; k < index.size(); ++k) {
+      labels.row = static_cast<std::int64_t>(k);
+      text += grid(run, index[k], times[index[k]], n, labels);
+    }
+  }
+  text += tail;
+  const std::string xdmf = xdmf_path(trajectory);
+  try {
+    write_whole(xdmf, text);
+  } catch (const detail::Problem& problem) {
+    throw std::runtime_error("cannot write '" + xdmf + "': " + problem.what());
+  }
+  // RUN.xdmf2 -> RUN.xdmf: ParaView opens .xdmf and .xmf with its Xdmf3 reader, which crashes on
+  // coordinates given by hyperslabs, while .xdmf2 is claimed by its Xdmf Reader alone, which
+  // reads them; through this name ParaView opens the run with that reader, without asking.
+  const std::string link = xdmf + "2";
+  struct stat existing {};
+  if (::lstat(link.c_str(), &existing) != 0 && ::symlink(base_name(xdmf).c_str(), link.c_str()) != 0)
+    std::fprintf(stderr, "shoal: warning: cannot link '%s' to '%s': %s\n", link.c_str(),
+                 base_name(xdmf).c_str(), std::strerror(errno));
+}
+
+void refresh_xdmf(const std::string& trajectory) noexcept {
+  try {
+    write_xdmf(trajectory);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "shoal: warning: no XDMF beside '%s': %s\n", trajectory.c_str(),
+                 e.what());
+  }
+}
+
+void add_frame_to_xdmf(const std::string& trajectory, std::int64_t index, double time,
+                       std::int64_t N) noexcept {
+  // refresh_xdmf said at the run's start why there is none; not again at every frame.
+  if (!unnameable(base_name(trajectory)).empty()) return;
+  try {
+    if (append_in_place(xdmf_path(trajectory), index, grid(base_name(trajectory), index, time, N)))
+      return;
+  } catch (const std::exception&) {
+  }
+  refresh_xdmf(trajectory);
+}
+
+}  // namespace shoal

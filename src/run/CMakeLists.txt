@@ -1,0 +1,5 @@
+# `shoal run`: its options, the run loop over the Simulation and the trajectory, and stopping on
+# signals.
+shoal_library(shoal_run run.cpp run_options.cpp interrupt.cpp)
+target_link_libraries(shoal_run PUBLIC shoal_core shoal_options PRIVATE shoal_io)
+shoal_fuzzed(run_options.cpp)
