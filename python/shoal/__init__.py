@@ -1,5 +1,6 @@
-"""shoal's Python side: read its files (shoal.io), draw the paper's figures (shoal.plot) and
-movies (shoal.movie), and the compiled core (shoal._core, built into the same package folder:
+"""shoal's Python side: read its files (shoal.io), draw the paper's figures (shoal.plot, with
+what they share in shoal.figure, shoal.colours, shoal.framing and shoal.school) and movies
+(shoal.movie), and the compiled core (shoal._core, built into the same package folder:
 PYTHONPATH=build/python): shoal.Simulation, shoal.run, shoal.analyze and the analyses on arrays
 (shoal.hdbscan, shoal.correlation, shoal.neighbour_distances).
 
@@ -8,10 +9,10 @@ loads neither matplotlib nor the core, so that shoal.plot and shoal.movie (and t
 workers) do not start Kokkos, and shoal.io does not load matplotlib."""
 import importlib as _importlib
 
-__all__ = ["io", "plot", "movie", "Simulation", "run", "analyze", "hdbscan", "correlation",
-           "neighbour_distances"]
+__all__ = ["io", "plot", "movie", "figure", "colours", "framing", "school", "Simulation", "run",
+           "analyze", "hdbscan", "correlation", "neighbour_distances"]
 
-_submodules = {"io", "plot", "movie", "cli"}
+_submodules = {"io", "plot", "movie", "cli", "figure", "colours", "framing", "school"}
 _core_names = {"Simulation", "run", "analyze", "hdbscan", "correlation", "neighbour_distances"}
 
 

@@ -4,7 +4,7 @@ Each worker process opens the files once and keeps one Figure, whose School it r
 frame it is handed (no figure is rebuilt); the frames come back in order as raw RGBA and go down a
 pipe into ``ffmpeg`` (H.264, yuv420p: plays in any browser). The view follows the school's centre
 with one half-width for the whole movie (the largest the frames and their arrows need), so that
-scale is constant; strays are left out of the view as in a snapshot (plot.STRAY_FACTOR), unless
+scale is constant; strays are left out of the view as in a snapshot (framing.STRAY_FACTOR), unless
 all_fish.
 """
 from __future__ import annotations
@@ -18,7 +18,7 @@ import time
 
 import numpy as np
 
-from . import io
+from . import framing, io
 
 FFMPEG = "ffmpeg"
 
@@ -54,10 +54,8 @@ def frames_of(trajectory: io.Trajectory, analysis: io.Analysis | None, t0, t1, e
 
 def view_centre(x: np.ndarray, y: np.ndarray, all_fish: bool = False):
     """(cx, cy, held) of a frame: where a movie's view is centred, the centre of mass of the fish
-    it holds (held: plot.framed's mask)."""
-    from . import plot
-
-    held = plot.framed(x, y, all_fish)
+    it holds (held: framing.framed's mask)."""
+    held = framing.framed(x, y, all_fish)
     return float(np.mean(x[held])), float(np.mean(y[held])), held
 
 
@@ -68,8 +66,6 @@ def movie_view(trajectory: io.Trajectory, analysis: io.Analysis | None, indices,
     frames, and the arrows' length per unit speed, 0.2 of the half-width the fish alone need (as
     a snapshot's). Read in blocks of frames."""
     import h5py
-
-    from . import plot
 
     half = 1.0
     arrows = []  # per frame: the arrows' origins about the centre of mass, and their vectors
@@ -102,8 +98,8 @@ def movie_view(trajectory: io.Trajectory, analysis: io.Analysis | None, indices,
                         count = np.bincount(shifted)
                         sum_x = np.bincount(shifted, weights=xs[j] - cx[j, 0])
                         sum_y = np.bincount(shifted, weights=ys[j] - cy[j, 0])
-                        # the arrows a frame draws (plot.arrows_of)
-                        arrowed = plot.arrowed_clusters(rows_k["size"], len(xs[j]))
+                        # the arrows a frame draws (framing.arrows_of)
+                        arrowed = framing.arrowed_clusters(rows_k["size"], len(xs[j]))
                         for label, speed, heading in zip(rows_k["label"][arrowed],
                                                          rows_k["speed"][arrowed],
                                                          rows_k["heading"][arrowed]):
@@ -128,18 +124,19 @@ class _Renderer:
     def __init__(self, run, analysis, size, half, scale, max_markers, all_fish, first):
         from matplotlib.backends.backend_agg import FigureCanvasAgg
 
-        from . import plot
+        from .figure import caption, new_figure
+        from .school import School
 
         self.trajectory = io.read_trajectory(run)
         self.analysis = io.read_analysis(analysis) if analysis else None
         dpi = 100
-        self.figure = plot._new_figure(size[0] / dpi, size[1] / dpi)
+        self.figure = new_figure(size[0] / dpi, size[1] / dpi)
         self.figure.set_dpi(dpi)
         self.canvas = FigureCanvasAgg(self.figure)
         self.ax = self.figure.add_subplot()
-        self.school = plot.School(self.ax, max_markers=max_markers, arrow_scale=scale)
+        self.school = School(self.ax, max_markers=max_markers, arrow_scale=scale)
         self.half, self.all_fish = half, all_fish
-        self.figure.supxlabel(plot.caption(self.trajectory.attrs), fontsize="x-small", color="0.3")
+        self.figure.supxlabel(caption(self.trajectory.attrs), fontsize="x-small", color="0.3")
         self.size = size
         # Every worker lays its figure out on the same frame, the movie's first, and keeps that
         # layout (render): the Axes then stays put from frame to frame and worker to worker.
@@ -236,7 +233,7 @@ def make(run: str, out: str, *, analysis: str | None = None, t0=None, t1=None, e
         # matplotlib imported here once, not in every worker (they are forked from this process).
         from matplotlib.backends import backend_agg  # noqa: F401
 
-        from . import plot  # noqa: F401
+        from . import school  # noqa: F401
 
         encoder = _encoder(path, size, fps)
         context = multiprocessing.get_context("fork")

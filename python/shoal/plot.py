@@ -10,6 +10,11 @@ Units are the model's (``docs/MODEL.md``): swimming speed U = 1 and attraction i
 units of length and time. Every figure names the run's parameters in a caption line (keyword
 ``caption``): the figure's caption on a figure the function makes, a line under the given Axes
 where it is given ``ax``/``axes``, so that it draws in those Axes only.
+
+What the figures share lives beside: the figures' plumbing and captions in :mod:`shoal.figure`,
+the colours in :mod:`shoal.colours`, what a view holds (strays, box, arrows) in
+:mod:`shoal.framing` and the drawing of a frame in :mod:`shoal.school`; their public names are
+also shoal.plot's (``shoal.plot.strays_of``, ``shoal.plot.School``, ...).
 """
 from __future__ import annotations
 
@@ -20,101 +25,27 @@ import textwrap
 import h5py
 import matplotlib
 import matplotlib.ticker
-import matplotlib.tri
 import numpy as np
-from matplotlib.collections import PolyCollection
 from matplotlib.figure import Figure
-from matplotlib.lines import Line2D
-from matplotlib.path import Path
-from matplotlib.transforms import Affine2D
 
 from . import io
+from .colours import (CLUSTER_ARROW, CLUSTER_COLORS, NOISE_COLOR, PLAIN_COLOR, SCHOOL_ARROW,
+                      cluster_colors)
+from .figure import (IMPORTED, LENGTH, RUN_PARAMETERS, TIME, caption, caption_of, new_figure,
+                     new_panels, put_caption, units_of)
+from .framing import (ARROW_FRACTION, MAX_CLUSTER_ARROWS, STRAY_FACTOR, arrowed_clusters,
+                      arrows_of, framed, strays_of, typical_spacing, view_of)
+from .school import School, smallest_marker
 
-LENGTH = "(model units)"
-TIME = "t (model units)"
-NOISE_COLOR = "#b4b4b4"   # noise fish (HDBSCAN label -1)
-PLAIN_COLOR = "#3b3b3b"   # fish of a frame without clusters
-SCHOOL_ARROW = "tab:blue"
-CLUSTER_ARROW = "tab:green"
-# The clusters' colours (cluster_colors): tab20 less its blues, greens and greys (the arrows,
-# noise), the seven strong colours first, then their light pairs: 14 before a colour repeats.
-_TAB20 = matplotlib.colormaps["tab20"].colors
-CLUSTER_COLORS = ([c for i, c in enumerate(_TAB20) if i % 2 == 0 and i not in (0, 4, 14)] +
-                  [c for i, c in enumerate(_TAB20) if i % 2 == 1 and i not in (1, 5, 15)])
-# Cluster arrows (arrows_of): the MAX_CLUSTER_ARROWS largest clusters of at least
-# ARROW_FRACTION of the fish; 98 arrows over 5,000 fish hid the school.
-MAX_CLUSTER_ARROWS = 20
-ARROW_FRACTION = 0.01
-
-
-def _new_figure(width=6.4, height=4.8) -> Figure:
-    # Not pyplot: a Figure of its own needs no GUI backend and is never shown by accident.
-    return Figure(figsize=(width, height), layout="constrained")
-
-
-def _new_axes(ax):
-    return ax if ax is not None else _new_figure(6.4, 6.4).add_subplot()
-
-
-def _new_panels(axes, rows, cols, width, height, **subplot_kw):
-    if axes is not None:
-        axes = np.asarray(axes, dtype=object).reshape(-1)
-        if len(axes) != rows * cols:
-            raise ValueError(f"axes: {rows * cols} Axes needed, {len(axes)} given")
-        return axes[0].figure, list(axes)
-    fig = _new_figure(width, height)
-    return fig, list(np.asarray(fig.subplots(rows, cols, **subplot_kw)).reshape(-1))
-
-
-IMPORTED = "shoal import"  # the `source` attribute of shoal import's files (src/import)
-
-
-def units_of(attrs: dict) -> str:
-    """What the lengths and times of a trajectory are: the model's units for a run, and for an
-    imported file (source "shoal import") the CSV's, as the file records them."""
-    if attrs.get("source") != IMPORTED:
-        return "model units: U = 1, attraction 1"
-    csv = attrs.get("import_csv")
-    parts = [f"imported from '{os.path.basename(str(csv))}'" if csv else "imported tracks"]
-    unit, frame_time = attrs.get("import_length_unit"), attrs.get("import_frame_time")
-    if unit is not None:
-        parts.append(f"length 1 = {unit:g} CSV lengths")
-    if frame_time is not None:
-        parts.append(f"frames {frame_time:g} time units apart")
-    return ", ".join(parts) + " (not the model's units)"
-
-
-def caption(attrs: dict) -> str:
-    """The run's parameters, as a caption line."""
-    parts = []
-    for key, name in (("N", "N"), ("I_a", "I_a"), ("I_n", "I_n"), ("I_f", "I_f"),
-                      ("gamma", "γ"), ("dt", "dt"), ("seed", "seed")):
-        if key == "dt" and attrs.get("source") == IMPORTED:
-            continue  # an imported file's dt is its frame time, said by units_of
-        if attrs.get(key) is not None:
-            parts.append(f"{name} = {attrs[key]:g}" if key != "seed" else f"seed {attrs[key]}")
-    return ", ".join(parts) + ("; " if parts else "") + units_of(attrs)
-
-
-def _caption_of(analysis: io.Analysis) -> str:
-    attrs = dict(analysis.run_attrs)
-    attrs.update({k: analysis.attrs[k] for k in ("N",) if k in analysis.attrs})
-    source = analysis.attrs.get("source")
-    return (f"{source}: " if source else "") + caption(attrs)
-
-
-def _put_caption(ax, text, *, own: bool):
-    """The caption line (text: None, False or "" draws none). On a figure the function made
-    (own), the figure's caption (supxlabel); on Axes the caller gave, a line under the x label
-    of ax, so that the caller's figure caption and other Axes stay as they are."""
-    if not text:
-        return None
-    if own:
-        return ax.figure.supxlabel(text, fontsize="x-small", color="0.3")
-    # Placed from the x label's box at draw time; the layout engines count it (an Axes text).
-    return ax.annotate(text, xy=(0.5, 0.0), xycoords=ax.xaxis.label, xytext=(0, -3),
-                       textcoords="offset points", ha="center", va="top", fontsize="x-small",
-                       color="0.3", annotation_clip=False)
+# The figures, and the names shoal.plot held before its framing, colours, captions and School
+# had modules of their own (users' scripts and the tests use them as shoal.plot's).
+__all__ = ["snapshot", "series", "clusters", "correlation", "turn", "study", "size_bins",
+           "run_labels", "POLARIZATION", "PAPER_ORDER_FIT", "STUDY_PARAMETERS",
+           "CLUSTER_ARROW", "CLUSTER_COLORS", "NOISE_COLOR", "PLAIN_COLOR", "SCHOOL_ARROW",
+           "cluster_colors", "IMPORTED", "LENGTH", "RUN_PARAMETERS", "TIME", "caption",
+           "units_of", "ARROW_FRACTION", "MAX_CLUSTER_ARROWS", "STRAY_FACTOR",
+           "arrowed_clusters", "arrows_of", "framed", "strays_of", "typical_spacing", "view_of",
+           "School", "smallest_marker"]
 
 
 def _signed(v: float) -> str:
@@ -130,323 +61,6 @@ def _trajectory(source) -> io.Trajectory:
 
 
 # --- snapshot ------------------------------------------------------------------------------------
-
-def cluster_colors(labels: np.ndarray, x: np.ndarray | None = None,
-                   y: np.ndarray | None = None) -> np.ndarray:
-    """RGB per fish: noise grey, the clusters in CLUSTER_COLORS.
-
-    Without positions the clusters take the colours in turn by order of label. With them, the
-    seven colours are spread so that clusters side by side differ: the clusters' centroids are
-    triangulated (Delaunay), and each cluster, the largest first, takes the least used of the
-    colours that none of its neighbours has (the most distant neighbour's where all seven are
-    taken), so that all seven are used.
-    """
-    rgb = np.empty((len(labels), 3))
-    rgb[:] = matplotlib.colors.to_rgb(NOISE_COLOR)
-    member = labels >= 0
-    clusters, rank, size = np.unique(labels[member], return_inverse=True, return_counts=True)
-    palette = np.array(CLUSTER_COLORS)
-    if x is None or y is None or len(clusters) <= len(palette):
-        rgb[member] = palette[rank % len(palette)]
-        return rgb
-    cx = np.bincount(rank, weights=np.asarray(x)[member]) / size
-    cy = np.bincount(rank, weights=np.asarray(y)[member]) / size
-    neighbours = [[] for _ in clusters]
-    try:
-        for a, b in matplotlib.tri.Triangulation(cx, cy).edges:
-            neighbours[a].append(b)
-            neighbours[b].append(a)
-    except (ValueError, RuntimeError):  # centroids on a line: each beside the next along it
-        order = np.lexsort((cy, cx))
-        for a, b in zip(order[:-1], order[1:]):
-            neighbours[a].append(b)
-            neighbours[b].append(a)
-    colour = np.full(len(clusters), -1)
-    used = np.zeros(len(palette), dtype=int)
-    for c in np.argsort(-size, kind="stable"):
-        taken = {colour[n] for n in neighbours[c]}
-        free = [k for k in range(len(palette)) if k not in taken]
-        if free:
-            colour[c] = min(free, key=lambda k: used[k])
-        else:
-            far = max(neighbours[c], key=lambda n: (cx[n] - cx[c]) ** 2 + (cy[n] - cy[c]) ** 2)
-            colour[c] = colour[far]
-        used[colour[c]] += 1
-    rgb[member] = palette[colour[rank]]
-    return rgb
-
-
-# A stray is a fish farther from the school's median position than STRAY_FACTOR times the
-# distance within which all but max(2, N/100) of the fish lie (its reach). Close encounters, where
-# the dipole flow's 1/r² is large, fling pairs of fish far out: ten fish of the 50,000-fish run
-# ended 2,000-23,000 away from a body 400 across, and a view that held them showed the school as a
-# dot. A compact, split or milling school has none. `shoal analyze` bins C(r) out to twice the
-# same distance (correlation_reach in src/analysis/analyze.cpp): keep the two alike.
-STRAY_FACTOR = 3.0
-
-
-def strays_of(x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """Which fish are strays (above): a boolean mask."""
-    n = len(x)
-    kept = n - min(n, max(2, n // 100))
-    if kept == 0:
-        return np.zeros(n, dtype=bool)
-    r = np.hypot(x - np.median(x), y - np.median(y))
-    reach = max(float(np.partition(r, kept - 1)[kept - 1]), 1.0)
-    return r > STRAY_FACTOR * reach
-
-
-def framed(x: np.ndarray, y: np.ndarray, all_fish: bool = False) -> np.ndarray:
-    """The fish a view is made to hold: all but the strays, or every fish (a boolean mask)."""
-    return np.ones(len(x), dtype=bool) if all_fish else ~strays_of(x, y)
-
-
-def view_of(x: np.ndarray, y: np.ndarray, margin: float = 0.06):
-    """Centre and half-widths (x, y) of the bounding box of the fish, with a margin."""
-    x0, x1, y0, y1 = float(np.min(x)), float(np.max(x)), float(np.min(y)), float(np.max(y))
-    half = max(x1 - x0, y1 - y0, 2.0) * margin / 2
-    return (x0 + x1) / 2, (y0 + y1) / 2, (x1 - x0) / 2 + half, (y1 - y0) / 2 + half
-
-
-def typical_spacing(x: np.ndarray, y: np.ndarray, view) -> float:
-    """The fish's mean spacing, from the area they occupy: the cells of a 64 x 64 grid over the
-    view that hold a fish (clusters are denser than their bounding box)."""
-    cx, cy, hx, hy = view
-    cells = 64
-    inside = (np.abs(x - cx) <= hx) & (np.abs(y - cy) <= hy)
-    ix = np.clip(((x[inside] - cx + hx) / (2 * hx) * cells).astype(int), 0, cells - 1)
-    iy = np.clip(((y[inside] - cy + hy) / (2 * hy) * cells).astype(int), 0, cells - 1)
-    occupied = max(len(np.unique(iy * cells + ix)), 1)
-    return math.sqrt(occupied * (2 * hx / cells) * (2 * hy / cells) / max(int(inside.sum()), 1))
-
-
-def arrowed_clusters(sizes, n: int) -> np.ndarray:
-    """The rows of a frame's cluster table that get an arrow: the clusters of at least
-    ARROW_FRACTION of the n fish, the largest first, at most MAX_CLUSTER_ARROWS of them."""
-    sizes = np.asarray(sizes)
-    order = np.argsort(-sizes, kind="stable")
-    order = order[sizes[order] >= ARROW_FRACTION * n]
-    return np.sort(order[:MAX_CLUSTER_ARROWS])
-
-
-def arrows_of(frame: io.Frame):
-    """(origins, vectors), one row per arrow: first the school's (at its centre of mass: ⟨v⟩,
-    or the mean heading ⟨p⟩ without an analysis), then each arrowed cluster's (arrowed_clusters;
-    at its centre: its mean velocity)."""
-    if frame.velocity is not None:
-        v = frame.velocity
-    else:  # no analysis, so no flow: the mean heading <p>
-        v = (float(np.mean(np.cos(frame.theta))), float(np.mean(np.sin(frame.theta))))
-    origins = [[float(np.mean(frame.x)), float(np.mean(frame.y))]]
-    vectors = [list(v)]
-    c = frame.clusters
-    if c is not None and frame.labels is not None:
-        sizes = (c["size"] if "size" in c else
-                 [np.count_nonzero(frame.labels == k) for k in c["label"]])
-        rows = arrowed_clusters(sizes, len(frame.x))
-        for k, speed, heading in zip(c["label"][rows], c["speed"][rows], c["heading"][rows]):
-            members = frame.labels == k
-            origins.append([np.mean(frame.x[members]), np.mean(frame.y[members])])
-            vectors.append([speed * np.cos(heading), speed * np.sin(heading)])
-    return np.array(origins, dtype=float), np.array(vectors, dtype=float)
-
-
-def smallest_marker(n: int) -> float:
-    """The least size of a fish's triangle, in points: 10 up to 30 fish, down to 1.5 from 1,300
-    on. The grid of typical_spacing sees a few fish far apart as dense (two fish drew two specks
-    of under 4 points); a few fish leave room for large marks."""
-    return float(np.clip(10.0 * math.sqrt(30.0 / max(n, 1)), 1.5, 10.0))
-
-
-class School:
-    """The fish of one frame in an Axes, redrawable frame after frame (the movie does so).
-
-    Up to ``max_markers`` fish each is a triangle pointing along its heading, of a size in points
-    that follows the fish per unit of the view; beyond that the fish become a density image
-    (_draw_density: cells of k x k pixels, coloured by the cluster most of their fish belong to
-    and more opaque where more fish are; a million triangles would be one blot, and slow)."""
-
-    def __init__(self, ax, *, max_markers: int = 20000, marker_size: float | None = None,
-                 arrow_scale: float | None = None, all_fish: bool = False, **kwargs):
-        self.ax, self.max_markers, self.marker_size = ax, max_markers, marker_size
-        self.all_fish = all_fish
-        self.arrow_scale, self.kwargs = arrow_scale, kwargs
-        self.fish = self.image = self.school_arrow = self.cluster_arrows = self._verts = None
-        if ax is not None:
-            self.attach(ax)
-
-    def attach(self, ax):
-        """Draw into ax from now on (a School made with ax=None computes views only)."""
-        self.ax = ax
-        ax.set_xlabel("x " + LENGTH)
-        ax.set_ylabel("y " + LENGTH)
-
-    def _triangles(self, theta: np.ndarray, size_pt: float) -> np.ndarray:
-        # A triangle along +x, in points (scaled to pixels by the collection's transform).
-        base = np.array([[1.0, 0.0], [-0.5, 0.38], [-0.5, -0.38]]) * (size_pt / 1.5)
-        c, s = np.cos(theta)[:, None], np.sin(theta)[:, None]
-        return np.stack([c * base[:, 0] - s * base[:, 1], s * base[:, 0] + c * base[:, 1]], axis=-1)
-
-    def _axes_pixels(self):
-        fig = self.ax.figure
-        w, h = fig.get_size_inches() * fig.dpi
-        pos = self.ax.get_position()
-        return max(int(w * pos.width), 16), max(int(h * pos.height), 16)
-
-    def view(self, frame: io.Frame):
-        """(view, arrow scale) of a frame: the box of its fish (strays left out unless all_fish)
-        widened to hold the arrows' tips, and the arrows' length per unit speed (arrow_scale, or
-        0.2 of the fish box's half-width)."""
-        held = framed(frame.x, frame.y, self.all_fish)
-        view = view_of(frame.x[held], frame.y[held])
-        scale = self.arrow_scale if self.arrow_scale is not None else 0.2 * max(view[2:])
-        origins, vectors = arrows_of(frame)
-        tips = origins + scale * vectors
-        x = np.concatenate([[view[0] - view[2], view[0] + view[2]], tips[:, 0]])
-        y = np.concatenate([[view[1] - view[3], view[1] + view[3]], tips[:, 1]])
-        return view_of(x, y, margin=0.03), scale
-
-    def draw(self, frame: io.Frame, view=None):
-        """Draws the frame; view (cx, cy, hx, hy): the region shown (default: self.view)."""
-        ax, n = self.ax, len(frame.x)
-        if view is None:
-            view, scale = self.view(frame)
-        else:
-            scale = self.arrow_scale if self.arrow_scale is not None else 0.2 * max(view[2:])
-        cx, cy, hx, hy = view
-        # Equal aspect: the Axes' box shrinks along the shorter side of the view.
-        ax.set_aspect("equal", adjustable="box")
-        ax.set_xlim(cx - hx, cx + hx)
-        ax.set_ylim(cy - hy, cy + hy)
-        rgb = (cluster_colors(frame.labels, frame.x, frame.y) if frame.labels is not None
-               else np.tile(matplotlib.colors.to_rgb(PLAIN_COLOR), (n, 1)))
-        self.dense = n > self.max_markers
-        if not self.dense:
-            self._draw_markers(frame, rgb, view)
-        else:
-            self._draw_density(frame, rgb, (cx - hx, cx + hx, cy - hy, cy + hy))
-        self._draw_arrows(frame, scale)
-        p = float(np.hypot(np.mean(np.cos(frame.theta)), np.mean(np.sin(frame.theta))))
-        title = f"t = {frame.time:g}, P = {p:.3f}" if math.isfinite(frame.time) else f"P = {p:.3f}"
-        if frame.labels is not None:
-            count = len(np.unique(frame.labels[frame.labels >= 0]))
-            title += f", {count} cluster{'' if count == 1 else 's'}"
-        outside = int(np.count_nonzero((np.abs(frame.x - cx) > hx) | (np.abs(frame.y - cy) > hy)))
-        if outside:
-            title += f"; {outside:,} fish outside the view"
-        ax.set_title(title, pad=36)
-
-    def _draw_markers(self, frame, rgb, view):
-        ax = self.ax
-        size = self.marker_size
-        if size is None:  # 1.5 spacings of the fish, in points, within smallest_marker and 12
-            points_per_unit = self._axes_pixels()[0] * 72.0 / ax.figure.dpi / (2 * max(view[2:]))
-            spacing = typical_spacing(frame.x, frame.y, view) * points_per_unit
-            size = float(np.clip(1.5 * spacing, smallest_marker(len(frame.x)), 12.0))
-        verts = self._triangles(frame.theta, size)
-        offsets = np.column_stack([frame.x, frame.y])
-        if self.fish is None:
-            options = dict(linewidths=0, zorder=2)
-            options.update(self.kwargs)
-            self.fish = PolyCollection([], offsets=offsets, offset_transform=ax.transData,
-                                       facecolors=rgb, **options)
-            self.fish.set_transform(Affine2D().scale(ax.figure.dpi / 72.0))
-            ax.add_collection(self.fish)
-        if self._verts is None or len(self._verts) != len(verts):
-            # One Path per fish, each a view of one (n, 4, 2) array that every redraw fills in
-            # place: building n Paths was most of a movie frame's drawing time at 10^4 fish.
-            self._verts = np.zeros((len(verts), 4, 2))
-            codes = np.array([Path.MOVETO, Path.LINETO, Path.LINETO, Path.CLOSEPOLY],
-                             dtype=Path.code_type)
-            self.fish._paths = [Path(v, codes) for v in self._verts]  # (set_paths: set_verts)
-        self._verts[:, :3] = verts
-        self._verts[:, 3] = verts[:, 0]
-        self.fish.set_offsets(offsets)
-        self.fish.set_facecolor(rgb)
-        self.fish.stale = True
-
-    def _draw_density(self, frame, rgb, extent):
-        """The fish as an image of k x k-pixel cells, k such that a cell holds about four fish
-        where the school is (one pixel where they are that dense): each cell has the colour of
-        the cluster most of its fish belong to and is the more opaque the more fish it holds."""
-        w, h = self._axes_pixels()
-        x0, x1, y0, y1 = extent
-        view = ((x0 + x1) / 2, (y0 + y1) / 2, (x1 - x0) / 2, (y1 - y0) / 2)
-        spacing_px = typical_spacing(frame.x, frame.y, view) * w / (x1 - x0)
-        self.cell_pixels = k = max(1, int(math.ceil(2 * spacing_px)))
-        w, h = max(w // k, 1), max(h // k, 1)
-        ix = np.floor((frame.x - x0) / (x1 - x0) * w).astype(np.int64)
-        iy = np.floor((frame.y - y0) / (y1 - y0) * h).astype(np.int64)
-        inside = (ix >= 0) & (ix < w) & (iy >= 0) & (iy < h)
-        cell = iy[inside] * w + ix[inside]
-        count = np.bincount(cell, minlength=w * h).astype(float)
-        image = np.zeros((w * h, 4))
-        if frame.labels is None:
-            image[cell, :3] = rgb[inside]
-        else:  # per cell the most frequent label (ties: the smallest), and that fish's colour
-            labels = frame.labels[inside].astype(np.int64)
-            fish = np.nonzero(inside)[0]
-            pairs, first, votes = np.unique(cell * (labels.max() + 2) + labels + 1,
-                                            return_index=True, return_counts=True)
-            cells = pairs // (labels.max() + 2)
-            order = np.lexsort((-votes, cells))  # by cell, most votes first
-            lead = np.ones(len(order), dtype=bool)
-            lead[1:] = cells[order][1:] != cells[order][:-1]
-            winners = order[lead]
-            image[cells[winners], :3] = rgb[fish[first[winners]]]
-        full = np.percentile(count[count > 0], 95) if np.any(count > 0) else 1.0
-        image[:, 3] = np.where(count > 0, np.clip(0.25 + 0.75 * count / full, 0, 1), 0)
-        image = image.reshape(h, w, 4)
-        if self.image is None:
-            options = dict(interpolation="nearest", zorder=2)
-            options.update(self.kwargs)
-            self.image = self.ax.imshow(image, extent=extent, origin="lower", **options)
-        else:
-            self.image.set_data(image)
-            self.image.set_extent(extent)
-
-    def _draw_arrows(self, frame, scale):
-        """To scale: every arrow is its velocity times `scale` (length per unit speed)."""
-        ax = self.ax
-        origins, vectors = arrows_of(frame)
-        (cx, cy), v = origins[0], vectors[0]
-        # Lengths in data units (to scale), shafts 2.5 points wide whatever the Axes' size.
-        quiver = dict(angles="xy", scale_units="xy", scale=1.0 / scale, units="dots",
-                      width=2.5 * ax.figure.dpi / 72, headwidth=3.5, zorder=4,
-                      edgecolor="white", linewidth=0.5)
-        if self.school_arrow is None:
-            self.school_arrow = ax.quiver([cx], [cy], [v[0]], [v[1]], color=SCHOOL_ARROW,
-                                          **quiver)
-        else:
-            self.school_arrow.set_offsets([[cx, cy]])
-            self.school_arrow.set_UVC([v[0]], [v[1]])
-        if self.cluster_arrows is not None:
-            self.cluster_arrows.remove()
-            self.cluster_arrows = None
-        legend = [Line2D([], [], color=SCHOOL_ARROW, lw=2,
-                         label="school ⟨v⟩" if frame.velocity is not None
-                         else "school ⟨p⟩ (no analysis)")]
-        if len(origins) > 1:
-            self.cluster_arrows = ax.quiver(origins[1:, 0], origins[1:, 1], vectors[1:, 0],
-                                            vectors[1:, 1], color=CLUSTER_ARROW, **quiver)
-            total = len(frame.clusters["label"])
-            label = "cluster ⟨v⟩"
-            if len(origins) - 1 < total:  # say which clusters have one
-                label += (f" ({len(origins) - 1} of {total}: the largest, "
-                          f"≥ {math.ceil(ARROW_FRACTION * len(frame.x))} fish)")
-            legend.append(Line2D([], [], color=CLUSTER_ARROW, lw=2, label=label))
-            legend.append(Line2D([], [], color=NOISE_COLOR, marker="s" if self.dense else "^",
-                                 ls="", label="noise"))
-        if self.dense:
-            legend.append(Line2D([], [], color=PLAIN_COLOR, marker="s", ls="", alpha=0.6,
-                                 label=f"{len(frame.x):,} fish: opacity = fish per "
-                                       + ("pixel" if self.cell_pixels == 1 else
-                                          f"{self.cell_pixels}×{self.cell_pixels} pixels")))
-        # Above the Axes, where it hides no fish; its title gives the arrows' scale.
-        ax.legend(handles=legend, loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=4,
-                  fontsize="x-small", title_fontsize="x-small", frameon=False,
-                  borderaxespad=0.2, title=f"arrows to scale: speed 1 = {scale:.3g} length units")
-
 
 def _frame_of(source, analysis, time):
     """(Frame, caption) from a Frame, a Trajectory or a file name, and an optional analysis."""
@@ -488,10 +102,10 @@ def snapshot(source, *, analysis=None, time=None, ax=None, max_markers=20000, ma
                     arrow_scale=arrow_scale, all_fish=all_fish, **kwargs)
     if ax is None:  # a figure of the view's shape
         _, _, hx, hy = school.view(frame)[0]
-        ax = _new_figure(6.4, 1.2 + 5.0 * float(np.clip(hy / hx, 0.5, 1.6))).add_subplot()
+        ax = new_figure(6.4, 1.2 + 5.0 * float(np.clip(hy / hx, 0.5, 1.6))).add_subplot()
     school.attach(ax)
     school.draw(frame)
-    _put_caption(ax, text if caption is None else caption, own=own)
+    put_caption(ax, text if caption is None else caption, own=own)
     return ax
 
 
@@ -503,7 +117,7 @@ def series(analysis, *, axes=None, caption=None, **kwargs) -> Figure:
     parameters; False: none), the figure's on a new figure, under the last given Axes where axes
     are given. kwargs go to each plot. Returns the Figure."""
     a = _analysis(analysis)
-    fig, panels = _new_panels(axes, 3, 1, 6.4, 6.4, sharex=True)
+    fig, panels = new_panels(axes, 3, 1, 6.4, 6.4, sharex=True)
     t, s = a.time, a.series
     rows = [("polarization", "P", (0, 1.02)), ("cos_orientation", "cos∠⟨v⟩", (-1.02, 1.02)),
             ("cluster_count", "clusters", None)]
@@ -523,7 +137,7 @@ def series(analysis, *, axes=None, caption=None, **kwargs) -> Figure:
         ax.grid(alpha=0.3)
     panels[-1].set_xlabel(TIME)
     panels[0].set_title(f"polarization, orientation of ⟨v⟩ and clusters over {len(t)} frames")
-    _put_caption(panels[-1], _caption_of(a) if caption is None else caption, own=axes is None)
+    put_caption(panels[-1], caption_of(a) if caption is None else caption, own=axes is None)
     return fig
 
 
@@ -536,10 +150,6 @@ def size_bins(largest: int) -> np.ndarray:
     edges = np.unique(np.floor(2.0 ** np.arange(0, math.log2(max(largest, 1) + 1) + 0.5, 0.5)))
     edges = edges[edges <= largest]
     return np.append(edges, largest + 1).astype(int)
-
-
-RUN_PARAMETERS = (("N", "N"), ("I_a", "I_a"), ("I_n", "I_n"), ("I_f", "I_f"), ("gamma", "γ"),
-                  ("dt", "dt"), ("seed", "seed"))
 
 
 def run_labels(analyses) -> list:
@@ -594,7 +204,7 @@ def clusters(analyses, *, labels=None, axes=None, caption=None, **kwargs) -> Fig
         if not a.has_clusters:
             raise io.ShoalFileError(f"'{a.path}' has no clusters (analysed with --no-clusters)")
     labels = labels or run_labels(analyses)
-    fig, (left, right) = _new_panels(axes, 1, 2, 9.6, 4.4)
+    fig, (left, right) = new_panels(axes, 1, 2, 9.6, 4.4)
     colors = matplotlib.colormaps["tab10"].colors
     styles = ("-", "--", ":", "-.")  # runs whose lines coincide stay apart
     steps = {left: [], right: []}  # per panel: (values, edges, label) of each analysis
@@ -640,10 +250,10 @@ def clusters(analyses, *, labels=None, axes=None, caption=None, **kwargs) -> Fig
             ax.legend(fontsize="small")
     left.set_title("number of clusters")
     right.set_title("cluster sizes")
-    text = "\n".join(f"{label}: {_caption_of(a)}" if len(analyses) > 1 else _caption_of(a)
+    text = "\n".join(f"{label}: {caption_of(a)}" if len(analyses) > 1 else caption_of(a)
                      for a, label in zip(analyses[:4], labels)) + \
         (f"\nand {len(analyses) - 4} more" if len(analyses) > 4 else "")
-    _put_caption(right, text if caption is None else caption, own=axes is None)
+    put_caption(right, text if caption is None else caption, own=axes is None)
     return fig
 
 
@@ -701,7 +311,7 @@ def correlation(analysis, *, times=None, axes=None, bins=20, caption=None, **kwa
     a = _analysis(analysis)
     if a.correlation is None:
         raise io.ShoalFileError(f"'{a.path}' has no correlation (analysed with --no-correlation)")
-    fig, (cv, cs, fit, joint) = _new_panels(axes, 2, 2, 9.6, 8.0)
+    fig, (cv, cs, fit, joint) = new_panels(axes, 2, 2, 9.6, 8.0)
     r = a.correlation["r"]
     frames = _chosen_frames(a, times)
     colors = matplotlib.colormaps["viridis"](np.linspace(0, 0.85, len(frames)))
@@ -771,7 +381,7 @@ def correlation(analysis, *, times=None, axes=None, bins=20, caption=None, **kwa
     joint.set_xlabel("L " + LENGTH)
     joint.set_ylabel("ξ " + LENGTH)
     joint.set_title("joint density of (L, ξ)")
-    _put_caption(joint, _caption_of(a) if caption is None else caption, own=axes is None)
+    put_caption(joint, caption_of(a) if caption is None else caption, own=axes is None)
     return fig
 
 
@@ -789,7 +399,7 @@ def turn(analysis, *, axes=None, caption=None, **kwargs) -> Figure:
         raise io.ShoalFileError(f"'{a.path}' has no turn (analyse with --turn T0:T1)")
     tr = a.turn
     order = np.argsort(tr["rank"], kind="stable")
-    fig, (kappa, tau, ranks, speed) = _new_panels(axes, 2, 2, 10.4, 8.0)  # room for 2 colorbars
+    fig, (kappa, tau, ranks, speed) = new_panels(axes, 2, 2, 10.4, 8.0)  # room for 2 colorbars
     t = tr["time"]
     curvature = tr["curvature"][order]
     limit = np.nanpercentile(np.abs(curvature), 99) or 1.0
@@ -828,7 +438,7 @@ def turn(analysis, *, axes=None, caption=None, **kwargs) -> Figure:
     speed.set_ylabel("d = sqrt(rank/ρ) " + LENGTH)
     speed.set_title("information speed")
     speed.grid(alpha=0.3)
-    _put_caption(speed, _caption_of(a) if caption is None else caption, own=axes is None)
+    put_caption(speed, caption_of(a) if caption is None else caption, own=axes is None)
     return fig
 
 
@@ -926,7 +536,7 @@ def study(summary, *, axes=None, caption=None, **kwargs) -> Figure:
     count = int(with_ratio) + len(varied)
     cols = min(count, 3)
     rows = -(-count // cols)
-    fig, panels = _new_panels(axes, rows, cols, 4.6 * cols, 4.4 * rows)
+    fig, panels = new_panels(axes, rows, cols, 4.6 * cols, 4.4 * rows)
     if axes is None:  # the grid's cells past the last panel
         for extra in panels[count:]:
             fig.delaxes(extra)
@@ -995,5 +605,5 @@ def study(summary, *, axes=None, caption=None, **kwargs) -> Figure:
             (f" ({', '.join(fixed)} in all)" if fixed else "") +
             "; P: the mean polarization over the last 80 % of each run; model units: U = 1, "
             "attraction 1")
-    _put_caption(panels[-1], text if caption is None else caption, own=axes is None)
+    put_caption(panels[-1], text if caption is None else caption, own=axes is None)
     return fig

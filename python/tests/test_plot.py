@@ -646,3 +646,26 @@ def test_a_few_fish_are_visible_marks(tmp_path):
     length = verts[:, 0, 0] - verts[:, 1, 0]
     np.testing.assert_allclose(length, 10.0, rtol=1e-12)
     assert plot.smallest_marker(10 ** 4) == 1.5
+
+
+def test_the_modules_beside_plot_keep_plot_s_names():
+    """shoal.plot's names from before its framing, colours, captions and School had modules of
+    their own are the same objects there (users' scripts use shoal.plot.strays_of & co.)."""
+    from shoal import colours, figure, framing, school
+    for name in plot.__all__:
+        assert hasattr(plot, name), name
+    assert plot.strays_of is framing.strays_of and plot.STRAY_FACTOR == framing.STRAY_FACTOR
+    assert plot.School is school.School and plot.cluster_colors is colours.cluster_colors
+    assert plot.caption is figure.caption and plot.RUN_PARAMETERS is figure.RUN_PARAMETERS
+
+
+def test_framing_needs_no_matplotlib():
+    """shoal.framing (the strays, the view) is numpy alone: scripts that count strays load no
+    matplotlib."""
+    import subprocess
+    import sys
+    code = ("import sys, numpy as np; from shoal import framing\n"
+            "assert 'matplotlib' not in sys.modules\n"
+            "assert framing.strays_of(np.append(np.zeros(99), 1e6), np.zeros(100)).sum() == 1\n")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
