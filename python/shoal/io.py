@@ -94,6 +94,59 @@ def _open(path: str, expected_format: str, layout: str | None = None) -> h5py.Fi
     return f
 
 
+def file_format(path: str) -> str:
+    """The ``format`` attribute of an HDF5 file: TRAJECTORY_FORMAT, ANALYSIS_FORMAT, another
+    program's, or "" where it has none (an --init file, a file with the layout alone).
+    ShoalFileError where the file does not exist or is not HDF5."""
+    if not os.path.exists(path):
+        raise ShoalFileError(f"'{path}' does not exist")
+    try:
+        with h5py.File(path, "r") as f:
+            return str(_value(f.attrs.get("format", "")))
+    except OSError:
+        raise ShoalFileError(f"'{path}' is not an HDF5 file") from None
+
+
+# Rows read at once by the iterators: about 2 x 10^7 values (160 MB of doubles) whatever N.
+_BLOCK_VALUES = 20_000_000
+
+
+def _rows(indices, count: int, path: str, what: str) -> np.ndarray:
+    """The row numbers `indices` select among `count` (None: all; a slice; ints in any order,
+    repeats allowed), ShoalFileError for one outside 0..count-1."""
+    if indices is None:
+        return np.arange(count)
+    if isinstance(indices, slice):
+        return np.arange(count)[indices]
+    rows = np.asarray(indices, dtype=np.int64).reshape(-1)
+    bad = rows[(rows < 0) | (rows >= count)]
+    if len(bad):
+        raise ShoalFileError(f"'{path}' has no {what} {int(bad[0])} (it has {count})")
+    return rows
+
+
+def _read_rows(dataset: h5py.Dataset, rows: np.ndarray) -> np.ndarray:
+    """dataset[rows] for rows in any order (h5py reads increasing rows only): a slice where the
+    distinct rows are evenly spaced, else a list."""
+    if len(rows) == 0:
+        return np.empty((0,) + dataset.shape[1:], dtype=dataset.dtype)
+    distinct, inverse = np.unique(rows, return_inverse=True)
+    steps = np.diff(distinct)
+    if len(steps) == 0 or np.all(steps == steps[0]):
+        step = int(steps[0]) if len(steps) else 1
+        data = dataset[int(distinct[0]):int(distinct[-1]) + 1:step]
+    else:
+        data = dataset[distinct.tolist()]
+    return data if np.array_equal(distinct, rows) else data[inverse]
+
+
+def _blocks(rows: np.ndarray, per_row: int):
+    """rows in consecutive blocks of about _BLOCK_VALUES values (per_row values a row)."""
+    size = max(1, _BLOCK_VALUES // max(per_row, 1))
+    for start in range(0, len(rows), size):
+        yield rows[start:start + size]
+
+
 def _attrs(obj) -> dict:
     return {k: _value(v) for k, v in obj.attrs.items()}
 
@@ -169,6 +222,36 @@ class Trajectory:
         with h5py.File(self.path, "r") as f:
             return Frame(x=f["frames/x"][index], y=f["frames/y"][index],
                          theta=f["frames/theta"][index], time=float(self.time[index]))
+
+    def read_frames(self, indices=None, names=("x", "y", "theta")) -> tuple:
+        """The datasets `names` (of x, y, theta) of the frames `indices`, in one read: a tuple of
+        arrays (frames x N), in the order of names. indices: None (every complete frame), a
+        slice, or frame numbers in any order (repeats allowed); ShoalFileError for a frame the
+        file does not have."""
+        rows = _rows(indices, self.frame_count, self.path, "frame")
+        names = _frame_names(names)
+        with h5py.File(self.path, "r") as f:
+            return tuple(_read_rows(f["frames/" + n], rows) for n in names)
+
+    def iter_frames(self, indices=None):
+        """The Frames `indices` (as read_frames), one after the other, read in blocks of frames
+        (about 2 x 10^7 values at a time) from the file opened once: every frame of a large run
+        without holding them all."""
+        rows = _rows(indices, self.frame_count, self.path, "frame")
+        with h5py.File(self.path, "r") as f:
+            sets = [f["frames/" + n] for n in ("x", "y", "theta")]
+            for block in _blocks(rows, 3 * self.fish):
+                x, y, theta = (_read_rows(d, block) for d in sets)
+                for j, index in enumerate(block):
+                    yield Frame(x=x[j], y=y[j], theta=theta[j], time=float(self.time[index]))
+
+
+def _frame_names(names) -> tuple:
+    names = (names,) if isinstance(names, str) else tuple(names)
+    unknown = [n for n in names if n not in ("x", "y", "theta")]
+    if unknown:
+        raise KeyError(f"{unknown[0]!r} is not a frame dataset (x, y or theta)")
+    return names
 
 
 def _index_at(times: np.ndarray, t: float, path: str, what: str) -> int:
@@ -251,6 +334,40 @@ class Analysis:
         """The cluster labels of analysed frame k (N, -1 for noise)."""
         with h5py.File(self.path, "r") as f:
             return f["clusters/labels"][k]
+
+    def _labelled(self):
+        if not self.has_clusters:
+            raise ShoalFileError(f"'{self.path}' has no clusters (analysed with --no-clusters)")
+
+    def read_labels(self, ks=None) -> np.ndarray:
+        """The cluster labels of the analysed frames ks (None: all; a slice; indices into
+        ``index`` in any order), in one read: (frames x N), -1 for noise. ShoalFileError where
+        the analysis has no clusters or no frame k."""
+        self._labelled()
+        rows = _rows(ks, len(self.index), self.path, "analysed frame")
+        with h5py.File(self.path, "r") as f:
+            return _read_rows(f["clusters/labels"], rows)
+
+    def iter_labels(self, ks=None):
+        """The labels of the analysed frames ks (as read_labels), one frame after the other,
+        read in blocks from the file opened once."""
+        self._labelled()
+        rows = _rows(ks, len(self.index), self.path, "analysed frame")
+        with h5py.File(self.path, "r") as f:
+            labels = f["clusters/labels"]
+            for block in _blocks(rows, labels.shape[1] if labels.ndim == 2 else 1):
+                yield from _read_rows(labels, block)
+
+    def dataset_attribute(self, dataset: str, name: str, default=None):
+        """The attribute `name` of the analysis file's dataset (``correlation/velocity``'s
+        ``undefined_reason``), as a plain value; default where the dataset, the attribute or the
+        file is not there (an Analysis made in memory)."""
+        try:
+            with h5py.File(self.path, "r") as f:
+                value = f[dataset].attrs.get(name) if dataset in f else None
+        except OSError:
+            return default
+        return default if value is None else _value(value)
 
     def clusters_of(self, k: int) -> dict:
         """The cluster table's rows of analysed frame k."""

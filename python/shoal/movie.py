@@ -9,6 +9,7 @@ all_fish.
 """
 from __future__ import annotations
 
+import itertools
 import multiprocessing
 import os
 import shutil
@@ -64,52 +65,37 @@ def movie_view(trajectory: io.Trajectory, analysis: io.Analysis | None, indices,
     """(half, scale) of a movie: one half-width about each frame's view_centre that holds the
     fish of its view (every fish but the strays, or every fish) and every arrow's tip of its
     frames, and the arrows' length per unit speed, 0.2 of the half-width the fish alone need (as
-    a snapshot's). Read in blocks of frames."""
-    import h5py
-
+    a snapshot's). Read in blocks of frames (io.Trajectory.iter_frames)."""
     half = 1.0
     arrows = []  # per frame: the arrows' origins about the centre of mass, and their vectors
     k_of = {int(i): k for k, i in enumerate(analysis.index)} if analysis is not None else {}
     clusters = analysis is not None and analysis.has_clusters
-    with h5py.File(trajectory.path, "r") as f:
-        labels_file = h5py.File(analysis.path, "r") if clusters else None
-        try:
-            x, y = f["frames/x"], f["frames/y"]
-            block = max(1, int(2e7 // max(trajectory.N, 1)))
-            for start in range(0, len(indices), block):
-                rows = indices[start:start + block]
-                xs, ys = x[rows], y[rows]
-                cx, cy = np.empty((len(rows), 1)), np.empty((len(rows), 1))
-                for j in range(len(rows)):
-                    cx[j], cy[j], held = view_centre(xs[j], ys[j], all_fish)
-                    half = max(half, float(np.abs(xs[j][held] - cx[j]).max()),
-                               float(np.abs(ys[j][held] - cy[j]).max()))
-                if analysis is None:
-                    continue  # only the mean heading, from the centre: shorter than the fish's reach
-                ks = [k_of[i] for i in rows]
-                labels = labels_file["clusters/labels"][ks] if clusters else None
-                s = analysis.series
-                for j, k in enumerate(ks):
-                    origins = [[0.0, 0.0]]
-                    vectors = [[s["mean_velocity_x"][k], s["mean_velocity_y"][k]]]
-                    if clusters:
-                        rows_k = analysis.clusters_of(k)
-                        shifted = labels[j].astype(np.int64) + 1  # noise (-1) to 0
-                        count = np.bincount(shifted)
-                        sum_x = np.bincount(shifted, weights=xs[j] - cx[j, 0])
-                        sum_y = np.bincount(shifted, weights=ys[j] - cy[j, 0])
-                        # the arrows a frame draws (framing.arrows_of)
-                        arrowed = framing.arrowed_clusters(rows_k["size"], len(xs[j]))
-                        for label, speed, heading in zip(rows_k["label"][arrowed],
-                                                         rows_k["speed"][arrowed],
-                                                         rows_k["heading"][arrowed]):
-                            n = count[label + 1]
-                            origins.append([sum_x[label + 1] / n, sum_y[label + 1] / n])
-                            vectors.append([speed * np.cos(heading), speed * np.sin(heading)])
-                    arrows.append((np.array(origins), np.array(vectors)))
-        finally:
-            if labels_file is not None:
-                labels_file.close()
+    ks = [k_of[int(i)] for i in indices] if analysis is not None else []
+    labels_of = analysis.iter_labels(ks) if clusters else itertools.repeat(None)
+    for j, (frame, labels) in enumerate(zip(trajectory.iter_frames(indices), labels_of)):
+        x, y = frame.x, frame.y
+        cx, cy, held = view_centre(x, y, all_fish)
+        half = max(half, float(np.abs(x[held] - cx).max()), float(np.abs(y[held] - cy).max()))
+        if analysis is None:
+            continue  # only the mean heading, from the centre: shorter than the fish's reach
+        k = ks[j]
+        s = analysis.series
+        origins = [[0.0, 0.0]]
+        vectors = [[s["mean_velocity_x"][k], s["mean_velocity_y"][k]]]
+        if clusters:
+            rows_k = analysis.clusters_of(k)
+            shifted = labels.astype(np.int64) + 1  # noise (-1) to 0
+            count = np.bincount(shifted)
+            sum_x = np.bincount(shifted, weights=x - cx)
+            sum_y = np.bincount(shifted, weights=y - cy)
+            # the arrows a frame draws (framing.arrows_of)
+            arrowed = framing.arrowed_clusters(rows_k["size"], len(x))
+            for label, speed, heading in zip(rows_k["label"][arrowed], rows_k["speed"][arrowed],
+                                             rows_k["heading"][arrowed]):
+                n = count[label + 1]
+                origins.append([sum_x[label + 1] / n, sum_y[label + 1] / n])
+                vectors.append([speed * np.cos(heading), speed * np.sin(heading)])
+        arrows.append((np.array(origins), np.array(vectors)))
     fish = half * (1 + margin)
     scale = 0.2 * fish
     need = fish

@@ -22,7 +22,6 @@ import math
 import os
 import textwrap
 
-import h5py
 import matplotlib
 import matplotlib.ticker
 import numpy as np
@@ -281,17 +280,6 @@ def _say(ax, text, width=48):
     ax.set_yticks([])
 
 
-def _dataset_attribute(a: io.Analysis, dataset: str, name: str):
-    """An attribute of one of the analysis file's datasets (None where it or the file is not
-    there: an Analysis made in memory)."""
-    try:
-        with h5py.File(a.path, "r") as f:
-            value = f[dataset].attrs.get(name) if dataset in f else None
-    except OSError:
-        return None
-    return None if value is None else io._value(value)
-
-
 def _chosen_frames(a: io.Analysis, times, count=4):
     if times is not None:
         return [a.frame_at(t) for t in times]
@@ -341,7 +329,7 @@ def correlation(analysis, *, times=None, axes=None, bins=20, caption=None, **kwa
             ax.clear()
             ax.set_xlabel("r " + LENGTH)
             ax.set_ylabel(f"C(r), {what} fluctuations")
-            reason = _dataset_attribute(a, f"correlation/{what}", "undefined_reason")
+            reason = a.dataset_attribute(f"correlation/{what}", "undefined_reason")
             times_text = ", ".join(f"{a.time[k]:g}" for k in frames)
             _say(ax, f"C(r) undefined (NaN) at t = {times_text}" +
                  (f":\n{reason}" if reason else ""))

@@ -174,3 +174,87 @@ def test_run_parameters_by_either_spelling_and_unknown_names_fail(from_parent, t
     with pytest.raises(io.ShoalFileError, match="records no I_a"):
         bare.run_parameter("Ia")
     assert bare.run_parameter("Ia", default=float("nan")) != 0
+
+
+def test_frames_read_in_any_order_and_in_blocks(run, tmp_path, monkeypatch):
+    """read_frames and iter_frames give the file's rows, in the order asked, repeats and all,
+    over blocks of frames as over one."""
+    t = io.read_trajectory(str(run["h5"]))
+    with h5py.File(run["h5"], "r") as f:
+        x, y, theta = f["frames/x"][()], f["frames/y"][()], f["frames/theta"][()]
+    for indices, rows in (([7, 2, 7, 24], [7, 2, 7, 24]), ([3, 5, 9], [3, 5, 9]),
+                          (slice(None, None, 6), [0, 6, 12, 18, 24]), (None, range(25)),
+                          ([], [])):
+        rx, ry, rtheta = t.read_frames(indices)
+        rows = list(rows)
+        assert rx.shape == (len(rows), 150)
+        np.testing.assert_array_equal(rx, x[rows])
+        np.testing.assert_array_equal(ry, y[rows])
+        np.testing.assert_array_equal(rtheta, theta[rows])
+    (only,) = t.read_frames([4], names="theta")
+    np.testing.assert_array_equal(only, theta[[4]])
+    with pytest.raises(io.ShoalFileError, match="has no frame 25 \\(it has 25\\)"):
+        t.read_frames([3, 25])
+    with pytest.raises(KeyError, match="'z' is not a frame dataset"):
+        t.read_frames(names=("x", "z"))
+    monkeypatch.setattr(io, "_BLOCK_VALUES", 3 * 150 * 4)  # blocks of 4 frames
+    frames = list(t.iter_frames([24, 1, 2, 3, 4, 5, 0]))
+    assert [fr.time for fr in frames] == [float(t.time[i]) for i in (24, 1, 2, 3, 4, 5, 0)]
+    for fr, i in zip(frames, (24, 1, 2, 3, 4, 5, 0)):
+        np.testing.assert_array_equal(fr.x, x[i])
+        np.testing.assert_array_equal(fr.theta, theta[i])
+    assert len(list(t.iter_frames())) == 25
+    # The complete frames only: a row of x beyond the times is no frame.
+    longer = tmp_path / "longer.h5"
+    with h5py.File(longer, "w") as g:
+        g["frames/x"], g["frames/y"], g["frames/theta"] = x, y, theta
+        g["frames/time"] = t.time[:24]
+    assert io.read_trajectory(str(longer)).read_frames()[0].shape == (24, 150)
+
+
+def test_labels_read_in_any_order_and_in_blocks(run, monkeypatch):
+    a = io.read_analysis(str(run["analysis"]))
+    with h5py.File(run["analysis"], "r") as f:
+        labels = f["clusters/labels"][()]
+    assert labels.shape == (25, 150) and labels.max() >= 0
+    np.testing.assert_array_equal(a.read_labels(), labels)
+    np.testing.assert_array_equal(a.read_labels([9, 0, 9]), labels[[9, 0, 9]])
+    monkeypatch.setattr(io, "_BLOCK_VALUES", 150 * 3)  # blocks of 3 frames
+    got = list(a.iter_labels(range(3, 11)))
+    assert len(got) == 8
+    np.testing.assert_array_equal(np.array(got), labels[3:11])
+    with pytest.raises(io.ShoalFileError, match="has no analysed frame 25"):
+        a.read_labels([25])
+    bare = io.read_analysis(str(run["bare"]))
+    with pytest.raises(io.ShoalFileError, match="has no clusters \\(analysed with --no-clusters\\)"):
+        bare.read_labels()
+
+
+def test_a_dataset_s_attribute_and_a_file_s_format(run, tmp_path):
+    import shutil
+    path = tmp_path / "a.analysis.h5"
+    shutil.copy(run["analysis"], path)
+    with h5py.File(path, "a") as f:
+        f["correlation/velocity"].attrs["undefined_reason"] = np.bytes_("one fish")
+        f["correlation/velocity"].attrs["bins"] = np.int32(7)
+    a = io.read_analysis(str(path))
+    assert a.dataset_attribute("correlation/velocity", "undefined_reason") == "one fish"
+    assert a.dataset_attribute("correlation/velocity", "bins") == 7
+    assert a.dataset_attribute("correlation/velocity", "none", default=-1) == -1
+    assert a.dataset_attribute("no/such", "undefined_reason") is None
+    gone = io.Analysis(path=str(tmp_path / "gone.h5"), attrs={}, index=np.arange(0),
+                       step=np.arange(0), time=np.arange(0), series={})
+    assert gone.dataset_attribute("correlation/velocity", "undefined_reason", "none") == "none"
+
+    assert io.file_format(str(run["h5"])) == io.TRAJECTORY_FORMAT
+    assert io.file_format(str(path)) == io.ANALYSIS_FORMAT
+    init = tmp_path / "init.h5"
+    with h5py.File(init, "w") as f:
+        f["frames/x"] = np.zeros((1, 3))
+    assert io.file_format(str(init)) == ""
+    text = tmp_path / "text.h5"
+    text.write_text("not HDF5")
+    with pytest.raises(io.ShoalFileError, match="is not an HDF5 file"):
+        io.file_format(str(text))
+    with pytest.raises(io.ShoalFileError, match="does not exist"):
+        io.file_format(str(tmp_path / "none.h5"))

@@ -669,3 +669,23 @@ def test_framing_needs_no_matplotlib():
             "assert framing.strays_of(np.append(np.zeros(99), 1e6), np.zeros(100)).sum() == 1\n")
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
+
+
+def test_no_module_of_shoal_uses_another_s_private_names():
+    """What one module of the package takes from another is public (movie.py once drew with
+    plot's _new_figure, plot.py read attributes with io's _value)."""
+    import ast
+    import pathlib
+    import shoal
+    folder = pathlib.Path(shoal.__file__).parent
+    modules = {p.stem for p in folder.glob("*.py")}
+    found = []
+    for path in sorted(folder.glob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.level == 1 and node.module in modules:
+                found += [f"{path.name}: from .{node.module} import {a.name}" for a in node.names
+                          if a.name.startswith("_")]
+            if (isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name)
+                    and node.value.id in modules - {path.stem} and node.attr.startswith("_")):
+                found.append(f"{path.name}: {node.value.id}.{node.attr}")
+    assert found == []
