@@ -8,23 +8,24 @@ velocity fluctuations), keeps the clusters with P > 0.9 whose xi was computed (a
 share at or below the paper's line xi = 0.37 L - 0.84 (Fig. 3D); --png draws the joint density
 beside the line.
 
-Usage: cluster_xi.py [--png OUT.png] [--from T] LABEL=RUN.analysis.h5 ...
+Usage: PYTHONPATH=build/python cluster_xi.py [--png OUT.png] [--from T] LABEL=RUN.analysis.h5 ...
 """
 import argparse
 import sys
 
-import h5py
 import numpy as np
+
+from shoal import io
 
 LINE = (0.37, -0.84)
 
 
 def read(path, t0):
-    with h5py.File(path, "r") as f:
-        t = f["clusters/table"]
-        time = f["frames/time"][:]
-        frame = t["frame"][:]
-        p, length, xi = t["polarization"][:], t["group_length"][:], t["xi"][:]
+    a = io.read_analysis(path)
+    if not a.has_clusters:
+        raise io.ShoalFileError(f"'{path}' has no clusters (analysed with --no-clusters)")
+    t, time = a.table, a.time
+    frame, p, length, xi = t["frame"], t["polarization"], t["group_length"], t["xi"]
     keep = (p > 0.9) & np.isfinite(xi) & (time[frame] >= t0)
     return length[keep], xi[keep], len(np.unique(frame[keep]))
 
@@ -46,7 +47,10 @@ def main():
         label, sep, path = g.rpartition("=")  # a label may hold "=" (N = 1000)
         if not sep:
             sys.exit(f"cluster_xi.py: {g!r} is not LABEL=RUN.analysis.h5")
-        length, xi, frames = read(path, o.t0)
+        try:
+            length, xi, frames = read(path, o.t0)
+        except io.ShoalFileError as e:
+            sys.exit(f"cluster_xi.py: {e}")
         groups.append((label, length, xi))
         if not len(xi):
             print(f"| {label} | 0 | {frames} | | | | |")

@@ -21,18 +21,19 @@ Readings of the group (its L, its mean velocity and its pairs):
           2, about five nearest-neighbour distances): the school without the stragglers that
           trail it, which alone can set L = max |x_i - x_j|
 
-Usage: correlation_readings.py [--from 200] [--every 5] [--bin 0.5] [--min-p 0.9]
+Usage: PYTHONPATH=build/python correlation_readings.py [--from 200] [--every 5] [--bin 0.5] [--min-p 0.9]
                                [--csv OUT.csv] RUN.h5 ...
 """
 import argparse
 import csv
 import sys
 
-import h5py
 import numpy as np
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import ConvexHull, cKDTree
 from scipy.spatial.distance import pdist
+
+from shoal import io
 
 
 def flow(x, y, theta, I_f):
@@ -99,49 +100,51 @@ def body(x, y, cut):
 
 
 def analyse(path, t0, every, width, min_p, cut, lags):
-    with h5py.File(path, "r") as f:
-        a = f.attrs
-        I_f, I_a, I_n, N, seed = (float(a["I_f"]), float(a["I_a"]), float(a["I_n"]),
-                                  int(a["N"]), int(a["seed"]))
-        t = f["/frames/time"][:]
-        X, Y, TH = f["/frames/x"], f["/frames/y"], f["/frames/theta"]
-        far = max(lags) if lags else 1
-        frames = [k for k in np.nonzero(t >= t0 - 1e-9)[0][::every] if 0 < k < len(t) - far]
-        rows = []
-        for k in frames:
-            x, y, th = X[k], Y[k], TH[k]
-            px, py = np.cos(th), np.sin(th)
-            P = np.hypot(px.sum(), py.sum()) / N
-            if P <= min_p:
-                continue
-            h = t[k + 1] - t[k]
-            xn, yn, xp, yp = X[k + 1], Y[k + 1], X[k - 1], Y[k - 1]
-            u, v = flow(x, y, th, I_f)
-            dist = pdist(np.column_stack([x, y]))
-            L = group_length(x, y)
-            vel = {"pU": (px + u, py + v), "p": (px, py),
-                   "disp": ((xn - x) / h, (yn - y) / h),
-                   "cdisp": ((xn - xp) / (t[k + 1] - t[k - 1]), (yn - yp) / (t[k + 1] - t[k - 1]))}
-            for K in lags:
-                hk = t[k + K] - t[k]
-                vel[f"disp{K}"] = ((X[k + K] - x) / hk, (Y[k + K] - y) / hk)
-            row = {"time": t[k], "P": P, "L": L}
-            for name in READINGS + [f"disp{K}" for K in lags]:
-                base, self_pairs = (name.split("+")[0], name.endswith("+self"))
-                r, c = correlation(dist, x, y, *vel[base], width, self_pairs)
-                row["xi_" + name] = zero_crossing(r, c)
-                row["c1_" + name] = c[0]
-            b = body(x, y, cut)
-            xb, yb = x[b], y[b]
-            row["body_n"] = len(b)
-            row["body_P"] = np.hypot(px[b].sum(), py[b].sum()) / len(b)
-            row["body_L"] = group_length(xb, yb)
-            dist_b = pdist(np.column_stack([xb, yb]))
-            for name in BODY_READINGS + [f"disp{K}" for K in lags]:
-                r, c = correlation(dist_b, xb, yb, vel[name][0][b], vel[name][1][b], width, False)
-                row["body_xi_" + name] = zero_crossing(r, c)
-                row["body_c1_" + name] = c[0]
-            rows.append(row)
+    run = io.read_trajectory(path)
+    I_f, I_a, I_n = (float(run.run_parameter(p)) for p in ("I_f", "I_a", "I_n"))
+    N, seed = run.N, int(run.run_parameter("seed"))
+    t = run.time
+    far = max(lags) if lags else 1
+    frames = [k for k in np.nonzero(t >= t0 - 1e-9)[0][::every] if 0 < k < len(t) - far]
+    rows = []
+    for frame, k in zip(run.iter_frames(frames), frames):
+        x, y, th = frame.x, frame.y, frame.theta
+        px, py = np.cos(th), np.sin(th)
+        P = np.hypot(px.sum(), py.sum()) / N
+        if P <= min_p:
+            continue
+        # The frames before and after, and K after (the lags), of a polarized frame.
+        near = [k - 1, k + 1] + [k + K for K in lags]
+        X, Y, _ = run.read_frames(near)
+        X, Y = dict(zip(near, X)), dict(zip(near, Y))
+        h = t[k + 1] - t[k]
+        xn, yn, xp, yp = X[k + 1], Y[k + 1], X[k - 1], Y[k - 1]
+        u, v = flow(x, y, th, I_f)
+        dist = pdist(np.column_stack([x, y]))
+        L = group_length(x, y)
+        vel = {"pU": (px + u, py + v), "p": (px, py),
+               "disp": ((xn - x) / h, (yn - y) / h),
+               "cdisp": ((xn - xp) / (t[k + 1] - t[k - 1]), (yn - yp) / (t[k + 1] - t[k - 1]))}
+        for K in lags:
+            hk = t[k + K] - t[k]
+            vel[f"disp{K}"] = ((X[k + K] - x) / hk, (Y[k + K] - y) / hk)
+        row = {"time": t[k], "P": P, "L": L}
+        for name in READINGS + [f"disp{K}" for K in lags]:
+            base, self_pairs = (name.split("+")[0], name.endswith("+self"))
+            r, c = correlation(dist, x, y, *vel[base], width, self_pairs)
+            row["xi_" + name] = zero_crossing(r, c)
+            row["c1_" + name] = c[0]
+        b = body(x, y, cut)
+        xb, yb = x[b], y[b]
+        row["body_n"] = len(b)
+        row["body_P"] = np.hypot(px[b].sum(), py[b].sum()) / len(b)
+        row["body_L"] = group_length(xb, yb)
+        dist_b = pdist(np.column_stack([xb, yb]))
+        for name in BODY_READINGS + [f"disp{K}" for K in lags]:
+            r, c = correlation(dist_b, xb, yb, vel[name][0][b], vel[name][1][b], width, False)
+            row["body_xi_" + name] = zero_crossing(r, c)
+            row["body_c1_" + name] = c[0]
+        rows.append(row)
     return dict(path=path, N=N, I_a=I_a, I_n=I_n, I_f=I_f, seed=seed, rows=rows)
 
 

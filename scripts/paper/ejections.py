@@ -3,7 +3,7 @@
 
 The dipole flow of a fish falls off as 1/r^2 and has no near field: two fish that come closer
 than a body length (a = sqrt(I_f)) carry each other off at a speed that grows without bound as
-they close. Such a pair leaves its school at up to 10^4-10^5 U and becomes a stray (shoal.plot's
+they close. Such a pair leaves its school at up to 10^4-10^5 U and becomes a stray (shoal.framing's
 strays_of). This counts the kicks in trajectories: per time unit (frames read one time unit
 apart), a fish displaced by more than --threshold. Per run: the fish-time units seen, the kicks,
 how many of them were pairs (two fish kicked in the same time unit, within 1 of each other
@@ -15,19 +15,17 @@ Usage: PYTHONPATH=build/python ejections.py [--threshold 10] RUN.h5 ...
 import argparse
 import os
 
-import h5py
 import numpy as np
 
-from shoal import plot
+from shoal import framing, io
 
 
 def kicks(path, threshold):
-    with h5py.File(path, "r") as f:
-        a = dict(f.attrs)
-        t = f["frames/time"][:]
-        n_frames = len(t)
-        stride = max(1, int(round(1.0 / (t[1] - t[0])))) if n_frames > 1 else 1
-        x, y = f["frames/x"][::stride], f["frames/y"][::stride]
+    run = io.read_trajectory(path)
+    t = run.time
+    n_frames = len(t)
+    stride = max(1, int(round(1.0 / (t[1] - t[0])))) if n_frames > 1 else 1
+    x, y = run.read_frames(slice(None, None, stride), names=("x", "y"))
     d = np.hypot(np.diff(x, axis=0), np.diff(y, axis=0))
     frames, fish = np.nonzero(d > threshold)
     pairs = 0
@@ -36,11 +34,12 @@ def kicks(path, threshold):
         if len(who) == 2 and np.hypot(*(np.array([x[k, who[0]] - x[k, who[1]],
                                                   y[k, who[0]] - y[k, who[1]]]))) < 1.0:
             pairs += 1
-    return dict(run=path, N=int(a["N"]), If=float(a["I_f"]), dt=float(a["dt"]),
+    return dict(run=path, N=run.N, If=float(run.run_parameter("I_f")),
+                dt=float(run.run_parameter("dt")),
                 fish_time=float(x.shape[1] * (len(x) - 1) * stride * (t[1] - t[0])),
                 kicks=len(fish), events=len(np.unique(frames)), pairs=pairs,
                 largest=float(d.max()) if d.size else 0.0,
-                strays=int(plot.strays_of(x[-1], y[-1]).sum()))
+                strays=int(framing.strays_of(x[-1], y[-1]).sum()))
 
 
 def main():

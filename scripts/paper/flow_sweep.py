@@ -5,7 +5,7 @@ S8E and Table S1's I_f rows).
 Reads the `summary.csv` of sweeps, keeps the complete runs at I_a = 9, I_n = 0.5 and I_f > 0 of
 the sizes run at more than one I_f, counts the mills apart (mills.py), and prints per (N, I_f) the
 runs, P (`polarization_mean_last80`: mean ± standard deviation over the runs that are not mills,
-and the range), the clusters per frame, the runs whose last frame has strays (shoal.plot's
+and the range), the clusters per frame, the runs whose last frame has strays (shoal.framing's
 strays_of: fish flung far out) and the VND (`vnd_mean`) of the runs without; then, per N, the
 largest I_f up to which every I_f keeps the mean P at or above --cohesive (the school's
 cohesion, as the paper reads it: "smaller schools maintain school cohesion at larger values of
@@ -20,7 +20,7 @@ import os
 import numpy as np
 
 import mills
-from local_structure import strays_at_end  # the strays of a run's last frame (shoal.plot's)
+from local_structure import strays_at_end  # the strays of a run's last frame (shoal.framing's)
 
 
 def read(paths):

@@ -3,7 +3,7 @@
 
 Reads the `summary.csv` of sweeps, keeps the complete runs at I_a = 9, I_n = 0.5 (with flow,
 I_f = 0.01, and without, I_f = 0), leaves out the mills (mean P below 0.5) and, apart, the runs
-whose last frame has strays (shoal.plot.strays_of: fish flung far out by close encounters, which
+whose last frame has strays (shoal.framing.strays_of: fish flung far out by close encounters, which
 make the convex hull's density and the means of NND and VND over every fish meaningless), and
 prints per (I_f, N) the means over runs of `density_mean` (N over the convex hull's area),
 `nnd_mean`, `vnd_mean` and `vnd_second_shell_mean`, and each one's Spearman rank correlation with
@@ -16,20 +16,20 @@ import csv
 import os
 import sys
 
-import h5py
 import numpy as np
 from scipy.stats import spearmanr
 
-from shoal import plot
+from shoal import framing, io
 
 KEYS = [("density_mean", "density"), ("nnd_mean", "NND"), ("vnd_mean", "VND"),
         ("vnd_second_shell_mean", "VND, 2nd shell")]
 
 
 def strays_at_end(path):
-    with h5py.File(path, "r") as f:
-        x, y = f["frames/x"][-1], f["frames/y"][-1]
-    return int(plot.strays_of(x, y).sum())
+    """The strays of a run's last complete frame (shoal.framing.strays_of)."""
+    run = io.read_trajectory(path)
+    last = run.frame(run.frame_count - 1)
+    return int(framing.strays_of(last.x, last.y).sum())
 
 
 def read(paths, max_n):

@@ -10,13 +10,15 @@ paper's Fig. 1C shows "a massive merging event involving about 20 % of the fish"
 Prints the largest events, the clusters per frame and the fish per cluster (Fig. 2F-G), and the
 splitting/merging rate. --csv writes every event.
 
-Usage: merges.py RUN.analysis.h5 [--min-part 0.01] [--top 10] [--csv EVENTS.csv]
+Usage: PYTHONPATH=build/python merges.py RUN.analysis.h5 [--min-part 0.01] [--top 10] [--csv EVENTS.csv]
 """
 import argparse
 import csv
+import sys
 
-import h5py
 import numpy as np
+
+from shoal import io
 
 
 def events(labels_before, labels_after, min_part):
@@ -40,22 +42,21 @@ def main():
     ap.add_argument("--top", type=int, default=10)
     ap.add_argument("--csv")
     o = ap.parse_args()
-    with h5py.File(o.analysis, "r") as f:
-        labels = f["/clusters/labels"]
-        times = f["/frames/time"][:]
-        counts = f["/series/cluster_count"][:]
-        sizes = f["/clusters/table/size"][:]
-        n = labels.shape[1]
-        min_part = max(2, int(np.ceil(o.min_part * n)))
-        rows = []
-        before = labels[0]
-        for k in range(1, labels.shape[0]):
-            after = labels[k]
-            for kind, parts in events(before, after, min_part):
-                rows.append(dict(kind=kind, t_before=times[k - 1], t_after=times[k],
-                                 fish=sum(parts), fraction=sum(parts) / n,
-                                 parts=" ".join(map(str, parts))))
-            before = after
+    try:
+        a = io.read_analysis(o.analysis)
+        labels = a.iter_labels()  # raises where the analysis has no clusters
+        before = next(labels)
+    except io.ShoalFileError as e:
+        sys.exit(f"merges.py: {e}")
+    times, counts, sizes, n = a.time, a.series["cluster_count"], a.table["size"], a.N
+    min_part = max(2, int(np.ceil(o.min_part * n)))
+    rows = []
+    for k, after in enumerate(labels, start=1):
+        for kind, parts in events(before, after, min_part):
+            rows.append(dict(kind=kind, t_before=times[k - 1], t_after=times[k],
+                             fish=sum(parts), fraction=sum(parts) / n,
+                             parts=" ".join(map(str, parts))))
+        before = after
     span = times[-1] - times[0]
     print(f"{o.analysis}: N = {n}, {len(times)} frames analysed, t = {times[0]:g}-{times[-1]:g} "
           f"(every {np.median(np.diff(times)):g})")

@@ -8,6 +8,8 @@
 set -eu
 here=$(cd "$(dirname "$0")" && pwd)
 shoal=${SHOAL:-$here/../../build/shoal}
+# mills.py reads the runs through shoal.io: the package beside the executable (build/python).
+export PYTHONPATH="$(dirname "$shoal")/python${PYTHONPATH:+:$PYTHONPATH}"
 out=${1:-paper-ic}
 seeds=${2:-20}
 mkdir -p "$out"

@@ -9,14 +9,15 @@ the state: "mill" where mean M > 0.5 and mean P < 0.5, "polarized" where mean P 
 and whether it milled at any time ("milled": M > 0.5 and P < 0.5 over 10 time units in a row),
 with the time it left the mill for good (out of it for 10 time units in a row) where it did.
 
-Usage: mills.py [--csv OUT.csv] RUN.h5 ...   (prints one line per run, then the fractions)
+Usage: PYTHONPATH=build/python mills.py [--csv OUT.csv] RUN.h5 ...   (prints one line per run, then the fractions)
 """
 import argparse
 import csv
 import sys
 
-import h5py
 import numpy as np
+
+from shoal import io
 
 
 def orders(x, y, theta):
@@ -34,18 +35,18 @@ def classify(path):
     """The run's state, or None (said on stderr) for a file left out: not a trajectory, not
     readable, or a run still being written (its last frame short of T)."""
     try:
-        with h5py.File(path, "r") as f:
-            a = f.attrs
-            if a.get("format") not in ("shoal-trajectory", b"shoal-trajectory"):
-                return None  # e.g. an analysis file beside the run
-            t = f["/frames/time"][:]
-            if t[-1] < float(a["T"]) - 1e-6:
-                print(f"mills.py: left out {path}: t = {t[-1]:g} of T = {float(a['T']):g}, "
-                      "still being written or stopped", file=sys.stderr)
-                return None
-            P, M = orders(f["/frames/x"][:], f["/frames/y"][:], f["/frames/theta"][:])
-            info = dict(N=int(a["N"]), I_f=float(a["I_f"]), seed=int(a["seed"]), T=t[-1])
-    except (OSError, KeyError) as e:  # being appended to at this moment, or damaged
+        if io.file_format(path) != io.TRAJECTORY_FORMAT:
+            return None  # e.g. an analysis file beside the run
+        run = io.read_trajectory(path)  # its complete frames
+        t, T = run.time, float(run.run_parameter("T"))
+        if not len(t) or t[-1] < T - 1e-6:
+            print(f"mills.py: left out {path}: t = {t[-1] if len(t) else 0:g} of T = {T:g}, "
+                  "still being written or stopped", file=sys.stderr)
+            return None
+        P, M = orders(*run.read_frames())
+        info = dict(N=run.N, I_f=float(run.run_parameter("I_f")),
+                    seed=int(run.run_parameter("seed")), T=t[-1])
+    except (io.ShoalFileError, OSError, KeyError) as e:  # being appended to, or damaged
         print(f"mills.py: left out {path}: cannot read it ({e})", file=sys.stderr)
         return None
     last = slice(len(t) // 5, None)

@@ -5,16 +5,16 @@ Reads RUN.summary.json files (and each one's trajectory for its parameters), gro
 (N, I_a, I_n, I_f) and prints, per group and key: mean +- standard deviation (min-max) [runs].
 Runs whose state is a mill (scripts/paper/mills.py) can be left out with --exclude-mills.
 
-Usage: summaries.py [--keys polarization_mean_last80,speed_mean] [--exclude-mills] X.summary.json ...
+Usage: PYTHONPATH=build/python summaries.py [--keys polarization_mean_last80,speed_mean] [--exclude-mills] X.summary.json ...
 """
 import argparse
 import json
 import os
 
-import h5py
 import numpy as np
 
 import mills
+from shoal import io
 
 
 def main():
@@ -29,9 +29,8 @@ def main():
     for path in o.summaries:
         s = json.load(open(path))
         run = os.path.join(os.path.dirname(path), os.path.basename(s["source"]))
-        with h5py.File(run, "r") as f:
-            a = f.attrs
-            key = (int(a["N"]), float(a["I_a"]), float(a["I_n"]), float(a["I_f"]))
+        r = io.read_trajectory(run)
+        key = (r.N,) + tuple(float(r.run_parameter(p)) for p in ("I_a", "I_n", "I_f"))
         if o.exclude_mills:
             c = mills.classify(run)
             if c is not None and c["state"] == "mill":
