@@ -11,6 +11,8 @@ import argparse
 import os
 import sys
 
+from .io import stem
+
 KINDS = ("snapshot", "series", "clusters", "correlation", "turn", "study")
 FORMATS = ("png", "pdf", "svg")
 # The options each kind takes beyond --out, --size, --dpi and --quiet.
@@ -59,13 +61,6 @@ def _times(text: str):
     except ValueError:
         raise argparse.ArgumentTypeError(f"must be times separated by commas (got '{text}')") \
             from None
-
-
-def _stem(path: str) -> str:
-    for suffix in (".analysis.h5", ".h5", ".csv"):
-        if path.endswith(suffix):
-            return path[: -len(suffix)]
-    return path
 
 
 def plot_parser() -> argparse.ArgumentParser:
@@ -124,7 +119,7 @@ def plot_main(argv) -> int:
             raise UsageError(f"--{name.replace('_', '-')} does not apply to '{args.kind}'")
     if args.kind != "clusters" and len(args.files) != 1:
         raise UsageError(f"'{args.kind}' takes one file (got {len(args.files)})")
-    out = args.out or f"{_stem(args.files[0])}.{args.kind}.png"
+    out = args.out or f"{stem(args.files[0])}.{args.kind}.png"
     fmt = os.path.splitext(out)[1].lstrip(".").lower()
     if fmt not in FORMATS:
         raise UsageError(f"--out '{out}': the format must be .png, .pdf or .svg")
@@ -177,7 +172,7 @@ def movie_parser() -> argparse.ArgumentParser:
 
 def movie_main(argv) -> int:
     args = movie_parser().parse_args(argv)
-    out = args.out or f"{_stem(args.run)}.mp4"
+    out = args.out or f"{stem(args.run)}.mp4"
     if os.path.splitext(out)[1].lower() != ".mp4":
         raise UsageError(f"--out '{out}': the movie must be .mp4")
     if args.size[0] % 2 or args.size[1] % 2:

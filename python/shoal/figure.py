@@ -56,8 +56,7 @@ def units_of(attrs: dict) -> str:
 def caption(attrs: dict) -> str:
     """The run's parameters, as a caption line."""
     parts = []
-    for key, name in (("N", "N"), ("I_a", "I_a"), ("I_n", "I_n"), ("I_f", "I_f"),
-                      ("gamma", "γ"), ("dt", "dt"), ("seed", "seed")):
+    for key, name in RUN_PARAMETERS:
         if key == "dt" and attrs.get("source") == IMPORTED:
             continue  # an imported file's dt is its frame time, said by units_of
         if attrs.get(key) is not None:

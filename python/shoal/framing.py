@@ -69,23 +69,38 @@ def arrowed_clusters(sizes, n: int) -> np.ndarray:
     return np.sort(order[:MAX_CLUSTER_ARROWS])
 
 
+def cluster_arrows(x: np.ndarray, y: np.ndarray, labels: np.ndarray, clusters: dict):
+    """(origins, vectors) of a frame's arrowed clusters (arrowed_clusters), one row each: at the
+    centre of the cluster's fish, its mean velocity (the table's speed and heading). clusters:
+    the frame's rows of the cluster table (label, speed, heading; size, or counted from labels)."""
+    sizes = (clusters["size"] if "size" in clusters else
+             [np.count_nonzero(labels == k) for k in clusters["label"]])
+    rows = arrowed_clusters(sizes, len(x))
+    chosen = np.asarray(clusters["label"])[rows]
+    shifted = np.asarray(labels).astype(np.int64) + 1  # noise (-1) to 0
+    top = int(np.max(chosen, initial=-1)) + 2
+    count = np.bincount(shifted, minlength=top)
+    sum_x = np.bincount(shifted, weights=x, minlength=top)
+    sum_y = np.bincount(shifted, weights=y, minlength=top)
+    origins, vectors = [], []
+    for k, speed, heading in zip(chosen, np.asarray(clusters["speed"])[rows],
+                                 np.asarray(clusters["heading"])[rows]):
+        origins.append([sum_x[k + 1] / count[k + 1], sum_y[k + 1] / count[k + 1]])
+        vectors.append([speed * np.cos(heading), speed * np.sin(heading)])
+    return (np.array(origins, dtype=float).reshape(-1, 2),
+            np.array(vectors, dtype=float).reshape(-1, 2))
+
+
 def arrows_of(frame: io.Frame):
     """(origins, vectors), one row per arrow: first the school's (at its centre of mass: ⟨v⟩,
-    or the mean heading ⟨p⟩ without an analysis), then each arrowed cluster's (arrowed_clusters;
-    at its centre: its mean velocity)."""
+    or the mean heading ⟨p⟩ without an analysis), then each arrowed cluster's (cluster_arrows)."""
     if frame.velocity is not None:
         v = frame.velocity
     else:  # no analysis, so no flow: the mean heading <p>
         v = (float(np.mean(np.cos(frame.theta))), float(np.mean(np.sin(frame.theta))))
-    origins = [[float(np.mean(frame.x)), float(np.mean(frame.y))]]
-    vectors = [list(v)]
-    c = frame.clusters
-    if c is not None and frame.labels is not None:
-        sizes = (c["size"] if "size" in c else
-                 [np.count_nonzero(frame.labels == k) for k in c["label"]])
-        rows = arrowed_clusters(sizes, len(frame.x))
-        for k, speed, heading in zip(c["label"][rows], c["speed"][rows], c["heading"][rows]):
-            members = frame.labels == k
-            origins.append([np.mean(frame.x[members]), np.mean(frame.y[members])])
-            vectors.append([speed * np.cos(heading), speed * np.sin(heading)])
-    return np.array(origins, dtype=float), np.array(vectors, dtype=float)
+    origins = np.array([[float(np.mean(frame.x)), float(np.mean(frame.y))]])
+    vectors = np.array([list(v)], dtype=float)
+    if frame.clusters is not None and frame.labels is not None:
+        o, w = cluster_arrows(frame.x, frame.y, frame.labels, frame.clusters)
+        origins, vectors = np.vstack([origins, o]), np.vstack([vectors, w])
+    return origins, vectors

@@ -37,6 +37,19 @@ RUN_PARAMETERS = ("N", "I_a", "I_n", "I_f", "gamma", "dt", "seed", "T", "save_ev
 _OPTION_SPELLINGS = {"Ia": "I_a", "In": "I_n", "If": "I_f"}
 
 
+# The suffixes of shoal's files: an analysis, a trajectory, a study's summary.
+SUFFIXES = (".analysis.h5", ".h5", ".csv")
+
+
+def stem(path: str) -> str:
+    """A path less the first of SUFFIXES that ends it (``runs/a`` for ``runs/a.analysis.h5`` and
+    ``runs/a.h5``), or the path as it is: where shoal names the files it makes of one."""
+    for suffix in SUFFIXES:
+        if path.endswith(suffix):
+            return path[: -len(suffix)]
+    return path
+
+
 def _parameter_key(name: str) -> str:
     """A parameter's attribute name from either spelling: Ia -> I_a, save-every -> save_every."""
     return _OPTION_SPELLINGS.get(name, name.replace("-", "_"))
@@ -217,11 +230,9 @@ class Trajectory:
         return _index_at(self.time, t, self.path, "frames")
 
     def frame(self, index: int) -> Frame:
-        if not 0 <= index < self.frame_count:
-            raise ShoalFileError(f"'{self.path}' has no frame {index} (it has {self.frame_count})")
-        with h5py.File(self.path, "r") as f:
-            return Frame(x=f["frames/x"][index], y=f["frames/y"][index],
-                         theta=f["frames/theta"][index], time=float(self.time[index]))
+        """Frame `index` (ShoalFileError for one the file does not have)."""
+        (x,), (y,), (theta,) = self.read_frames([index])
+        return Frame(x=x, y=y, theta=theta, time=float(self.time[index]))
 
     def read_frames(self, indices=None, names=("x", "y", "theta")) -> tuple:
         """The datasets `names` (of x, y, theta) of the frames `indices`, in one read: a tuple of
@@ -332,8 +343,7 @@ class Analysis:
 
     def labels(self, k: int) -> np.ndarray:
         """The cluster labels of analysed frame k (N, -1 for noise)."""
-        with h5py.File(self.path, "r") as f:
-            return f["clusters/labels"][k]
+        return self.read_labels([k])[0]
 
     def _labelled(self):
         if not self.has_clusters:

@@ -41,12 +41,10 @@ def frames_of(trajectory: io.Trajectory, analysis: io.Analysis | None, t0, t1, e
     last = times[-1] if t1 is None else t1
     what = "analysed frames" if analysis is not None else "frames"
     source = analysis.path if analysis is not None else trajectory.path
-    if t0 is not None and not times[0] - 1e-9 <= t0 <= times[-1] + 1e-9:
-        raise io.ShoalFileError(f"--from {t0:g} is outside the {what} of '{source}' "
-                                f"({times[0]:g} to {times[-1]:g})")
-    if t1 is not None and not times[0] - 1e-9 <= t1 <= times[-1] + 1e-9:
-        raise io.ShoalFileError(f"--to {t1:g} is outside the {what} of '{source}' "
-                                f"({times[0]:g} to {times[-1]:g})")
+    for option, t in (("--from", t0), ("--to", t1)):
+        if t is not None and not times[0] - 1e-9 <= t <= times[-1] + 1e-9:
+            raise io.ShoalFileError(f"{option} {t:g} is outside the {what} of '{source}' "
+                                    f"({times[0]:g} to {times[-1]:g})")
     if last < first:
         raise io.ShoalFileError(f"--from {first:g} is after --to {last:g}")
     chosen = indices[(times >= first - 1e-9) & (times <= last + 1e-9)][::every]
@@ -80,22 +78,12 @@ def movie_view(trajectory: io.Trajectory, analysis: io.Analysis | None, indices,
             continue  # only the mean heading, from the centre: shorter than the fish's reach
         k = ks[j]
         s = analysis.series
-        origins = [[0.0, 0.0]]
-        vectors = [[s["mean_velocity_x"][k], s["mean_velocity_y"][k]]]
-        if clusters:
-            rows_k = analysis.clusters_of(k)
-            shifted = labels.astype(np.int64) + 1  # noise (-1) to 0
-            count = np.bincount(shifted)
-            sum_x = np.bincount(shifted, weights=x - cx)
-            sum_y = np.bincount(shifted, weights=y - cy)
-            # the arrows a frame draws (framing.arrows_of)
-            arrowed = framing.arrowed_clusters(rows_k["size"], len(x))
-            for label, speed, heading in zip(rows_k["label"][arrowed], rows_k["speed"][arrowed],
-                                             rows_k["heading"][arrowed]):
-                n = count[label + 1]
-                origins.append([sum_x[label + 1] / n, sum_y[label + 1] / n])
-                vectors.append([speed * np.cos(heading), speed * np.sin(heading)])
-        arrows.append((np.array(origins), np.array(vectors)))
+        origins = np.zeros((1, 2))  # the school's, from the centre
+        vectors = np.array([[s["mean_velocity_x"][k], s["mean_velocity_y"][k]]], dtype=float)
+        if clusters:  # the clusters' arrows a frame draws (framing.arrows_of), about the centre
+            o, w = framing.cluster_arrows(x - cx, y - cy, labels, analysis.clusters_of(k))
+            origins, vectors = np.vstack([origins, o]), np.vstack([vectors, w])
+        arrows.append((origins, vectors))
     fish = half * (1 + margin)
     scale = 0.2 * fish
     need = fish

@@ -51,6 +51,11 @@ def _signed(v: float) -> str:
     return f"{'+' if v >= 0 else '−'} {abs(v):.3g}"
 
 
+def _fit_line(ax, grid, slope, intercept, label):
+    """A fitted line y = slope x + intercept over grid, in red (the figures' fits)."""
+    return ax.plot(grid, slope * grid + intercept, color="tab:red", label=label)
+
+
 def _analysis(source) -> io.Analysis:
     return source if isinstance(source, io.Analysis) else io.read_analysis(str(source))
 
@@ -168,14 +173,8 @@ def run_labels(analyses) -> list:
                            f"{RUN_PARAMETERS[j][1]} = {v[j]:g}" for j in differ) for v in values]
         if len(set(names)) == len(names):
             return names
-    paths = []
-    for a in analyses:
-        path = os.path.normpath(os.path.abspath(str(a.path)))
-        for suffix in (".analysis.h5", ".h5"):
-            if path.endswith(suffix):
-                path = path[: -len(suffix)]
-                break
-        paths.append(path.split(os.sep))
+    paths = [io.stem(os.path.normpath(os.path.abspath(str(a.path)))).split(os.sep)
+             for a in analyses]
     common = 0  # trailing parts all paths share (run, or run.analysis)
     while common < min(len(p) for p in paths) - 1 and len({p[-1 - common] for p in paths}) == 1:
         common += 1
@@ -351,8 +350,8 @@ def correlation(analysis, *, times=None, axes=None, bins=20, caption=None, **kwa
     if len(length) and slope is not None and np.isfinite(slope):
         grid = np.linspace(0, length.max() * 1.05, 50)
         r2 = a.attrs.get("xi_vs_L_r2", math.nan)
-        fit.plot(grid, slope * grid + intercept, color="tab:red",
-                 label=f"ξ = {slope:.3g} L {_signed(intercept)}, R² = {r2:.3f}")
+        _fit_line(fit, grid, slope, intercept,
+                  f"ξ = {slope:.3g} L {_signed(intercept)}, R² = {r2:.3f}")
     fit.set_xlabel("L " + LENGTH)
     fit.set_ylabel("ξ " + LENGTH)
     fit.set_title("correlation length against cluster length")
@@ -419,8 +418,7 @@ def turn(analysis, *, axes=None, caption=None, **kwargs) -> Figure:
     if c is not None and np.isfinite(c):
         grid = np.linspace(np.min(tr["turning_time"]), np.max(tr["turning_time"]), 50)
         r2 = a.attrs.get("information_speed_r2", math.nan)
-        speed.plot(grid, c * grid + d0, color="tab:red",
-                   label=f"d = c t {_signed(d0)}, c = {c:.3g}, R² = {r2:.3f}")
+        _fit_line(speed, grid, c, d0, f"d = c t {_signed(d0)}, c = {c:.3g}, R² = {r2:.3f}")
         speed.legend(fontsize="small")
     speed.set_xlabel("turning time " + TIME)
     speed.set_ylabel("d = sqrt(rank/ρ) " + LENGTH)
@@ -542,8 +540,8 @@ def study(summary, *, axes=None, caption=None, **kwargs) -> Figure:
         if len(np.unique(x)) >= 2:
             slope, intercept = np.polyfit(x, y, 1)
             r2 = 1 - np.sum((y - (slope * x + intercept)) ** 2) / np.sum((y - y.mean()) ** 2)
-            ratio.plot(grid, slope * grid + intercept, color="tab:red",
-                       label=f"fit: {slope:.3g} I_a/I_n {_signed(intercept)}, R² = {r2:.3f}")
+            _fit_line(ratio, grid, slope, intercept,
+                      f"fit: {slope:.3g} I_a/I_n {_signed(intercept)}, R² = {r2:.3f}")
         a_, b_, r2_ = PAPER_ORDER_FIT
         ratio.plot(grid, a_ * grid + b_, color="0.4", ls="--", lw=1,
                    label=f"paper: {a_:g} I_a/I_n + {b_:g}, R² = {r2_:g}")

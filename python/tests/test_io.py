@@ -258,3 +258,18 @@ def test_a_dataset_s_attribute_and_a_file_s_format(run, tmp_path):
         io.file_format(str(text))
     with pytest.raises(io.ShoalFileError, match="does not exist"):
         io.file_format(str(tmp_path / "none.h5"))
+
+
+def test_stem_and_the_single_frame_readers(run):
+    """One rule for the name of a file made from another (stem), and frame/labels say what is
+    missing as read_frames/read_labels do."""
+    assert io.stem("runs/a.analysis.h5") == "runs/a" and io.stem("runs/a.h5") == "runs/a"
+    assert io.stem("study/summary.csv") == "study/summary" and io.stem("a.txt") == "a.txt"
+    t = io.read_trajectory(str(run["h5"]))
+    with pytest.raises(io.ShoalFileError, match="has no frame 25 \\(it has 25\\)"):
+        t.frame(25)
+    with pytest.raises(io.ShoalFileError, match="has no frame -1 \\(it has 25\\)"):
+        t.frame(-1)
+    bare = io.read_analysis(str(run["bare"]))
+    with pytest.raises(io.ShoalFileError, match="has no clusters \\(analysed with --no-clusters\\)"):
+        bare.labels(0)

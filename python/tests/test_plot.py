@@ -689,3 +689,29 @@ def test_no_module_of_shoal_uses_another_s_private_names():
                     and node.value.id in modules - {path.stem} and node.attr.startswith("_")):
                 found.append(f"{path.name}: {node.value.id}.{node.attr}")
     assert found == []
+
+
+def test_cluster_arrows_are_at_the_clusters_centres(run):
+    """framing.cluster_arrows (the snapshot's and the movie's view's arrows): each arrowed
+    cluster's arrow at the mean position of its fish, its speed along its heading."""
+    from shoal import framing
+    t, a = io.read_trajectory(str(run["h5"])), io.read_analysis(str(run["analysis"]))
+    checked = 0
+    for k, i in enumerate(a.index):
+        frame = io.analysis_frame(t, a, int(i))
+        origins, vectors = framing.cluster_arrows(frame.x, frame.y, frame.labels, frame.clusters)
+        rows = framing.arrowed_clusters(frame.clusters["size"], len(frame.x))
+        assert origins.shape == vectors.shape == (len(rows), 2)
+        for (ox, oy), (vx, vy), row in zip(origins, vectors, rows):
+            members = frame.labels == frame.clusters["label"][row]
+            np.testing.assert_allclose((ox, oy), (frame.x[members].mean(), frame.y[members].mean()),
+                                       rtol=1e-12, atol=1e-12)
+            np.testing.assert_allclose(np.hypot(vx, vy), frame.clusters["speed"][row], rtol=1e-12)
+            checked += 1
+        every, _ = framing.arrows_of(frame)
+        np.testing.assert_array_equal(every[1:], origins)
+    assert checked >= len(a.index)  # a cluster or more in every frame
+    none = framing.cluster_arrows(np.zeros(3), np.zeros(3), np.full(3, -1),
+                                  {"label": np.arange(0), "size": np.arange(0),
+                                   "speed": np.arange(0.0), "heading": np.arange(0.0)})
+    assert none[0].shape == none[1].shape == (0, 2)
