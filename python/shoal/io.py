@@ -2,7 +2,10 @@
 file (``shoal analyze``) and a study's summary (``shoal sweep``). The layouts are the README's.
 
 Every reader checks the file's ``format`` attribute and raises :class:`ShoalFileError`, whose
-message names the file and the problem, on a missing, foreign or malformed file.
+message names the file and the problem, on a missing, foreign or malformed file. The per-fish
+data (positions and headings, cluster labels) are read on demand: one frame
+(Trajectory.frame, Analysis.labels), chosen frames in one read (read_frames, read_labels), or
+every frame in blocks (iter_frames, iter_labels), so that scripts need no h5py of their own.
 """
 from __future__ import annotations
 
