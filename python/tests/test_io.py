@@ -226,7 +226,7 @@ def test_labels_read_in_any_order_and_in_blocks(run, monkeypatch):
     with pytest.raises(io.ShoalFileError, match="has no analysed frame 25"):
         a.read_labels([25])
     bare = io.read_analysis(str(run["bare"]))
-    with pytest.raises(io.ShoalFileError, match="has no clusters \\(analysed with --no-clusters\\)"):
+    with pytest.raises(io.ShoalFileError, match=r"has no clusters \(analysed with --no-"):
         bare.read_labels()
 
 
@@ -271,5 +271,5 @@ def test_stem_and_the_single_frame_readers(run):
     with pytest.raises(io.ShoalFileError, match="has no frame -1 \\(it has 25\\)"):
         t.frame(-1)
     bare = io.read_analysis(str(run["bare"]))
-    with pytest.raises(io.ShoalFileError, match="has no clusters \\(analysed with --no-clusters\\)"):
+    with pytest.raises(io.ShoalFileError, match=r"has no clusters \(analysed with --no-"):
         bare.labels(0)

@@ -21,8 +21,8 @@ Readings of the group (its L, its mean velocity and its pairs):
           2, about five nearest-neighbour distances): the school without the stragglers that
           trail it, which alone can set L = max |x_i - x_j|
 
-Usage: PYTHONPATH=build/python correlation_readings.py [--from 200] [--every 5] [--bin 0.5] [--min-p 0.9]
-                               [--csv OUT.csv] RUN.h5 ...
+Usage: PYTHONPATH=build/python correlation_readings.py [--from 200] [--every 5] [--bin 0.5]
+                               [--min-p 0.9] [--csv OUT.csv] RUN.h5 ...
 """
 import argparse
 import csv

@@ -10,7 +10,8 @@ paper's Fig. 1C shows "a massive merging event involving about 20 % of the fish"
 Prints the largest events, the clusters per frame and the fish per cluster (Fig. 2F-G), and the
 splitting/merging rate. --csv writes every event.
 
-Usage: PYTHONPATH=build/python merges.py RUN.analysis.h5 [--min-part 0.01] [--top 10] [--csv EVENTS.csv]
+Usage: PYTHONPATH=build/python merges.py RUN.analysis.h5 [--min-part 0.01] [--top 10]
+                                         [--csv EVENTS.csv]
 """
 import argparse
 import csv

@@ -9,7 +9,8 @@ the state: "mill" where mean M > 0.5 and mean P < 0.5, "polarized" where mean P 
 and whether it milled at any time ("milled": M > 0.5 and P < 0.5 over 10 time units in a row),
 with the time it left the mill for good (out of it for 10 time units in a row) where it did.
 
-Usage: PYTHONPATH=build/python mills.py [--csv OUT.csv] RUN.h5 ...   (prints one line per run, then the fractions)
+Usage: PYTHONPATH=build/python mills.py [--csv OUT.csv] RUN.h5 ...
+(prints one line per run, then the fractions)
 """
 import argparse
 import csv

@@ -5,7 +5,8 @@ Reads RUN.summary.json files (and each one's trajectory for its parameters), gro
 (N, I_a, I_n, I_f) and prints, per group and key: mean +- standard deviation (min-max) [runs].
 Runs whose state is a mill (scripts/paper/mills.py) can be left out with --exclude-mills.
 
-Usage: PYTHONPATH=build/python summaries.py [--keys polarization_mean_last80,speed_mean] [--exclude-mills] X.summary.json ...
+Usage: PYTHONPATH=build/python summaries.py [--keys polarization_mean_last80,speed_mean]
+                                            [--exclude-mills] X.summary.json ...
 """
 import argparse
 import json
