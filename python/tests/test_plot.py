@@ -646,3 +646,72 @@ def test_a_few_fish_are_visible_marks(tmp_path):
     length = verts[:, 0, 0] - verts[:, 1, 0]
     np.testing.assert_allclose(length, 10.0, rtol=1e-12)
     assert plot.smallest_marker(10 ** 4) == 1.5
+
+
+def test_the_modules_beside_plot_keep_plot_s_names():
+    """shoal.plot's names from before its framing, colours, captions and School had modules of
+    their own are the same objects there (users' scripts use shoal.plot.strays_of & co.)."""
+    from shoal import colours, figure, framing, school
+    for name in plot.__all__:
+        assert hasattr(plot, name), name
+    assert plot.strays_of is framing.strays_of and plot.STRAY_FACTOR == framing.STRAY_FACTOR
+    assert plot.School is school.School and plot.cluster_colors is colours.cluster_colors
+    assert plot.caption is figure.caption and plot.RUN_PARAMETERS is figure.RUN_PARAMETERS
+
+
+def test_framing_needs_no_matplotlib():
+    """shoal.framing (the strays, the view) is numpy alone: scripts that count strays load no
+    matplotlib."""
+    import subprocess
+    import sys
+    code = ("import sys, numpy as np; from shoal import framing\n"
+            "assert 'matplotlib' not in sys.modules\n"
+            "assert framing.strays_of(np.append(np.zeros(99), 1e6), np.zeros(100)).sum() == 1\n")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+
+
+def test_no_module_of_shoal_uses_another_s_private_names():
+    """What one module of the package takes from another is public (movie.py once drew with
+    plot's _new_figure, plot.py read attributes with io's _value)."""
+    import ast
+    import pathlib
+    import shoal
+    folder = pathlib.Path(shoal.__file__).parent
+    modules = {p.stem for p in folder.glob("*.py")}
+    found = []
+    for path in sorted(folder.glob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.level == 1 and node.module in modules:
+                found += [f"{path.name}: from .{node.module} import {a.name}" for a in node.names
+                          if a.name.startswith("_")]
+            if (isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name)
+                    and node.value.id in modules - {path.stem} and node.attr.startswith("_")):
+                found.append(f"{path.name}: {node.value.id}.{node.attr}")
+    assert found == []
+
+
+def test_cluster_arrows_are_at_the_clusters_centres(run):
+    """framing.cluster_arrows (the snapshot's and the movie's view's arrows): each arrowed
+    cluster's arrow at the mean position of its fish, its speed along its heading."""
+    from shoal import framing
+    t, a = io.read_trajectory(str(run["h5"])), io.read_analysis(str(run["analysis"]))
+    checked = 0
+    for k, i in enumerate(a.index):
+        frame = io.analysis_frame(t, a, int(i))
+        origins, vectors = framing.cluster_arrows(frame.x, frame.y, frame.labels, frame.clusters)
+        rows = framing.arrowed_clusters(frame.clusters["size"], len(frame.x))
+        assert origins.shape == vectors.shape == (len(rows), 2)
+        for (ox, oy), (vx, vy), row in zip(origins, vectors, rows):
+            members = frame.labels == frame.clusters["label"][row]
+            np.testing.assert_allclose((ox, oy), (frame.x[members].mean(), frame.y[members].mean()),
+                                       rtol=1e-12, atol=1e-12)
+            np.testing.assert_allclose(np.hypot(vx, vy), frame.clusters["speed"][row], rtol=1e-12)
+            checked += 1
+        every, _ = framing.arrows_of(frame)
+        np.testing.assert_array_equal(every[1:], origins)
+    assert checked >= len(a.index)  # a cluster or more in every frame
+    none = framing.cluster_arrows(np.zeros(3), np.zeros(3), np.full(3, -1),
+                                  {"label": np.arange(0), "size": np.arange(0),
+                                   "speed": np.arange(0.0), "heading": np.arange(0.0)})
+    assert none[0].shape == none[1].shape == (0, 2)
