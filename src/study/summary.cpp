@@ -234,8 +234,21 @@ void write_summary(const fs::path& out, const Study& study, const std::vector<Ru
   md << complete << " of " << runs.size() << " runs complete. P is the mean polarization over the "
      << "last 80 % of each run (polarization_mean_last80): the mean over the seeds of each "
      << "parameter set, a range where a row spans several.\n\n";
-  md << "| grid | I_a | I_n | I_f | N | T | #MC | #runs | complete | P | paper P |\n";
-  md << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  // The options that a grid varies or sets beyond Table S1's (flow-switch-distance, flow, ...)
+  // get a column each, after T, so that a row says what its runs ran with.
+  static const std::set<std::string> table_s1_keys{"Ia", "In", "If", "N", "T", "seed"};
+  std::vector<std::string> extra;
+  for (const Grid& grid : study.grids)
+    for (const Axis& a : grid.axes)
+      if (!table_s1_keys.count(a.key) &&
+          std::find(extra.begin(), extra.end(), a.key) == extra.end())
+        extra.push_back(a.key);
+  md << "| grid | I_a | I_n | I_f | N | T | ";
+  for (const std::string& k : extra) md << k << " | ";
+  md << "#MC | #runs | complete | P | paper P |\n";
+  md << "|---|---|---|---|---|---|";
+  for (std::size_t i = 0; i < extra.size(); ++i) md << "---|";
+  md << "---|---|---|---|---|\n";
   for (const Grid& grid : study.grids) {
     std::size_t seeds = 1;
     for (const Axis& a : grid.axes)
@@ -266,7 +279,9 @@ void write_summary(const fs::path& out, const Study& study, const std::vector<Ru
     md << "| " << grid.index << (grid.label.empty() ? "" : " " + grid.label) << " | "
        << column(grid, base, "Ia") << " | " << column(grid, base, "In") << " | "
        << column(grid, base, "If") << " | " << column(grid, base, "N") << " | "
-       << column(grid, base, "T") << " | " << seeds << " | " << in_grid << " | " << done << " | "
+       << column(grid, base, "T") << " | ";
+    for (const std::string& k : extra) md << column(grid, base, k) << " | ";
+    md << seeds << " | " << in_grid << " | " << done << " | "
        << P << " | " << grid.paper_P << " |\n";
   }
   md << "\nFits over the study's complete runs (`summary.json` → `fits`):\n\n";

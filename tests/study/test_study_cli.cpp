@@ -537,6 +537,21 @@ TEST_F(Sweep, a_folder_holding_other_runs_is_refused_and_left_alone) {
   EXPECT_FALSE(fs::exists(path("begun/sweep.json.tmp-12345")));
 }
 
+TEST_F(Sweep, the_table_has_a_column_for_each_option_a_grid_sets_beyond_table_s1s) {
+  write("study.toml", "name = 'switch'\n[run]\nT = 0.5\nN = 20\n"
+                      "[[grid]]\nflow-switch-distance = [0, 0.05]\n"
+                      "[[grid]]\ninitial-headings = 'aligned'\n");
+  const Result r = shoal("sweep study.toml --only grid=2 --quiet");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::string table = read(path("study/table.md"));
+  EXPECT_NE(table.find("| grid | I_a | I_n | I_f | N | T | flow-switch-distance | "
+                       "initial-headings | #MC |"), std::string::npos) << table;
+  EXPECT_NE(table.find("| 1 | 9 | 0.5 | 0.01 | 20 | 0.5 | 0, 0.05 | random | 1 | 2 | 0 |"),
+            std::string::npos) << table;
+  EXPECT_NE(table.find("| 2 | 9 | 0.5 | 0.01 | 20 | 0.5 | 0 | aligned | 1 | 1 | 1 |"),
+            std::string::npos) << table;
+}
+
 TEST_F(Sweep, the_summary_names_its_files_and_a_range_its_step) {
   write("study.toml", "name = 'ranged'\n[run]\nT = 0.5\n[[grid]]\nN = \"20:40:10\"\n");
   const Result r = shoal("sweep study.toml --only N=20");
@@ -551,6 +566,8 @@ TEST_F(Sweep, the_summary_names_its_files_and_a_range_its_step) {
   EXPECT_NE(table.find("| 1 | 9 | 0.5 | 0.01 | 20–40, step 10 | 0.5 | 1 | 3 | 1 |"),
             std::string::npos)
       << table;
+  // Table S1's columns only, where no grid varies another option.
+  EXPECT_NE(table.find("| grid | I_a | I_n | I_f | N | T | #MC |"), std::string::npos) << table;
   const Result again = shoal("sweep study.toml --summary-only");
   ASSERT_EQ(again.status, 0) << again.output;
   EXPECT_NE(again.output.find("sweep: summary in study/summary.csv"), std::string::npos)
