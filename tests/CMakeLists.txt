@@ -80,7 +80,8 @@ set_tests_properties(physics PROPERTIES
   ENVIRONMENT "OMP_NUM_THREADS=2;OMP_PROC_BIND=false" LABELS physics TIMEOUT 1800)
 
 # The executable end to end (needs h5diff from hdf5-tools).
-add_executable(shoal_cli_tests cli/test_cli.cpp support/cli_executable.cpp)
+add_executable(shoal_cli_tests cli/test_cli.cpp cli/test_cli_restart.cpp cli/test_cli_input.cpp
+                               support/cli_executable.cpp)
 target_link_libraries(shoal_cli_tests PRIVATE shoal_io HDF5::HDF5 GTest::gtest_main)
 set_source_files_properties(support/cli_executable.cpp PROPERTIES
   COMPILE_DEFINITIONS "SHOAL_EXECUTABLE=\"$<TARGET_FILE:shoal>\";SHOAL_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\"")
