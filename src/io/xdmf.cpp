@@ -136,24 +136,14 @@ std::string header(const std::string& run) {
          "  <Grid Name=\"" + escaped(run) + "\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
 }
 
-/// A string attribute, fixed or variable length.
+/// A string attribute, fixed or variable length; empty if absent or not a readable string.
 std::string string_attribute(hid_t object, const char* name) {
   if (H5Aexists(object, name) <= 0) return {};
-  const Id a = checked(H5Aopen(object, name, H5P_DEFAULT), H5Aclose, "cannot open attribute");
-  const Id type = checked(H5Aget_type(a.get()), H5Tclose, "cannot read attribute type");
-  if (H5Tget_class(type.get()) != H5T_STRING) return {};
-  if (H5Tis_variable_str(type.get()) > 0) {
-    char* value = nullptr;
-    const Id memory = checked(H5Tget_native_type(type.get(), H5T_DIR_ASCEND), H5Tclose,
-                              "cannot make a string type");
-    if (H5Aread(a.get(), memory.get(), &value) < 0 || value == nullptr) return {};
-    std::string out(value);
-    H5free_memory(value);
-    return out;
+  try {
+    return detail::read_string(object, name);
+  } catch (const detail::Problem&) {
+    return {};
   }
-  std::vector<char> value(H5Tget_size(type.get()) + 1, '\0');
-  if (H5Aread(a.get(), type.get(), value.data()) < 0) return {};
-  return value.data();
 }
 
 /// The analysed frames' trajectory indices, checked against the trajectory.
@@ -162,15 +152,7 @@ std::vector<std::int64_t> analysed_frames(const std::string& analysis, std::int6
   const auto bad = [&](const std::string& problem) {
     return std::invalid_argument("'" + analysis + "' " + problem);
   };
-  H5E_auto2_t func = nullptr;
-  void* data = nullptr;
-  H5Eget_auto2(H5E_DEFAULT, &func, &data);
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  struct Restore {
-    H5E_auto2_t f;
-    void* d;
-    ~Restore() { H5Eset_auto2(H5E_DEFAULT, f, d); }
-  } restore{func, data};
+  const detail::QuietHdf5 quiet;
 
   FILE* probe = std::fopen(analysis.c_str(), "rb");
   if (probe == nullptr) throw bad("does not exist or cannot be read");
@@ -180,8 +162,7 @@ std::vector<std::int64_t> analysed_frames(const std::string& analysis, std::int6
                           "cannot open '" + analysis + "'");
   if (string_attribute(file.get(), "format") != "shoal-analysis")
     throw bad("is not a shoal analysis file (no format \"shoal-analysis\")");
-  if (H5Lexists(file.get(), "/clusters", H5P_DEFAULT) <= 0 ||
-      H5Lexists(file.get(), "/clusters/labels", H5P_DEFAULT) <= 0)
+  if (!detail::has_object(file.get(), "/clusters/labels"))
     throw bad("has no cluster labels (analysed with --no-clusters)");
   const Id index_set = checked(H5Dopen2(file.get(), "/frames/index", H5P_DEFAULT), H5Dclose,
                                "'" + analysis + "' has no /frames/index");

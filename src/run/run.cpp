@@ -17,6 +17,7 @@
 #include "shoal/io/output_file.hpp"
 #include "shoal/core/simulation.hpp"
 #include "shoal/io/trajectory.hpp"
+#include "shoal/run/init_seed.hpp"
 #include "shoal/io/xdmf.hpp"
 #include "shoal/core/version.hpp"
 

@@ -22,6 +22,7 @@
 
 #include "cli_fixture.hpp"
 #include "shoal/io/trajectory.hpp"
+#include "shoal/run/init_seed.hpp"
 
 namespace fs = std::filesystem;
 

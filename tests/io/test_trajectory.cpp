@@ -1,6 +1,7 @@
 // The HDF5 trajectory: the layout users' scripts rely on, exact round trips, checkpoints, errors,
 // and kill -9 at random moments while a writer appends.
 #include "shoal/io/trajectory.hpp"
+#include "shoal/run/init_seed.hpp"
 
 #include "shoal/io/output_file.hpp"
 #include "shoal/core/usage_error.hpp"

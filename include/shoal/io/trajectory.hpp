@@ -55,11 +55,6 @@ struct InitSource {
   std::uint64_t seed = 0;
 };
 
-/// The seed of a run from --init given no --seed: fresh noise, reproducibly, a SplitMix64 hash of
-/// the source's seed (1 where it has none) and step, so that the new run does not replay the
-/// noise that its source drew from the same seed.
-std::uint64_t init_seed_for(std::uint64_t source_seed, std::int64_t source_step);
-
 /// \brief The root attributes of a trajectory.
 struct RunInfo {
   std::int64_t N = 0;
@@ -78,7 +73,8 @@ struct RunInfo {
   // Steps between re-sorts into spatial order (Simulation); 0: never, as in files before it.
   std::int64_t sort_every = 0;
   // Where the seed came from: "given" (--seed or a config file), "default", or "derived" (a run
-  // from --init without a seed: init_seed_for(source seed, source step)). Empty in older files.
+  // from --init without a seed: init_seed_for in
+  // shoal/run/init_seed.hpp). Empty in older files.
   std::string seed_origin;
   // The disc's headings, "random" or "aligned" (attribute initial_headings; a file from before
   // it reads as "random"); empty for a run from --init, which took the file's.
