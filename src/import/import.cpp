@@ -1,8 +1,6 @@
 // `shoal import`: tracks -> frames (lost fish interpolated inside a track, frames outside some
 // fish's track dropped; headings from the velocity where the CSV has none) -> the trajectory
 // layout, with what was done recorded in the file's attributes.
-#include <hdf5.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -13,7 +11,6 @@
 #include <vector>
 
 #include "shoal/io/atomic_file.hpp"
-#include "shoal/io/hdf5_support.hpp"
 #include "shoal/import/import.hpp"
 #include "shoal/core/usage_error.hpp"
 #include "shoal/io/trajectory.hpp"
@@ -148,91 +145,30 @@ std::vector<HostState> tracks_to_frames(const std::vector<Track>& tracks, double
 
 namespace {
 
-using detail::check;
-using detail::checked;
-using detail::Id;
-
-void attribute(hid_t object, const char* name, hid_t file_type, hid_t mem_type, const void* value) {
-  const Id space = checked(H5Screate(H5S_SCALAR), H5Sclose, "cannot make a dataspace");
-  const Id a = checked(H5Acreate2(object, name, file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT),
-                       H5Aclose, std::string("cannot create attribute ") + name);
-  check(H5Awrite(a.get(), mem_type, value), std::string("cannot write attribute ") + name);
-}
-void attribute(hid_t object, const char* name, std::int64_t v) {
-  attribute(object, name, H5T_STD_I64LE, H5T_NATIVE_INT64, &v);
-}
-void attribute(hid_t object, const char* name, double v) {
-  attribute(object, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &v);
-}
-void attribute(hid_t object, const char* name, const std::string& v) {
-  const Id type = checked(H5Tcopy(H5T_C_S1), H5Tclose, "cannot make a string type");
-  check(H5Tset_size(type.get(), H5T_VARIABLE), "cannot make a string type");
-  check(H5Tset_cset(type.get(), H5T_CSET_UTF8), "cannot make a string type");
-  const char* text = v.c_str();
-  attribute(object, name, type.get(), type.get(), &text);
-}
-
-void dataset(hid_t group, const char* name, hid_t file_type, hid_t mem_type,
-             std::vector<hsize_t> dims, const void* data) {
-  const Id space = checked(H5Screate_simple(int(dims.size()), dims.data(), nullptr), H5Sclose,
-                           "cannot make a dataspace");
-  const Id d = checked(H5Dcreate2(group, name, file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT,
-                                  H5P_DEFAULT),
-                       H5Dclose, std::string("cannot create /frames/") + name);
-  check(H5Dwrite(d.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data),
-        std::string("cannot write /frames/") + name);
-}
-
-/// The layout's root attributes and /frames (no run parameters, no checkpoint: observed fish
-/// were not simulated), and the import's record.
+/// The layout's /frames (no run parameters, no checkpoint: observed fish were not simulated),
+/// through the trajectory's writer, with the import's record in the root attributes.
 void write_imported(const std::string& path, const ImportOptions& o,
                     const std::vector<HostState>& frames, const ImportReport& r) {
-  const auto f = hsize_t(frames.size()), n = hsize_t(r.fish);
-  Id file = checked(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose,
-                    "HDF5 cannot create '" + path + "'");
-  {
-    const Id root = checked(H5Gopen2(file.get(), "/", H5P_DEFAULT), H5Gclose, "cannot open /");
-    attribute(root.get(), "format", std::string(trajectory_format));
-    attribute(root.get(), "format_version", trajectory_format_version);
-    attribute(root.get(), "N", r.fish);
-    attribute(root.get(), "dt", o.frame_time);  // time = step * dt, one step per frame
-    attribute(root.get(), "source", std::string("shoal import"));
-    attribute(root.get(), "import_csv", o.input);  // as given
-    attribute(root.get(), "import_csv_absolute",
-              std::filesystem::absolute(o.input).lexically_normal().string());
-    attribute(root.get(), "import_length_unit", o.length_unit);
-    attribute(root.get(), "import_frame_time", o.frame_time);
-    attribute(root.get(), "import_first_frame", r.first_frame);
-    attribute(root.get(), "import_dropped_frames", r.dropped_frames);
-    attribute(root.get(), "import_interpolated_positions", r.interpolated_positions);
-    attribute(root.get(), "import_longest_gap", r.longest_gap);
-    attribute(root.get(), "import_headings_from_velocity", r.headings_from_velocity);
-    attribute(root.get(), "import_headings_at_rest", r.headings_at_rest);
-
-    const Id group = checked(H5Gcreate2(file.get(), "/frames", H5P_DEFAULT, H5P_DEFAULT,
-                                        H5P_DEFAULT),
-                             H5Gclose, "cannot create /frames");
-    std::vector<std::int64_t> step(f);
-    std::vector<double> time(f), polarization(f), x, y, theta;
-    for (std::size_t k = 0; k < f; ++k) {
-      step[k] = frames[k].step;
-      time[k] = frames[k].time;
-      double sx = 0, sy = 0;
-      for (double t : frames[k].theta) sx += std::cos(t), sy += std::sin(t);
-      polarization[k] = std::hypot(sx, sy) / double(n);
-      x.insert(x.end(), frames[k].x.begin(), frames[k].x.end());
-      y.insert(y.end(), frames[k].y.begin(), frames[k].y.end());
-      theta.insert(theta.end(), frames[k].theta.begin(), frames[k].theta.end());
-    }
-    dataset(group.get(), "step", H5T_STD_I64LE, H5T_NATIVE_INT64, {f}, step.data());
-    dataset(group.get(), "time", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {f}, time.data());
-    dataset(group.get(), "polarization", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {f},
-            polarization.data());
-    dataset(group.get(), "x", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {f, n}, x.data());
-    dataset(group.get(), "y", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {f, n}, y.data());
-    dataset(group.get(), "theta", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {f, n}, theta.data());
+  std::vector<double> polarization(frames.size());
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    double sx = 0, sy = 0;
+    for (double t : frames[k].theta) sx += std::cos(t), sy += std::sin(t);
+    polarization[k] = std::hypot(sx, sy) / double(r.fish);
   }
-  if (!file.close()) detail::fail("HDF5 could not finish '" + path + "'");
+  write_frames_file(path, frames, polarization,
+                    {{"dt", o.frame_time},  // time = step * dt, one step per frame
+                     {"source", std::string("shoal import")},
+                     {"import_csv", o.input},  // as given
+                     {"import_csv_absolute",
+                      std::filesystem::absolute(o.input).lexically_normal().string()},
+                     {"import_length_unit", o.length_unit},
+                     {"import_frame_time", o.frame_time},
+                     {"import_first_frame", r.first_frame},
+                     {"import_dropped_frames", r.dropped_frames},
+                     {"import_interpolated_positions", r.interpolated_positions},
+                     {"import_longest_gap", r.longest_gap},
+                     {"import_headings_from_velocity", r.headings_from_velocity},
+                     {"import_headings_at_rest", r.headings_at_rest}});
 }
 
 }  // namespace
@@ -262,6 +198,8 @@ int import_tracks(const ImportOptions& o) {
   } catch (const detail::AlreadyExists& e) {
     throw UsageError("cannot write '" + o.out + "': " + e.what());
   } catch (const detail::Problem& e) {
+    throw std::runtime_error("cannot write '" + o.out + "': " + e.what());
+  } catch (const TrajectoryError& e) {
     throw std::runtime_error("cannot write '" + o.out + "': " + e.what());
   }
   if (!o.quiet) {

@@ -242,4 +242,54 @@ void set_end_time(const std::string& path, double T) {
   });
 }
 
+void write_frames_file(const std::string& path, const std::vector<HostState>& frames,
+                       const std::vector<double>& polarization,
+                       const std::vector<RootAttribute>& attributes) {
+  guarded("create", path, [&] {
+    if (frames.empty()) fail("there are no frames");
+    const std::size_t n = checked_size(frames.front());
+    if (n == 0) fail("the frames have no swimmers");
+    if (polarization.size() != frames.size())
+      fail(std::to_string(polarization.size()) + " polarizations for " +
+           std::to_string(frames.size()) + " frames");
+    const auto count = static_cast<hsize_t>(frames.size());
+    // The whole frames, in the datasets' row-major order.
+    std::vector<std::int64_t> step(frames.size());
+    std::vector<double> time(frames.size());
+    std::array<std::vector<double>, coordinate_names.size()> values;
+    for (auto& v : values) v.reserve(frames.size() * n);
+    for (std::size_t k = 0; k < frames.size(); ++k) {
+      if (checked_size(frames[k]) != n)
+        fail("frame " + std::to_string(k) + " has " + std::to_string(frames[k].size()) +
+             " swimmers, frame 0 has " + std::to_string(n));
+      step[k] = frames[k].step;
+      time[k] = frames[k].time;
+      const auto from = coordinates(frames[k]);
+      for (std::size_t c = 0; c < values.size(); ++c)
+        values[c].insert(values[c].end(), from[c]->begin(), from[c]->end());
+    }
+    // Written whole under the caller's temporary name: no reader sees it before it is complete,
+    // so the ordered driver, which keeps a file readable while it grows, is not needed.
+    Id file = checked(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose,
+                      "HDF5 cannot create '" + path + "'");
+    {
+      const Id root = open_group(file.get(), "/");
+      write_attribute(root.get(), "format", std::string(trajectory_format));
+      write_attribute(root.get(), "format_version", trajectory_format_version);
+      write_attribute(root.get(), "N", static_cast<std::int64_t>(n));
+      for (const RootAttribute& a : attributes)
+        std::visit([&](const auto& value) { write_attribute(root.get(), a.name.c_str(), value); },
+                   a.value);
+      create_frames(file.get(), count, n, FramesStorage::whole);
+      const Frames written = open_frames(file.get());
+      write_all(written[step_index], frames_path("step"), step);
+      write_all(written[time_index], frames_path("time"), time);
+      write_all(written[polarization_index], frames_path("polarization"), polarization);
+      for (std::size_t c = 0; c < values.size(); ++c)
+        write_all(written[x_index + c], frames_path(coordinate_names[c]), values[c]);
+    }
+    if (!file.close()) fail("closing the file failed");
+  });
+}
+
 }  // namespace shoal

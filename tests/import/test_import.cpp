@@ -5,8 +5,10 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <utility>
 
 #include <gtest/gtest.h>
+#include <hdf5.h>
 #include <unistd.h>
 
 #include "shoal/import/import.hpp"
@@ -200,6 +202,73 @@ TEST_F(Import, FileIsReadAsATrajectoryWithItsRecord) {
   EXPECT_THROW(read_run_info(o.out), TrajectoryError);
   // Nothing is replaced without overwrite.
   EXPECT_THROW(import_tracks(o), UsageError);
+}
+
+/// The names of an HDF5 object's attributes, in name order.
+std::vector<std::string> attribute_names(hid_t object) {
+  std::vector<std::string> names;
+  hsize_t index = 0;
+  H5Aiterate2(object, H5_INDEX_NAME, H5_ITER_INC, &index,
+              [](hid_t, const char* name, const H5A_info_t*, void* out) -> herr_t {
+                static_cast<std::vector<std::string>*>(out)->push_back(name);
+                return 0;
+              },
+              &names);
+  return names;
+}
+
+// The imported file's layout as shoal import has always written it: the root attributes below
+// and nothing else, /frames stored whole (contiguous, F x N, not extendible, no attributes), the
+// polarization of each frame, no checkpoint.
+TEST_F(Import, FileKeepsItsLayout) {
+  ImportOptions o;
+  o.input = csv(moving_fish());
+  o.out = (dir_ / "tracks.h5").string();
+  o.length_unit = 2.0;
+  o.frame_time = 0.5;
+  o.quiet = true;
+  ASSERT_EQ(import_tracks(o), 0);
+  const hid_t file = H5Fopen(o.out.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(file, 0);
+  const hid_t root = H5Gopen2(file, "/", H5P_DEFAULT);
+  EXPECT_EQ(attribute_names(root),
+            (std::vector<std::string>{
+                "N", "dt", "format", "format_version", "import_csv", "import_csv_absolute",
+                "import_dropped_frames", "import_first_frame", "import_frame_time",
+                "import_headings_at_rest", "import_headings_from_velocity",
+                "import_interpolated_positions", "import_length_unit", "import_longest_gap",
+                "source"}));
+  H5Gclose(root);
+  EXPECT_EQ(H5Lexists(file, "/checkpoint", H5P_DEFAULT), 0);
+  const std::pair<const char*, int> datasets[] = {{"step", 1}, {"time", 1}, {"polarization", 1},
+                                                  {"x", 2},    {"y", 2},    {"theta", 2}};
+  for (const auto& [name, expected_rank] : datasets) {
+    const std::string path = std::string("/frames/") + name;
+    const hid_t dataset = H5Dopen2(file, path.c_str(), H5P_DEFAULT);
+    ASSERT_GE(dataset, 0) << path;
+    const hid_t dcpl = H5Dget_create_plist(dataset);
+    EXPECT_EQ(H5Pget_layout(dcpl), H5D_CONTIGUOUS) << path;
+    H5Pclose(dcpl);
+    const hid_t space = H5Dget_space(dataset);
+    hsize_t dims[2] = {0, 0}, max_dims[2] = {0, 0};
+    const int rank = H5Sget_simple_extent_dims(space, dims, max_dims);
+    H5Sclose(space);
+    EXPECT_EQ(rank, expected_rank) << path;
+    EXPECT_EQ(dims[0], 6u) << path;
+    EXPECT_EQ(max_dims[0], 6u) << path;
+    if (rank == 2) EXPECT_EQ(dims[1], 2u) << path;
+    EXPECT_TRUE(attribute_names(dataset).empty()) << path;
+    if (path == "/frames/polarization") {
+      // Fish a heads along atan2(1, 2), fish b along atan2(3, -1) (from its velocity).
+      double p[6] = {};
+      H5Dread(dataset, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, p);
+      const double a = std::atan2(1.0, 2.0), b = std::atan2(3.0, -1.0);
+      EXPECT_NEAR(p[0], std::hypot(std::cos(a) + std::cos(b), std::sin(a) + std::sin(b)) / 2,
+                  1e-12);
+    }
+    H5Dclose(dataset);
+  }
+  H5Fclose(file);
 }
 
 }  // namespace

@@ -870,6 +870,73 @@ TEST(TrajectoryReadLastFrame, ShortestDatasetBoundsTheFrames) {
   EXPECT_EQ(s.theta, (std::vector<double>{0.3, 0.4}));
 }
 
+// ---- frames written whole (shoal import's file) -------------------------------------------------
+
+TEST(TrajectoryFramesFile, FramesGivenWholeReadBackBitForBitWithTheirOwnTimes) {
+  ScratchDir dir;
+  const std::string path = dir.file("frames.h5");
+  std::mt19937_64 rng(11);
+  std::vector<HostState> frames;
+  for (const std::int64_t step : {0, 7, 9}) frames.push_back(random_state(5, step, rng));
+  frames[1].time = 0.35;  // given times, not step * dt
+  frames[2].time = 1.0;
+  const std::vector<double> polarization = {0.125, 0.5, 0.875};
+  shoal::write_frames_file(path, frames, polarization,
+                           {{"dt", 0.25},
+                            {"source", std::string("a test")},
+                            {"answer", std::int64_t{42}}});
+
+  const shoal::TrajectoryReader reader(path);
+  EXPECT_FALSE(reader.info().run_record);
+  EXPECT_EQ(reader.info().N, 5);
+  ASSERT_EQ(reader.frame_count(), 3);
+  for (std::int64_t k = 0; k < 3; ++k)
+    EXPECT_TRUE(same_state(reader.frame(k), frames[std::size_t(k)])) << "frame " << k;
+  EXPECT_EQ(reader.times(), (std::vector<double>{0.0, 0.35, 1.0}));
+  EXPECT_EQ(read_doubles(path, "/frames/polarization"), polarization);
+  EXPECT_EQ(read_int64s(path, "/frames/step"), (std::vector<std::int64_t>{0, 7, 9}));
+  EXPECT_EQ(read_attribute<std::int64_t>(path, "/", "N", H5T_NATIVE_INT64), 5);
+  EXPECT_EQ(read_attribute<std::int64_t>(path, "/", "format_version", H5T_NATIVE_INT64), 1);
+  EXPECT_EQ(read_attribute<std::int64_t>(path, "/", "answer", H5T_NATIVE_INT64), 42);
+  EXPECT_EQ(read_attribute<double>(path, "/", "dt", H5T_NATIVE_DOUBLE), 0.25);
+  EXPECT_EQ(string_attribute(path, "/", "format"), "shoal-trajectory");
+  EXPECT_EQ(string_attribute(path, "/", "source"), "a test");
+  // Stored whole: F x N, not extendible; no checkpoint, so nothing for --restart.
+  std::vector<hsize_t> dims, max_dims;
+  {
+    const H5 file = open_file(path);
+    const H5 x(H5Dopen2(file.get(), "/frames/x", H5P_DEFAULT), H5Dclose);
+    dims = dims_of(x.get(), &max_dims);
+  }
+  EXPECT_EQ(dims, (std::vector<hsize_t>{3, 5}));
+  EXPECT_EQ(max_dims, dims);
+  EXPECT_EQ(shoal::not_a_run(path), "frames");
+  EXPECT_NE(error_of([&] { shoal::read_checkpoint(path); }).find("no /checkpoint group"),
+            std::string::npos);
+}
+
+TEST(TrajectoryFramesFile, RefusesFramesThatDoNotFitAndWritesNothing) {
+  ScratchDir dir;
+  const std::string path = dir.file("frames.h5");
+  std::mt19937_64 rng(12);
+  std::vector<HostState> frames = {random_state(5, 0, rng), random_state(4, 1, rng),
+                                   random_state(5, 2, rng)};
+  EXPECT_NE(error_of([&] { shoal::write_frames_file(path, frames, {0, 0, 0}, {}); })
+                .find("frame 1 has 4 swimmers, frame 0 has 5"),
+            std::string::npos);
+  frames[1] = random_state(5, 1, rng);
+  EXPECT_NE(error_of([&] { shoal::write_frames_file(path, frames, {0, 0}, {}); })
+                .find("2 polarizations for 3 frames"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { shoal::write_frames_file(path, {}, {}, {}); })
+                .find("there are no frames"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { shoal::write_frames_file(path, {HostState{}}, {0}, {}); })
+                .find("the frames have no swimmers"),
+            std::string::npos);
+  EXPECT_FALSE(fs::exists(path));
+}
+
 // ---- kill -9 while writing ---------------------------------------------------------------------
 
 /// What the writer in the kill test writes as frame k: known to the reader, so every frame read

@@ -25,6 +25,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "shoal/core/parameters.hpp"
@@ -111,6 +112,24 @@ void append_frame(const std::string& path, const HostState& state, double polari
 /// Writes a checkpoint into a damaged slot if there is one, else into the slot of an interrupted
 /// checkpoint, else into the older of the two.
 void write_checkpoint(const std::string& path, const Checkpoint& checkpoint);
+
+/// A root attribute of a file that write_frames_file writes: an int64, a float64 or a string
+/// (variable-length UTF-8).
+struct RootAttribute {
+  std::string name;
+  std::variant<std::int64_t, double, std::string> value;
+};
+
+/// \brief Writes at path a new file with the layout but not a run's record (shoal import's): the
+/// root attributes format, format_version and N (the frames' width), then `attributes` in their
+/// order; /frames/step and /frames/time as the frames have them (any times), /frames/polarization
+/// as given (one per frame), /frames/x, y, theta (F x N), each stored whole (contiguous, not
+/// extendible); no checkpoint. The file at path is replaced: write it under a temporary name
+/// (detail::write_atomically). Throws TrajectoryError if there are no frames, they have no
+/// swimmers or differ in N, or polarization is not one per frame.
+void write_frames_file(const std::string& path, const std::vector<HostState>& frames,
+                       const std::vector<double>& polarization,
+                       const std::vector<RootAttribute>& attributes);
 
 /// Checks format and format_version and reads the root attributes.
 RunInfo read_run_info(const std::string& path);
