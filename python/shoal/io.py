@@ -169,7 +169,7 @@ def _attrs(obj) -> dict:
 
 def _row_stored(dataset: h5py.Dataset, row: int) -> bool:
     """Whether the chunks holding `row` are in the chunk index (a killed append may leave a last
-    row out of it: such a frame is not complete). Mirrors src/io/trajectory.cpp's row_stored."""
+    row out of it: such a frame is not complete). Mirrors src/io/trajectory_layout.cpp's row_stored."""
     chunks = dataset.chunks
     if chunks is None:
         return True

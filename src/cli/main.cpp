@@ -3,7 +3,7 @@
 #include "cli.hpp"
 
 int main(int argc, char** argv) {
-  // shoal turns every HDF5 failure into its own one-line error (QuietHdf5 in trajectory.cpp).
+  // shoal turns every HDF5 failure into its own one-line error (QuietHdf5 in shoal/io/hdf5_support.hpp).
   // Silenced for the whole process, HDF5 also keeps quiet at exit, where a damaged file that it
   // leaked an object of would make it print "infinite loop closing library" and its interfaces
   // (tests/data/fuzz/trajectory/chunk-index-leak).
