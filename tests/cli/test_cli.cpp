@@ -23,6 +23,7 @@
 #include "cli_run_fixture.hpp"
 
 #include "shoal/io/trajectory.hpp"
+#include "shoal/run/init_seed.hpp"
 
 namespace fs = std::filesystem;
 

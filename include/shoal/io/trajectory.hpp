@@ -25,6 +25,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "shoal/core/parameters.hpp"
@@ -55,11 +56,6 @@ struct InitSource {
   std::uint64_t seed = 0;
 };
 
-/// The seed of a run from --init given no --seed: fresh noise, reproducibly, a SplitMix64 hash of
-/// the source's seed (1 where it has none) and step, so that the new run does not replay the
-/// noise that its source drew from the same seed.
-std::uint64_t init_seed_for(std::uint64_t source_seed, std::int64_t source_step);
-
 /// \brief The root attributes of a trajectory.
 struct RunInfo {
   std::int64_t N = 0;
@@ -78,7 +74,8 @@ struct RunInfo {
   // Steps between re-sorts into spatial order (Simulation); 0: never, as in files before it.
   std::int64_t sort_every = 0;
   // Where the seed came from: "given" (--seed or a config file), "default", or "derived" (a run
-  // from --init without a seed: init_seed_for(source seed, source step)). Empty in older files.
+  // from --init without a seed: init_seed_for in
+  // shoal/run/init_seed.hpp). Empty in older files.
   std::string seed_origin;
   // The disc's headings, "random" or "aligned" (attribute initial_headings; a file from before
   // it reads as "random"); empty for a run from --init, which took the file's.
@@ -115,6 +112,24 @@ void append_frame(const std::string& path, const HostState& state, double polari
 /// Writes a checkpoint into a damaged slot if there is one, else into the slot of an interrupted
 /// checkpoint, else into the older of the two.
 void write_checkpoint(const std::string& path, const Checkpoint& checkpoint);
+
+/// A root attribute of a file that write_frames_file writes: an int64, a float64 or a string
+/// (variable-length UTF-8).
+struct RootAttribute {
+  std::string name;
+  std::variant<std::int64_t, double, std::string> value;
+};
+
+/// \brief Writes at path a new file with the layout but not a run's record (shoal import's): the
+/// root attributes format, format_version and N (the frames' width), then `attributes` in their
+/// order; /frames/step and /frames/time as the frames have them (any times), /frames/polarization
+/// as given (one per frame), /frames/x, y, theta (F x N), each stored whole (contiguous, not
+/// extendible); no checkpoint. The file at path is replaced: write it under a temporary name
+/// (detail::write_atomically). Throws TrajectoryError if there are no frames, they have no
+/// swimmers or differ in N, or polarization is not one per frame.
+void write_frames_file(const std::string& path, const std::vector<HostState>& frames,
+                       const std::vector<double>& polarization,
+                       const std::vector<RootAttribute>& attributes);
 
 /// Checks format and format_version and reads the root attributes.
 RunInfo read_run_info(const std::string& path);
