@@ -52,3 +52,4 @@ endif()
 if(SHOAL_ENABLE_FUZZERS)
   add_subdirectory(fuzz)
 endif()
+add_subdirectory(docs)  # the site: the target docs and, with the tests, the docs label

@@ -30,11 +30,13 @@ packages=(build-essential cmake ninja-build pkg-config ccache
   libtomlplusplus-dev nlohmann-json3-dev libfftw3-dev
   python3 python3-dev pybind11-dev python3-numpy python3-h5py python3-matplotlib python3-pytest ffmpeg
   paraview python3-paraview xvfb xauth libgl1-mesa-dri
-  clang libclang-rt-14-dev libomp-14-dev llvm)
-# The last two lines: shoal plot and shoal movie (Debian's python3, ffmpeg), and the tests that
+  clang libclang-rt-14-dev libomp-14-dev llvm
+  python3-sphinx python3-myst-parser furo)
+# Lines 5 and 6: shoal plot and shoal movie (Debian's python3, ffmpeg), and the tests that
 # open RUN.xdmf in ParaView (pvpython renders through X: Xvfb).
-# The last: the sanitize and tsan presets and fuzz/ (Debian's clang 14; compiler-rt's ASan, UBSan,
+# Line 7: the sanitize and tsan presets and fuzz/ (Debian's clang 14; compiler-rt's ASan, UBSan,
 # TSan and libFuzzer; LLVM's libomp with its archer tool for TSan; llvm-symbolizer for reports).
+# Line 8: the documentation site (docs/: Sphinx, MyST, the furo theme; the ctest label docs).
 
 missing=()
 for p in "${packages[@]}"; do

@@ -155,7 +155,7 @@ def plot_main(argv) -> int:
 def movie_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="shoal movie", description="the snapshot figure, frame after frame, as an "
                                                  "H.264 movie (ffmpeg)")
-    p.add_argument("run", metavar="RUN.h5")
+    p.add_argument("run", metavar="RUN.h5", help="trajectory file (shoal run, shoal import)")
     p.add_argument("--analysis", help="the run's analysis: clusters and <v> (the movie then "
                                       "shows the analysed frames)")
     p.add_argument("--from", dest="t0", type=float, help="first time (default: the first frame)")
