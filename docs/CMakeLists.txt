@@ -4,7 +4,8 @@
 # Python reference), so it follows them.
 set(shoal_docs_env PYTHONPATH=${PROJECT_BINARY_DIR}/python SHOAL_EXECUTABLE=$<TARGET_FILE:shoal>
     SHOAL_PYTHONPATH=${PROJECT_BINARY_DIR}/python PYTHONDONTWRITEBYTECODE=1 MPLBACKEND=Agg)
-set(shoal_docs_command ${SHOAL_PYTHON} -m sphinx -W -n --keep-going -q -b html
+# -E: every page read afresh (the reference pages change with the built shoal, not their text).
+set(shoal_docs_command ${SHOAL_PYTHON} -m sphinx -W -n --keep-going -q -E -b html
     -d ${PROJECT_BINARY_DIR}/site-doctrees ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/site)
 add_custom_target(docs
   COMMAND ${CMAKE_COMMAND} -E env ${shoal_docs_env} ${shoal_docs_command}
@@ -12,8 +13,7 @@ add_custom_target(docs
   DEPENDS shoal shoal_python VERBATIM)
 
 if(SHOAL_ENABLE_TESTS)
-  # -E: every page read afresh, so that a warning is never hidden by an earlier build's cache.
-  add_test(NAME docs COMMAND ${CMAKE_COMMAND} -E env ${shoal_docs_env} ${shoal_docs_command} -E)
+  add_test(NAME docs COMMAND ${CMAKE_COMMAND} -E env ${shoal_docs_env} ${shoal_docs_command})
   # Every command of the README's quick start and of the tutorials, run as the pages show them;
   # and the file formats page against the files.
   add_test(NAME docs.tutorials COMMAND ${SHOAL_PYTHON} -m pytest -q -p no:cacheprovider
