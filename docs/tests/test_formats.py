@@ -50,7 +50,8 @@ def contents(path):
 
 
 def page_names():
-    text = PAGE.read_text()
+    # The page's prose and tables (its fences, ```, would pair with a span's backquotes).
+    text = "\n".join(l for l in PAGE.read_text().split("\n") if not l.startswith("```"))
     # A span may break across lines (`shoal\nanalyze`): one space then.
     return text, {" ".join(n.split()) for n in re.findall(r"`([^`]+)`", text)}
 
