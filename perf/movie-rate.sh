@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The README's movie rates: `shoal movie` (rendering on every core, piped into ffmpeg) of runs of
+# The movie rates of docs/performance.md: `shoal movie` (rendering on every core, piped into ffmpeg) of runs of
 # 10^3, 10^4 and 10^5 fish, 61 frames each, with their clusters, at the default 960x960.
 #   perf/movie-rate.sh [BUILD_DIR] [WORK_DIR]   (default build/ and a temporary folder)
 # Besides the rate, the CPU seconds per frame of every process (the renderers and ffmpeg), which

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The README's performance tables: the flow kernel (ns per pair) and whole steps (ms per step,
+# The performance tables of docs/performance.md: the flow kernel (ns per pair) and whole steps (ms per step,
 # split into parts) on Serial and on OpenMP at 1 and 2 threads; the analyses (HDBSCAN, C(r), the
 # turning delays) at 2 threads; the FMM (points per second, its crossover with the direct sum,
 # whole steps with it) at 2 threads.

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Compile-checks the CUDA build against Kokkos 4.6 for Hopper (Kokkos_ARCH_HOPPER90, native for an
 # H100) with nvcc 13 and packs its GPU bundle, on a machine without a GPU. Kept out of .ci/run for
-# CI's time (see README, "Kokkos versions", for how long it takes).
+# CI's time (see docs/install.md, "Kokkos versions and backends", for how long it takes).
 #   scripts/check-cuda-kokkos4.sh [BUNDLE_DIR]   (default: a temporary folder, removed afterwards)
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -1,5 +1,5 @@
 """Read shoal's files into numpy arrays, read-only: a trajectory (``shoal run``), an analysis
-file (``shoal analyze``) and a study's summary (``shoal sweep``). The layouts are the README's.
+file (``shoal analyze``) and a study's summary (``shoal sweep``). The layouts: docs/reference/formats.md.
 
 Every reader checks the file's ``format`` attribute and raises :class:`ShoalFileError`, whose
 message names the file and the problem, on a missing, foreign or malformed file.
