@@ -16,12 +16,12 @@ author = "the shoal developers"
 copyright = "the shoal developers"
 release = version = "0.1.0"
 
-extensions = ["myst_parser", "sphinx.ext.autodoc", "shoal_cli", "shoal_links", "shoal_docstrings", "shoal_files"]
+extensions = ["myst_parser", "sphinx.ext.autodoc", "shoal_cli", "shoal_links", "shoal_docstrings", "shoal_files", "shoal_tutorial_figures"]
 source_suffix = {".md": "markdown"}
 root_doc = "index"
 # docs/paper holds the reproduction's data (tables, figures, readings) that PAPER.md links to:
 # copied into the site as files, not pages; docs/tests are the docs' own tests.
-exclude_patterns = ["_build", "tests", "paper", "_ext"]
+exclude_patterns = ["_build", "tests", "paper", "_ext", "_generated"]
 html_extra_path = []
 myst_heading_anchors = 3
 myst_enable_extensions = ["colon_fence"]
