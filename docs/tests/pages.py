@@ -3,7 +3,7 @@ shape, its numbers standing for any numbers (timings, estimates, values that mov
 platform), "..." for anything."""
 import re
 
-_fence = re.compile(r"^(`{3,})\s*\{?([\w-]*)\}?\s*$")
+_fence = re.compile(r"^(`{3,})\s*\{?([\w-]*)\}?(?:\s.*)?$")  # ```sh, ```{shoal-cli} run
 NUMBER = r"-?(?:\d[\d,]*(?:\.\d+)?|\.\d+)(?:e[-+]?\d+)?"
 
 
@@ -35,9 +35,19 @@ def runnable(text, language):
     for k, (lang, body, line) in enumerate(found):
         if lang != language or _skipped(lines, line - 1):
             continue
-        expected = found[k + 1][1] if k + 1 < len(found) and found[k + 1][0] == "text" else None
+        expected = None
+        if k + 1 < len(found) and found[k + 1][0] == "text" and \
+                _leads_on(lines[line + len(body.split("\n")):found[k + 1][2] - 1]):
+            expected = found[k + 1][1]
         out.append((body, expected, line))
     return out
+
+
+def _leads_on(between):
+    """Whether a text block is what the block before it prints: nothing between them but blank
+    lines, or a short sentence that ends with a colon ("... at the end it says what it did:")."""
+    prose = [l for l in between if l.strip() and not l.strip().startswith("```")]
+    return not prose or (len(prose) <= 3 and prose[-1].rstrip().endswith(":"))
 
 
 def _skipped(lines, fence):

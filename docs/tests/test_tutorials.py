@@ -1,4 +1,4 @@
-"""Every command the README's quick start and the tutorials show is run here, in a scratch folder
+"""Every command the README's quick start, the tutorials and the guides show is run here, in a scratch folder
 that holds a link to the build (so `build/shoal`, `build/python` work as from the repository) and
 a copy of studies/, and what a page shows that it prints must be in its output, line by line, in
 order, by shape (pages.py): a page that shows a command that fails, or an output that the command
@@ -18,6 +18,40 @@ SOURCE = pathlib.Path(__file__).resolve().parents[2]
 PAGES = sorted(str(p.relative_to(SOURCE))
                                for p in (SOURCE / "docs" / "tutorials").glob("*.md")
                                if p.name != "index.md")
+
+# The guides' and the reference's examples start from files a reader has by then: the set-up's
+# run (shoal-run.h5, made by its very command), a run of their own (school.h5), a config file
+# (run.toml), a tracker's CSV (tracks.csv). Made here first, then the page's commands run.
+TRACKS = """/usr/bin/python3 - <<'PY'
+import math, random
+random.seed(1)
+with open("tracks.csv", "w") as f:
+    f.write("frame,id,x,y\\n")
+    for frame in range(40):
+        for fish in range(30):
+            x = 60 * (fish % 6) + 12 * frame + random.gauss(0, 2)
+            y = 60 * (fish // 6) + 20 * math.sin(0.2 * frame) + random.gauss(0, 2)
+            f.write(f"{frame},{fish},{x:.1f},{y:.1f}\\n")
+PY"""
+SETUP_RUN = "build/shoal run --overwrite --quiet"
+SCHOOL = "build/shoal run --N 500 --T 10 --save-every 50 --out school.h5 --quiet"
+GUIDES = {
+    "docs/guide/running.md": "printf 'N = 200\\nT = 1\\nout = \"from-config.h5\"\\n' > run.toml",
+    "docs/guide/analyze.md": f"{SETUP_RUN} && {SCHOOL}",
+    "docs/guide/sweep.md": "true",
+    "docs/guide/figures.md": SETUP_RUN,
+    "docs/guide/python.md": f"{SETUP_RUN} && build/shoal analyze shoal-run.h5 --quiet",
+    "docs/guide/import.md": TRACKS,
+    "docs/reference/cli/run.md": "printf 'N = 200\\nT = 1\\nout = \"from-config.h5\"\\n' > run.toml",
+    "docs/reference/cli/analyze.md": f"{SETUP_RUN} && {SCHOOL}",
+    "docs/reference/cli/sweep.md": "true",
+    "docs/reference/cli/plot.md": f"{SETUP_RUN} && {SCHOOL} && build/shoal analyze shoal-run.h5 --quiet"
+                                  " && build/shoal analyze school.h5 --quiet"
+                                  " && build/shoal sweep studies/quick.toml --quiet",
+    "docs/reference/cli/movie.md": f"{SETUP_RUN} && build/shoal analyze shoal-run.h5 --quiet",
+    "docs/reference/cli/import.md": TRACKS,
+    "docs/reference/cli/xdmf.md": f"{SETUP_RUN} && build/shoal analyze shoal-run.h5 --quiet",
+}
 
 
 def scratch_folder(tmp_path, build_dir):
@@ -48,11 +82,16 @@ def check(page, line, code, expected, done):
                              f"print:\n" + "\n".join(missing) + f"\n--- output:\n{output[-3000:]}")
 
 
-@pytest.mark.parametrize("page", PAGES)
+@pytest.mark.parametrize("page", PAGES + sorted(GUIDES))
 def test_page_runs_as_it_shows(page, tmp_path, build_dir):
     text = (SOURCE / page).read_text()
     work = scratch_folder(tmp_path, build_dir)
     env = environment(build_dir)
+    if page in GUIDES:
+        done = subprocess.run(["bash", "-euo", "pipefail", "-c", GUIDES[page]], cwd=work, env=env,
+                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                              timeout=600)
+        assert done.returncode == 0, f"{page}: its files: {done.stdout[-2000:]}"
     shell = pages.runnable(text, "sh")
     python = pages.runnable(text, "python")
     assert shell or python, f"{page} shows no command"
