@@ -82,19 +82,34 @@ def check(page, line, code, expected, done):
                              f"print:\n" + "\n".join(missing) + f"\n--- output:\n{output[-3000:]}")
 
 
-@pytest.mark.parametrize("page", PAGES + sorted(GUIDES))
+
+def pages_with_commands():
+    """Every page that shows a command: the tutorials, the guides, and any other page of the
+    site, so that a command added to any page is run unless it is marked as shown only."""
+    found = set(PAGES) | set(GUIDES)
+    for path in (SOURCE / "docs").rglob("*.md"):
+        rel = str(path.relative_to(SOURCE))
+        if rel.startswith(("docs/_generated/", "docs/tests/")):
+            continue
+        text = path.read_text()
+        if pages.runnable(text, "sh") or pages.runnable(text, "python"):
+            found.add(rel)
+    return sorted(found)
+
+
+@pytest.mark.parametrize("page", pages_with_commands())
 def test_page_runs_as_it_shows(page, tmp_path, build_dir):
     text = (SOURCE / page).read_text()
     work = scratch_folder(tmp_path, build_dir)
     env = environment(build_dir)
-    if page in GUIDES:
+    if GUIDES.get(page):
         done = subprocess.run(["bash", "-euo", "pipefail", "-c", GUIDES[page]], cwd=work, env=env,
                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                               timeout=600)
         assert done.returncode == 0, f"{page}: its files: {done.stdout[-2000:]}"
     shell = pages.runnable(text, "sh")
     python = pages.runnable(text, "python")
-    assert shell or python, f"{page} shows no command"
+    assert shell or python or page not in PAGES, f"{page} shows no command"
     for code, expected, line in shell:
         done = subprocess.run(["bash", "-euo", "pipefail", "-c", code], cwd=work, env=env,
                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
