@@ -4,11 +4,12 @@ Each worker process opens the files once and keeps one Figure, whose School it r
 frame it is handed (no figure is rebuilt); the frames come back in order as raw RGBA and go down a
 pipe into ``ffmpeg`` (H.264, yuv420p: plays in any browser). The view follows the school's centre
 with one half-width for the whole movie (the largest the frames and their arrows need), so that
-scale is constant; strays are left out of the view as in a snapshot (plot.STRAY_FACTOR), unless
+scale is constant; strays are left out of the view as in a snapshot (framing.STRAY_FACTOR), unless
 all_fish.
 """
 from __future__ import annotations
 
+import itertools
 import multiprocessing
 import os
 import shutil
@@ -18,7 +19,7 @@ import time
 
 import numpy as np
 
-from . import io
+from . import framing, io
 
 FFMPEG = "ffmpeg"
 
@@ -40,12 +41,10 @@ def frames_of(trajectory: io.Trajectory, analysis: io.Analysis | None, t0, t1, e
     last = times[-1] if t1 is None else t1
     what = "analysed frames" if analysis is not None else "frames"
     source = analysis.path if analysis is not None else trajectory.path
-    if t0 is not None and not times[0] - 1e-9 <= t0 <= times[-1] + 1e-9:
-        raise io.ShoalFileError(f"--from {t0:g} is outside the {what} of '{source}' "
-                                f"({times[0]:g} to {times[-1]:g})")
-    if t1 is not None and not times[0] - 1e-9 <= t1 <= times[-1] + 1e-9:
-        raise io.ShoalFileError(f"--to {t1:g} is outside the {what} of '{source}' "
-                                f"({times[0]:g} to {times[-1]:g})")
+    for option, t in (("--from", t0), ("--to", t1)):
+        if t is not None and not times[0] - 1e-9 <= t <= times[-1] + 1e-9:
+            raise io.ShoalFileError(f"{option} {t:g} is outside the {what} of '{source}' "
+                                    f"({times[0]:g} to {times[-1]:g})")
     if last < first:
         raise io.ShoalFileError(f"--from {first:g} is after --to {last:g}")
     chosen = indices[(times >= first - 1e-9) & (times <= last + 1e-9)][::every]
@@ -54,10 +53,8 @@ def frames_of(trajectory: io.Trajectory, analysis: io.Analysis | None, t0, t1, e
 
 def view_centre(x: np.ndarray, y: np.ndarray, all_fish: bool = False):
     """(cx, cy, held) of a frame: where a movie's view is centred, the centre of mass of the fish
-    it holds (held: plot.framed's mask)."""
-    from . import plot
-
-    held = plot.framed(x, y, all_fish)
+    it holds (held: framing.framed's mask)."""
+    held = framing.framed(x, y, all_fish)
     return float(np.mean(x[held])), float(np.mean(y[held])), held
 
 
@@ -66,54 +63,27 @@ def movie_view(trajectory: io.Trajectory, analysis: io.Analysis | None, indices,
     """(half, scale) of a movie: one half-width about each frame's view_centre that holds the
     fish of its view (every fish but the strays, or every fish) and every arrow's tip of its
     frames, and the arrows' length per unit speed, 0.2 of the half-width the fish alone need (as
-    a snapshot's). Read in blocks of frames."""
-    import h5py
-
-    from . import plot
-
+    a snapshot's). Read in blocks of frames (io.Trajectory.iter_frames)."""
     half = 1.0
     arrows = []  # per frame: the arrows' origins about the centre of mass, and their vectors
     k_of = {int(i): k for k, i in enumerate(analysis.index)} if analysis is not None else {}
     clusters = analysis is not None and analysis.has_clusters
-    with h5py.File(trajectory.path, "r") as f:
-        labels_file = h5py.File(analysis.path, "r") if clusters else None
-        try:
-            x, y = f["frames/x"], f["frames/y"]
-            block = max(1, int(2e7 // max(trajectory.N, 1)))
-            for start in range(0, len(indices), block):
-                rows = indices[start:start + block]
-                xs, ys = x[rows], y[rows]
-                cx, cy = np.empty((len(rows), 1)), np.empty((len(rows), 1))
-                for j in range(len(rows)):
-                    cx[j], cy[j], held = view_centre(xs[j], ys[j], all_fish)
-                    half = max(half, float(np.abs(xs[j][held] - cx[j]).max()),
-                               float(np.abs(ys[j][held] - cy[j]).max()))
-                if analysis is None:
-                    continue  # only the mean heading, from the centre: shorter than the fish's reach
-                ks = [k_of[i] for i in rows]
-                labels = labels_file["clusters/labels"][ks] if clusters else None
-                s = analysis.series
-                for j, k in enumerate(ks):
-                    origins = [[0.0, 0.0]]
-                    vectors = [[s["mean_velocity_x"][k], s["mean_velocity_y"][k]]]
-                    if clusters:
-                        rows_k = analysis.clusters_of(k)
-                        shifted = labels[j].astype(np.int64) + 1  # noise (-1) to 0
-                        count = np.bincount(shifted)
-                        sum_x = np.bincount(shifted, weights=xs[j] - cx[j, 0])
-                        sum_y = np.bincount(shifted, weights=ys[j] - cy[j, 0])
-                        # the arrows a frame draws (plot.arrows_of)
-                        arrowed = plot.arrowed_clusters(rows_k["size"], len(xs[j]))
-                        for label, speed, heading in zip(rows_k["label"][arrowed],
-                                                         rows_k["speed"][arrowed],
-                                                         rows_k["heading"][arrowed]):
-                            n = count[label + 1]
-                            origins.append([sum_x[label + 1] / n, sum_y[label + 1] / n])
-                            vectors.append([speed * np.cos(heading), speed * np.sin(heading)])
-                    arrows.append((np.array(origins), np.array(vectors)))
-        finally:
-            if labels_file is not None:
-                labels_file.close()
+    ks = [k_of[int(i)] for i in indices] if analysis is not None else []
+    labels_of = analysis.iter_labels(ks) if clusters else itertools.repeat(None)
+    for j, (frame, labels) in enumerate(zip(trajectory.iter_frames(indices), labels_of)):
+        x, y = frame.x, frame.y
+        cx, cy, held = view_centre(x, y, all_fish)
+        half = max(half, float(np.abs(x[held] - cx).max()), float(np.abs(y[held] - cy).max()))
+        if analysis is None:
+            continue  # only the mean heading, from the centre: shorter than the fish's reach
+        k = ks[j]
+        s = analysis.series
+        origins = np.zeros((1, 2))  # the school's, from the centre
+        vectors = np.array([[s["mean_velocity_x"][k], s["mean_velocity_y"][k]]], dtype=float)
+        if clusters:  # the clusters' arrows a frame draws (framing.arrows_of), about the centre
+            o, w = framing.cluster_arrows(x - cx, y - cy, labels, analysis.clusters_of(k))
+            origins, vectors = np.vstack([origins, o]), np.vstack([vectors, w])
+        arrows.append((origins, vectors))
     fish = half * (1 + margin)
     scale = 0.2 * fish
     need = fish
@@ -128,18 +98,19 @@ class _Renderer:
     def __init__(self, run, analysis, size, half, scale, max_markers, all_fish, first):
         from matplotlib.backends.backend_agg import FigureCanvasAgg
 
-        from . import plot
+        from .figure import caption, new_figure
+        from .school import School
 
         self.trajectory = io.read_trajectory(run)
         self.analysis = io.read_analysis(analysis) if analysis else None
         dpi = 100
-        self.figure = plot._new_figure(size[0] / dpi, size[1] / dpi)
+        self.figure = new_figure(size[0] / dpi, size[1] / dpi)
         self.figure.set_dpi(dpi)
         self.canvas = FigureCanvasAgg(self.figure)
         self.ax = self.figure.add_subplot()
-        self.school = plot.School(self.ax, max_markers=max_markers, arrow_scale=scale)
+        self.school = School(self.ax, max_markers=max_markers, arrow_scale=scale)
         self.half, self.all_fish = half, all_fish
-        self.figure.supxlabel(plot.caption(self.trajectory.attrs), fontsize="x-small", color="0.3")
+        self.figure.supxlabel(caption(self.trajectory.attrs), fontsize="x-small", color="0.3")
         self.size = size
         # Every worker lays its figure out on the same frame, the movie's first, and keeps that
         # layout (render): the Axes then stays put from frame to frame and worker to worker.
@@ -236,7 +207,7 @@ def make(run: str, out: str, *, analysis: str | None = None, t0=None, t1=None, e
         # matplotlib imported here once, not in every worker (they are forked from this process).
         from matplotlib.backends import backend_agg  # noqa: F401
 
-        from . import plot  # noqa: F401
+        from . import school  # noqa: F401
 
         encoder = _encoder(path, size, fps)
         context = multiprocessing.get_context("fork")
