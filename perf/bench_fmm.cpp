@@ -182,7 +182,7 @@ BENCHMARK_TEMPLATE(flow_fmm, Kokkos::OpenMP) SHOAL_FMM_CROSSOVER;
 // some 50 iterations at 1000 fish, so that a busy machine rarely moves the ratio.
 BENCHMARK_TEMPLATE(flow_fmm_near, Kokkos::OpenMP)->Arg(1000)->Arg(3000)->Arg(10000)
     ->MinTime(0.2)->UseManualTime()->Unit(benchmark::kMillisecond);
-// How a step's parts grow with N (the README's scaling table), then the overlap at five sizes.
+// How a step's parts grow with N (docs/performance.md's scaling table), then the overlap at five sizes.
 // At least 5 s of steps each (a dozen at 10^6): the first steps after the initial disc cost more
 // (its first repairs flip and allocate most), so one or two steps would overstate the cost.
 BENCHMARK_TEMPLATE(whole_step_fmm, Kokkos::OpenMP)

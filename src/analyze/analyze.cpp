@@ -759,7 +759,7 @@ int analyze(const AnalyzeOptions& o) {
   stop_if_interrupted();
   progress.end_line();
 
-  // The summary: every key always present (README), null where an analysis was not asked for or
+  // The summary: every key always present (docs/reference/formats.md), null where an analysis was not asked for or
   // found nothing, with a reason where it says why.
   const auto or_null = [](bool present, const auto& value) {
     return present ? nlohmann::ordered_json(value) : nlohmann::ordered_json(nullptr);

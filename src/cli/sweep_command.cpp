@@ -63,7 +63,7 @@ int sweep_command(const std::vector<std::string>& args) {
     options::HelpText text{"shoal sweep STUDY.toml [OPTIONS]",
                            "Run a study: every run of its grids (shoal run, then shoal analyze), K "
                            "at a time,\nresumably; then summary.csv, summary.json and table.md.",
-                           "Under mpirun the ranks share the runs. A study file: README \"Studies\"."};
+                           "Under mpirun the ranks share the runs. A study file: docs/guide/sweep.md."};
     text.kokkos = false;
     std::cout << options::help_of(text, list);
     return 0;

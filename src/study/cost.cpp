@@ -1,5 +1,5 @@
 // The cost model of `shoal sweep --dry-run` and of the sweep's ETA: seconds of one run on one
-// thread, fitted to measured runs (perf/sweep-cost.sh; README "Studies").
+// thread, fitted to measured runs (perf/sweep-cost.sh; docs/performance.md, "Studies").
 #include <algorithm>
 #include <cstdio>
 #include <queue>
@@ -15,7 +15,7 @@ namespace {
 
 // Fitted by perf/sweep-cost.sh on this project's 2-core machine (an AMD EPYC, 2026-12-17, after
 // 08bdb79 vectorised the flow again), in CPU seconds of one thread
-// (README "Studies"): a step with the direct flow sum costs a + c N^2 (the Delaunay repair and
+// (docs/guide/sweep.md): a step with the direct flow sum costs a + c N^2 (the Delaunay repair and
 // the other kernels are a small part of a at these sizes), with the FMM f N (a frame's output
 // every 25 steps included); a frame's analysis d N + e N^2 / 2 (C(r)'s pairs).
 constexpr double start_s = 0.03;                // a run's and an analysis's process start
@@ -75,7 +75,7 @@ double remaining_seconds(const Run& run, const fs::path& folder) {
 
 double estimated_wall(const std::vector<Run>& runs, int jobs, int threads) {
   // Largest first onto the slot that frees first (as the sweep does). Threads beyond one are
-  // counted at the 2-thread efficiency measured for a step (1.75x for 2: README, whole step).
+  // counted at the 2-thread efficiency measured for a step (1.75x for 2: docs/performance.md, the whole step).
   std::vector<double> costs;
   for (const Run& r : runs) costs.push_back(estimated_seconds(r));
   std::sort(costs.rbegin(), costs.rend());

@@ -391,7 +391,7 @@ TEST_F(Analyze, splitting_merging_time_is_a_period_shorter_than_the_span_or_null
   EXPECT_FALSE(d["splitting_merging_time_reason"].get<std::string>().empty());
 }
 
-TEST_F(Analyze, the_summary_keeps_every_key_null_where_not_computed_and_the_readme_names_them) {
+TEST_F(Analyze, the_summary_keeps_every_key_null_where_not_computed_and_the_formats_page_names_them) {
   write_trajectory(path("run.h5"),
                    {lattice(6, 1.0, 0.0, 0.0, 0), lattice(6, 1.0, 0.1, 0.1, 1),
                     lattice(6, 1.0, 0.2, 0.2, 2)},
@@ -414,17 +414,17 @@ TEST_F(Analyze, the_summary_keeps_every_key_null_where_not_computed_and_the_read
   // Options left unset are null, not -1 or an infinity.
   for (const char* key : {"from", "to", "turn_cluster", "turn_max_lag", "turn_from", "turn_to"})
     EXPECT_TRUE(all["options"][key].is_null()) << key << " = " << all["options"][key];
-  // Every key, and every option, appears in the README, in backquotes (not in the GPU bundle,
+  // Every key, and every option, appears on the formats page, in backquotes (not in the GPU bundle,
   // which runs a shoal moved elsewhere, named by SHOAL_EXECUTABLE, without the sources).
   if (std::getenv("SHOAL_EXECUTABLE") != nullptr) return;
-  std::ifstream in(shoal::test::source_file("README.md"));
-  std::stringstream readme;
-  readme << in.rdbuf();
-  ASSERT_GT(readme.str().size(), 1000u);
+  std::ifstream in(shoal::test::source_file("docs/reference/formats.md"));
+  std::stringstream page;
+  page << in.rdbuf();
+  ASSERT_GT(page.str().size(), 1000u);
   for (const std::string& key : keys)
-    EXPECT_NE(readme.str().find("`" + key + "`"), std::string::npos) << key;
+    EXPECT_NE(page.str().find("`" + key + "`"), std::string::npos) << key;
   for (const std::string& key : option_keys)
-    EXPECT_NE(readme.str().find("`" + key + "`"), std::string::npos) << "options: " << key;
+    EXPECT_NE(page.str().find("`" + key + "`"), std::string::npos) << "options: " << key;
 }
 
 TEST_F(Analyze, notebooks_read_str_attributes_and_every_dataset_has_units_and_a_description) {

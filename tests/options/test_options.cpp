@@ -2,6 +2,7 @@
 // (booleans, unknown keys, types, duplicates), one range rule for every option, the command line.
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -220,6 +221,23 @@ TEST(Options, every_number_has_one_range_rule) {
   EXPECT_EQ(refused("dt = 1\nT = 1"), "");
   EXPECT_EQ(usage_error([] { shoal::analyze_options_from(parse("turn-max-lag = 0"), "a"); }),
             "key 'turn-max-lag' in [analyze] of a must be positive (got 0)");
+}
+
+TEST(Options, every_option_has_help_and_every_real_its_units_unless_a_pure_number) {
+  // The command-line reference (docs/reference/cli/) is made from these: an option without a
+  // help line would show there as a hole, and a quantity without its units as a bare number.
+  const std::vector<std::string> pure = {"gamma", "flow-tol", "corr-min-polarization", "turn-fit",
+                                         "single-cluster-margin"};
+  auto check = [&](const std::vector<opt::Spec>& specs) {
+    for (const opt::Spec& s : specs) {
+      EXPECT_FALSE(s.help.empty()) << s.key;
+      const bool is_pure = std::find(pure.begin(), pure.end(), s.key) != pure.end();
+      if (s.kind == opt::Kind::real) EXPECT_TRUE(!s.units.empty() || is_pure) << s.key;
+      else EXPECT_FALSE(is_pure) << s.key;
+    }
+  };
+  check(opt::specs_of(shoal::run_options()));
+  check(opt::specs_of(shoal::analyze_options()));
 }
 
 TEST(Options, seeds_cover_a_toml_integer_and_nothing_else) {

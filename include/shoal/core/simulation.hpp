@@ -75,8 +75,8 @@ constexpr std::int64_t overlap_auto_from = 100000;
 /// this many steps, at the steps that are multiples of it; 0: never (index order).
 /// sort_every_automatic resolves by N (sort_every_for).
 constexpr std::int64_t sort_every_automatic = -1;
-/// Measured with perf/bench_fmm.cpp (whole_step_order, one thread, README "Swimmers in spatial
-/// order"): every 10 steps the vision sum is 1.5x faster at 10^5 and 6.8x at 10^6 (the step
+/// Measured with perf/bench_fmm.cpp (whole_step_order, one thread, docs/performance.md,
+/// "Swimmers in spatial order"): every 10 steps the vision sum is 1.5x faster at 10^5 and 6.8x at 10^6 (the step
 /// 0.90x); below 10^5 the arrays fit the cache and the step gains nothing measurable. A re-sort
 /// every step costs more (each relabelling re-reads the graph); every 10 and 100 are alike.
 constexpr std::int64_t sort_auto_from = 100000;

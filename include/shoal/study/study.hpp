@@ -1,6 +1,6 @@
 #pragma once
 /// \brief A study: many runs of `shoal run` + `shoal analyze` described by one TOML file
-/// (`shoal sweep`, README "Studies"). The file's shape (a contract):
+/// (`shoal sweep`, docs/guide/sweep.md). The file's shape (a contract):
 ///
 ///   name = "quick"          # required
 ///   out = "quick-runs"      # optional: the output folder, relative to the file (--out wins)
