@@ -8,7 +8,7 @@ find_package(nlohmann_json REQUIRED CONFIG)
 set(shoal_backend_topics kernels/flow kernels/flow_switch kernels/fmm kernels/vision kernels/update
     kernels/observables core/simulation core/reference kernels/correlation kernels/turn)
 set(shoal_host_topics neighbours/delaunay io/trajectory kernels/random analysis/hdbscan
-    analysis/analysis options/options import/import io/atomic_file)
+    analysis/analysis options/options import/import io/atomic_file core/text)
 
 set(shoal_backends)
 kokkos_check(DEVICES Serial RETURN_VALUE has_serial)

@@ -176,8 +176,6 @@ std::vector<Option<AnalyzeOptions>> describe() {
   };
 }
 
-std::string number(double v) { return options::exact(v); }
-
 }  // namespace
 
 const std::vector<Option<AnalyzeOptions>>& analyze_options() {
@@ -189,12 +187,12 @@ void validate_analyze_options(const AnalyzeOptions& o) {
   options::check_all(analyze_options(), o);
   if (std::isnan(o.from) || std::isnan(o.to)) throw UsageError("--from and --to must be numbers");
   if (o.from > o.to)
-    throw UsageError("--from " + number(o.from) + " is past --to " + number(o.to) +
+    throw UsageError("--from " + exact(o.from) + " is past --to " + exact(o.to) +
                      ": the window is empty");
   if (o.turn) {
     if (!std::isfinite(o.turn_from) || !std::isfinite(o.turn_to) || o.turn_from >= o.turn_to)
-      throw UsageError("--turn T0:T1 needs T0 < T1 (got " + number(o.turn_from) + ":" +
-                       number(o.turn_to) + ")");
+      throw UsageError("--turn T0:T1 needs T0 < T1 (got " + exact(o.turn_from) + ":" +
+                       exact(o.turn_to) + ")");
     for (const int i : o.turn_fish)
       if (i < 0) throw UsageError("--turn-fish: fish indices start at 0 (got " + std::to_string(i) + ")");
     if (!o.turn_fish.empty() && o.turn_cluster >= 0)

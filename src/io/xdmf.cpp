@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "shoal/core/text.hpp"
 #include "shoal/io/atomic_file.hpp"
 #include "shoal/io/hdf5_support.hpp"
 #include "shoal/io/trajectory.hpp"
@@ -64,12 +65,6 @@ std::string escaped(const std::string& text) {
   return out;
 }
 
-std::string number(double v) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.17g", v);
-  return text;
-}
-
 /// A data file's name as the XDMF gives it. ParaView's Xdmf Reader (Xdmf2) skips the bytes of a
 /// name up to its first one above ' ', as a signed char, so that a name that begins with a byte
 /// of UTF-8 ('école.h5') loses it: a relative name begins with "./", an absolute one with '/'.
@@ -107,7 +102,7 @@ std::string grid(const std::string& run, std::int64_t index, double time, std::i
                  const Labels& labels = {}) {
   const std::int64_t rows = index + 1;  // frames 0..index exist whenever this grid does
   std::string g = "   <Grid Name=\"frame " + std::to_string(index) + "\" GridType=\"Uniform\">\n";
-  g += "    <Time Value=\"" + number(time) + "\"/>\n";
+  g += "    <Time Value=\"" + significant(time, 17) + "\"/>\n";
   g += "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" + std::to_string(n) +
        "\" NodesPerElement=\"1\"/>\n";
   g += "    <Geometry GeometryType=\"X_Y\">" + slab(run, "/frames/x", index, rows, n) +

@@ -115,12 +115,6 @@ std::string subject_from_table(const Spec& spec, const std::string& origin) {
   return "key '" + spec.key + "' in " + origin;
 }
 
-std::string exact(double v) {
-  char text[64];
-  const auto end = std::to_chars(text, text + sizeof text, v).ptr;
-  return std::string(text, end);
-}
-
 std::string display(const Value& value) {
   if (const auto* i = std::get_if<std::int64_t>(&value)) return std::to_string(*i);
   if (const auto* d = std::get_if<double>(&value)) return exact(*d);

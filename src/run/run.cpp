@@ -1,7 +1,5 @@
 #include "shoal/run/run.hpp"
 
-#include <unistd.h>
-
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -12,7 +10,10 @@
 
 #include <Kokkos_Core.hpp>
 
+#include "shoal/analysis/time_series.hpp"
 #include "shoal/core/initial_condition.hpp"
+#include "shoal/core/progress_line.hpp"
+#include "shoal/core/text.hpp"
 #include "shoal/run/interrupt.hpp"
 #include "shoal/io/output_file.hpp"
 #include "shoal/core/simulation.hpp"
@@ -24,22 +25,15 @@ namespace shoal {
 
 namespace {
 
-std::string format_number(double v) { return options::exact(v); }
-
 /// "1 swimmer", "2 swimmers".
 std::string counted(std::int64_t n, const std::string& thing) {
   return std::to_string(n) + " " + thing + (n == 1 ? "" : "s");
 }
 
-/// The mean of the last 80 % of the values (floor(0.8 n) of them), NaN if that is none: the rule
-/// of shoal analyze's polarization_mean_last80 (analysis::last_fraction_statistics), over every
-/// frame.
-double mean_of_last80(const std::vector<double>& values, std::size_t& count) {
-  count = static_cast<std::size_t>(std::floor(0.8 * double(values.size()) + 1e-9));
-  if (count == 0) return std::numeric_limits<double>::quiet_NaN();
-  double sum = 0;
-  for (std::size_t i = values.size() - count; i < values.size(); ++i) sum += values[i];
-  return sum / double(count);
+/// P over the last 80 % of the frames: the rule of shoal analyze's polarization_mean_last80, over
+/// every frame.
+analysis::WindowStatistics last80(const std::vector<double>& polarization) {
+  return analysis::last_fraction_statistics(polarization, 0.8);
 }
 
 /// What a run starts from and where it writes, worked out and checked before any file is touched.
@@ -58,9 +52,9 @@ struct Plan {
 void check_agrees(const RunOptions& o, double option, double in_file, const char* name,
                   const std::string& path) {
   if (o.was_given(name) && option != in_file) {
-    throw UsageError("--" + std::string(name) + " " + format_number(option) +
+    throw UsageError("--" + std::string(name) + " " + exact(option) +
                      " disagrees with the restart file '" + path + "', which has " +
-                     format_number(in_file));
+                     exact(in_file));
   }
 }
 
@@ -161,13 +155,13 @@ Plan plan_restart(const RunOptions& o) {
   plan.total_steps = steps_to_reach(T, f.params.dt);
   if (plan.total_steps < 0) {
     const double below = std::floor(T / f.params.dt) * f.params.dt;
-    throw UsageError("--T " + format_number(T) + " is not a multiple of the restart file's dt " +
-                     format_number(f.params.dt) + ": give --T " + format_number(below) + " or " +
-                     format_number(below + f.params.dt));
+    throw UsageError("--T " + exact(T) + " is not a multiple of the restart file's dt " +
+                     exact(f.params.dt) + ": give --T " + exact(below) + " or " +
+                     exact(below + f.params.dt));
   }
   if (plan.total_steps < plan.initial.step) {
-    throw UsageError("--T " + format_number(T) + " is before the restart file's checkpoint at t = " +
-                     format_number(plan.initial.time));
+    throw UsageError("--T " + exact(T) + " is before the restart file's checkpoint at t = " +
+                     exact(plan.initial.time));
   }
   return plan;
 }
@@ -258,17 +252,6 @@ void write_locked(const Plan& plan, Write&& write) {
   }
 }
 
-std::string clock_time(double seconds) {
-  const long s = long(seconds + 0.5);
-  char buf[32];
-  if (s >= 3600) {
-    std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", s / 3600, s / 60 % 60, s % 60);
-  } else {
-    std::snprintf(buf, sizeof buf, "%ld:%02ld", s / 60, s % 60);
-  }
-  return buf;
-}
-
 /// Decimals that show every multiple of dt apart (dt = 0.01: 2, 0.005: 3, 0.25: 2), at least 2.
 int time_decimals(double dt) {
   for (int d = 0; d < 9; ++d) {
@@ -278,40 +261,32 @@ int time_decimals(double dt) {
   return 9;
 }
 
-/// The one-line progress display on stderr: redrawn in place on a terminal, a line every few
-/// seconds otherwise.
+/// The progress display: one line, redrawn in place on a terminal, a line every few seconds
+/// otherwise.
 class Progress {
  public:
   Progress(bool quiet, std::int64_t first, std::int64_t last, double dt)
-      : quiet_(quiet), tty_(isatty(STDERR_FILENO)), first_(first), last_(last),
-        decimals_(time_decimals(dt)) {}
+      : line_(quiet, 0.5), first_(first), last_(last), decimals_(time_decimals(dt)) {}
 
   template <class Sim>
   void update(const Sim& sim, bool force = false) {
-    if (quiet_) return;
-    const double now = timer_.seconds();
-    if (!force && now - shown_ < (tty_ ? 0.5 : 5.0)) return;
-    shown_ = now;
+    if (!line_.due(force)) return;
+    const double now = line_.seconds();
     const std::int64_t done = sim.step_count() - first_;
     const double rate = now > 0 ? done / now : 0.0;
     const double eta = rate > 0 ? (last_ - sim.step_count()) / rate : 0.0;
-    std::fprintf(stderr, "%sstep %lld/%lld  t %.*f  %.1f steps/s  ETA %s  P %.3f%s",
-                 tty_ ? "\r\033[K" : "", static_cast<long long>(sim.step_count()),
-                 static_cast<long long>(last_), decimals_, sim.time(), rate,
-                 clock_time(eta).c_str(),
-                 sim.polarization(), tty_ ? "" : "\n");
-    std::fflush(stderr);
+    char text[160];
+    std::snprintf(text, sizeof text, "step %lld/%lld  t %.*f  %.1f steps/s  ETA %s  P %.3f",
+                  static_cast<long long>(sim.step_count()), static_cast<long long>(last_),
+                  decimals_, sim.time(), rate, clock_time(eta).c_str(), sim.polarization());
+    line_.show(text);
   }
-  void finish() {
-    if (!quiet_ && tty_) std::fputc('\n', stderr);
-  }
+  void finish() { line_.end_line(); }
 
  private:
-  bool quiet_, tty_;
+  ProgressLine line_;
   std::int64_t first_, last_;
   int decimals_;
-  Kokkos::Timer timer_;
-  double shown_ = -1e300;
 };
 
 template <class ExecutionSpace>
@@ -345,8 +320,7 @@ int run_on(const ExecutionSpace& space, const RunOptions& o, Plan& plan, RunSumm
       for (const double p : polarization) sum += p;
       summary.mean_polarization = sum / double(polarization.size());
     }
-    std::size_t last80 = 0;
-    summary.polarization_mean_last80 = mean_of_last80(polarization, last80);
+    summary.polarization_mean_last80 = last80(polarization).mean;
     summary.wall_s = wall.seconds();
     summary.ms_per_step = steps > 0 ? 1e3 * stepping.seconds() / steps : 0.0;
     return status;
@@ -446,13 +420,12 @@ int run_on(const ExecutionSpace& space, const RunOptions& o, Plan& plan, RunSumm
   auto ms = [&](double seconds) { return steps > 0 ? 1e3 * seconds / steps : 0.0; };
   // Where the Delaunay ran alongside the flow, both count the time they shared ("overlapped").
   std::string overlapped;
-  if (sim.overlaps()) overlapped = ", of which overlapped " + format_number(ms(t.overlapped));
+  if (sim.overlaps()) overlapped = ", of which overlapped " + exact(ms(t.overlapped));
   // P as shoal analyze's summary names it (over the last 80 % of the frames), then over all.
   const std::int64_t all = std::int64_t(polarization.size());
-  std::size_t last = 0;
-  const double last80 = mean_of_last80(polarization, last);
+  const analysis::WindowStatistics p80 = last80(polarization);
   char p_text[48] = "none";
-  if (!std::isnan(last80)) std::snprintf(p_text, sizeof p_text, "%.4f", last80);
+  if (!std::isnan(p80.mean)) std::snprintf(p_text, sizeof p_text, "%.4f", p80.mean);
   std::fprintf(stderr,
                "shoal: %s of %s in %.2f s (%.3f ms/step: delaunay %.3f, copies %.3f, vision %.3f, "
                "flow %.3f, update %.3f, output %.3f%s); flow %s; polarization_mean_last80 %s (mean "
@@ -461,7 +434,7 @@ int run_on(const ExecutionSpace& space, const RunOptions& o, Plan& plan, RunSumm
                wall.seconds(), per_step_ms, ms(t.delaunay),
                ms(t.positions_to_host + t.graph_to_device), ms(t.vision), ms(t.flow), ms(t.update),
                ms(output_seconds), overlapped.c_str(), plan.info.flow.c_str(), p_text,
-               static_cast<long long>(last), plan.restart ? "the whole run's " : "",
+               static_cast<long long>(p80.count), plan.restart ? "the whole run's " : "",
                counted(all, "frame").c_str(), summary.mean_polarization,
                plan.restart ? "appended to" : "wrote", plan.path.c_str());
   return 0;

@@ -115,8 +115,6 @@ std::vector<Option<RunOptions>> describe() {
   };
 }
 
-std::string number(double v) { return options::exact(v); }
-
 }  // namespace
 
 const std::vector<Option<RunOptions>>& run_options() {
@@ -139,8 +137,8 @@ std::int64_t steps_to_reach(double T, double dt) {
 
 void check_step_count(double T, double dt, const std::string& dt_name) {
   if (!(T / dt <= double(max_steps))) {
-    throw UsageError("--T " + number(T) + " is " + number(T / dt) + " steps of " + dt_name + " " +
-                     number(dt) + ", more than a run may take (2^53)");
+    throw UsageError("--T " + exact(T) + " is " + exact(T / dt) + " steps of " + dt_name + " " +
+                     exact(dt) + ", more than a run may take (2^53)");
   }
 }
 
@@ -158,18 +156,18 @@ void validate_options(const RunOptions& o) {
   // A restart takes dt (and T, unless given) from its file: plan_restart checks them there.
   if (o.restart.empty()) {
     if (o.params.dt > o.T) {
-      throw UsageError("--dt " + number(o.params.dt) + " is larger than --T " + number(o.T));
+      throw UsageError("--dt " + exact(o.params.dt) + " is larger than --T " + exact(o.T));
     }
     check_step_count(o.T, o.params.dt, "--dt");
     if (steps_to_reach(o.T, o.params.dt) < 0) {
       const double below = std::floor(o.T / o.params.dt) * o.params.dt;
-      throw UsageError("--T " + number(o.T) + " is not a multiple of --dt " + number(o.params.dt) +
-                       " (" + number(o.T / o.params.dt) + " steps): give --T " + number(below) +
-                       " or " + number(below + o.params.dt));
+      throw UsageError("--T " + exact(o.T) + " is not a multiple of --dt " + exact(o.params.dt) +
+                       " (" + exact(o.T / o.params.dt) + " steps): give --T " + exact(below) +
+                       " or " + exact(below + o.params.dt));
     }
   }
   if (fmm_order_for(o.flow_tol, fmm_default_theta(o.flow_tol)) < 0) {
-    throw UsageError("--flow-tol " + number(o.flow_tol) +
+    throw UsageError("--flow-tol " + exact(o.flow_tol) +
                      " is below what the FMM reaches in double precision");
   }
 }

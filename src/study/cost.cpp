@@ -92,16 +92,4 @@ double estimated_wall(const std::vector<Run>& runs, int jobs, int threads) {
   return wall;
 }
 
-std::string clock_time(double seconds) {
-  const long s = long(seconds + 0.5);
-  char buf[48];
-  if (s >= 86400)
-    std::snprintf(buf, sizeof buf, "%ldd %ld:%02ld:%02ld", s / 86400, s / 3600 % 24, s / 60 % 60, s % 60);
-  else if (s >= 3600)
-    std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", s / 3600, s / 60 % 60, s % 60);
-  else
-    std::snprintf(buf, sizeof buf, "%ld:%02ld", s / 60, s % 60);
-  return buf;
-}
-
 }  // namespace shoal::study::detail

@@ -16,6 +16,7 @@
 
 #include "shoal/analysis/correlation.hpp"
 #include "shoal/io/output_file.hpp"
+#include "shoal/core/text.hpp"
 #include "sweep_internal.hpp"
 
 namespace shoal::study::detail {
@@ -84,11 +85,9 @@ void cluster_points(const fs::path& analysis, std::vector<double>& L, std::vecto
     }
 }
 
-std::string number(double v, int digits = 3) {
-  if (!std::isfinite(v)) return "–";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-  return buf;
+/// A table's cell: v to `digits` significant digits, or a dash where it is not finite.
+std::string cell(double v, int digits = 3) {
+  return std::isfinite(v) ? significant(v, digits) : "–";
 }
 
 /// A grid's column: the fixed value, or its values ("110–540, step 10" when evenly spaced).
@@ -106,7 +105,7 @@ std::string column(const Grid& grid, const Options& base, const std::string& key
       even = std::abs((v[i] - v[i - 1]) - (v[1] - v[0])) <= 1e-9 * std::abs(v[1] - v[0]);
     if (even && v[1] > v[0])
       return options::display(a.values.front()) + "–" + options::display(a.values.back()) +
-             ", step " + number(v[1] - v[0], 6);
+             ", step " + cell(v[1] - v[0], 6);
     std::string s;
     for (const Value& x : a.values) s += (s.empty() ? "" : ", ") + options::display(x);
     return s;
@@ -261,8 +260,8 @@ void write_summary(const fs::path& out, const Study& study, const std::vector<Ru
       lo = std::min(lo, mean);
       hi = std::max(hi, mean);
     }
-    const std::string P = by_point.empty() ? "" : by_point.size() == 1 ? number(lo, 2)
-                                                                        : number(lo, 2) + "–" + number(hi, 2);
+    const std::string P = by_point.empty() ? "" : by_point.size() == 1 ? cell(lo, 2)
+                                                                        : cell(lo, 2) + "–" + cell(hi, 2);
     md << "| " << grid.index << (grid.label.empty() ? "" : " " + grid.label) << " | "
        << column(grid, base, "Ia") << " | " << column(grid, base, "In") << " | "
        << column(grid, base, "If") << " | " << column(grid, base, "N") << " | "
@@ -272,11 +271,11 @@ void write_summary(const fs::path& out, const Study& study, const std::vector<Ru
   md << "\nFits over the study's complete runs (`summary.json` → `fits`):\n\n";
   md << "| fit | over | slope | intercept | R² | points | paper |\n|---|---|---|---|---|---|---|\n";
   md << "| 1/(1 − P) = a I_a/I_n + b | the runs at the study's I_f (" << options::display(base.at("If"))
-     << "), I_n > 0 | " << number(p_fit.slope) << " | " << number(p_fit.intercept) << " | "
-     << number(p_fit.r2) << " | " << p_fit.points << " | 1.23, 3.23, R² 0.964 |\n";
+     << "), I_n > 0 | " << cell(p_fit.slope) << " | " << cell(p_fit.intercept) << " | "
+     << cell(p_fit.r2) << " | " << p_fit.points << " | 1.23, 3.23, R² 0.964 |\n";
   md << "| ξ = a L + b | every polarized cluster (P > corr-min-polarization, ≥ corr-min-size fish) "
-     << "of every frame of every run | " << number(xi_fit.slope) << " | "
-     << number(xi_fit.intercept) << " | " << number(xi_fit.r2) << " | " << xi_fit.points
+     << "of every frame of every run | " << cell(xi_fit.slope) << " | "
+     << cell(xi_fit.intercept) << " | " << cell(xi_fit.r2) << " | " << xi_fit.points
      << " | slope ≈ 0.3–0.37 |\n";
 
   write_text_file((out / "summary.csv").string(), csv.str());

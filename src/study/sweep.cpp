@@ -14,6 +14,7 @@
 #include <mutex>
 #include <thread>
 
+#include "shoal/core/text.hpp"
 #include "sweep_internal.hpp"
 
 namespace shoal::study {
@@ -76,15 +77,15 @@ int dry_run(const fs::path& out, const std::vector<Run>& runs, int jobs, int thr
     total += cost;
     total_left += left;
     steps += run.steps;
-    std::printf("%s  ~%s%s%s\n", folder.string().c_str(), clock_time(cost).c_str(),
-                left < cost ? (" (" + clock_time(left) + " left)").c_str() : "",
+    std::printf("%s  ~%s%s%s\n", folder.string().c_str(), clock_time(cost, true).c_str(),
+                left < cost ? (" (" + clock_time(left, true) + " left)").c_str() : "",
                 describe(run).c_str());
   }
   std::printf("%zu runs, %lld steps, about %s of one core here%s; about %s on %d job%s of %d "
               "thread%s\n",
-              runs.size(), static_cast<long long>(steps), clock_time(total).c_str(),
-              total_left < total ? (" (" + clock_time(total_left) + " left)").c_str() : "",
-              clock_time(estimated_wall(runs, jobs, threads)).c_str(), jobs, jobs == 1 ? "" : "s",
+              runs.size(), static_cast<long long>(steps), clock_time(total, true).c_str(),
+              total_left < total ? (" (" + clock_time(total_left, true) + " left)").c_str() : "",
+              clock_time(estimated_wall(runs, jobs, threads), true).c_str(), jobs, jobs == 1 ? "" : "s",
               threads, threads == 1 ? "" : "s");
   return 0;
 }
@@ -143,8 +144,8 @@ int sweep_local(const fs::path& out, const std::vector<Run>& todo, int jobs, int
     std::string now;
     for (const std::string& r : running) now += (now.empty() ? "" : ", ") + r;
     std::fprintf(stderr, "sweep: [%zu/%zu] %s; running: %s; %s elapsed, ETA %s\n", done, total,
-                 event.c_str(), now.empty() ? "-" : now.c_str(), clock_time(elapsed).c_str(),
-                 clock_time(eta).c_str());
+                 event.c_str(), now.empty() ? "-" : now.c_str(), clock_time(elapsed, true).c_str(),
+                 clock_time(eta, true).c_str());
   };
 
   auto worker = [&](int slot) {

@@ -127,7 +127,6 @@ double estimated_seconds(const Run& run, std::int64_t steps_done, bool simulate)
 double remaining_seconds(const Run& run, const fs::path& folder);
 /// The wall time of runs on `jobs` slots of `threads` each, largest first.
 double estimated_wall(const std::vector<Run>& runs, int jobs, int threads);
-std::string clock_time(double seconds);
 
 /// Slurm: the job array script and its task list; --task runs one task's runs.
 int write_slurm(const fs::path& out, const Study& study, const std::vector<Run>& runs,

@@ -12,6 +12,7 @@
 #include <variant>
 #include <vector>
 
+#include "shoal/core/text.hpp"
 #include "shoal/core/usage_error.hpp"
 
 namespace shoal::options {
@@ -99,8 +100,8 @@ Value parse_text(const Spec& spec, const std::string& text, const std::string& s
 std::string toml_literal(const Value& value);
 /// The value as a person reads it: 0.01, 1e-10, true, fmm.
 std::string display(const Value& value);
-/// The shortest text that reads back to exactly v ("0.01", "1e-10", "9").
-std::string exact(double v);
+/// The shortest text that reads back to exactly v ("0.01", "1e-10", "9"): shoal::exact.
+using shoal::exact;
 
 /// The candidate closest to word (case, '-' and '_' aside, then a few edits); "" if none is close.
 std::string nearest(const std::string& word, const std::vector<std::string>& candidates);
