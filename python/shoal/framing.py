@@ -20,20 +20,21 @@ ARROW_FRACTION = 0.01
 # distance within which all but max(2, N/100) of the fish lie (its reach). Close encounters, where
 # the dipole flow's 1/r² is large, fling pairs of fish far out: ten fish of the 50,000-fish run
 # ended 2,000-23,000 away from a body 400 across, and a view that held them showed the school as a
-# dot. A compact, split or milling school has none. `shoal analyze` bins C(r) out to twice the
-# same distance (correlation_reach in src/analyze/analyze.cpp): keep the two alike.
+# dot. A compact, split or milling school has none. The rule has one source, the compiled core's
+# (analysis::strays_of, by which `shoal analyze` also bins C(r)); STRAY_FACTOR is its factor, as
+# shoal._core.STRAY_FACTOR gives it (here without loading the core).
 STRAY_FACTOR = 3.0
 
 
 def strays_of(x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """Which fish are strays (above): a boolean mask."""
-    n = len(x)
-    kept = n - min(n, max(2, n // 100))
-    if kept == 0:
-        return np.zeros(n, dtype=bool)
-    r = np.hypot(x - np.median(x), y - np.median(y))
-    reach = max(float(np.partition(r, kept - 1)[kept - 1]), 1.0)
-    return r > STRAY_FACTOR * reach
+    """Which fish are strays (above): a boolean mask, by the compiled core's rule."""
+    try:
+        from . import _core
+    except ImportError as e:
+        raise ImportError("shoal.framing.strays_of needs shoal's compiled core (shoal._core), "
+                          f"which does not load here ({e}): build it (cmake --build build) and "
+                          "put its package folder first on PYTHONPATH (build/python)") from e
+    return _core.strays_of(x, y)
 
 
 def framed(x: np.ndarray, y: np.ndarray, all_fish: bool = False) -> np.ndarray:

@@ -636,6 +636,22 @@ xi_speed (the exponential length).)");
       "NND, VND and second-shell VND over the strict Voronoi neighbours, as shoal analyze's "
       "/series/nnd, vnd, vnd_second_shell (means: nnd, vnd, vnd_second_shell, the last also "
       "as second_shell) and per fish (nnd_per_fish, ...)");
+
+  m.attr("STRAY_FACTOR") = analysis::stray_factor;
+  m.def(
+      "strays_of",
+      [](py::handle x, py::handle y) {
+        const std::vector<double> vx = to_vector(x, "x"), vy = to_vector(y, "y");
+        same_length(vx, vy, "x", "y");
+        const std::vector<std::uint8_t> stray = analysis::strays_of(vx, vy);
+        py::array_t<bool> mask(py::ssize_t(stray.size()));
+        for (std::size_t i = 0; i < stray.size(); ++i) mask.mutable_data()[i] = stray[i] != 0;
+        return mask;
+      },
+      py::arg("x"), py::arg("y"),
+      "Which fish are strays (a boolean mask): farther from the school's median position than "
+      "STRAY_FACTOR times the distance within which all but max(2, N/100) of them lie (at least "
+      "1), the rule by which shoal analyze bins C(r) and shoal.framing frames a view");
 }
 
 }  // namespace

@@ -494,6 +494,58 @@ def test_strays_are_left_out_of_the_view_and_counted():
     np.testing.assert_array_equal(np.nonzero(plot.strays_of(x, y))[0], [0, 1])
 
 
+@pytest.mark.skipif(os.environ.get("SHOAL_PYTHON_BINDINGS") == "OFF",
+                    reason="built with SHOAL_ENABLE_PYTHON_BINDINGS=OFF")
+def test_strays_are_the_compiled_core_s_rule():
+    """strays_of is the core's stray rule (the one by which shoal analyze bins C(r)): the same
+    mask as the rule written out in numpy on schools of every size, odd and even (the median of
+    an even count is the mean of the middle two), with and without fish flung out."""
+    from shoal import _core, framing
+
+    def by_numpy(x, y):
+        n = len(x)
+        kept = n - min(n, max(2, n // 100))
+        if kept == 0:
+            return np.zeros(n, dtype=bool)
+        r = np.hypot(x - np.median(x), y - np.median(y))
+        return r > 3.0 * max(float(np.partition(r, kept - 1)[kept - 1]), 1.0)
+
+    assert framing.STRAY_FACTOR == _core.STRAY_FACTOR == 3.0
+    rng = np.random.default_rng(11)
+    flagged = 0
+    for n in [0, 1, 2, 3, 4, 10, 99, 100, 101, 1000]:
+        for _ in range(10):
+            x, y = rng.standard_normal(n) * rng.uniform(0.5, 30), rng.standard_normal(n)
+            x[: n // 50 + 1] *= 100.0  # a few fish flung out
+            mask = framing.strays_of(x, y)
+            assert mask.dtype == bool and mask.shape == (n,)
+            np.testing.assert_array_equal(mask, by_numpy(x, y))
+            flagged += int(mask.sum())
+    assert flagged > 50  # the rule was tried on strays, not only on compact schools
+    assert framing.strays_of([0.0, 0.0, 0.0, 1e6], [0, 0, 0, 0]).tolist() == [False] * 3 + [True]
+
+
+def test_strays_without_the_compiled_core_are_a_clear_import_error(tmp_path):
+    """Where shoal._core is not built, strays_of says what is missing and how to build it (the
+    package's sources alone, python/shoal, hold no compiled core)."""
+    import pathlib
+    import shutil
+    import subprocess
+    import sys
+    source = pathlib.Path(__file__).resolve().parents[1] / "shoal"
+    shutil.copytree(source, tmp_path / "shoal", ignore=shutil.ignore_patterns("_core*"))
+    code = ("from shoal import framing\n"
+            "try:\n"
+            "    framing.strays_of([0.0, 1.0, 2.0], [0.0, 0.0, 0.0])\n"
+            "except ImportError as e:\n"
+            "    print(e)\n")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                            env={**os.environ, "PYTHONPATH": str(tmp_path)})
+    assert result.returncode == 0, result.stderr
+    assert "needs shoal's compiled core (shoal._core)" in result.stdout
+    assert "build/python" in result.stdout
+
+
 def write_trajectory(path, n, attrs, frames=3, seed=0):
     """A trajectory of n fish scattered over a disc of radius about 10, written with h5py."""
     rng = np.random.default_rng(seed)

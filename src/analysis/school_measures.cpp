@@ -13,6 +13,36 @@ namespace {
 using Point = CGAL::Exact_predicates_inexact_constructions_kernel::Point_2;
 }
 
+StrayRule stray_rule(const std::vector<double>& x, const std::vector<double>& y) {
+  StrayRule rule;
+  const std::size_t n = x.size();
+  const std::size_t kept = n - std::min(n, std::max<std::size_t>(2, n / 100));
+  rule.distance = std::numeric_limits<double>::infinity();
+  if (kept == 0) return rule;
+  // numpy.median's: the mean of the two middle values of an even count.
+  auto median = [](std::vector<double> v) {
+    const auto mid = v.begin() + std::ptrdiff_t(v.size() / 2);
+    std::nth_element(v.begin(), mid, v.end());
+    if (v.size() % 2 == 1) return *mid;
+    return 0.5 * (*mid + *std::max_element(v.begin(), mid));
+  };
+  rule.centre_x = median(x);
+  rule.centre_y = median(y);
+  std::vector<double> r(n);
+  for (std::size_t i = 0; i < n; ++i) r[i] = std::hypot(x[i] - rule.centre_x, y[i] - rule.centre_y);
+  std::nth_element(r.begin(), r.begin() + std::ptrdiff_t(kept - 1), r.end());
+  rule.distance = stray_factor * std::max(r[kept - 1], 1.0);
+  return rule;
+}
+
+std::vector<std::uint8_t> strays_of(const std::vector<double>& x, const std::vector<double>& y) {
+  const StrayRule rule = stray_rule(x, y);
+  std::vector<std::uint8_t> stray(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i)
+    stray[i] = std::hypot(x[i] - rule.centre_x, y[i] - rule.centre_y) > rule.distance;
+  return stray;
+}
+
 Hull convex_hull(const std::vector<double>& x, const std::vector<double>& y,
                  const std::vector<int>& members) {
   std::vector<Point> points;

@@ -140,6 +140,29 @@ TEST(SchoolMeasures, a_hull_of_one_or_two_fish_or_a_line_has_no_area) {
   EXPECT_DOUBLE_EQ(convex_hull({0.0, 2.0, 0.0}, {0.0, 0.0, 1.0}).area, 1.0);
 }
 
+TEST(SchoolMeasures, stray_rule_by_hand) {
+  // Ten fish at x = 0..9 and one at 100: the median is 5, all but max(2, 11/100) = 2 lie within
+  // 4 of it, so a stray is farther than 3 * 4 = 12: the fish at 100 alone.
+  std::vector<double> x = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 100}, y(11, 0.0);
+  const StrayRule rule = stray_rule(x, y);
+  EXPECT_DOUBLE_EQ(rule.centre_x, 5.0);
+  EXPECT_DOUBLE_EQ(rule.centre_y, 0.0);
+  EXPECT_DOUBLE_EQ(rule.distance, 12.0);
+  std::vector<std::uint8_t> expected(11, 0);
+  expected[10] = 1;
+  EXPECT_EQ(strays_of(x, y), expected);
+  // An even count's median is the mean of the middle two (numpy's): 1.5 here; the reach, 0.5,
+  // is raised to 1, so the distance is 3 and only the fish at 10 is out.
+  const StrayRule even = stray_rule({0, 1, 2, 10}, {0, 0, 0, 0});
+  EXPECT_DOUBLE_EQ(even.centre_x, 1.5);
+  EXPECT_DOUBLE_EQ(even.distance, 3.0);
+  EXPECT_EQ(strays_of({0, 1, 2, 10}, {0, 0, 0, 0}), (std::vector<std::uint8_t>{0, 0, 0, 1}));
+  // Two fish or fewer: none can be left out, so none is a stray.
+  EXPECT_TRUE(std::isinf(stray_rule({0, 1e9}, {0, 0}).distance));
+  EXPECT_EQ(strays_of({0, 1e9}, {0, 0}), (std::vector<std::uint8_t>{0, 0}));
+  EXPECT_TRUE(strays_of({}, {}).empty());
+}
+
 TEST(TimeSeries, last_fraction_statistics_are_exact) {
   const std::vector<double> v = {100, 100, 1, 2, 3, 4, 5, 6, 7, 8};
   const WindowStatistics s = last_fraction_statistics(v, 0.8);

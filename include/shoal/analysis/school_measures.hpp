@@ -1,6 +1,7 @@
 #pragma once
 /// The shape of a school in one frame (MODEL.md §4): its extent (group length L, the convex hull's
 /// area, density) and its spacing (NND, VND, second-shell VND over the Voronoi neighbours).
+#include <cstdint>
 #include <vector>
 
 #include <Kokkos_Core.hpp>
@@ -33,6 +34,23 @@ struct NeighbourDistances {
 
 NeighbourDistances neighbour_distances(const std::vector<double>& x, const std::vector<double>& y,
                                        const NeighbourGraph<Kokkos::HostSpace>& graph);
+
+/// \brief The stray rule: a stray is a fish farther from the school's median position than
+/// stray_factor times its reach, the distance within which all but max(2, N/100) of the fish
+/// lie (at least 1). Close encounters, where the dipole flow's 1/r^2 is large, fling pairs of
+/// fish far out (ten of a 50,000-fish run ended 2,000-23,000 away from a body 400 across); a
+/// compact, split or milling school has none. The one rule of shoal analyze's C(r) range and
+/// of the plots' framing (shoal.framing.strays_of calls strays_of).
+inline constexpr double stray_factor = 3.0;
+struct StrayRule {
+  double centre_x = 0.0, centre_y = 0.0;  // the median position
+  /// stray_factor times the reach: a fish farther than this from the centre is a stray
+  /// (infinite where the fish are too few to leave any out: none is a stray).
+  double distance = 0.0;
+};
+StrayRule stray_rule(const std::vector<double>& x, const std::vector<double>& y);
+/// Which fish are strays (1) by stray_rule.
+std::vector<std::uint8_t> strays_of(const std::vector<double>& x, const std::vector<double>& y);
 
 /// The same per fish (NaN for a fish without neighbours, or without a second shell).
 struct PerFishDistances {
