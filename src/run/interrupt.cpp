@@ -27,4 +27,8 @@ const char* StopOnSignals::name() {
   return stop_signal == SIGTERM ? "SIGTERM" : stop_signal == SIGINT ? "Ctrl-C" : "no signal";
 }
 
+const char* StopOnSignals::signal_name() {
+  return stop_signal == SIGTERM ? "SIGTERM" : stop_signal == SIGINT ? "SIGINT" : "no signal";
+}
+
 }  // namespace shoal

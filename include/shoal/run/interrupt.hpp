@@ -19,6 +19,8 @@ class StopOnSignals {
   static int stop_status() { return 128 + received(); }
   /// "Ctrl-C" or "SIGTERM", for messages.
   static const char* name();
+  /// "SIGINT" or "SIGTERM" (shoal analyze's message names the signal).
+  static const char* signal_name();
 
  private:
   struct sigaction old_int_{}, old_term_{};
