@@ -286,6 +286,7 @@ class PySimulation {
   void release() { sim_.reset(); }
 
   static std::unique_ptr<PySimulation> create(const py::kwargs& keywords) {
+    initialize_kokkos();
     refuse_run_keywords(keywords);
     RunOptions o;
     apply_keywords(run_options(), keywords, "shoal run", o, &o.given, simulation_keys);
@@ -307,6 +308,7 @@ class PySimulation {
   /// From a trajectory's last checkpoint, as `shoal run --restart` starts.
   static std::unique_ptr<PySimulation> restart(const py::object& where,
                                                const std::string& backend) {
+    initialize_kokkos();
     const std::string path = path_of(where, "path");
     if (!std::filesystem::exists(path))
       throw UsageError("restart file '" + path + "' does not exist");
@@ -429,6 +431,7 @@ void raise_if_stopped(int status) {
 }
 
 py::dict run_keywords(py::kwargs kw) {
+  initialize_kokkos();
   py::dict keywords(kw);
   RunOptions o;
   const std::string file = take_config(keywords);
@@ -464,6 +467,7 @@ py::dict run_keywords(py::kwargs kw) {
 }
 
 py::object analyze_keywords(py::object path, py::kwargs kw) {
+  initialize_kokkos();
   py::dict keywords(kw);
   analysis::AnalyzeOptions o;
   const std::string file = take_config(keywords);
@@ -523,6 +527,7 @@ void export_analysis(py::module_& m) {
       "hdbscan",
       [](py::handle x, py::handle y, int min_cluster_size, int min_samples,
          bool allow_single_cluster) {
+        initialize_kokkos();
         const std::vector<double> vx = to_vector(x, "x"), vy = to_vector(y, "y");
         same_length(vx, vy, "x", "y");
         // shoal analyze's checks and messages.
@@ -547,6 +552,7 @@ void export_analysis(py::module_& m) {
       "correlation",
       [](py::handle x, py::handle y, py::handle ax, py::object ay, double bin_width, double max_r,
          bool subtract_mean) {
+        initialize_kokkos();
         const std::vector<double> vx = to_vector(x, "x"), vy = to_vector(y, "y");
         std::vector<double> vax = to_vector(ax, "ax");
         std::vector<double> vay = ay.is_none() ? std::vector<double>{} : to_vector(ay, "ay");
@@ -603,6 +609,7 @@ xi_speed (the exponential length).)");
   m.def(
       "neighbour_distances",
       [](py::handle x, py::handle y) {
+        initialize_kokkos();
         const std::vector<double> vx = to_vector(x, "x"), vy = to_vector(y, "y");
         same_length(vx, vy, "x", "y");
         analysis::PerFishDistances per;
@@ -675,8 +682,8 @@ PYBIND11_MODULE(_core, m) {
       PyErr_SetString(PyExc_ValueError, e.what());
     }
   });
-  initialize_kokkos();
-  // Finalised at exit, the simulations still alive released first (their Views must go before).
+  // Kokkos starts at the first call that needs it (initialize_kokkos), not at import: shoal.plot
+  // and shoal.movie call strays_of, which needs none. Finalised at exit, the simulations still alive released first (their Views must go before).
   py::module_::import("atexit").attr("register")(py::cpp_function([] {
     for (PySimulation* s : live()) s->release();
     if (Kokkos::is_initialized()) Kokkos::finalize();

@@ -525,6 +525,28 @@ def test_strays_are_the_compiled_core_s_rule():
     assert framing.strays_of([0.0, 0.0, 0.0, 1e6], [0, 0, 0, 0]).tolist() == [False] * 3 + [True]
 
 
+@pytest.mark.skipif(os.environ.get("SHOAL_PYTHON_BINDINGS") == "OFF",
+                    reason="built with SHOAL_ENABLE_PYTHON_BINDINGS=OFF")
+def test_strays_do_not_start_kokkos():
+    """strays_of calls the compiled core, but Kokkos starts only at the first call that needs it
+    (shoal.plot and shoal.movie never start it): the core states OMP_PROC_BIND as it starts
+    Kokkos, which strays_of leaves unset and hdbscan sets."""
+    import subprocess
+    import sys
+    code = ("import ctypes, numpy as np\n"
+            "from shoal import framing, _core\n"
+            "getenv = ctypes.CDLL(None).getenv\n"
+            "getenv.restype = ctypes.c_char_p\n"
+            "framing.strays_of(np.arange(10.0), np.zeros(10))\n"
+            "print(getenv(b'OMP_PROC_BIND'))\n"
+            "_core.hdbscan(np.arange(10.0), np.zeros(10))\n"
+            "print(getenv(b'OMP_PROC_BIND'))\n")
+    env = {k: v for k, v in os.environ.items() if k not in ("OMP_PROC_BIND", "OMP_PLACES")}
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.split() == ["None", "b'false'"]
+
+
 def test_strays_without_the_compiled_core_are_a_clear_import_error(tmp_path):
     """Where shoal._core is not built, strays_of says what is missing and how to build it (the
     package's sources alone, python/shoal, hold no compiled core)."""
