@@ -24,6 +24,9 @@ if(has_cuda)
   list(APPEND shoal_backends Cuda)
 endif()
 
+# The Delaunay's private headers, tested on their own.
+list(APPEND shoal_host_topics neighbours/exact_predicates neighbours/thread_shares)
+
 # Host code (CGAL, HDF5, the generator): one binary.
 set(host_sources support/main.cpp support/helpers.cpp)
 foreach(topic IN LISTS shoal_host_topics)
@@ -38,6 +41,11 @@ target_link_libraries(shoal_host_tests PRIVATE shoal::shoal
 shoal_host_only(options/test_options.cpp)
 # The brute-force HDBSCAN must round every distance as the library does (no FMA contraction).
 set_source_files_properties(analysis/test_hdbscan.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+# The Delaunay's private headers (src/neighbours/*.hpp) are found through src/; its filters'
+# error bounds assume no FMA contraction, as the library is built.
+target_include_directories(shoal_host_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
+set_source_files_properties(neighbours/test_exact_predicates.cpp
+                            PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 
 # Kernels and the simulation: one binary, each topic compiled once per backend.
 set(kernel_sources support/main.cpp support/helpers.cpp)
