@@ -1,8 +1,8 @@
 # One folder per library, each with its own CMakeLists.txt; the public headers of folder F lie in
 # include/shoal/F/. From the bottom up (each uses only those above it in this list):
+#   neighbours  the Voronoi neighbours: CGAL's Delaunay and its repair (of positions alone)
 #   core        the model: parameters, state, the Simulation's step, the initial condition; what
 #               every command prints alike (numbers and clock times in messages, progress lines)
-#   neighbours  the Voronoi neighbours: CGAL's Delaunay and its repair (used by core's step)
 #   io          HDF5: the trajectory's writer, reader and checkpoints, atomic outputs, XDMF
 #   options     the one description of every command's options, and the TOML reader
 #   analysis    the measures, on arrays: HDBSCAN, C(r), time series, turns, school measures, strays
@@ -61,7 +61,7 @@ function(shoal_fuzzed)
   endif()
 endfunction()
 
-foreach(folder core neighbours io options analysis run analyze config study import cli)
+foreach(folder neighbours core io options analysis run analyze config study import cli)
   add_subdirectory(${folder})
 endforeach()
 
