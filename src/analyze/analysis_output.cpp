@@ -1,5 +1,5 @@
 // shoal analyze's analysis file: every dataset with its units and meaning, and the summary's
-// scalars as root attributes (README "The analysis file").
+// scalars as root attributes (docs/reference/formats.md, "The analysis file").
 #include <algorithm>
 #include <filesystem>
 

@@ -1,5 +1,5 @@
 // shoal analyze's measures over the run (P over its last part, the spectra, the xi(L) fit) and
-// its summary, the JSON whose keys the README lists.
+// its summary, the JSON whose keys docs/reference/formats.md lists.
 #include <cmath>
 
 #include "analyze_phases.hpp"

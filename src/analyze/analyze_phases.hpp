@@ -178,7 +178,7 @@ struct RunMeasures {
 };
 RunMeasures measures_over_run(const AnalyzeOptions& o, const FrameResults& r);
 
-/// The summary: every key always present (README), null where an analysis was not asked for or
+/// The summary: every key always present (docs/reference/formats.md), null where an analysis was not asked for or
 /// found nothing, with a reason where it says why.
 nlohmann::ordered_json summary_of(const AnalyzeOptions& o, const std::string& out,
                                   const RunInfo& info, const FrameChoice& choice,
