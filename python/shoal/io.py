@@ -211,6 +211,9 @@ class Trajectory:
     time: np.ndarray
     polarization: np.ndarray | None
     fish: int = 0  # N, from /frames/x (a file with the layout alone has no attribute N)
+    # Each fish's id where the frames came from (shoal import's /fish/id: a tracker's ids);
+    # None for a simulated run, whose fish are 0 ... N-1.
+    fish_ids: tuple | None = None
 
     @property
     def N(self) -> int:
@@ -302,8 +305,12 @@ def read_trajectory(path: str) -> Trajectory:
         time = (sets["time"][:count] if "time" in sets
                 else step * float(_value(f.attrs["dt"])))
         polarization = sets["polarization"][:count] if "polarization" in sets else None
+        ids = f.get("fish/id")
+        fish_ids = None if ids is None else tuple(
+            v.decode() if isinstance(v, bytes) else str(v) for v in ids[()])
         return Trajectory(path=path, attrs=_attrs(f), step=step, time=time,
-                          polarization=polarization, fish=int(sets["x"].shape[1]))
+                          polarization=polarization, fish=int(sets["x"].shape[1]),
+                          fish_ids=fish_ids)
 
 
 @dataclass(frozen=True)

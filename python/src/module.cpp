@@ -482,7 +482,7 @@ py::object analyze_keywords(py::object path, py::kwargs kw) {
     status = analysis::analyze(o);
   }
   raise_if_stopped(status);
-  const std::string json = o.json.empty() ? analysis::default_summary_path(o.input) : o.json;
+  const std::string json = analysis::summary_path(o);
   std::ifstream in(json);
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   return py::module_::import("json").attr("loads")(text);

@@ -273,3 +273,17 @@ def test_stem_and_the_single_frame_readers(run):
     bare = io.read_analysis(str(run["bare"]))
     with pytest.raises(io.ShoalFileError, match=r"has no clusters \(analysed with --no-"):
         bare.labels(0)
+
+
+def test_an_imported_trajectory_names_each_fish_by_its_trackers_id(tmp_path):
+    """shoal import orders a tracker's fish by their numbers and records their ids: fish k of
+    the file is the tracker's fish fish_ids[k]; a simulated run has none."""
+    from conftest import shoal
+    rows = ["frame,id,x,y"] + [f"{k},{i},{i},{k}" for k in range(3) for i in (12, 2, 0, 10, 1)]
+    (tmp_path / "tracks.csv").write_text("\n".join(rows) + "\n")
+    shoal("import", tmp_path / "tracks.csv", "--out", tmp_path / "tracks.h5", "--quiet")
+    run = io.read_trajectory(str(tmp_path / "tracks.h5"))
+    assert run.fish_ids == ("0", "1", "2", "10", "12")
+    np.testing.assert_array_equal(run.frame(0).x, [0, 1, 2, 10, 12])
+    shoal("run", "--N", 5, "--T", 0.1, "--out", tmp_path / "run.h5", "--quiet")
+    assert io.read_trajectory(str(tmp_path / "run.h5")).fish_ids is None

@@ -40,7 +40,7 @@ struct Outputs {
 };
 Outputs checked_outputs(const AnalyzeOptions& o) {
   const Outputs out{o.out.empty() ? default_analysis_path(o.input) : o.out,
-                    o.json.empty() ? default_summary_path(o.input) : o.json};
+                    summary_path(o)};
   if (out.analysis == o.input || out.summary == o.input)
     throw UsageError("the output would replace the trajectory '" + o.input + "'");
   if (out.analysis == out.summary)
@@ -109,6 +109,17 @@ std::string default_analysis_path(const std::string& input) {
 }
 std::string default_summary_path(const std::string& input) {
   return without_h5(input) + ".summary.json";
+}
+std::string summary_path(const AnalyzeOptions& o) {
+  if (!o.json.empty()) return o.json;
+  if (o.out.empty()) return default_summary_path(o.input);
+  // Named after the analysis, so that two analyses of one run (--out a.h5, --out b.h5) do not
+  // both claim RUN.summary.json: OUT.analysis.h5 and OUT.h5 -> OUT.summary.json.
+  const std::string suffix = ".analysis.h5";
+  const std::string& out = o.out;
+  if (out.size() > suffix.size() && out.compare(out.size() - suffix.size(), suffix.size(), suffix) == 0)
+    return out.substr(0, out.size() - suffix.size()) + ".summary.json";
+  return without_h5(out) + ".summary.json";
 }
 
 int analyze(const AnalyzeOptions& o) {

@@ -113,7 +113,7 @@ std::vector<Option<AnalyzeOptions>> describe() {
             &O::out, std::optional<std::string>("")),
       field(Spec{"json", {}, "summary to write"}
                 .shown_as("FILE")
-                .unless_set("RUN.summary.json")
+                .unless_set("OUT.summary.json beside --out, else RUN.summary.json")
                 .a_file(),
             &O::json, std::optional<std::string>("")),
       field(Spec{"from", {}, "analyse the frames from this time on"}.with_units("time").unless_set(

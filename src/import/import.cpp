@@ -148,7 +148,8 @@ namespace {
 /// The layout's /frames (no run parameters, no checkpoint: observed fish were not simulated),
 /// through the trajectory's writer, with the import's record in the root attributes.
 void write_imported(const std::string& path, const ImportOptions& o,
-                    const std::vector<HostState>& frames, const ImportReport& r) {
+                    const std::vector<HostState>& frames, const ImportReport& r,
+                    const std::vector<std::string>& ids) {
   std::vector<double> polarization(frames.size());
   for (std::size_t k = 0; k < frames.size(); ++k) {
     double sx = 0, sy = 0;
@@ -168,7 +169,8 @@ void write_imported(const std::string& path, const ImportOptions& o,
                      {"import_interpolated_positions", r.interpolated_positions},
                      {"import_longest_gap", r.longest_gap},
                      {"import_headings_from_velocity", r.headings_from_velocity},
-                     {"import_headings_at_rest", r.headings_at_rest}});
+                     {"import_headings_at_rest", r.headings_at_rest}},
+                    ids);
 }
 
 }  // namespace
@@ -188,10 +190,12 @@ int import_tracks(const ImportOptions& o) {
   const std::vector<Track> tracks = read_tracks_csv(o.input);
   ImportReport r;
   const std::vector<HostState> frames = tracks_to_frames(tracks, o.length_unit, o.frame_time, r);
+  std::vector<std::string> ids;  // fish k of the file is the tracker's ids[k]
+  for (const Track& t : tracks) ids.push_back(t.id);
   try {
     // Without --overwrite the name is claimed: of two imports made at once one is refused.
     detail::write_atomically(o.out, [&](const std::string& temporary) {
-      write_imported(temporary, o, frames, r);
+      write_imported(temporary, o, frames, r, ids);
     }, o.overwrite ? detail::Existing::replace : detail::Existing::refuse);
   } catch (const detail::BeingWritten& e) {
     throw UsageError("cannot write '" + o.out + "': " + e.what());

@@ -1,5 +1,6 @@
 // The tracker's CSV: a header naming the columns, then one row per fish and frame.
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -124,8 +125,31 @@ std::vector<Track> read_tracks_csv(const std::string& path) {
   }
   if (tracks.empty()) throw UsageError("'" + path + "' has a header but no rows");
 
+  // The fish in the order of their ids: by number where every id is an integer (a tracker's
+  // 0 ... 299, not 0, 1, 10, 100, ...), else as text.
+  std::vector<std::string> ids;
+  for (const auto& kv : tracks) ids.push_back(kv.first);
+  const auto integer = [](const std::string& id, long long& value) {
+    char* end = nullptr;
+    errno = 0;
+    value = std::strtoll(id.c_str(), &end, 10);
+    return errno == 0 && end == id.c_str() + id.size();
+  };
+  bool all_integers = true;
+  std::map<std::string, long long> number_of;
+  for (const std::string& id : ids) {
+    long long v = 0;
+    all_integers = all_integers && integer(id, v);
+    number_of[id] = v;
+  }
+  if (all_integers)
+    std::stable_sort(ids.begin(), ids.end(), [&](const std::string& a, const std::string& b) {
+      return number_of[a] < number_of[b];
+    });
+
   std::vector<Track> out;
-  for (auto& [id, t] : tracks) {
+  for (const std::string& id : ids) {
+    Track& t = tracks[id];
     // Rows in frame order; a frame twice for one fish is ambiguous.
     std::vector<std::size_t> order(t.frame.size());
     for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;

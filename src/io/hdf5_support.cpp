@@ -154,6 +154,19 @@ Id string_type() {
   return type;
 }
 
+void write_strings(hid_t file, const std::string& name, const std::vector<std::string>& values) {
+  const Id type = string_type();
+  const Id space = simple_space({static_cast<hsize_t>(values.size())});
+  const Id links = intermediate_groups();
+  const Id dataset = checked(H5Dcreate2(file, name.c_str(), type.get(), space.get(), links.get(),
+                                        H5P_DEFAULT, H5P_DEFAULT),
+                             H5Dclose, "cannot create " + name);
+  std::vector<const char*> text;
+  for (const std::string& v : values) text.push_back(v.c_str());
+  check(H5Dwrite(dataset.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, text.data()),
+        "cannot write " + name);
+}
+
 void write_attribute(hid_t object, const char* name, const std::string& value) {
   const Id type = string_type();
   const char* text = value.c_str();

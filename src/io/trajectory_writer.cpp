@@ -244,11 +244,14 @@ void set_end_time(const std::string& path, double T) {
 
 void write_frames_file(const std::string& path, const std::vector<HostState>& frames,
                        const std::vector<double>& polarization,
-                       const std::vector<RootAttribute>& attributes) {
+                       const std::vector<RootAttribute>& attributes,
+                       const std::vector<std::string>& fish_ids) {
   guarded("create", path, [&] {
     if (frames.empty()) fail("there are no frames");
     const std::size_t n = checked_size(frames.front());
     if (n == 0) fail("the frames have no swimmers");
+    if (!fish_ids.empty() && fish_ids.size() != n)
+      fail(std::to_string(fish_ids.size()) + " fish ids for " + std::to_string(n) + " fish");
     if (polarization.size() != frames.size())
       fail(std::to_string(polarization.size()) + " polarizations for " +
            std::to_string(frames.size()) + " frames");
@@ -287,6 +290,7 @@ void write_frames_file(const std::string& path, const std::vector<HostState>& fr
       write_all(written[polarization_index], frames_path("polarization"), polarization);
       for (std::size_t c = 0; c < values.size(); ++c)
         write_all(written[x_index + c], frames_path(coordinate_names[c]), values[c]);
+      if (!fish_ids.empty()) write_strings(file.get(), "/fish/id", fish_ids);
     }
     if (!file.close()) fail("closing the file failed");
   });

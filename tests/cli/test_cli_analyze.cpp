@@ -598,6 +598,26 @@ double double_attribute(hid_t object, const char* name) {
   return value;
 }
 
+TEST_F(Analyze, a_second_analysis_with_another_out_writes_its_own_summary_beside_it) {
+  // --out names the analysis, and its summary follows it: two analyses of one run, with other
+  // options, no longer both claim RUN.summary.json.
+  ASSERT_EQ(shoal("run --N 40 --T 0.2 --save-every 10 --quiet --out r.h5").status, 0);
+  Result r = shoal("analyze r.h5 --out a.analysis.h5 --quiet");
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = shoal("analyze r.h5 --out b.h5 --min-cluster-size 3 --quiet");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::exists(path("a.summary.json")));
+  EXPECT_TRUE(fs::exists(path("b.summary.json")));
+  EXPECT_FALSE(fs::exists(path("r.summary.json")));
+  EXPECT_EQ(nlohmann::json::parse(std::ifstream(path("b.summary.json")))["analysis_file"], "b.h5");
+  // Without --out, beside the run as always; --json still wins.
+  ASSERT_EQ(shoal("analyze r.h5 --quiet").status, 0);
+  EXPECT_TRUE(fs::exists(path("r.summary.json")));
+  ASSERT_EQ(shoal("analyze r.h5 --out c.h5 --json elsewhere.json --quiet").status, 0);
+  EXPECT_TRUE(fs::exists(path("elsewhere.json")));
+  EXPECT_FALSE(fs::exists(path("c.summary.json")));
+}
+
 TEST_F(Analyze, the_analysis_records_the_run_parameters_and_where_the_run_was) {
   // Analysed from the parent folder, as `shoal analyze runs/a.h5`: the file must name the run
   // by an absolute path too, and carry the run's attributes, so that it reads from anywhere.

@@ -204,6 +204,49 @@ TEST_F(Import, FileIsReadAsATrajectoryWithItsRecord) {
   EXPECT_THROW(import_tracks(o), UsageError);
 }
 
+// A tracker numbers its fish 0, 1, ..., 11: fish k of the file is the tracker's fish k (they were
+// ordered as text: 0, 1, 10, 11, 2, ...), and the file says which id each fish had (/fish/id).
+TEST_F(Import, FishAreOrderedByTheirNumbersAndTheFileNamesEachOnesId) {
+  std::string text = "frame,id,x,y\n";
+  for (int frame = 0; frame < 2; ++frame)
+    for (int id = 11; id >= 0; --id)
+      text += std::to_string(frame) + "," + std::to_string(id) + "," + std::to_string(id) + "," +
+              std::to_string(frame) + "\n";
+  const auto tracks = read_tracks_csv(csv(text));
+  ASSERT_EQ(tracks.size(), 12u);
+  for (int k = 0; k < 12; ++k) {
+    EXPECT_EQ(tracks[std::size_t(k)].id, std::to_string(k));
+    EXPECT_EQ(tracks[std::size_t(k)].x.front(), double(k));
+  }
+  // Ids that are not all integers: as text.
+  const auto named = read_tracks_csv(csv("frame,id,x,y\n0,b,0,0\n0,a,1,0\n0,10,2,0\n0,9,3,0\n"));
+  std::vector<std::string> order;
+  for (const Track& t : named) order.push_back(t.id);
+  EXPECT_EQ(order, (std::vector<std::string>{"10", "9", "a", "b"}));
+
+  ImportOptions o;
+  o.input = csv(text);
+  o.out = (dir_ / "numbered.h5").string();
+  o.quiet = true;
+  ASSERT_EQ(import_tracks(o), 0);
+  EXPECT_EQ(TrajectoryReader(o.out).frame(0).x[10], 10.0);
+  const hid_t file = H5Fopen(o.out.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(file, 0);
+  const hid_t ids = H5Dopen2(file, "/fish/id", H5P_DEFAULT);
+  ASSERT_GE(ids, 0);
+  const hid_t type = H5Dget_type(ids);
+  EXPECT_EQ(H5Tget_class(type), H5T_STRING);
+  std::vector<char*> read(12, nullptr);
+  ASSERT_GE(H5Dread(ids, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, read.data()), 0);
+  for (int k = 0; k < 12; ++k) EXPECT_STREQ(read[std::size_t(k)], std::to_string(k).c_str());
+  const hid_t space = H5Dget_space(ids);
+  H5Dvlen_reclaim(type, space, H5P_DEFAULT, read.data());
+  H5Sclose(space);
+  H5Tclose(type);
+  H5Dclose(ids);
+  H5Fclose(file);
+}
+
 /// The names of an HDF5 object's attributes, in name order.
 std::vector<std::string> attribute_names(hid_t object) {
   std::vector<std::string> names;

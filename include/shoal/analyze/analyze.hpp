@@ -13,7 +13,7 @@ namespace shoal::analysis {
 struct AnalyzeOptions {
   std::string input;
   std::string out;   // empty: RUN.analysis.h5 beside RUN.h5
-  std::string json;  // empty: RUN.summary.json beside RUN.h5
+  std::string json;  // empty: beside out and named after it, or RUN.summary.json (summary_path)
   double from = -std::numeric_limits<double>::infinity();  // the frames with from <= t <= to
   double to = std::numeric_limits<double>::infinity();
   std::int64_t every = 1;  // every K-th of those frames
@@ -47,6 +47,9 @@ struct AnalyzeOptions {
 /// RUN.h5 -> RUN.analysis.h5 and RUN.summary.json (a name without .h5 gets the suffix added).
 std::string default_analysis_path(const std::string& input);
 std::string default_summary_path(const std::string& input);
+/// The summary an analysis writes: --json where given, else beside --out and named after it
+/// (OUT.analysis.h5 or OUT.h5 -> OUT.summary.json), else RUN.summary.json beside RUN.h5.
+std::string summary_path(const AnalyzeOptions& options);
 
 /// Analyses options.input. Returns 0, or 128 + the signal (130, 143) when SIGINT or SIGTERM
 /// stopped it: then its temporary file is removed and nothing is written. Throws

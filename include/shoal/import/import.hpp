@@ -54,7 +54,8 @@ struct ImportReport {
   std::int64_t headings_at_rest = 0;         // ... of those, taken from a nearby frame (no motion)
 };
 
-/// The tracks of a CSV (sorted by id, each by frame). Throws UsageError naming the line and the
+/// The tracks of a CSV (in the order of their ids, by number where every id is an integer, else
+/// as text; each by frame). Throws UsageError naming the line and the
 /// problem: a missing column, a value that is not a number, a frame given twice for a fish (both
 /// lines).
 std::vector<Track> read_tracks_csv(const std::string& path);

@@ -171,6 +171,8 @@ void write_attribute(hid_t object, const char* name, const std::string& value);
 
 /// A variable-length UTF-8 string: what h5py reads back as a Python str.
 Id string_type();
+/// A one-dimensional dataset of variable-length UTF-8 strings at name (its groups made).
+void write_strings(hid_t file, const std::string& name, const std::vector<std::string>& values);
 
 /// The two string attributes every described dataset carries: its units and a one-line
 /// description.

@@ -127,9 +127,12 @@ struct RootAttribute {
 /// extendible); no checkpoint. The file at path is replaced: write it under a temporary name
 /// (detail::write_atomically). Throws TrajectoryError if there are no frames, they have no
 /// swimmers or differ in N, or polarization is not one per frame.
+/// fish_ids, where given (one a fish), are written as /fish/id: the name each fish had where the
+/// frames came from (a tracker's id), fish k of the frames being fish_ids[k].
 void write_frames_file(const std::string& path, const std::vector<HostState>& frames,
                        const std::vector<double>& polarization,
-                       const std::vector<RootAttribute>& attributes);
+                       const std::vector<RootAttribute>& attributes,
+                       const std::vector<std::string>& fish_ids = {});
 
 /// Checks format and format_version and reads the root attributes.
 RunInfo read_run_info(const std::string& path);
