@@ -14,10 +14,12 @@
 //   4. upward pass (P2M at leaves, M2M), M2L, downward pass (L2L), then per point L2P + P2P.
 // Every box's and every point's sums run in one thread in a fixed order and nothing is summed
 // by atomics, so the result does not depend on the number of threads.
-// The order p follows from the tolerance through fmm_error_bound (kernels/fmm_operators.hpp).
+// The order p follows from the tolerance through fmm_order_for's calibration, and the leaf size
+// from p (kernels/fmm_operators.hpp, fmm_leaf_size_for).
 #include <cmath>
 #include <cstdint>
 #include <deque>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
@@ -34,10 +36,12 @@ namespace shoal {
 
 /// \brief The choices of an FMM evaluation: the order follows from the tolerance and theta.
 struct FmmParameters {
-  double tolerance = 1e-10;  // bound on each far source's relative error in U and in w'
+  double tolerance = 1e-10;  // on the error of each fish's U and w', relative to the size of its
+                             // terms (fmm_calibrated_error)
   int leaf_size = 0;         // most points in a leaf; 0: chosen for the tolerance
   double theta = 0.0;        // separation: R_B <= theta (d - R_A) and R_A <= theta (d - R_B);
                              // 0: chosen for the tolerance
+  int order = 0;             // the expansions' order p; 0: chosen for the tolerance
 };
 
 /// How the points' sums run: by blocks of a leaf's points, vectorised over the targets (CPUs), or
@@ -54,10 +58,21 @@ struct FmmStatistics {
   double sort = 0, tree = 0, lists = 0, upward = 0, m2l_seconds = 0, downward = 0, evaluate = 0;
 };
 
-/// The leaf size and theta chosen for a tolerance where FmmParameters leaves them at 0
-/// (measured with perf/bench_fmm.cpp on this project's 2-core machine).
-inline double fmm_default_theta(double tolerance) { return tolerance >= 1e-13 ? 0.5 : 0.4; }
-inline int fmm_default_leaf_size(double tolerance) { return tolerance >= 1e-7 ? 64 : 128; }
+/// The theta and leaf size chosen where FmmParameters leaves them at 0. Theta is the one that
+/// fmm_calibrated_error was measured at, for every tolerance. The leaf size follows the order:
+/// the near field (L2P + P2P, about leaf_size pairs a point) against the far (M2L, about p^2 a
+/// box), measured with perf/shoal_bench's flow_fmm_leaf on Serial and OpenMP; the calibration's
+/// errors are those of these leaves (smaller leaves move more of the sum to M2L: a larger
+/// error at one order). A backend whose balance differs (a GPU) passes its own leaf_size.
+inline double fmm_default_theta(double /*tolerance*/) { return fmm_calibrated_theta; }
+/// host: a CPU backend; elsewhere (not measured yet) the calibration's leaves of 64 throughout.
+inline int fmm_leaf_size_for(int order, bool host = true) {
+  return host && order <= 12 ? 32 : 64;
+}
+inline int fmm_default_leaf_size(double tolerance) {
+  const int order = fmm_order_for(tolerance, fmm_default_theta(tolerance));
+  return fmm_leaf_size_for(order < 0 ? fmm_calibrated_orders : order);
+}
 
 /// \brief The FMM on one execution space. Holds its workspace between evaluations.
 template <class ExecutionSpace>
@@ -73,15 +88,24 @@ class FmmFlow {
     }
     tolerance_ = parameters.tolerance;
     theta_ = parameters.theta > 0 ? parameters.theta : fmm_default_theta(tolerance_);
-    leaf_size_ = parameters.leaf_size > 0 ? parameters.leaf_size
-                                          : fmm_default_leaf_size(tolerance_);
     if (!(theta_ < 1)) throw std::invalid_argument("FMM theta must lie in (0, 1)");
-    order_ = fmm_order_for(tolerance_, theta_);
-    if (order_ < 0) {
-      throw std::invalid_argument("FMM tolerance " + std::to_string(tolerance_) +
-                                  " needs an order above " + std::to_string(fmm_max_order) +
-                                  " at theta " + std::to_string(theta_));
+    if (parameters.order > fmm_max_order || parameters.order < 0) {
+      throw std::invalid_argument("FMM order must lie in [1, " + std::to_string(fmm_max_order) +
+                                  "]");
     }
+    order_ = parameters.order > 0 ? parameters.order : fmm_order_for(tolerance_, theta_);
+    if (order_ < 0) {
+      std::ostringstream message;
+      message << "FMM tolerance " << tolerance_ << " is below what the FMM reaches at theta "
+              << theta_;
+      if (theta_ == fmm_calibrated_theta) {
+        message << " (" << fmm_calibration_margin * fmm_calibrated_error(fmm_calibrated_orders)
+                << ", round-off)";
+      }
+      throw std::invalid_argument(message.str());
+    }
+    constexpr bool host = Kokkos::SpaceAccessibility<ExecutionSpace, Kokkos::HostSpace>::accessible;
+    leaf_size_ = parameters.leaf_size > 0 ? parameters.leaf_size : fmm_leaf_size_for(order_, host);
     auto table = Kokkos::View<double*, Kokkos::HostSpace>("shoal::fmm::binomials_host",
                                                           fmm_binomials_size(order_));
     fill_fmm_binomials(order_, table);

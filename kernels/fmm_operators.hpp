@@ -9,8 +9,8 @@
 //              a_k = sum_j c_j (z_j - c)^k
 //   local      Phi(z) = sum_{l=0..p} b_l (z - c)^l,         beta_l  = b_l S^l
 // Every operator is exact on what it is given (the shifts of truncated series are polynomial
-// identities) except M2L, which truncates; so the whole error is the M2L truncation that
-// fmm_error_bound states. Each operator accumulates (+=) in a fixed order.
+// identities) except M2L, which truncates; so the whole error is the M2L truncation, which
+// fmm_error_bound bounds and fmm_calibrated_error measures. Each operator accumulates (+=) in a fixed order.
 #include <algorithm>
 #include <cmath>
 
@@ -351,9 +351,46 @@ inline double fmm_error_bound(int p, double theta, int m) {
   return worst;
 }
 
-/// The smallest order whose bound on U (m = 1) and on w' (m = 2) is at most the tolerance, or
-/// -1 if no order up to fmm_max_order reaches it (the bound falls as p grows: bisection).
+/// \brief The FMM's measured error at each order p = 1 ... fmm_calibrated_orders, at theta =
+/// fmm_calibrated_theta with the leaves of fmm_leaf_size_for (kernels/fmm.hpp): the largest, over
+/// the calibration's schools, of
+///   max_i |U_fmm,i - U_i| / A_i  and  max_i |w'_fmm,i - w'_i| / B_i,
+///   A_i = sum_{j != i} |c_j| / |z_i - z_j|^2,  B_i = sum_{j != i} 2 |c_j| / |z_i - z_j|^3,
+/// against the direct sum (perf/shoal_fmm_accuracy; the schools: a uniform disc, two distant
+/// clusters and pieces of a run's school at T = 20, at 10^3, 3x10^3 and 10^4 fish), made
+/// non-increasing in p. A run's school is the worst of them by 100 to 500 times: its fish keep
+/// their distances, so the far field is a larger part of each fish's terms. fmm_error_bound, a
+/// bound on every far source's term, is 10^5 to 10^9 times above these (it assumes that every
+/// far source sits at the separation's worst corner and that nothing cancels); from p = 48 on
+/// the error is round-off (about 6e-15).
+constexpr double fmm_calibrated_theta = 0.5;
+constexpr int fmm_calibrated_orders = 48;
+/// The measured error times this is at most the tolerance (the schools of the calibration vary
+/// by up to 2x in error at one order).
+constexpr double fmm_calibration_margin = 1.5;
+inline double fmm_calibrated_error(int p) {
+  static constexpr double measured[fmm_calibrated_orders] = {
+      5.0e-1, 3.1e-1, 2.1e-1, 1.5e-1, 8.7e-2, 5.0e-2, 2.7e-2, 1.5e-2,
+      7.2e-3, 3.7e-3, 1.9e-3, 8.9e-4, 3.8e-4, 2.1e-4, 1.2e-4, 5.8e-5,
+      3.0e-5, 1.5e-5, 7.3e-6, 3.6e-6, 1.7e-6, 7.9e-7, 3.7e-7, 1.7e-7,
+      7.5e-8, 3.4e-8, 1.5e-8, 6.6e-9, 2.9e-9, 1.3e-9, 6.8e-10, 3.2e-10,
+      2.0e-10, 9.1e-11, 5.0e-11, 2.4e-11, 1.3e-11, 6.7e-12, 3.2e-12, 1.8e-12,
+      8.2e-13, 4.6e-13, 2.3e-13, 1.2e-13, 6.2e-14, 2.9e-14, 1.7e-14, 7.6e-15};
+  return p >= 1 && p <= fmm_calibrated_orders ? measured[p - 1] : 1.0;
+}
+
+/// The order for a tolerance: at the calibrated theta, the smallest p whose measured error
+/// (fmm_calibrated_error) times the margin is at most the tolerance, so that the error of U and
+/// of w', relative to the size of each fish's terms, lies below the tolerance and not far below
+/// it; at any other theta, the smallest p whose bound on U (m = 1) and on w' (m = 2) is at most
+/// the tolerance (fmm_error_bound, far looser). -1 where no order reaches it.
 inline int fmm_order_for(double tolerance, double theta) {
+  if (theta == fmm_calibrated_theta) {
+    for (int p = 1; p <= fmm_calibrated_orders; ++p) {
+      if (fmm_calibration_margin * fmm_calibrated_error(p) <= tolerance) return p;
+    }
+    return -1;
+  }
   auto enough = [&](int p) {
     return fmm_error_bound(p, theta, 1) <= tolerance && fmm_error_bound(p, theta, 2) <= tolerance;
   };

@@ -32,3 +32,8 @@ if(SHOAL_ENABLE_TESTS)
   set_tests_properties(bench.thread-scaling PROPERTIES LABELS perf
     PASS_REGULAR_EXPRESSION "2 threads: [^\n]*speed-up [0-9.]+x.*2 threads: [^\n]*speed-up [0-9.]+x")
 endif()
+
+# The FMM's measured error against the direct sum, order by order (fmm_accuracy.cpp): the data
+# behind fmm_order_for's calibration.
+add_executable(shoal_fmm_accuracy fmm_accuracy.cpp)
+target_link_libraries(shoal_fmm_accuracy PRIVATE shoal::shoal)

@@ -98,6 +98,43 @@ void flow_fmm(benchmark::State& state) {
   state.counters["max_rss_MB"] = max_rss_mb();
 }
 
+/// flow_fmm_leaf/N/order/leaf size: the FMM on a uniform disc at a given order and leaf size
+/// (theta as the tolerances choose it), ms per evaluation and its near (L2P + P2P) and far
+/// parts: the measurements behind fmm_default_leaf_size, on each host backend.
+template <class Space>
+void flow_fmm_leaf(benchmark::State& state) {
+  using Memory = typename Space::memory_space;
+  const int n = int(state.range(0));
+  const shoal::bench::Dipoles<Space> d(school(n, 0));
+  Space space;
+  shoal::FlowField<Memory> flow(n);
+  shoal::FmmParameters parameters;
+  parameters.order = int(state.range(1));
+  parameters.leaf_size = int(state.range(2));
+  shoal::FmmFlow<Space> fmm(parameters);
+  fmm.compute(space, d.x, d.y, d.c_re, d.c_im, flow);  // warm-up: the workspace
+  space.fence();
+  double best = 1e300, near = 0, far = 0;
+  for (auto _ : state) {
+    Kokkos::Timer timer;
+    fmm.compute(space, d.x, d.y, d.c_re, d.c_im, flow);
+    space.fence();
+    const double seconds = timer.seconds();
+    state.SetIterationTime(seconds);
+    if (seconds < best) {  // the parts of the fastest evaluation (a busy machine's noise aside)
+      best = seconds;
+      const shoal::FmmStatistics& t = fmm.statistics();
+      near = t.evaluate;
+      far = t.upward + t.m2l_seconds + t.downward;
+    }
+  }
+  state.counters["best_ms"] = 1e3 * best;
+  state.counters["near_ms"] = 1e3 * near;
+  state.counters["far_ms"] = 1e3 * far;
+  state.counters["order"] = fmm.order();
+  state.counters["leaf"] = fmm.leaf_size();
+}
+
 /// The FMM's near field against the direct sum on the same school, the two in turn in every
 /// iteration: one leaf holds every point (leaf_size = N), so the FMM's evaluation is its P2P over
 /// all N^2 pairs (and the L2P of an empty local expansion). The fastest iteration of each, in ns
@@ -174,7 +211,16 @@ void whole_step_order(benchmark::State& state) {
   ->ArgsProduct({{2000, 3000, 5000, 7000}, {10}, {0}})->UseManualTime()  \
       ->Unit(benchmark::kMillisecond)
 
+// The leaf size against the order (fmm_default_leaf_size), on both host backends.
+#define SHOAL_FMM_LEAF_ARGS                                                              \
+  ->ArgsProduct({{10000, 100000}, {8, 12, 16, 20, 26, 32, 38, 44},                          \
+                 {16, 24, 32, 48, 64, 96, 128, 192, 256}})                                 \
+      ->UseManualTime()->Unit(benchmark::kMillisecond)
+#ifdef KOKKOS_ENABLE_SERIAL
+BENCHMARK_TEMPLATE(flow_fmm_leaf, Kokkos::Serial) SHOAL_FMM_LEAF_ARGS;
+#endif
 #ifdef KOKKOS_ENABLE_OPENMP
+BENCHMARK_TEMPLATE(flow_fmm_leaf, Kokkos::OpenMP) SHOAL_FMM_LEAF_ARGS;
 BENCHMARK_TEMPLATE(flow_fmm, Kokkos::OpenMP) SHOAL_FMM_ARGS(benchmark::CreateRange(1000, 1000000, 10));
 BENCHMARK_TEMPLATE(flow_fmm, Kokkos::OpenMP) SHOAL_FMM_CROSSOVER;
 // The near field against the direct sum, at the size that bench.smoke runs and two more.

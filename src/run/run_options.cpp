@@ -87,7 +87,8 @@ std::vector<Option<RunOptions>> describe() {
                 .one_of({"direct", "fmm", "auto"}),
             &O::flow),
       field(Spec{"flow-tol", {},
-                 "the FMM's tolerance, relative to each far source's term in U and w'"}
+                 "the FMM's error in each swimmer's U and w', relative to the size of its terms "
+                 "(the sum of |c_j| / r^2, of 2 |c_j| / r^3)"}
                 .within({0, 1, true, true}),
             &O::flow_tol),
       field(Spec{"flow-switch-distance", {},

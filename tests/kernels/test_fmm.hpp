@@ -1,11 +1,16 @@
 // The FMM (kernels/fmm.hpp): each translation operator against the expansion it should
 // reproduce, the error bound against its worst case, and the whole method against the direct
 // sum on uniform discs, distant clusters and strongly clustered schools, N = 10 ... 2x10^5, at
-// tolerances 1e-6, 1e-10 and 1e-13; the thread count and the evaluation path change nothing;
+// tolerances 1e-6, 1e-10 and 1e-13; the calibrated order's error between tol / 1000 and tol at
+// every tolerance from 1e-3 to 1e-12 (discs, clusters, a run's school); the thread count and the
+// evaluation path change nothing;
 // a simulation with the FMM follows the direct sum's to 1e-8 over 100 steps.
 #include <cmath>
 #include <complex>
 #include <cstring>
+#include <fstream>
+#include <string>
+#include <utility>
 #include <random>
 #include <type_traits>
 
@@ -14,6 +19,7 @@
 #include "shoal/core/initial_condition.hpp"
 #include "shoal/core/simulation.hpp"
 #include "test_backend.hpp"
+#include "test_helpers.hpp"
 
 namespace shoal::test {
 namespace {
@@ -229,7 +235,8 @@ TEST(SHOAL_TEST_SUITE, fmm_error_bound_holds_in_its_worst_geometry) {
       }
     }
   }
-  // The order grows as the tolerance falls, and 1e-13 is reachable.
+  // The bound's order (any theta but the calibrated one) grows as the tolerance falls, and the
+  // calibrated order reaches 1e-13.
   EXPECT_LT(fmm_order_for(1e-6, 0.4), fmm_order_for(1e-10, 0.4));
   EXPECT_LT(fmm_order_for(1e-10, 0.4), fmm_order_for(1e-13, 0.4));
   EXPECT_GT(fmm_order_for(1e-13, fmm_default_theta(1e-13)), 0);
@@ -381,6 +388,82 @@ TEST(SHOAL_TEST_SUITE, fmm_matches_the_direct_sum_on_the_three_schools) {
     expect_within(uniform_disc(n, 1 + n), every_target(n), "uniform disc");
     expect_within(distant_clusters(n, 2 + n), every_target(n), "distant clusters");
     expect_within(clustered_school(n, 3 + n), every_target(n), "clustered school");
+  }
+}
+
+/// A piece of a run's school: the 2,000 fish nearest the centre of a run of 10^4 at T = 20
+/// (tests/data/school_N2000_T20.txt, "x y theta" a line), its dipoles with I_f = 0.01. Its fish
+/// keep their distances, so the far field weighs more than in a uniform disc: the worst case of
+/// fmm_calibrated_error.
+Sources run_school() {
+  std::ifstream in(data_file("school_N2000_T20.txt"));
+  Sources s;
+  double x, y, t;
+  while (in >> x >> y >> t) {
+    s.x.push_back(x);
+    s.y.push_back(y);
+    s.c_re.push_back(0.01 / fmm_pi * std::cos(t));
+    s.c_im.push_back(0.01 / fmm_pi * std::sin(t));
+  }
+  return s;
+}
+
+/// What --flow-tol bounds: over every fish, |dU_i| / A_i and |dw'_i| / B_i, A_i and B_i the sums
+/// of the sizes of its terms, |c_j| / |z_i - z_j|^2 and 2 |c_j| / |z_i - z_j|^3.
+struct TermSizes {
+  std::vector<double> a, b;
+};
+TermSizes term_sizes(const Sources& s) {
+  TermSizes t{std::vector<double>(s.size()), std::vector<double>(s.size())};
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    for (std::size_t j = 0; j < s.size(); ++j) {
+      const double dx = s.x[i] - s.x[j], dy = s.y[i] - s.y[j], r2 = dx * dx + dy * dy;
+      if (r2 == 0) continue;
+      const double c = std::hypot(s.c_re[j], s.c_im[j]);
+      t.a[i] += c / r2;
+      t.b[i] += 2 * c / (r2 * std::sqrt(r2));
+    }
+  }
+  return t;
+}
+Errors term_errors(const HostField& f, const HostField& direct, const TermSizes& t) {
+  double eu = 0, ed = 0;
+  for (std::size_t i = 0; i < t.a.size(); ++i) {
+    eu = std::max(eu, std::hypot(f.u[i] - direct.u[i], f.v[i] - direct.v[i]) / t.a[i]);
+    ed = std::max(ed,
+                  std::hypot(f.dw_re[i] - direct.dw_re[i], f.dw_im[i] - direct.dw_im[i]) / t.b[i]);
+  }
+  return {eu, ed};
+}
+
+TEST(SHOAL_TEST_SUITE, fmm_error_lies_between_the_tolerance_and_a_thousandth_of_it) {
+  // The calibrated order on four schools at every tolerance from 1e-3 to 1e-12: the error of U
+  // and of w' each at most tol, and the larger of the two at least tol / 1000 (the order does
+  // not buy needless precision). Measured: the larger lies within tol / 2.1 to tol / 500.
+  const Sources run = run_school();
+  ASSERT_EQ(run.size(), 2000u);
+  const std::vector<std::pair<std::string, Sources>> schools = {
+      {"uniform disc", uniform_disc(1000, 21)},
+      {"uniform disc", uniform_disc(4000, 22)},
+      {"distant clusters", distant_clusters(4000, 23)},
+      {"run's school", run}};
+  for (const auto& [what, s] : schools) {
+    const HostField direct = direct_field(s);
+    const TermSizes sizes = term_sizes(s);
+    int previous = 0;
+    for (int e = 3; e <= 12; ++e) {
+      const double tol = std::pow(10.0, -e);
+      FmmStatistics stats;
+      const Errors err = term_errors(fmm_field(s, FmmParameters{tol}, FmmEvaluation::automatic,
+                                               &stats), direct, sizes);
+      const std::string at = what + ", N = " + std::to_string(s.size()) + ", tol 1e-" +
+                             std::to_string(e) + ", p = " + std::to_string(stats.order);
+      EXPECT_LE(err.U, tol) << at;
+      EXPECT_LE(err.dw, tol) << at;
+      EXPECT_GE(std::max(err.U, err.dw), tol / 1000) << at;
+      EXPECT_GT(stats.order, previous) << at;
+      previous = stats.order;
+    }
   }
 }
 

@@ -8,10 +8,14 @@
 
 namespace shoal::test {
 
-nlohmann::json load_reference(const std::string& name) {
+std::string data_file(const std::string& name) {
   // The GPU bundle carries the data beside the binaries and says where in SHOAL_TEST_DATA.
   const char* moved = std::getenv("SHOAL_TEST_DATA");
-  const std::string path = std::string(moved ? moved : SHOAL_TEST_DATA) + "/" + name;
+  return std::string(moved ? moved : SHOAL_TEST_DATA) + "/" + name;
+}
+
+nlohmann::json load_reference(const std::string& name) {
+  const std::string path = data_file(name);
   std::ifstream in(path);
   if (!in) throw std::runtime_error("cannot open reference file " + path);
   return nlohmann::json::parse(in);

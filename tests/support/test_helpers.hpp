@@ -7,6 +7,8 @@
 
 namespace shoal::test {
 
+/// The path of tests/data/NAME (or of the GPU bundle's copy).
+std::string data_file(const std::string& name);
 nlohmann::json load_reference(const std::string& name);
 
 /// A file of the project's sources, by its path from the project's root ("README.md"). The GPU
