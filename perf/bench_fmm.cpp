@@ -223,6 +223,10 @@ BENCHMARK_TEMPLATE(flow_fmm_leaf, Kokkos::Serial) SHOAL_FMM_LEAF_ARGS;
 BENCHMARK_TEMPLATE(flow_fmm_leaf, Kokkos::OpenMP) SHOAL_FMM_LEAF_ARGS;
 BENCHMARK_TEMPLATE(flow_fmm, Kokkos::OpenMP) SHOAL_FMM_ARGS(benchmark::CreateRange(1000, 1000000, 10));
 BENCHMARK_TEMPLATE(flow_fmm, Kokkos::OpenMP) SHOAL_FMM_CROSSOVER;
+// The cost against the tolerance, at the decades that SHOAL_FMM_ARGS leaves out.
+BENCHMARK_TEMPLATE(flow_fmm, Kokkos::OpenMP)
+    ->ArgsProduct({{10000, 100000}, {3, 4, 5, 7, 8, 9, 11, 12}, {0}})->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
 // The near field against the direct sum, at the size that bench.smoke runs and two more.
 // At least 0.2 s each (bench.smoke's --benchmark_min_time does not shorten it): the fastest of
 // some 50 iterations at 1000 fish, so that a busy machine rarely moves the ratio.

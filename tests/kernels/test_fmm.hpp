@@ -439,7 +439,7 @@ Errors term_errors(const HostField& f, const HostField& direct, const TermSizes&
 TEST(SHOAL_TEST_SUITE, fmm_error_lies_between_the_tolerance_and_a_thousandth_of_it) {
   // The calibrated order on four schools at every tolerance from 1e-3 to 1e-12: the error of U
   // and of w' each at most tol, and the larger of the two at least tol / 1000 (the order does
-  // not buy needless precision). Measured: the larger lies within tol / 2.1 to tol / 500.
+  // not buy needless precision). Calibration: the largest within tol / 3 to tol / 1.5.
   const Sources run = run_school();
   ASSERT_EQ(run.size(), 2000u);
   const std::vector<std::pair<std::string, Sources>> schools = {
