@@ -1,5 +1,5 @@
 """Read shoal's files into numpy arrays, read-only: a trajectory (``shoal run``), an analysis
-file (``shoal analyze``) and a study's summary (``shoal sweep``). The layouts are the README's.
+file (``shoal analyze``) and a study's summary (``shoal sweep``). The layouts: docs/reference/formats.md.
 
 Every reader checks the file's ``format`` attribute and raises :class:`ShoalFileError`, whose
 message names the file and the problem, on a missing, foreign or malformed file. The per-fish
@@ -169,7 +169,7 @@ def _attrs(obj) -> dict:
 
 def _row_stored(dataset: h5py.Dataset, row: int) -> bool:
     """Whether the chunks holding `row` are in the chunk index (a killed append may leave a last
-    row out of it: such a frame is not complete). Mirrors src/io/trajectory.cpp's row_stored."""
+    row out of it: such a frame is not complete). Mirrors src/io/trajectory_layout.cpp's row_stored."""
     chunks = dataset.chunks
     if chunks is None:
         return True
