@@ -11,7 +11,7 @@ standard deviation over the seeds, clusters a frame, the states, kicked fish per
 units, strays. Then, at N = 100, (I_a, I_n) = (9, 0.5), which H keep P within the paper's
 0.96 +- 0.005; and at each H the fit of 1/(1 - P) against I_a/I_n over the N = 100 sets (the
 paper's Fig. S8C: 1.23 I_a/I_n + 3.23, R^2 0.964). --png draws P against H for each (N, I_a,
-I_n, headings).
+I_n, headings), the mills left out of the means and counted in the legend.
 
 Per run, the trajectory's numbers are kept in STUDY/near_field_runs.csv (remade where a run's
 trajectory is newer), so that running it again as the study goes on reads only the new runs.
@@ -122,22 +122,24 @@ def verdicts(groups):
             P = np.mean([r["P"] for r in rs])
             ok = abs(P - PAPER_P_N100) <= PAPER_TOLERANCE
             out.append(f"- H = {H:g}: P = {P:.4f} ({len(rs)} runs): {'keeps' if ok else 'misses'}")
-    fits = defaultdict(list)
+    fits, mills = defaultdict(list), defaultdict(int)
     for k, rs in groups.items():
         if k[0] == 100 and k[2] > 0 and k[5] == "random":
-            fits[k[4]] += [(k[1] / k[2], 1 / (1 - r["P"])) for r in rs]
+            # The mills left out, as scripts/paper/scaling_fits.py leaves them: another state.
+            fits[k[4]] += [(k[1] / k[2], 1 / (1 - r["P"])) for r in rs if r["state"] != "mill"]
+            mills[k[4]] += sum(r["state"] == "mill" for r in rs)
     if fits:
         out.append("")
-        out.append("| H | 1/(1 - P) = a I_a/I_n + b: a | b | R^2 | runs | sets |")
-        out.append("|---|---|---|---|---|---|")
+        out.append("| H | 1/(1 - P) = a I_a/I_n + b: a | b | R^2 | runs | sets | mills left out |")
+        out.append("|---|---|---|---|---|---|---|")
         for H, points in sorted(fits.items()):
             x, y = np.array(points).T
             sets = len(np.unique(x))
             if sets < 2:
                 continue
             a, b, r2, n = line_fit(x, y)
-            out.append(f"| {H:g} | {a:.3f} | {b:.2f} | {r2:.3f} | {n} | {sets} |")
-        out.append(f"| paper | {PAPER_FIT[0]} | {PAPER_FIT[1]} | {PAPER_FIT[2]} | | 5 |")
+            out.append(f"| {H:g} | {a:.3f} | {b:.2f} | {r2:.3f} | {n} | {sets} | {mills[H]} |")
+        out.append(f"| paper | {PAPER_FIT[0]} | {PAPER_FIT[1]} | {PAPER_FIT[2]} | | 5 | |")
     return "\n".join(out)
 
 
@@ -145,10 +147,13 @@ def draw(groups, path):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    curves = defaultdict(list)
+    curves, mills = defaultdict(list), defaultdict(int)
     for (N, Ia, In, If, H, headings), rs in groups.items():
-        P = np.array([r["P"] for r in rs])
-        curves[(N, Ia, In, headings)].append((H, P.mean(), P.std(ddof=1) if len(P) > 1 else 0))
+        # A mill is another state (P ~ 0.2): drawn apart from the schools' mean, as a count.
+        P = np.array([r["P"] for r in rs if r["state"] != "mill"])
+        mills[(N, Ia, In, headings)] += sum(r["state"] == "mill" for r in rs)
+        if len(P):
+            curves[(N, Ia, In, headings)].append((H, P.mean(), P.std(ddof=1) if len(P) > 1 else 0))
     panels = sorted({k[0] for k in curves})
     fig, axes = plt.subplots(1, len(panels), figsize=(5.2 * len(panels), 4.2), squeeze=False)
     for ax, N in zip(axes[0], panels):
@@ -158,13 +163,16 @@ def draw(groups, path):
             H, P, sd = np.array(sorted(points)).T
             ax.errorbar(H, P, yerr=sd, marker="o" if headings == "random" else "s", capsize=3,
                         linestyle="-" if headings == "random" else "--",
-                        label=f"({Ia:g}, {In:g}), {headings}")
+                        label=f"({Ia:g}, {In:g}), {headings}" +
+                        (f" ({mills[(n, Ia, In, headings)]} mills left out)"
+                         if mills[(n, Ia, In, headings)] else ""))
         if N == 100:
             ax.axhspan(PAPER_P_N100 - PAPER_TOLERANCE, PAPER_P_N100 + PAPER_TOLERANCE,
                        color="0.85", label="paper, (9, 0.5): 0.96 ± 0.005")
         for (n, Ia, In), (low, high) in TABLE_S1.items():
             if n == N and n != 100:
-                ax.axhspan(low - 0.002, high + 0.002, color="0.8", alpha=0.7,
+                ax.axhspan(low - 0.002, high + 0.002, alpha=0.25,
+                           color="tab:orange" if In > 0 else "tab:green",
                            label=f"Table S1, ({Ia:g}, {In:g}): {low:g}" +
                            (f"-{high:g}" if high > low else ""))
         ax.set_xlabel("switch distance H")
