@@ -33,7 +33,8 @@ if(SHOAL_ENABLE_PYTHON_BINDINGS)
   set(PYBIND11_FINDPYTHON ON)
   find_package(pybind11 2.6 REQUIRED CONFIG)
   # NO_EXTRAS: no LTO or stripping, whose link would cost minutes on the static libraries.
-  pybind11_add_module(shoal_python_core MODULE NO_EXTRAS src/module.cpp)
+  pybind11_add_module(shoal_python_core MODULE NO_EXTRAS src/module.cpp src/simulation.cpp
+                      src/commands.cpp src/analyses.cpp)
   target_link_libraries(shoal_python_core PRIVATE shoal::shoal)
   set_target_properties(shoal_python_core PROPERTIES OUTPUT_NAME _core
                         LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python/shoal)

@@ -1,0 +1,151 @@
+#pragma once
+// The FMM's interaction lists (kernels/fmm.hpp, step 3): on the host, a dual tree traversal sorts
+// every pair of boxes into M2L (well separated by theta), P2P (two leaves that are not) or opened
+// further; then the lists are copied to the execution space. A member of FmmFlow, included by
+// kernels/fmm.hpp after the class.
+#include "kernels/fmm.hpp"
+
+namespace shoal {
+
+template <class ExecutionSpace>
+void FmmFlow<ExecutionSpace>::build_lists(ExecutionSpace const& space) {
+  space.fence();
+  const int boxes = boxes_;
+  auto sub = [&](auto v) { return Kokkos::subview(v, Kokkos::make_pair(0, boxes)); };
+  auto h_begin = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), sub(begin_));
+  auto h_end = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), sub(end_));
+  auto h_cb = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), sub(child_begin_));
+  auto h_cc = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), sub(child_count_));
+  auto h_cx = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), sub(cx_));
+  auto h_cy = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), sub(cy_));
+  auto h_r = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), sub(radius_));
+
+  const double theta = theta_;
+  // Two leaves that pass the criterion still interact directly when that is cheaper than M2L.
+  const double direct_below = 0.25 * double(order_ + 1) * double(order_ + 1);
+  using Pairs = std::vector<std::pair<int, int>>;  // (target, source)
+  // One step of the dual traversal of (a, b): a == b is a box with itself. Interactions go to
+  // m2l and p2p (both ways), the pairs still to visit to `more`.
+  auto visit = [&](int a, int b, Pairs& m2l, Pairs& p2p, auto&& more) {
+    if (a == b) {
+      if (h_cc(a) == 0) {
+        p2p.emplace_back(a, a);
+      } else {
+        const int c0 = h_cb(a), c1 = h_cb(a) + h_cc(a);
+        for (int i = c0; i < c1; ++i) {
+          more(i, i);
+          for (int j = i + 1; j < c1; ++j) more(i, j);
+        }
+      }
+      return;
+    }
+    const bool leaf_a = h_cc(a) == 0, leaf_b = h_cc(b) == 0;
+    const double dx = h_cx(a) - h_cx(b), dy = h_cy(a) - h_cy(b);
+    const double d = std::sqrt(dx * dx + dy * dy);
+    const double ra = h_r(a), rb = h_r(b);
+    if (d > ra + rb && rb <= theta * (d - ra) && ra <= theta * (d - rb)) {
+      const double pairs = double(h_end(a) - h_begin(a)) * double(h_end(b) - h_begin(b));
+      Pairs& list = leaf_a && leaf_b && pairs < direct_below ? p2p : m2l;
+      list.emplace_back(a, b);
+      list.emplace_back(b, a);
+    } else if (leaf_a && leaf_b) {
+      p2p.emplace_back(a, b);
+      p2p.emplace_back(b, a);
+    } else if (leaf_b || (!leaf_a && ra >= rb)) {
+      for (int i = h_cb(a); i < h_cb(a) + h_cc(a); ++i) more(i, b);
+    } else {
+      for (int j = h_cb(b); j < h_cb(b) + h_cc(b); ++j) more(a, j);
+    }
+  };
+  // Breadth first on this thread until there are enough pairs to share out, then each pair's
+  // subtree depth first on a host thread of its own into its own lists, joined in pair order:
+  // the lists do not depend on the number of threads.
+  Pairs m2l, p2p;
+  std::deque<std::pair<int, int>> queue{{0, 0}};
+  const std::size_t enough = 256;  // a constant: the lists must not depend on the thread count
+  while (!queue.empty() && queue.size() < enough) {
+    const auto [a, b] = queue.front();
+    queue.pop_front();
+    visit(a, b, m2l, p2p, [&](int i, int j) { queue.emplace_back(i, j); });
+  }
+  const std::vector<std::pair<int, int>> tasks(queue.begin(), queue.end());
+  const int task_count = int(tasks.size());
+  std::vector<Pairs> task_m2l(task_count), task_p2p(task_count);
+  Kokkos::parallel_for(
+      "shoal::fmm::traversal",
+      Kokkos::RangePolicy<Kokkos::DefaultHostExecutionSpace, Kokkos::Schedule<Kokkos::Dynamic>>(
+          0, task_count),
+      [&](const int t) {
+        std::vector<std::pair<int, int>> stack{tasks[t]};
+        std::vector<std::pair<int, int>> children;
+        while (!stack.empty()) {
+          const auto [a, b] = stack.back();
+          stack.pop_back();
+          children.clear();
+          visit(a, b, task_m2l[t], task_p2p[t], [&](int i, int j) { children.emplace_back(i, j); });
+          stack.insert(stack.end(), children.rbegin(), children.rend());  // visit in order
+        }
+      });
+  Kokkos::DefaultHostExecutionSpace().fence();
+  for (int t = 0; t < task_count; ++t) {
+    m2l.insert(m2l.end(), task_m2l[t].begin(), task_m2l[t].end());
+    p2p.insert(p2p.end(), task_p2p[t].begin(), task_p2p[t].end());
+  }
+
+  // CSR by target, each target's sources in the order the traversal found them.
+  auto to_csr = [&](const std::vector<std::pair<int, int>>& pairs, View<int>& offsets,
+                    View<int>& sources, const char* label) {
+    Kokkos::View<int*, Kokkos::HostSpace> h_off("shoal::fmm::offsets_host", boxes + 1);
+    Kokkos::View<int*, Kokkos::HostSpace> h_src(
+        Kokkos::view_alloc(Kokkos::WithoutInitializing, "shoal::fmm::sources_host"),
+        pairs.size());
+    for (const auto& pr : pairs) ++h_off(pr.first + 1);
+    for (int i = 0; i < boxes; ++i) h_off(i + 1) += h_off(i);
+    std::vector<int> fill(h_off.data(), h_off.data() + boxes);
+    for (const auto& pr : pairs) h_src(fill[pr.first]++) = pr.second;
+    ensure(offsets, std::size_t(boxes) + 1, label);
+    ensure(sources, std::max<std::size_t>(pairs.size(), 1), label);
+    Kokkos::deep_copy(space, Kokkos::subview(offsets, Kokkos::make_pair(0, boxes + 1)), h_off);
+    Kokkos::deep_copy(space, Kokkos::subview(sources, Kokkos::make_pair(std::size_t(0),
+                                                                        pairs.size())),
+                      h_src);
+    space.fence();  // the host Views go out of scope
+  };
+  to_csr(m2l, m2l_offsets_, m2l_sources_, "shoal::fmm::m2l");
+  to_csr(p2p, p2p_offsets_, p2p_sources_, "shoal::fmm::p2p");
+
+  // The blocked evaluation's work items: each leaf's points, block at a time.
+  std::vector<int> block_leaf, block_first;
+  for (int i = 0; i < boxes; ++i) {
+    if (h_cc(i) != 0) continue;
+    for (int j = h_begin(i); j < h_end(i); j += block) {
+      block_leaf.push_back(i);
+      block_first.push_back(j);
+    }
+  }
+  blocks_ = int(block_leaf.size());
+  ensure(block_leaf_, block_leaf.size(), "shoal::fmm::block_leaf");
+  ensure(block_first_, block_first.size(), "shoal::fmm::block_first");
+  Kokkos::deep_copy(space, Kokkos::subview(block_leaf_, Kokkos::make_pair(0, blocks_)),
+                    Kokkos::View<const int*, Kokkos::HostSpace, Kokkos::MemoryTraits<Kokkos::Unmanaged>>(
+                        block_leaf.data(), block_leaf.size()));
+  Kokkos::deep_copy(space, Kokkos::subview(block_first_, Kokkos::make_pair(0, blocks_)),
+                    Kokkos::View<const int*, Kokkos::HostSpace, Kokkos::MemoryTraits<Kokkos::Unmanaged>>(
+                        block_first.data(), block_first.size()));
+  space.fence();
+
+  stats_ = FmmStatistics{};
+  stats_.order = order_;
+  stats_.theta = theta_;
+  stats_.leaf_size = leaf_size_;
+  stats_.boxes = boxes;
+  stats_.depth = int(depth_start_.size()) - 2;
+  for (int i = 0; i < boxes; ++i) stats_.leaves += h_cc(i) == 0;
+  stats_.m2l = std::int64_t(m2l.size());
+  for (const auto& pr : p2p) {
+    stats_.p2p_pairs += std::int64_t(h_end(pr.first) - h_begin(pr.first)) *
+                        std::int64_t(h_end(pr.second) - h_begin(pr.second));
+  }
+}
+
+}  // namespace shoal
