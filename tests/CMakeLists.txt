@@ -7,7 +7,8 @@ find_package(nlohmann_json REQUIRED CONFIG)
 # (one generated translation unit per topic and backend). Host-only tests are compiled once.
 set(shoal_backend_topics kernels/flow kernels/flow_switch kernels/fmm kernels/vision kernels/update
     kernels/observables core/simulation core/reference kernels/correlation kernels/turn)
-set(shoal_host_topics neighbours/delaunay io/trajectory kernels/random analysis/hdbscan
+set(shoal_host_topics neighbours/delaunay io/trajectory io/checkpoints io/trajectory_reader
+    io/trajectory_kill kernels/random analysis/hdbscan
     analysis/analysis options/options import/import io/atomic_file core/text)
 
 set(shoal_backends)
@@ -94,7 +95,8 @@ target_link_libraries(shoal_cli_tests PRIVATE shoal_io HDF5::HDF5 GTest::gtest_m
 set_source_files_properties(support/cli_executable.cpp PROPERTIES
   COMPILE_DEFINITIONS "SHOAL_EXECUTABLE=\"$<TARGET_FILE:shoal>\";SHOAL_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\"")
 add_dependencies(shoal_cli_tests shoal)
-add_executable(shoal_cli_analyze_tests cli/test_cli_analyze.cpp cli/test_cli_import.cpp
+add_executable(shoal_cli_analyze_tests cli/test_cli_analyze.cpp cli/test_cli_analyze_outputs.cpp
+                                       cli/test_cli_import.cpp
                                        support/helpers.cpp support/cli_executable.cpp)
 target_link_libraries(shoal_cli_analyze_tests PRIVATE shoal_io HDF5::HDF5 GTest::gtest_main
                       nlohmann_json::nlohmann_json)
