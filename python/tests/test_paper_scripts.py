@@ -27,7 +27,7 @@ def test_the_scripts_read_through_shoal_io():
                 if modes != ["w"]:
                     readers.append(f"{path.name}:{node.lineno}")
     assert readers == []
-    assert len(list(SCRIPTS.glob("*.py"))) == 13
+    assert len(list(SCRIPTS.glob("*.py"))) >= 15  # the scripts were found, each one parsed
 
 
 def _script(name, *args, cwd):
@@ -77,3 +77,48 @@ def test_the_scripts_that_need_scipy_run_on_a_run(run, tmp_path):
     assert f"{h5} 150 9 0.5 0.01 3 " in out  # N, I_a, I_n, I_f, seed
     out = _script("xi_fit.py", f"run={tmp_path / 'readings.csv'}", cwd=tmp_path)
     assert "| run | 150 |" in out
+
+
+def test_near_field_tabulates_a_study_by_switch_distance(tmp_path):
+    """near_field.py on a small sweep of H: a row per (N, H), the N = 100 verdicts, the figure."""
+    from conftest import shoal as run_shoal
+    (tmp_path / "nf.toml").write_text(
+        "name = 'nf'\n[run]\nN = 100\nT = 4\nsave-every = 100\n[analyze]\nfrom = 1\n"
+        "[[grid]]\nflow-switch-distance = [0, 0.1]\nseeds = 2\n")
+    run_shoal("sweep", tmp_path / "nf.toml", "--jobs", 1, "--threads-per-run", 1, "--quiet")
+    out = _script("near_field.py", tmp_path / "nf", "--png", tmp_path / "P-H.png", cwd=tmp_path)
+    rows = [line for line in out.splitlines() if line.startswith("| 100 | 9 | 0.5 |")]
+    assert [row.split(" | ")[3] for row in rows] == ["0", "0.1"]
+    assert all(row.split(" | ")[5] == "2" for row in rows)  # two seeds a row
+    assert "- H = 0: P = " in out and "- H = 0.1: P = " in out
+    assert (tmp_path / "P-H.png").stat().st_size > 10000
+    assert (tmp_path / "nf" / "near_field_runs.csv").exists()  # the trajectories' numbers kept
+
+
+def test_fmm_tolerance_passes_the_tolerance_whose_runs_match_the_direct_sum(tmp_path):
+    """fmm_tolerance.py on a made-up summary: at 1e-8 the FMM runs equal the direct ones up to
+    differences of either sign (passes), at 1e-4 they are all 0.05 higher (differs)."""
+    import csv
+    rng = np.random.default_rng(3)
+    rows = []
+    for N in (1000, 3000):
+        for seed in range(1, 11):
+            base = 0.8 + 0.05 * rng.random()
+            common = dict(status="complete", N=N, seed=seed, clusters_mean=1.5,
+                          dominant_frequency_dPdt=0.07)
+            rows.append(dict(run=f"d{N}_{seed}", flow="direct", **{"flow-tol": 1e-10},
+                             polarization_mean_last80=base, **common))
+            for tol, shift in ((1e-8, 0.0), (1e-4, 0.05)):
+                noise = 0.001 * (1 if seed % 2 else -1) * rng.random()
+                rows.append(dict(run=f"f{N}_{seed}_{tol}", flow="fmm", **{"flow-tol": tol},
+                                 polarization_mean_last80=base + shift + noise,
+                                 **dict(common, clusters_mean=1.5 + noise,
+                                        dominant_frequency_dPdt=0.07 + noise)))
+    with open(tmp_path / "summary.csv", "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+    out = _script("fmm_tolerance.py", tmp_path / "summary.csv", cwd=tmp_path)
+    assert "| 1000 | 0.0001 | P | 10 |" in out and "differs |" in out
+    assert ("The loosest tolerance indistinguishable from the direct sum at every N (1000, 3000): "
+            "1e-08; with a margin of 100: 1e-10") in out
