@@ -11,20 +11,8 @@ using shoal::test::Analyze;
 using shoal::test::lattice;
 using shoal::test::write_trajectory;
 using shoal::test::Result;
-
-std::vector<std::string> attribute_names(hid_t object) {
-  std::vector<std::string> names;
-  hsize_t index = 0;
-  H5Aiterate2(object, H5_INDEX_NAME, H5_ITER_INC, &index,
-              [](hid_t, const char* name, const H5A_info_t*, void* out) -> herr_t {
-                static_cast<std::vector<std::string>*>(out)->push_back(name);
-                return 0;
-              },
-              &names);
-  return names;
-}
-
 using shoal::test::string_attribute;  // of a file's object by name (hdf5_attributes.hpp)
+using shoal::test::attribute_names;
 
 std::string string_attribute(hid_t object, const char* name) {
   const hid_t a = H5Aopen(object, name, H5P_DEFAULT);

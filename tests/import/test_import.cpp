@@ -14,9 +14,12 @@
 #include "shoal/import/import.hpp"
 #include "shoal/core/usage_error.hpp"
 #include "shoal/io/trajectory.hpp"
+#include "hdf5_attributes.hpp"
 
 namespace shoal {
 namespace {
+
+using test::attribute_names;
 
 class Import : public ::testing::Test {
  protected:
@@ -247,18 +250,6 @@ TEST_F(Import, FishAreOrderedByTheirNumbersAndTheFileNamesEachOnesId) {
   H5Fclose(file);
 }
 
-/// The names of an HDF5 object's attributes, in name order.
-std::vector<std::string> attribute_names(hid_t object) {
-  std::vector<std::string> names;
-  hsize_t index = 0;
-  H5Aiterate2(object, H5_INDEX_NAME, H5_ITER_INC, &index,
-              [](hid_t, const char* name, const H5A_info_t*, void* out) -> herr_t {
-                static_cast<std::vector<std::string>*>(out)->push_back(name);
-                return 0;
-              },
-              &names);
-  return names;
-}
 
 // The imported file's layout as shoal import has always written it: the root attributes below
 // and nothing else, /frames stored whole (contiguous, F x N, not extendible, no attributes), the

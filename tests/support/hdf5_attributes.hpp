@@ -3,6 +3,7 @@
 #include <hdf5.h>
 
 #include <string>
+#include <vector>
 
 namespace shoal::test {
 
@@ -24,6 +25,19 @@ inline std::string string_attribute(const std::string& file, const std::string& 
   }
   H5Fclose(f);
   return value;
+}
+
+/// The names of an object's attributes, in name order.
+inline std::vector<std::string> attribute_names(hid_t object) {
+  std::vector<std::string> names;
+  hsize_t index = 0;
+  H5Aiterate2(object, H5_INDEX_NAME, H5_ITER_INC, &index,
+              [](hid_t, const char* name, const H5A_info_t*, void* out) -> herr_t {
+                static_cast<std::vector<std::string>*>(out)->push_back(name);
+                return 0;
+              },
+              &names);
+  return names;
 }
 
 }  // namespace shoal::test
