@@ -75,6 +75,7 @@ const options::Value* value_before_the_key(const std::string& section, const std
       {{"run", "flow-switch-distance"}, options::Value{0.0}},
       {{"run", "initial-headings"}, options::Value{std::string("random")}},
       {{"analyze", "single-cluster-margin"}, options::Value{1.0}},
+      {{"run", "force-memory"}, options::Value{false}},
   };
   const auto found = before.find({section, key});
   return found == before.end() ? nullptr : &found->second;

@@ -541,13 +541,14 @@ void forget_keys(const std::string& file, const std::vector<std::string>& keys) 
 }
 
 TEST_F(Sweep, a_folder_made_before_an_option_existed_is_resumed_as_it_was_made) {
-  // A run folder from before --flow-switch-distance, --initial-headings and
-  // --single-cluster-margin: its runs had 0, random and the libraries' rule (1).
+  // A run folder from before --flow-switch-distance, --initial-headings, --force-memory and
+  // --single-cluster-margin: its runs had 0, random, no forcing and the libraries' rule (1).
   write("study.toml", "name = 'old'\n[run]\nT = 1\n[[grid]]\nN = 30\n");
   ASSERT_EQ(shoal("sweep study.toml --quiet").status, 0);
   const std::string config = path("study/N30_seed1/config.toml");
   ASSERT_NE(read(config).find("single-cluster-margin ="), std::string::npos) << read(config);
-  forget_keys(config, {"flow-switch-distance", "initial-headings", "single-cluster-margin"});
+  forget_keys(config,
+              {"flow-switch-distance", "initial-headings", "force-memory", "single-cluster-margin"});
   // Today's default margin (2) is not what that folder's analysis had: refused, saying how to
   // keep it.
   Result r = shoal("sweep study.toml");
