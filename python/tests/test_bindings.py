@@ -164,6 +164,10 @@ def test_flow_switch_and_initial_headings_as_the_command(tmp_path):
 
 def test_ctrl_c_stops_a_long_step_cleanly():
     sim = shoal.Simulation(N=30, seed=1)
+    # Python's own Ctrl-C handler, as at an interactive prompt: a process started with SIGINT
+    # ignored (a script's background job, as CI's shell may be) has none, and the signal would
+    # never arrive.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     timer = threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT))
     timer.start()
     try:
@@ -171,6 +175,7 @@ def test_ctrl_c_stops_a_long_step_cleanly():
             sim.step(10**6)
     finally:
         timer.cancel()
+        signal.signal(signal.SIGINT, previous)
     done = sim.step_count
     assert 0 < done < 10**6
     assert np.isfinite(sim.x).all() and sim.time == pytest.approx(done * 0.01)

@@ -303,13 +303,16 @@ def serve(run: str, analysis: str | None = None, *, port: int = 0, open_browser:
     def stop(signum, frame):
         raise KeyboardInterrupt
 
-    previous = signal.signal(signal.SIGTERM, stop)
+    # Ctrl-C stops even where this process was started with SIGINT ignored (a script's background
+    # job), where Python installs no handler of its own.
+    previous = {sig: signal.signal(sig, stop) for sig in (signal.SIGINT, signal.SIGTERM)}
     try:
         server.serve_forever()
     except KeyboardInterrupt:
         pass
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
         server.server_close()
         source.close()
     print("shoal view: stopped", file=out, flush=True)
