@@ -26,8 +26,8 @@ def __getattr__(name):
         from .analyses import analyze
         return analyze
     if name in _core_names:
-        from . import _core
-        return getattr(_core, name)
+        from ._native import core
+        return getattr(core(), name)
     raise AttributeError(f"module 'shoal' has no attribute {name!r}")
 
 

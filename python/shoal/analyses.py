@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._native import core
+
 # The long table's columns (theta optional).
 TABLE_COLUMNS = ("frame", "time", "id", "x", "y")
 
@@ -31,7 +33,7 @@ def analyze(path=None, *, x=None, y=None, theta=None, time=None, **options):
 
     Bad input raises ValueError naming the problem (shapes that differ, a missing column,
     non-finite times, ...)."""
-    from . import _core
+    _core = core()
     arrays = any(a is not None for a in (x, y, theta, time))
     if path is None and not arrays:
         raise TypeError("shoal.analyze needs a trajectory path, a DataFrame, or x=, y=, time=")
@@ -54,7 +56,7 @@ def _is_table(value) -> bool:
 
 
 def _analyze_table(table, options):
-    from . import _core
+    _core = core()
     columns = [str(c) for c in table.columns]
     missing = [c for c in TABLE_COLUMNS if c not in columns]
     if missing:

@@ -13,6 +13,7 @@ import argparse
 import os
 import sys
 
+from ._native import CoreMissing
 from .io import stem
 
 KINDS = ("snapshot", "series", "clusters", "correlation", "turn", "study")
@@ -245,7 +246,7 @@ def main(argv=None) -> int:
     except (UsageError, ShoalFileError) as e:
         print(f"shoal: error: {e}", file=sys.stderr)
         return 2
-    except WriteError as e:
+    except (WriteError, CoreMissing) as e:
         print(f"shoal: error: {e}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:

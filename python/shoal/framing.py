@@ -28,14 +28,8 @@ STRAY_FACTOR = 3.0
 
 def strays_of(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     """Which fish are strays (above): a boolean mask, by the compiled core's rule."""
-    try:
-        from . import _core
-    except ImportError as e:
-        raise ImportError("shoal.framing.strays_of needs shoal's compiled core (shoal._core), "
-                          f"which does not load here ({e}): build it (cmake --build build) and "
-                          "put its package folder first on PYTHONPATH (build/python), or "
-                          "install the package (pip install --no-build-isolation .)") from e
-    return _core.strays_of(x, y)
+    from ._native import core
+    return core().strays_of(x, y)
 
 
 def framed(x: np.ndarray, y: np.ndarray, all_fish: bool = False) -> np.ndarray:

@@ -282,6 +282,14 @@ class Trajectory:
                              "x": x.ravel(), "y": y.ravel(), "theta": theta.ravel()})
 
 
+def _fish_ids(f: h5py.File) -> tuple | None:
+    """The ids of the fish where the frames came from (``/fish/id``: shoal import's record of a
+    tracker's ids, which its analyses carry), as text; None for a simulated run."""
+    ids = f.get("fish/id")
+    return None if ids is None else tuple(
+        v.decode() if isinstance(v, bytes) else str(v) for v in ids[()])
+
+
 def _ids_column(ids) -> np.ndarray:
     # Integers where every id is one (a tracker's 0 ... 299), else the ids' text.
     try:
@@ -334,12 +342,9 @@ def read_trajectory(path: str) -> Trajectory:
         time = (sets["time"][:count] if "time" in sets
                 else step * float(_value(f.attrs["dt"])))
         polarization = sets["polarization"][:count] if "polarization" in sets else None
-        ids = f.get("fish/id")
-        fish_ids = None if ids is None else tuple(
-            v.decode() if isinstance(v, bytes) else str(v) for v in ids[()])
         return Trajectory(path=path, attrs=_attrs(f), step=step, time=time,
                           polarization=polarization, fish=int(sets["x"].shape[1]),
-                          fish_ids=fish_ids)
+                          fish_ids=_fish_ids(f))
 
 
 @dataclass(frozen=True)
@@ -367,6 +372,9 @@ class Analysis:
     turn: dict | None = None
     run_attrs: dict = field(default_factory=dict)
     run_problem: str | None = None
+    # The tracker's id of each fish of an imported trajectory's analysis (``/fish/id``); None
+    # for a simulated run's.
+    fish_ids: tuple | None = None
 
     @property
     def N(self) -> int:
@@ -510,7 +518,7 @@ def read_analysis(path: str) -> Analysis:
             analysis = dict(
                 path=path, attrs=attrs, index=f["frames/index"][()], step=f["frames/step"][()],
                 time=f["frames/time"][()], series=series, correlation=correlation,
-                turn=_group(f, "turn"))
+                turn=_group(f, "turn"), fish_ids=_fish_ids(f))
             if clusters:
                 analysis.update(offsets=f["clusters/offsets"][()], table=_group(f, "clusters/table"),
                                 count_distribution=f["clusters/count_distribution"][()],

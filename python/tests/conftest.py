@@ -10,6 +10,8 @@ import sysconfig
 
 import pytest
 
+from shoal._native import CoreMissing
+
 PACKAGE = os.environ.get("SHOAL_TEST_PACKAGE", "tree")
 if PACKAGE not in ("tree", "installed"):
     raise RuntimeError(f"SHOAL_TEST_PACKAGE must be 'tree' or 'installed' (got '{PACKAGE}')")
@@ -50,3 +52,22 @@ def run(tmp_path_factory):
           "--out", folder / "bare.analysis.h5", "--json", folder / "bare.summary.json")
     return {"h5": h5, "analysis": folder / "school.analysis.h5",
             "bare": folder / "bare.analysis.h5", "folder": folder}
+
+
+# A build without the Python bindings (ctest's SHOAL_PYTHON_BINDINGS=OFF, from the build's
+# option) has no compiled core: a test that needs it, in this process or through a command, is
+# skipped and says why. Anywhere else a core that does not load fails the test.
+BINDINGS_OFF = os.environ.get("SHOAL_PYTHON_BINDINGS") == "OFF"
+CORE_MISSING = "needs shoal's compiled core (shoal._core), which does not load"
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item, call):
+    outcome = yield
+    report = outcome.get_result()
+    if BINDINGS_OFF and report.failed and call.excinfo is not None and (
+            call.excinfo.errisinstance(CoreMissing) or CORE_MISSING in str(call.excinfo.value)):
+        report.outcome = "skipped"
+        report.longrepr = (str(item.path), item.location[1] or 0,
+                           "Skipped: built without the Python bindings "
+                           "(SHOAL_ENABLE_PYTHON_BINDINGS=OFF)")

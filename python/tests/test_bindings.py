@@ -16,7 +16,7 @@ import pytest
 
 import shoal
 
-# The cuda presets build no module (nvcc cannot compile toml++'s headers): nothing to test there.
+# A build without the bindings has no module: nothing to test here.
 if os.environ.get("SHOAL_PYTHON_BINDINGS") == "OFF":
     pytest.skip("built with SHOAL_ENABLE_PYTHON_BINDINGS=OFF", allow_module_level=True)
 from conftest import shoal as shoal_command

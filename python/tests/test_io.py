@@ -285,8 +285,13 @@ def test_an_imported_trajectory_names_each_fish_by_its_trackers_id(tmp_path):
     run = io.read_trajectory(str(tmp_path / "tracks.h5"))
     assert run.fish_ids == ("0", "1", "2", "10", "12")
     np.testing.assert_array_equal(run.frame(0).x, [0, 1, 2, 10, 12])
+    # Its analysis carries the ids through.
+    shoal("analyze", tmp_path / "tracks.h5", "--quiet", "--no-clusters", "--no-correlation")
+    assert io.read_analysis(str(tmp_path / "tracks.analysis.h5")).fish_ids == run.fish_ids
     shoal("run", "--N", 5, "--T", 0.1, "--out", tmp_path / "run.h5", "--quiet")
     assert io.read_trajectory(str(tmp_path / "run.h5")).fish_ids is None
+    shoal("analyze", tmp_path / "run.h5", "--quiet", "--no-clusters", "--no-correlation")
+    assert io.read_analysis(str(tmp_path / "run.analysis.h5")).fish_ids is None
 
 
 def test_readers_give_pandas_tables(run, tmp_path):
