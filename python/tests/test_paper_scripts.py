@@ -95,6 +95,29 @@ def test_near_field_tabulates_a_study_by_switch_distance(tmp_path):
     assert (tmp_path / "nf" / "near_field_runs.csv").exists()  # the trajectories' numbers kept
 
 
+def test_near_field_tabulates_the_density_without_flow_by_each_definition(tmp_path):
+    """near_field.py on a sweep without flow at two N: the three densities a row per N, each the
+    mean of its runs' summary values, and their rank correlations with N."""
+    import csv
+    from conftest import shoal as run_shoal
+    (tmp_path / "nm.toml").write_text(
+        "name = 'nm'\n[run]\nIf = 0\nT = 4\nsave-every = 100\ninitial-headings = 'aligned'\n"
+        "[analyze]\nfrom = 1\n[[grid]]\nN = [60, 240]\nseeds = 2\n")
+    run_shoal("sweep", tmp_path / "nm.toml", "--jobs", 1, "--threads-per-run", 1, "--quiet")
+    out = _script("near_field.py", tmp_path / "nm", cwd=tmp_path)
+    assert "| N | runs | N / hull area | N / (pi R_g^2) | interior Voronoi cells |" in out
+    with open(tmp_path / "nm" / "summary.csv", newline="") as f:
+        summary = list(csv.DictReader(f))
+    for N in (60, 240):
+        row = next(line for line in out.splitlines() if line.startswith(f"| {N} | 2 | "))
+        cells = row.strip("| ").split(" | ")[2:]
+        for cell, key in zip(cells, ("density_mean", "density_gyration_mean",
+                                     "density_voronoi_mean")):
+            values = [float(r[key]) for r in summary if r["N"] == str(N)]
+            assert float(cell.split(" ± ")[0]) == pytest.approx(np.mean(values), abs=0.05), key
+    assert out.count("ρ = ") == 3 and "| Spearman with N | 4 |" in out
+
+
 def test_fmm_tolerance_passes_the_tolerance_whose_runs_match_the_direct_sum(tmp_path):
     """fmm_tolerance.py on a made-up summary: at 1e-8 the FMM runs equal the direct ones up to
     differences of either sign (passes), at 1e-4 they are all 0.05 higher (differs)."""

@@ -13,6 +13,12 @@ units, strays. Then, at N = 100, (I_a, I_n) = (9, 0.5), which H keep P within th
 paper's Fig. S8C: 1.23 I_a/I_n + 3.23, R^2 0.964). --png draws P against H for each (N, I_a,
 I_n, headings), the mills left out of the means and counted in the legend.
 
+For the study's runs without flow (I_f = 0: studies/near-field-mills.toml) it also tabulates the
+school's density against N under three definitions (Fig. S1B): N over the convex hull's area
+(density_mean), N / (pi R_g^2) (density_gyration_mean) and the mean inverse area of the interior
+fish's Voronoi cells (density_voronoi_mean), over the polarized runs, with each definition's
+Spearman rank correlation with N across those runs.
+
 Per run, the trajectory's numbers are kept in STUDY/near_field_runs.csv (remade where a run's
 trajectory is newer), so that running it again as the study goes on reads only the new runs.
 
@@ -40,6 +46,9 @@ PAPER_FIT = (1.23, 3.23, 0.964)
 TABLE_S1 = {(100, 9, 0.5): (0.96, 0.96), (1000, 9, 0.5): (0.79, 0.79), (1000, 9, 0): (0.92, 0.98)}
 KEYS = ("N", "Ia", "In", "If", "flow-switch-distance", "initial-headings")
 CACHED = ("state", "M", "kicks", "fish_time", "strays")
+# The density's three definitions (shoal analyze's summary keys).
+DENSITIES = {"density_mean": "N / hull area", "density_gyration_mean": "N / (pi R_g^2)",
+             "density_voronoi_mean": "interior Voronoi cells"}
 
 
 def trajectory_numbers(folder, run, cache):
@@ -73,7 +82,8 @@ def read_runs(folder):
         numbers = trajectory_numbers(folder, r["run"], cache)
         runs.append(dict(key=tuple(_value(r[k]) for k in KEYS), seed=int(r["seed"]),
                          P=float(r["polarization_mean_last80"]),
-                         clusters=float(r["clusters_mean"]), **numbers))
+                         clusters=float(r["clusters_mean"]),
+                         **{d: float(r.get(d, np.nan)) for d in DENSITIES}, **numbers))
     with open(cache_path + ".tmp", "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=("run", "mtime") + CACHED)
         w.writeheader()
@@ -143,6 +153,36 @@ def verdicts(groups):
     return "\n".join(out)
 
 
+def densities(groups):
+    """Without flow: each definition's mean and sd over the polarized runs of each N, and its
+    Spearman rank correlation with N across those runs ("" where the study has no such runs)."""
+    from scipy.stats import spearmanr
+    by_n = defaultdict(list)
+    for (N, Ia, In, If, H, headings), rs in groups.items():
+        if If == 0:
+            by_n[N] += [r for r in rs if r["state"] == "polarized"]
+    if not by_n:
+        return ""
+    names = list(DENSITIES)
+    lines = ["Without flow, the density against N (polarized runs; mean ± sd over the runs):", "",
+             "| N | runs | " + " | ".join(DENSITIES[d] for d in names) + " |",
+             "|---|---|" + "---|" * len(names)]
+    for N, rs in sorted(by_n.items()):
+        cells = []
+        for d in names:
+            v = np.array([r[d] for r in rs])
+            cells.append(f"{v.mean():.1f} ± {v.std(ddof=1):.1f}" if len(v) > 1 else f"{v.mean():.1f}")
+        lines.append(f"| {N:g} | {len(rs)} | " + " | ".join(cells) + " |")
+    every = [r | {"N": N} for N, rs in by_n.items() for r in rs]
+    if len(by_n) > 1:
+        cells = []
+        for d in names:
+            rho, p = spearmanr([r["N"] for r in every], [r[d] for r in every])
+            cells.append(f"ρ = {rho:+.2f} (p = {p:.2g})")
+        lines.append(f"| Spearman with N | {len(every)} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 def draw(groups, path):
     import matplotlib
     matplotlib.use("Agg")
@@ -195,6 +235,10 @@ def main():
     print(table(groups))
     print()
     print(verdicts(groups))
+    density_table = densities(groups)
+    if density_table:
+        print()
+        print(density_table)
     if args.png:
         draw(groups, args.png)
 
