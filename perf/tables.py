@@ -37,8 +37,10 @@ def load(folder, part):
 
 
 def _name(b):
-    """The benchmark's name without Google Benchmark's suffixes (min_time, manual_time, ...)."""
-    return re.sub(r"/(min_time:[0-9.]+|manual_time|real_time|iterations:\d+)", "", b["name"])
+    """The benchmark's name without Google Benchmark's suffixes (min_time, manual_time, ...); an
+    aggregate's is its runs' (run_name: the name without _median, _mean, ...)."""
+    return re.sub(r"/(min_time:[0-9.]+|manual_time|real_time|iterations:\d+|repeats:\d+)", "",
+                  b.get("run_name", b["name"]))
 
 
 def _median(benchmarks):

@@ -88,3 +88,11 @@ def test_newest_is_the_latest_date_and_a_folder_without_json_is_refused(tmp_path
     empty.mkdir()
     with pytest.raises(FileNotFoundError, match="no results folder"):
         tables.newest(str(empty))
+
+
+def test_a_repeated_benchmark_is_read_at_its_median():
+    runs = [{"name": "b/10/manual_time", "run_name": "b/10/manual_time", "run_type": "iteration",
+             "real_time": t} for t in (3.0, 1.0, 2.0)]
+    median = {"name": "b/10/manual_time_median", "run_name": "b/10/manual_time",
+              "run_type": "aggregate", "aggregate_name": "median", "real_time": 2.0}
+    assert tables._median(runs + [median]) == [median]
