@@ -246,8 +246,10 @@ BENCHMARK_TEMPLATE(whole_step_fmm, Kokkos::OpenMP)
     ->ArgsProduct({{10000, 30000, 100000, 300000, 1000000}, {1}, {0}})
     ->ArgsProduct({{50000, 1000000}, {0}, {4, 6, 8, 10}})
     ->MinTime(5)->UseManualTime()->Unit(benchmark::kMillisecond);
-// The spatial order: off (0) against a re-sort every 1, 10 and 100 steps.
+// The spatial order: off (0) against a re-sort every 1, 10 and 100 steps; at 1,000 fish off and
+// every 10 (perf/test_tables.py's order table, and bench.smoke's).
 BENCHMARK_TEMPLATE(whole_step_order, Kokkos::OpenMP)
+    ->ArgsProduct({{1000}, {0, 10}})
     ->ArgsProduct({{10000, 100000, 1000000}, {0, 1, 10, 100}})
     ->MinTime(5)->UseManualTime()->Unit(benchmark::kMillisecond);
 #endif

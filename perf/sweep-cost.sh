@@ -6,6 +6,9 @@
 # With --check, then the model as built against real runs (studies/cost-check.toml: Table S1's
 # parameters at 100, 1,000 and 10^4 fish): each run's estimate beside the CPU seconds it took.
 #   perf/sweep-cost.sh [--check] [build] [scratch]     # prints a table and the fitted constants
+# SHOAL_COST_FIT=0 leaves the fit out (the check alone); SHOAL_COST_STUDY, the check's study file
+# (default studies/cost-check.toml); with SHOAL_RESULT=FILE the check's table also goes to FILE as
+# JSON (perf/results.py: perf/run-benchmarks.sh's part studies).
 set -euo pipefail
 check=0
 [[ ${1:-} == --check ]] && { check=1; shift; }
@@ -13,10 +16,13 @@ here=$(cd "$(dirname "$0")" && pwd)
 build=${1:-build}
 scratch=${2:-$(mktemp -d)}
 shoal=$(realpath "$build/shoal")
+build=$(realpath "$build")
+study=$(realpath "${SHOAL_COST_STUDY:-$here/../studies/cost-check.toml}")
 accuracy=$(realpath "$build/perf/shoal_fmm_accuracy")
 mkdir -p "$scratch"
 cd "$scratch"
 export OMP_NUM_THREADS=1 OMP_PROC_BIND=false
+if [[ ${SHOAL_COST_FIT:-1} != 0 ]]; then
 # CPU seconds (user + system) of each process: on one thread that is its time on an idle core,
 # and it holds on a machine that others share (wall times there are anyone's guess).
 cpu() {  # cpu COMMAND...: runs it, prints its CPU seconds
@@ -72,13 +78,19 @@ for n, p_, s, f_ in zip(N, p, step, frame):
     print(f"N = {int(n):6d}, p = {int(p_):2d}: step {s*1e3:8.3f} ms, model {model*1e3:8.3f} ms; "
           f"analysis {f_*1e3:8.2f} ms/frame, model {(d*n + e*n*n/2)*1e3:8.2f}")
 PY
+fi
 [[ $check == 1 ]] || exit 0
 
 # The model as built (the constants in src/study/cost.cpp) against real runs, one at a time.
-"$shoal" sweep "$here/../studies/cost-check.toml" --out check --dry-run > dry.txt
-"$shoal" sweep "$here/../studies/cost-check.toml" --out check --jobs 1 --threads-per-run 1 --quiet
-/usr/bin/python3 - <<'PY'
-import json, os, re
+rm -rf check
+"$shoal" sweep "$study" --out check --dry-run > dry.txt
+"$shoal" sweep "$study" --out check --jobs 1 --threads-per-run 1 --quiet
+/usr/bin/python3 - "$here" "$build" <<'PY'
+import json, os, re, sys
+sys.path.insert(0, sys.argv[1])
+import results
+summary = {r["run"]: r for r in json.load(open("check/summary.json"))["runs"]}
+records = []
 print("| run | estimated s | CPU s (run + analysis) | estimate / CPU |\n|---|---|---|---|")
 for line in open("dry.txt"):
     m = re.match(r"(\S+)\s+~((?:\d+:)?\d+:\d+)", line)
@@ -88,5 +100,9 @@ for line in open("dry.txt"):
     estimate = sum(v * 60 ** k for k, v in enumerate(reversed(parts)))
     status = json.load(open(os.path.join(m.group(1), "status.json")))
     spent = status["attempt_run_cpu_s"] + status["attempt_analyze_cpu_s"]
-    print(f"| {os.path.basename(m.group(1))} | {estimate} | {spent:.1f} | {estimate / spent:.2f} |")
+    run = os.path.basename(m.group(1))
+    print(f"| {run} | {estimate} | {spent:.1f} | {estimate / spent:.2f} |")
+    records.append({"run": run, "N": summary[run]["N"], "steps": summary[run]["steps"],
+                    "estimated_s": estimate, "cpu_s": spent, "estimate_over_cpu": estimate / spent})
+results.write_from_environment(sys.argv[2], 1, records, "perf/sweep-cost.sh --check")
 PY

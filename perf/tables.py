@@ -1,10 +1,13 @@
 #!/usr/bin/env python3
 """The performance tables, made from Google Benchmark's JSON as perf/run-benchmarks.sh keeps it.
 
-A results folder (perf/results/DATE_COMMIT_MACHINE/) holds one JSON file per part: t1.json and
+A results folder (perf/results/DATE_COMMIT_MACHINE/) holds JSON files by part: t1.json and
 t2.json (the direct flow kernel and whole steps at 1 and 2 OpenMP threads, Serial in t1), fmm.json
-(the FMM and whole steps with it) and analysis.json. Each table is a header and rows of strings,
-made here only, for the script's output (markdown) and for the documentation's tables alike.
+(the FMM and whole steps with it), analysis.json, delaunay.json, delaunay-t1.json and
+delaunay-aged.json, order.json: Google Benchmark's; threads.json, memory.json, movies.json,
+sweep-overhead.json and sweep-cost.json: the scripts' (perf/results.py: a context and records).
+Each table is a header and rows of strings, made here only, for the script's output (markdown) and
+for the documentation's tables alike. A table is read from the newest folder that holds its file.
 
     perf/tables.py [RESULTS_DIR]    print every table of the folder (default: the newest)
 """
@@ -18,21 +21,31 @@ RESULTS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "results")
 SCHOOLS = {"0": "uniform disc", "1": "clustered"}
 
 
-def newest(results=RESULTS):
-    """The newest results folder: its name starts with its date (YYYY-MM-DD)."""
+def newest(results=RESULTS, part=None):
+    """The newest results folder: its name starts with its date (YYYY-MM-DD); with part, the newest
+    that holds PART.json (a folder of a few parts leaves the others' tables to older folders)."""
     folders = sorted(d for d in os.listdir(results)
                      if re.match(r"\d{4}-\d{2}-\d{2}_", d) and os.path.isdir(os.path.join(results, d)))
     if not folders:
         raise FileNotFoundError(f"no results folder (DATE_COMMIT_MACHINE) in {results}")
-    return os.path.join(results, folders[-1])
+    if part is None:
+        return os.path.join(results, folders[-1])
+    holding = [d for d in folders if os.path.isfile(os.path.join(results, d, f"{part}.json"))]
+    if not holding:
+        raise FileNotFoundError(f"no results folder in {results} holds {part}.json: "
+                                f"`{PARTS[part]}` makes it")
+    return os.path.join(results, holding[-1])
 
 
 def load(folder, part):
     path = os.path.join(folder, f"{part}.json")
+    if not os.path.isfile(path):
+        raise FileNotFoundError(f"{path} is missing: `{PARTS.get(part, 'perf/run-benchmarks.sh')}` makes it")
     with open(path) as f:
         data = json.load(f)
-    if "benchmarks" not in data or "context" not in data:
-        raise ValueError(f"{path}: not Google Benchmark's JSON (no 'benchmarks' or 'context')")
+    if ("benchmarks" not in data and "records" not in data) or "context" not in data:
+        raise ValueError(f"{path}: neither Google Benchmark's JSON nor perf/results.py's "
+                         "(no 'benchmarks' or 'records', or no 'context')")
     return data
 
 
@@ -173,10 +186,166 @@ def analysis(folder):
     return ["analysis", "size", "time", "rate"], rows
 
 
+def _sig(v, digits=3):
+    """v to `digits` significant figures, without an exponent: 0.0862, 5.8, 69.7, 1,323."""
+    if v == 0 or not math.isfinite(v):
+        return f"{v:g}"
+    decimals = max(0, digits - 1 - math.floor(math.log10(abs(v))))
+    return f"{round(v, decimals):,.{decimals}f}"
+
+
+def _fish(n):
+    """A school's size as the page writes it: 10^4, 5×10^4, 1500."""
+    e = len(str(n)) - 1
+    lead, rest = divmod(n, 10 ** e)
+    if rest or e < 3:
+        return f"{n}"
+    return f"10^{e}" if lead == 1 else f"{lead}×10^{e}"
+
+
+def _args(b):
+    """The benchmark's family and its arguments: ("delaunay_repair_aged", [100000, 3000, 500])."""
+    kind, *args = _name(b).split("/")
+    return kind, [int(a) for a in args if a.isdigit()]
+
+
+def _delaunay(folder, part):
+    return {_args(b)[1][0]: b for b in _median(load(folder, part)["benchmarks"])
+            if _args(b)[0] == "delaunay_repair_vs_rebuild"}
+
+
+def delaunay(folder):
+    """The repair against the rebuild, the medians of 3 repetitions at 2 threads, and the speed-up
+    at 1 thread (delaunay-t1.json)."""
+    two, one = _delaunay(folder, "delaunay"), _delaunay(folder, "delaunay-t1")
+    rows = [[_fish(n), _sig(b["rebuild_ms"]), _sig(b["repair_ms"]), f"{b['speedup']:.1f}×",
+             f"{one[n]['speedup']:.1f}×" if n in one else "", _sig(b["flips_per_step"])]
+            for n, b in sorted(two.items())]
+    return ["N", "rebuild ms", "repair ms", "speed-up, 2 threads", "speed-up, 1 thread",
+            "flips per step"], rows
+
+
+def delaunay_aged(folder):
+    """The aged repair (never rebuilt) against one rebuilt after every P repairs: ms per step of
+    the last 1,000 steps (all, if fewer), rebuilds included."""
+    rows = []
+    for b in _median(load(folder, "delaunay-aged")["benchmarks"]):
+        kind, (n, steps, every) = _args(b)
+        change = 100 * (b["every_ms"] / b["never_ms"] - 1)
+        rows.append((n, every, [_fish(n), f"{every:,}", f"{steps:,}", _sig(b["never_ms"]),
+                                _sig(b["every_ms"]), f"{change:+.0f} %".replace("-", "−")]))
+    return ["N", "P", "steps", "never (ms)", "every P (ms)", "change"], [r for *_, r in sorted(rows)]
+
+
+def order(folder):
+    """Whole steps with the FMM, the Delaunay after the flow, in index order and re-sorted into
+    Morton order every S steps: ms per step and its parts."""
+    rows = []
+    for b in _median(load(folder, "order")["benchmarks"]):
+        kind, (n, every) = _args(b)
+        rows.append((n, every, [_fish(n), f"Morton, every {every}" if every else "index",
+                                _sig(b["real_time"])] +
+                     [_sig(b[k]) for k in ("delaunay_ms", "vision_ms", "flow_ms", "update_ms")] +
+                     [_sig(b["sort_ms"]) if every else ""]))
+    return ["N", "order", "step (ms)", "Delaunay (ms)", "vision (ms)", "flow (ms)", "update (ms)",
+            "sort (ms)"], [r for *_, r in sorted(rows)]
+
+
+def _scaling(folder, part):
+    """perf/thread-scaling.sh's records by benchmark: {name: {threads: record}}."""
+    by = {}
+    for r in load(folder, part)["records"]:
+        by.setdefault(_name(r), {})[r["threads"]] = r
+    return by
+
+
+def threads(folder):
+    """Whole steps with the FMM at 1 and 2 threads (the medians of the rounds; the speed-ups the
+    median of the rounds' own ratios), the Delaunay's share, its serial part and its work."""
+    rows = []
+    for name, t in _scaling(folder, "threads").items():
+        one, two = t[1], t[2]
+        n = _args({"name": name})[1][0]
+        rows.append((n, [_fish(n), f"{two['rounds']}",
+                         f"{_sig(one['real_time'])} → {_sig(two['real_time'])}",
+                         f"{two['speedup']['real_time']:.2f}×",
+                         f"{_sig(one['counters']['delaunay_ms'])} → {_sig(two['counters']['delaunay_ms'])}",
+                         f"{two['speedup']['delaunay_ms']:.2f}×",
+                         _sig(two["counters"]["dt_serial_ms"]), _sig(two["counters"]["dt_busy_ms"])]))
+    return ["N", "rounds", "step, 1 → 2 threads (ms)", "speed-up", "Delaunay, 1 → 2 (ms)",
+            "speed-up", "its serial part on 2 threads (ms)", "its work on 2 threads (thread-ms)"], \
+        [r for _, r in sorted(rows)]
+
+
+def memory(folder):
+    """perf/bench_memory.cpp at 1 and 2 threads: its counter (each thread's work is fixed, so the
+    counter, not the time, is the measure) and the median of the rounds' own ratios."""
+    rows = []
+    for name, t in _scaling(folder, "memory").items():
+        kind, args = _args({"name": name})
+        if kind == "memory_triad":
+            what, counter, unit = f"streaming triad, 3 × {args[0]} MB", "GB_per_s", "GB/s"
+        else:
+            chains = f"{args[1]} chain{'s' if args[1] > 1 else ''} a thread"
+            what = f"{args[0]} MB, {chains}" + (" (in cache: the control)" if args[0] <= 1 else "")
+            counter, unit = "loads_per_us", "loads/µs"
+        rows.append(((kind, args), [what, f"{_sig(t[1]['counters'][counter])} {unit}",
+                                    f"{_sig(t[2]['counters'][counter])} {unit}",
+                                    f"{t[2]['ratio'][counter]:.2f}×"]))
+    return ["benchmark", "1 thread", "2 threads", "1 → 2 threads"], [r for _, r in sorted(rows)]
+
+
+def movies(folder):
+    rows = [[_fish(r["fish"]), f"{r['frames_per_s']:.1f}", f"{r['cpu_s_per_frame']:.3f}"]
+            for r in sorted(load(folder, "movies")["records"], key=lambda r: r["fish"])]
+    return ["fish", "frames/s", "CPU s per frame (renderers and ffmpeg)"], rows
+
+
+def sweep_overhead(folder):
+    """The sweep's own cost: RUNS runs and their analyses by `shoal sweep --jobs 1`, the same by a
+    shell loop, their difference per run, the summary alone and a sweep with nothing left."""
+    by = {r["what"]: r for r in load(folder, "sweep-overhead")["records"]}
+    runs = by["sweep"]["runs"]
+    per = {k: 1e3 * (by["sweep"][k] - by["loop"][k]) / runs for k in ("wall_s", "cpu_s")}
+    rows = [[f"`shoal sweep --jobs 1 --threads-per-run 1`, {runs} runs", f"{by['sweep']['wall_s']:.2f}",
+             f"{by['sweep']['cpu_s']:.2f}"],
+            [f"a shell loop of `shoal run` and `shoal analyze`, {runs} runs", f"{by['loop']['wall_s']:.2f}",
+             f"{by['loop']['cpu_s']:.2f}"],
+            ["the sweep beside the loop, per run (ms)", f"{per['wall_s']:+.1f}", f"{per['cpu_s']:+.1f}"],
+            [f"`--summary-only` over the {runs}", f"{by['summary']['wall_s']:.2f}", f"{by['summary']['cpu_s']:.2f}"],
+            ["a sweep with nothing left to run", f"{by['nothing-left']['wall_s']:.2f}",
+             f"{by['nothing-left']['cpu_s']:.2f}"]]
+    return ["what", "wall s", "CPU s"], rows
+
+
+def sweep_cost(folder):
+    rows = [[f"`{r['run']}`", f"{r['N']:,}", f"{r['steps']:,}", f"{r['estimated_s']} s",
+             f"{r['cpu_s']:.1f} s", f"{r['estimate_over_cpu']:.2f}"]
+            for r in load(folder, "sweep-cost")["records"]]
+    return ["run", "N", "steps", "estimated", "CPU it took", "estimate / CPU"], rows
+
+
 TABLES = {"flow-kernel": (flow_kernel, "t1"), "whole-step": (whole_step, "t1"),
           "fmm": (fmm, "fmm"), "fmm-tolerance": (fmm_tolerance, "fmm"),
           "fmm-step": (fmm_step, "fmm"), "overlap": (overlap, "fmm"),
-          "analysis": (analysis, "analysis")}
+          "analysis": (analysis, "analysis"),
+          "delaunay": (delaunay, "delaunay"), "delaunay-aged": (delaunay_aged, "delaunay-aged"),
+          "order": (order, "order"), "threads": (threads, "threads"), "memory": (memory, "memory"),
+          "movies": (movies, "movies"), "sweep-overhead": (sweep_overhead, "sweep-overhead"),
+          "sweep-cost": (sweep_cost, "sweep-cost")}
+
+# The command that makes each file (a missing one's error names it).
+PARTS = {"t1": "perf/run-benchmarks.sh build core", "t2": "perf/run-benchmarks.sh build core",
+         "fmm": "perf/run-benchmarks.sh build fmm", "analysis": "perf/run-benchmarks.sh build analysis",
+         "delaunay": "perf/run-benchmarks.sh build delaunay",
+         "delaunay-t1": "perf/run-benchmarks.sh build delaunay",
+         "delaunay-aged": "perf/run-benchmarks.sh build delaunay",
+         "order": "perf/run-benchmarks.sh build order",
+         "threads": "perf/run-benchmarks.sh build threads",
+         "memory": "perf/run-benchmarks.sh build memory",
+         "movies": "perf/run-benchmarks.sh build movies",
+         "sweep-overhead": "perf/run-benchmarks.sh build studies",
+         "sweep-cost": "perf/run-benchmarks.sh build studies"}
 
 
 def machine(folder, part):
@@ -192,7 +361,8 @@ def machine(folder, part):
 
 def describe(folder, part):
     m = machine(folder, part)
-    threads = f"{m['threads']} OpenMP thread{'' if m['threads'] == '1' else 's'}"
+    counts = m["threads"].replace(", ", " and ")  # perf/thread-scaling.sh's: "1, 2"
+    threads = f"{counts} OpenMP thread{'' if counts == '1' else 's'}"
     return (f"Measured {m['date'][:10]} at commit {m['commit']} on {m['cpu']} ({m['cores']} cores), "
             f"{m['compiler']}, `{m['flags']}`, {m['kokkos']}, {threads}; remade by "
             f"`{m['command']}`.")

@@ -1,6 +1,8 @@
 """perf/run-benchmarks.sh and perf/tables.py on this build, at 1,000 fish: every part's JSON is
 written, every table is made from it, and the tables' figures are the JSON's (so a counter the
 benchmarks rename, or a table that reads the wrong one, fails here rather than on the docs' page).
+The scripts' parts on tiny sizes: one round of thread-scaling, one movie of 1,000 fish, a sweep of
+2 runs, the cost check on one run of 1,000 fish without the refit.
 
     SHOAL_BENCH=build/perf/shoal_bench python3 -m pytest perf/test_tables.py
 """
@@ -21,8 +23,12 @@ def folder(tmp_path_factory):
     out = tmp_path_factory.mktemp("results") / "2026-01-01_abc_test"
     bench = os.environ["SHOAL_BENCH"]
     build = os.path.dirname(os.path.dirname(bench))
-    env = dict(os.environ, SHOAL_BENCH_MIN_TIME="0.01",
-               SHOAL_BENCH_FILTER="/1000/[0-9]*/?[0-9]*/?m|/100/100/")
+    study = out.parent / "tiny-cost.toml"
+    study.write_text('name = "tiny-cost"\n[run]\nsave-every = 100\n[[grid]]\nN = 1000\nT = 20\n')
+    env = dict(os.environ, SHOAL_BENCH_MIN_TIME="0.01", SHOAL_BENCH_ROUNDS="1",
+               SHOAL_BENCH_FILTER="/1000/[0-9]*/?[0-9]*/?m|/100/100/|/1000/600/|memory_chase/1/1|memory_triad",
+               SHOAL_MOVIE_SIZES="1000", SHOAL_SWEEP_RUNS="2", SHOAL_COST_STUDY=str(study),
+               SHOAL_COST_FIT="0")
     done = subprocess.run([os.path.join(HERE, "run-benchmarks.sh"), build, "all", str(out)],
                           capture_output=True, text=True, env=env, timeout=600)
     assert done.returncode == 0, done.stderr
@@ -34,14 +40,26 @@ def _json(folder, part):
         return json.load(f)
 
 
+THREADS = {"t1": "1", "t2": "2", "fmm": "2", "analysis": "2", "delaunay": "2", "delaunay-t1": "1",
+           "delaunay-aged": "2", "order": "1", "threads": "1, 2", "memory": "1, 2",
+           "movies": str(os.cpu_count()), "sweep-overhead": "1", "sweep-cost": "1"}
+
+
+def _records(folder, part):
+    return _json(folder, part)["records"]
+
+
 def test_every_part_is_written_whole_and_names_what_made_it(folder):
-    assert sorted(os.listdir(folder)) == ["analysis.json", "fmm.json", "t1.json", "t2.json"]
-    for part in ("t1", "t2", "fmm", "analysis"):
+    assert sorted(os.listdir(folder)) == sorted(f"{part}.json" for part in THREADS)
+    assert set(THREADS) == set(tables.PARTS) == {part for _, part in tables.TABLES.values()} | {"t2", "delaunay-t1"}
+    for part, threads in THREADS.items():
         m = tables.machine(folder, part)
-        assert m["compiler"] and m["flags"] and m["kokkos"].startswith("Kokkos")
-        assert m["command"].startswith("perf/run-benchmarks.sh build ")
-        assert m["threads"] == ("1" if part == "t1" else "2")
+        assert m["compiler"] and m["flags"] and m["kokkos"].startswith("Kokkos"), part
+        assert m["command"] == tables.PARTS[part], part
+        assert m["threads"] == threads, part
+        assert m["commit"] and m["date"][:4].isdigit(), part
     assert "perf/run-benchmarks.sh build core" in tables.describe(folder, "t1")
+    assert "perf/run-benchmarks.sh build movies" in tables.describe(folder, "movies")
 
 
 def test_the_flow_kernel_table_gives_each_space_its_ns_per_pair(folder):
@@ -90,9 +108,132 @@ def test_newest_is_the_latest_date_and_a_folder_without_json_is_refused(tmp_path
         tables.newest(str(empty))
 
 
+def _bench(folder, part, prefix, aggregate=None):
+    return [b for b in _json(folder, part)["benchmarks"] if b["name"].startswith(prefix)
+            and b.get("aggregate_name") == aggregate]
+
+
+def _close(cell, value, rel=5e-3):
+    """A cell of 3 significant figures (or 1-2 decimals) against the JSON's value."""
+    return float(cell.replace(",", "").rstrip("×")) == pytest.approx(value, rel=rel, abs=0.051)
+
+
 def test_a_repeated_benchmark_is_read_at_its_median():
     runs = [{"name": "b/10/manual_time", "run_name": "b/10/manual_time", "run_type": "iteration",
              "real_time": t} for t in (3.0, 1.0, 2.0)]
     median = {"name": "b/10/manual_time_median", "run_name": "b/10/manual_time",
               "run_type": "aggregate", "aggregate_name": "median", "real_time": 2.0}
     assert tables._median(runs + [median]) == [median]
+
+
+def test_the_delaunay_table_gives_the_median_of_each_thread_count(folder):
+    header, rows = tables.delaunay(folder)
+    assert header[:3] == ["N", "rebuild ms", "repair ms"]
+    two = _bench(folder, "delaunay", "delaunay_repair_vs_rebuild/1000/", "median")
+    one = _bench(folder, "delaunay-t1", "delaunay_repair_vs_rebuild/1000/", "median")
+    assert len(two) == len(one) == 1
+    assert len(_bench(folder, "delaunay", "delaunay_repair_vs_rebuild/1000/")) == 3  # repetitions
+    (row,) = rows
+    assert row[0] == "10^3"
+    assert _close(row[1], two[0]["rebuild_ms"]) and _close(row[2], two[0]["repair_ms"])
+    assert _close(row[3], two[0]["speedup"], rel=0.05) and _close(row[4], one[0]["speedup"], rel=0.05)
+    assert _close(row[5], two[0]["flips_per_step"]) and two[0]["flips_per_step"] > 0
+
+
+def test_the_aged_delaunay_table_sets_never_beside_every_p(folder):
+    header, rows = tables.delaunay_aged(folder)
+    (b,) = _bench(folder, "delaunay-aged", "delaunay_repair_aged/1000/600/250/")
+    (row,) = rows
+    assert row[:3] == ["10^3", "250", "600"]
+    assert _close(row[3], b["never_ms"]) and _close(row[4], b["every_ms"])
+    change = 100 * (b["every_ms"] / b["never_ms"] - 1)
+    assert float(row[5].replace("−", "-").rstrip(" %")) == pytest.approx(change, abs=0.51)
+
+
+def test_the_order_table_has_index_order_and_a_resort_every_10(folder):
+    header, rows = tables.order(folder)
+    assert [r[:2] for r in rows] == [["10^3", "index"], ["10^3", "Morton, every 10"]]
+    for row, every in zip(rows, (0, 10)):
+        (b,) = _bench(folder, "order", f"whole_step_order<Kokkos::OpenMP>/1000/{every}/")
+        assert _close(row[2], b["real_time"])
+        for cell, key in zip(row[3:7], ("delaunay_ms", "vision_ms", "flow_ms", "update_ms")):
+            assert _close(cell, b[key]), key
+        assert row[7] == "" if every == 0 else _close(row[7], b["sort_ms"])
+
+
+def test_the_threads_table_reads_thread_scalings_medians_and_ratios(folder):
+    header, rows = tables.threads(folder)
+    records = {r["threads"]: r for r in _records(folder, "threads")}
+    one, two = records[1], records[2]
+    (row,) = rows
+    assert row[:2] == ["10^3", "1"] and one["rounds"] == two["rounds"] == 1
+    step_one, step_two = row[2].split(" → ")
+    assert _close(step_one, one["real_time"]) and _close(step_two, two["real_time"])
+    # one round: the speed-up is that round's ratio, as thread-scaling.sh computes it
+    assert two["speedup"]["real_time"] == pytest.approx(one["real_time"] / two["real_time"], rel=1e-9)
+    assert _close(row[3], two["speedup"]["real_time"], rel=0.01)
+    dt_one, dt_two = row[4].split(" → ")
+    assert _close(dt_one, one["counters"]["delaunay_ms"]) and _close(dt_two, two["counters"]["delaunay_ms"])
+    assert _close(row[5], two["speedup"]["delaunay_ms"], rel=0.01)
+    assert _close(row[6], two["counters"]["dt_serial_ms"]) and _close(row[7], two["counters"]["dt_busy_ms"])
+
+
+def test_the_memory_table_gives_each_counter_and_its_ratio(folder):
+    header, rows = tables.memory(folder)
+    by = {}
+    for r in _records(folder, "memory"):
+        by.setdefault(tables._name(r), {})[r["threads"]] = r
+    assert sorted(by) == ["memory_chase/1/1", "memory_triad/256"]
+    assert [r[0] for r in rows] == ["1 MB, 1 chain a thread (in cache: the control)",
+                                    "streaming triad, 3 × 256 MB"]
+    for row, (name, counter) in zip(rows, (("memory_chase/1/1", "loads_per_us"),
+                                           ("memory_triad/256", "GB_per_s"))):
+        one, two = by[name][1]["counters"][counter], by[name][2]["counters"][counter]
+        assert _close(row[1].split()[0], one) and _close(row[2].split()[0], two)
+        assert by[name][2]["ratio"][counter] == pytest.approx(two / one, rel=1e-9)
+        assert _close(row[3], two / one, rel=0.01)
+
+
+def test_the_movies_table_gives_the_rate_and_the_cpu_per_frame(folder):
+    header, rows = tables.movies(folder)
+    (r,) = _records(folder, "movies")
+    assert r["fish"] == 1000 and r["frames"] == 61
+    assert rows == [["10^3", f"{r['frames_per_s']:.1f}", f"{r['cpu_s_per_frame']:.3f}"]]
+    assert 0 < r["frames_per_s"] and 0 < r["cpu_s_per_frame"]
+
+
+def test_the_sweep_overhead_table_sets_the_sweep_beside_the_loop(folder):
+    header, rows = tables.sweep_overhead(folder)
+    by = {r["what"]: r for r in _records(folder, "sweep-overhead")}
+    assert sorted(by) == ["loop", "nothing-left", "summary", "sweep"]
+    assert all(r["runs"] == 2 for r in by.values())
+    assert rows[0][0].endswith(", 2 runs") and rows[3][0] == "`--summary-only` over the 2"
+    for row, what in zip(rows, ("sweep", "loop", None, "summary", "nothing-left")):
+        if what:
+            assert _close(row[1], by[what]["wall_s"], rel=0) and _close(row[2], by[what]["cpu_s"], rel=0)
+    per_run = 1e3 * (by["sweep"]["cpu_s"] - by["loop"]["cpu_s"]) / 2
+    assert float(rows[2][2]) == pytest.approx(per_run, abs=0.051)
+
+
+def test_the_cost_check_table_sets_the_estimate_beside_the_cpu_seconds(folder):
+    header, rows = tables.sweep_cost(folder)
+    (r,) = _records(folder, "sweep-cost")
+    assert r["run"] == "T20_seed1" and r["N"] == 1000 and r["steps"] == 2000
+    assert r["cpu_s"] > 0 and r["estimate_over_cpu"] == pytest.approx(r["estimated_s"] / r["cpu_s"])
+    assert rows == [["`T20_seed1`", "1,000", "2,000", f"{r['estimated_s']} s",
+                     f"{r['cpu_s']:.1f} s", f"{r['estimate_over_cpu']:.2f}"]]
+
+
+def test_a_table_is_read_from_the_newest_folder_that_holds_its_file(tmp_path):
+    for name in ("2026-01-01_a_m", "2026-02-01_b_m", "2026-03-01_c_m"):
+        (tmp_path / name).mkdir()
+    (tmp_path / "2026-01-01_a_m" / "movies.json").write_text("{}")
+    (tmp_path / "2026-02-01_b_m" / "movies.json").write_text("{}")
+    (tmp_path / "2026-03-01_c_m" / "t1.json").write_text("{}")
+    assert os.path.basename(tables.newest(str(tmp_path), part="movies")) == "2026-02-01_b_m"
+    assert os.path.basename(tables.newest(str(tmp_path), part="t1")) == "2026-03-01_c_m"
+    with pytest.raises(FileNotFoundError,
+                       match=r"holds order\.json: `perf/run-benchmarks\.sh build order` makes it"):
+        tables.newest(str(tmp_path), part="order")
+    with pytest.raises(FileNotFoundError, match=r"threads\.json is missing: `perf/run-benchmarks\.sh build threads`"):
+        tables.load(str(tmp_path / "2026-03-01_c_m"), "threads")

@@ -11,7 +11,11 @@
 #   e.g. perf/thread-scaling.sh -r 7 'delaunay_repair_phases/100000/'
 #        perf/thread-scaling.sh -b old/perf/shoal_bench -b build/perf/shoal_bench -r 5 \
 #          'whole_step_fmm<Kokkos::OpenMP>/100000/0/0/'
+# With SHOAL_RESULT=FILE, the medians and speed-ups also go to FILE as JSON (perf/results.py; the
+# first program's, with its context: perf/run-benchmarks.sh's parts threads and memory).
 set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
+export SHOAL_RESULT_COMMAND=${SHOAL_RESULT_COMMAND:-perf/thread-scaling.sh $*}
 benches=() rounds=5 counts="1 2" min_time=1
 while getopts "b:r:t:m:" o; do
   case $o in
@@ -36,9 +40,11 @@ for round in $(seq "$rounds"); do
     done
   done
 done
-/usr/bin/python3 - "$out" "$counts" "$rounds" "${benches[@]}" <<'PY'
-import json, statistics, sys
-out, counts, rounds, benches = sys.argv[1], sys.argv[2].split(), int(sys.argv[3]), sys.argv[4:]
+/usr/bin/python3 - "$here" "$out" "$counts" "$rounds" "${benches[@]}" <<'PY'
+import json, os, statistics, sys
+here, out, counts, rounds, benches = sys.argv[1], sys.argv[2], sys.argv[3].split(), int(sys.argv[4]), sys.argv[5:]
+sys.path.insert(0, here)
+import results
 # runs[(bench, name, threads)][round] = the benchmark's record
 runs = {}
 for b in range(len(benches)):
@@ -50,6 +56,7 @@ skip = {"name", "run_name", "run_type", "repetitions", "repetition_index", "thre
         "family_index", "per_family_instance_index", "time_unit", "cpu_time", "aggregate_name"}
 print(f"medians of {rounds} rounds, threads {' '.join(counts)}; speed-up against {counts[0]} "
       "thread(s): the median of the rounds' own ratios")
+records = []
 names = sorted({name for _, name, _ in runs},
                key=lambda n: [int(p) if p.isdigit() else p for p in n.split("/")])
 for name in names:
@@ -78,4 +85,23 @@ for name in names:
                   + " ".join(f"{k}={med(k):.4g}" for k in keys))
             if t != counts[0] and timed:
                 print("      speed-ups: " + " ".join(f"{k}={speedup(k):.2f}x" for k in timed))
+            if b == 0:
+                # Rates (a counter that is not a time): the median of the rounds' own ratios
+                # against the first count, this count's over it.
+                rates = [k for k in keys if not k.endswith("_ms")]
+                ratio = lambda k: statistics.median(
+                    [recs[r][k] / base[r][k] for r in recs if r in base and base[r].get(k)] or [float("nan")])
+                records.append({"name": name, "threads": int(t), "rounds": len(recs),
+                                "time_unit": first["time_unit"], "real_time": statistics.median(real),
+                                "real_time_min": min(real), "real_time_max": max(real),
+                                "counters": {k: med(k) for k in keys},
+                                "speedup": {k: speedup(k) for k in ["real_time"] + timed},
+                                "ratio": {k: ratio(k) for k in rates}})
+path = os.environ.get("SHOAL_RESULT")
+if path:
+    context = json.load(open(f"{out}/b0.t{counts[0]}.r1.json"))["context"]
+    context.update(openmp_threads=", ".join(counts), commit=results.commit(),
+                   machine=os.environ.get("SHOAL_MACHINE", context.get("host_name", "")),
+                   command=os.environ["SHOAL_RESULT_COMMAND"])
+    results.write(path, context, records)
 PY

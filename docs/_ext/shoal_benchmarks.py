@@ -1,8 +1,10 @@
 """The performance page's tables, made from the benchmark results the repository keeps:
 ``{shoal-benchmarks} NAME`` renders perf/tables.py's table NAME from the newest folder of
-perf/results/ (DATE_COMMIT_MACHINE, as perf/run-benchmarks.sh writes them), with a line that names
+perf/results/ (DATE_COMMIT_MACHINE, as perf/run-benchmarks.sh writes them) that holds the table's
+file, with a line that names
 the machine, the compiler, the flags, the threads, the commit and the command that remakes it. A
-missing folder, file or table is an error of the docs build."""
+missing folder, file or table is an error of the docs build, which names the file and the command
+that makes it."""
 import os
 import sys
 
@@ -31,7 +33,7 @@ class ShoalBenchmarks(Directive):
                              f"{', '.join(tables.TABLES)})")
         table, part = tables.TABLES[name]
         try:
-            folder = tables.newest()
+            folder = tables.newest(part=part)
             env.note_dependency(os.path.join(folder, f"{part}.json"))
             text = tables.describe(folder, part) + "\n\n" + tables.markdown(*table(folder))
         except (OSError, ValueError, KeyError) as error:
