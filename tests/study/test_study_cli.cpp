@@ -713,15 +713,21 @@ class SlurmSweep : public Sweep {
     return submitted.substr(at + 14, submitted.find('\n', at) - at - 14);
   }
   /// A Slurm command's output (squeue, scancel, scontrol ...), under timeout.
-  std::string slurm(const std::string& command) const {
+  /// A Slurm command's output (at most 10 s); its exit status into *status where asked.
+  std::string slurm(const std::string& command, int* status = nullptr) const {
     const std::string cmd = env_ + "timeout 10 " + command + " > '" + path("slurm.txt") + "' 2>&1";
-    std::system(cmd.c_str());
+    const int waited = std::system(cmd.c_str());
+    if (status) *status = WIFEXITED(waited) ? WEXITSTATUS(waited) : -1;
     return read(path("slurm.txt"));
   }
-  /// The states of the job's tasks in the queue ("RUNNING", "PENDING" ...), "" once it left.
+  /// The states of the job's tasks in the queue ("RUNNING", "PENDING" ...), "" once it left,
+  /// "unknown" where squeue did not answer (a busy slurmctld, or the 10 s ran out: its output is
+  /// then empty, which must not read as a job that left).
   std::string job_state(const std::string& job) const {
-    const std::string queue = slurm("squeue -h -o %T -j " + job);
+    int status = 0;
+    const std::string queue = slurm("squeue -h -o %T -j " + job, &status);
     if (queue.find("Invalid job id") != std::string::npos) return "";
+    if (status != 0) return "unknown";
     const std::size_t first = queue.find_first_not_of(" \n");
     return first == std::string::npos ? "" : queue.substr(first, queue.find_last_not_of(" \n") - first + 1);
   }
@@ -917,6 +923,12 @@ TEST_F(SlurmSweep, Slurm_a_task_on_a_lost_node_is_requeued_and_its_runs_resume) 
   ASSERT_TRUE(wait_until([&] { return job_state(job) == "PENDING"; }, 90))
       << job_state(job) << slurm("squeue") << read(cluster_ + "/slurmctld.log");
   ASSERT_EQ(cluster("start-node"), 0) << read(path("cluster.log"));
+  // Released only once the node is idle again and has had a few seconds to clean up after the
+  // killed task: released at once, the new attempt could start before slurmd's clean-up of the
+  // old one and be killed by it (WTERMSIG 15 within 0.1 s of its start).
+  ASSERT_TRUE(wait_until([&] { return slurm("sinfo -h -o %T").find("idle") == 0; }, 60))
+      << slurm("sinfo") << read(cluster_ + "/slurmctld.log");
+  std::this_thread::sleep_for(std::chrono::seconds(5));
   slurm("scontrol update JobId=" + job + " StartTime=now");
   ASSERT_TRUE(wait_gone(job, 120)) << slurm("squeue") << read(cluster_ + "/slurmctld.log");
   // The task's log holds both attempts (--open-mode=append).
