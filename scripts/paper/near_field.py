@@ -43,7 +43,8 @@ PAPER_P_N100 = 0.96
 PAPER_TOLERANCE = 0.005
 PAPER_FIT = (1.23, 3.23, 0.964)
 # Table S1's P at the study's sets (I_f = 0.01): a value or a range.
-TABLE_S1 = {(100, 9, 0.5): (0.96, 0.96), (1000, 9, 0.5): (0.79, 0.79), (1000, 9, 0): (0.92, 0.98)}
+TABLE_S1 = {(100, 9, 0.5): (0.96, 0.96), (1000, 9, 0.5): (0.79, 0.79), (1000, 9, 0): (0.92, 0.98),
+            (10000, 9, 0.5): (0.69, 0.69), (10000, 9, 0): (0.92, 0.98)}
 KEYS = ("N", "Ia", "In", "If", "flow-switch-distance", "initial-headings")
 CACHED = ("state", "M", "kicks", "fish_time", "strays")
 # The density's three definitions (shoal analyze's summary keys).
