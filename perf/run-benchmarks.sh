@@ -18,12 +18,14 @@
 #   movies:   perf/movie-rate.sh (movies.json)
 #   studies:  perf/sweep-overhead.sh (sweep-overhead.json) and perf/sweep-cost.sh --check
 #             (sweep-cost.json)
-#   perf/run-benchmarks.sh [BUILD_DIR] [core|analysis|fmm|delaunay|order|threads|memory|movies|studies|all] [OUT_DIR]
+#   accuracy: perf/fmm-accuracy.sh, the FMM's error at each tolerance's order (fmm-accuracy.json)
+#   perf/run-benchmarks.sh [BUILD_DIR] [core|analysis|fmm|delaunay|order|threads|memory|movies|studies|accuracy|all] [OUT_DIR]
 #   (default build/ all; `all` runs every part)
 # SHOAL_BENCH_FILTER narrows every part's filter (a regex the names, as --benchmark_list_tests
 # prints them, must also match: its test runs the parts at 1,000 fish); SHOAL_BENCH_MIN_TIME sets Google Benchmark's minimum time (0.5 s);
 # SHOAL_BENCH_ROUNDS the rounds of the parts threads and memory. The scripts' own knobs
-# (SHOAL_MOVIE_SIZES, SHOAL_SWEEP_RUNS, SHOAL_COST_STUDY, SHOAL_COST_FIT) pass through to them.
+# (SHOAL_MOVIE_SIZES, SHOAL_SWEEP_RUNS, SHOAL_COST_STUDY, SHOAL_COST_FIT, SHOAL_ACCURACY_SIZES)
+# pass through to them.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 build=${1:-build}
@@ -99,6 +101,9 @@ fi
 if [[ $part == studies || $part == all ]]; then
   script studies sweep-overhead sweep-overhead.sh "$build"
   script studies sweep-cost sweep-cost.sh --check "$build"
+fi
+if [[ $part == accuracy || $part == all ]]; then
+  OMP_NUM_THREADS=2 script accuracy fmm-accuracy fmm-accuracy.sh "$build"
 fi
 echo "run-benchmarks: results in $out" >&2
 python3 "$here/tables.py" "$out"

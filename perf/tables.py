@@ -325,6 +325,27 @@ def sweep_cost(folder):
     return ["run", "N", "steps", "estimated", "CPU it took", "estimate / CPU"], rows
 
 
+def _exp(v):
+    """v in two significant figures with a short exponent: 9.8e-7."""
+    mantissa, exponent = f"{v:.1e}".split("e")
+    return f"{mantissa}e{int(exponent)}"
+
+
+def fmm_accuracy(folder):
+    """The order each tolerance gets and, at it, the largest error of U and of w' over the sizes,
+    relative to the size of each fish's terms, on each school (perf/fmm-accuracy.sh)."""
+    by = {}
+    for r in load(folder, "fmm-accuracy")["records"]:
+        cell = by.setdefault((r["tolerance"], r["order"]), {}).setdefault(r["case"], [0.0, 0.0])
+        cell[0], cell[1] = max(cell[0], r["err_U"]), max(cell[1], r["err_dw"])
+    cases = ("disc", "clusters", "file")
+    rows = [[f"`{tol:.0e}`".replace("e-0", "e-"), str(p),
+             ", ".join(_exp(errors[c][0]) for c in cases if c in errors),
+             ", ".join(_exp(errors[c][1]) for c in cases if c in errors)]
+            for (tol, p), errors in sorted(by.items(), reverse=True)]
+    return ["`--flow-tol`", "p", "U: disc, clusters, school", "w′: disc, clusters, school"], rows
+
+
 TABLES = {"flow-kernel": (flow_kernel, "t1"), "whole-step": (whole_step, "t1"),
           "fmm": (fmm, "fmm"), "fmm-tolerance": (fmm_tolerance, "fmm"),
           "fmm-step": (fmm_step, "fmm"), "overlap": (overlap, "fmm"),
@@ -332,7 +353,8 @@ TABLES = {"flow-kernel": (flow_kernel, "t1"), "whole-step": (whole_step, "t1"),
           "delaunay": (delaunay, "delaunay"), "delaunay-aged": (delaunay_aged, "delaunay-aged"),
           "order": (order, "order"), "threads": (threads, "threads"), "memory": (memory, "memory"),
           "movies": (movies, "movies"), "sweep-overhead": (sweep_overhead, "sweep-overhead"),
-          "sweep-cost": (sweep_cost, "sweep-cost")}
+          "sweep-cost": (sweep_cost, "sweep-cost"),
+          "fmm-accuracy": (fmm_accuracy, "fmm-accuracy")}
 
 # The command that makes each file (a missing one's error names it).
 PARTS = {"t1": "perf/run-benchmarks.sh build core", "t2": "perf/run-benchmarks.sh build core",
@@ -345,7 +367,8 @@ PARTS = {"t1": "perf/run-benchmarks.sh build core", "t2": "perf/run-benchmarks.s
          "memory": "perf/run-benchmarks.sh build memory",
          "movies": "perf/run-benchmarks.sh build movies",
          "sweep-overhead": "perf/run-benchmarks.sh build studies",
-         "sweep-cost": "perf/run-benchmarks.sh build studies"}
+         "sweep-cost": "perf/run-benchmarks.sh build studies",
+         "fmm-accuracy": "perf/run-benchmarks.sh build accuracy"}
 
 
 def machine(folder, part):

@@ -2,7 +2,7 @@
 written, every table is made from it, and the tables' figures are the JSON's (so a counter the
 benchmarks rename, or a table that reads the wrong one, fails here rather than on the docs' page).
 The scripts' parts on tiny sizes: one round of thread-scaling, one movie of 1,000 fish, a sweep of
-2 runs, the cost check on one run of 1,000 fish without the refit.
+2 runs, the cost check on one run of 1,000 fish without the refit, the FMM's accuracy at 1,000.
 
     SHOAL_BENCH=build/perf/shoal_bench python3 -m pytest perf/test_tables.py
 """
@@ -27,7 +27,7 @@ def folder(tmp_path_factory):
     study.write_text('name = "tiny-cost"\n[run]\nsave-every = 100\n[[grid]]\nN = 1000\nT = 20\n')
     env = dict(os.environ, SHOAL_BENCH_MIN_TIME="0.01", SHOAL_BENCH_ROUNDS="1",
                SHOAL_BENCH_FILTER="/1000/[0-9]*/?[0-9]*/?m|/100/100/|/1000/600/|memory_chase/1/1|memory_triad",
-               SHOAL_MOVIE_SIZES="1000", SHOAL_SWEEP_RUNS="2", SHOAL_COST_STUDY=str(study),
+               SHOAL_MOVIE_SIZES="1000", SHOAL_SWEEP_RUNS="2", SHOAL_ACCURACY_SIZES="1000", SHOAL_COST_STUDY=str(study),
                SHOAL_COST_FIT="0")
     done = subprocess.run([os.path.join(HERE, "run-benchmarks.sh"), build, "all", str(out)],
                           capture_output=True, text=True, env=env, timeout=600)
@@ -42,7 +42,8 @@ def _json(folder, part):
 
 THREADS = {"t1": "1", "t2": "2", "fmm": "2", "analysis": "2", "delaunay": "2", "delaunay-t1": "1",
            "delaunay-aged": "2", "order": "1", "threads": "1, 2", "memory": "1, 2",
-           "movies": str(os.cpu_count()), "sweep-overhead": "1", "sweep-cost": "1"}
+           "movies": str(os.cpu_count()), "sweep-overhead": "1", "sweep-cost": "1",
+           "fmm-accuracy": "2"}
 
 
 def _records(folder, part):
@@ -237,3 +238,20 @@ def test_a_table_is_read_from_the_newest_folder_that_holds_its_file(tmp_path):
         tables.newest(str(tmp_path), part="order")
     with pytest.raises(FileNotFoundError, match=r"threads\.json is missing: `perf/run-benchmarks\.sh build threads`"):
         tables.load(str(tmp_path / "2026-03-01_c_m"), "threads")
+
+
+def test_the_accuracy_table_gives_each_tolerance_its_order_and_its_largest_errors(folder):
+    header, rows = tables.fmm_accuracy(folder)
+    records = _records(folder, "fmm-accuracy")
+    assert [r[0] for r in rows] == [f"`1e-{d}`" for d in range(3, 13)]
+    orders = [int(r[1]) for r in rows]
+    assert orders == sorted(orders) and len(set(orders)) == len(orders)  # finer: a higher order
+    for row in rows:
+        tol = float(row[0].strip("`"))
+        mine = {r["case"]: r for r in records if r["tolerance"] == tol}
+        assert sorted(mine) == ["clusters", "disc", "file"]
+        assert {r["order"] for r in mine.values()} == {int(row[1])}
+        for cell, key in ((row[2], "err_U"), (row[3], "err_dw")):
+            for value, case in zip(cell.split(", "), ("disc", "clusters", "file")):
+                assert float(value) == pytest.approx(mine[case][key], rel=0.06), (tol, case, key)
+                assert 0 < mine[case][key] <= tol, (tol, case, key)  # what --flow-tol promises
