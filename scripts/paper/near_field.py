@@ -44,7 +44,12 @@ PAPER_TOLERANCE = 0.005
 PAPER_FIT = (1.23, 3.23, 0.964)
 # Table S1's P at the study's sets (I_f = 0.01): a value or a range.
 TABLE_S1 = {(100, 9, 0.5): (0.96, 0.96), (1000, 9, 0.5): (0.79, 0.79), (1000, 9, 0): (0.92, 0.98),
-            (10000, 9, 0.5): (0.69, 0.69), (10000, 9, 0): (0.92, 0.98)}
+            (10000, 9, 0.5): (0.69, 0.69), (10000, 9, 0): (0.92, 0.98),
+            # the table's range over N = 100-1000 (docs/PAPER.md, row 4)
+            (1000, 5, 0.5): (0.83, 0.92), (1000, 7, 0.5): (0.87, 0.95)}
+# A colour per (I_a, I_n), the same for a curve and its Table S1 range.
+COLOURS = {(9, 0.5): "tab:blue", (9, 0): "tab:green", (9, 0.3): "tab:purple", (5, 0.5): "tab:orange",
+           (7, 0.5): "tab:red"}
 KEYS = ("N", "Ia", "In", "If", "flow-switch-distance", "initial-headings")
 CACHED = ("state", "M", "kicks", "fish_time", "strays")
 # The density's three definitions (shoal analyze's summary keys).
@@ -196,30 +201,36 @@ def draw(groups, path):
         if len(P):
             curves[(N, Ia, In, headings)].append((H, P.mean(), P.std(ddof=1) if len(P) > 1 else 0))
     panels = sorted({k[0] for k in curves})
-    fig, axes = plt.subplots(1, len(panels), figsize=(5.2 * len(panels), 4.2), squeeze=False)
+    fig, axes = plt.subplots(1, len(panels), figsize=(5.6 * len(panels), 5.4), squeeze=False)
     for ax, N in zip(axes[0], panels):
+        right = max(h for k, points in curves.items() if k[0] == N for h, *_ in points)
+        shown = sorted({(Ia, In) for (n, Ia, In, _) in curves if n == N})
         for (n, Ia, In, headings), points in sorted(curves.items(), key=lambda kv: str(kv[0])):
             if n != N:
                 continue
             H, P, sd = np.array(sorted(points)).T
+            m = mills[(n, Ia, In, headings)]
             ax.errorbar(H, P, yerr=sd, marker="o" if headings == "random" else "s", capsize=3,
                         linestyle="-" if headings == "random" else "--",
+                        color=COLOURS.get((Ia, In)),
                         label=f"({Ia:g}, {In:g}), {headings}" +
-                        (f" ({mills[(n, Ia, In, headings)]} mills left out)"
-                         if mills[(n, Ia, In, headings)] else ""))
+                        (f" ({m} mill{'s' if m > 1 else ''} left out)" if m else ""))
         if N == 100:
             ax.axhspan(PAPER_P_N100 - PAPER_TOLERANCE, PAPER_P_N100 + PAPER_TOLERANCE,
                        color="0.85", label="paper, (9, 0.5): 0.96 ± 0.005")
-        for (n, Ia, In), (low, high) in TABLE_S1.items():
-            if n == N and n != 100:
-                ax.axhspan(low - 0.002, high + 0.002, alpha=0.25,
-                           color="tab:orange" if In > 0 else "tab:green",
-                           label=f"Table S1, ({Ia:g}, {In:g}): {low:g}" +
-                           (f"-{high:g}" if high > low else ""))
+        # Table S1's value (or range) for each (I_a, I_n) drawn here: a bar right of the curves.
+        width = max(right, 0.01)
+        bars = [(k, v) for k, v in sorted(TABLE_S1.items())
+                if k[0] == N and N != 100 and (k[1], k[2]) in shown]
+        for j, ((n, Ia, In), (low, high)) in enumerate(bars):
+            x = right + width * (0.06 + 0.045 * j)
+            ax.plot([x, x], [low - 0.005, high + 0.005], color=COLOURS.get((Ia, In)), lw=5,
+                    alpha=0.45, solid_capstyle="butt",
+                    label=f"Table S1, ({Ia:g}, {In:g}): {low:g}" + (f"-{high:g}" if high > low else ""))
         ax.set_xlabel("switch distance H")
         ax.set_ylabel("P (mean over the last 80 %)")
         ax.set_title(f"N = {N:g}")
-        ax.legend(fontsize=8)
+        ax.legend(fontsize=7.5, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
 
