@@ -15,21 +15,21 @@ namespace shoal::study::detail {
 
 namespace {
 
-// Fitted by perf/sweep-cost.sh on this project's 2-core machine (an AMD EPYC, 2026-12-24, nothing
+// Fitted by perf/sweep-cost.sh on this project's 2-core machine (an AMD EPYC, 2026-12-25, nothing
 // else running), in CPU seconds of one thread (docs/guide/sweep.md): a step with the direct flow
 // sum costs a + c N^2 (the Delaunay repair and the other kernels are a small part of a at these
 // sizes), with the FMM N (g + h p^2), p the order its tolerance gets (the M2L pass grows as p^2,
 // the near field not at all), without flow (I_f = 0) b N, a frame's output every 100 steps (the
 // default) included; a frame's analysis d N + e N^2 / 2 (C(r)'s pairs). Checked against real
-// runs of 100, 1,000 and 10^4 fish by perf/sweep-cost.sh --check (within 20 % there).
-constexpr double start_s = 0.03;                   // a run's and an analysis's process start
-constexpr double step_fixed_s = 3.6e-5;            // a
-constexpr double step_per_pair_s = 6.5e-10;        // c: the direct sum
-constexpr double step_per_fish_fmm_s = 6.1e-7;     // g
-constexpr double step_per_fish_order2_s = 1.7e-10;  // h
-constexpr double step_per_fish_no_flow_s = 1.7e-7; // b: I_f = 0, the flow left out
-constexpr double analysis_per_fish_s = 6.5e-6;     // d: hull, Delaunay, HDBSCAN, ...
-constexpr double analysis_per_pair_s = 3.7e-9;     // e: C(r)
+// runs of 100, 1,000 and 10^4 fish by perf/sweep-cost.sh --check (docs/performance.md).
+constexpr double start_s = 0.04;                   // a run's and an analysis's process start
+constexpr double step_fixed_s = 5.5e-5;            // a
+constexpr double step_per_pair_s = 9.2e-10;        // c: the direct sum
+constexpr double step_per_fish_fmm_s = 7.6e-7;     // g
+constexpr double step_per_fish_order2_s = 3.0e-10;  // h
+constexpr double step_per_fish_no_flow_s = 2.7e-7; // b: I_f = 0, the flow left out
+constexpr double analysis_per_fish_s = 7.8e-6;     // d: hull, Delaunay, HDBSCAN, ...
+constexpr double analysis_per_pair_s = 5.8e-9;     // e: C(r)
 
 template <class T>
 const T& option(const Run& run, const char* key) {
