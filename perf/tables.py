@@ -246,7 +246,8 @@ def order(folder):
         rows.append((n, every, [_fish(n), f"Morton, every {every}" if every else "index",
                                 _sig(b["real_time"])] +
                      [_sig(b[k]) for k in ("delaunay_ms", "vision_ms", "flow_ms", "update_ms")] +
-                     [_sig(b["sort_ms"]) if every else ""]))
+                     # a run of fewer steps than `every` (10^6 fish in 5 s) times no re-sort
+                     [("" if not every else _sig(b["sort_ms"]) if b["sort_ms"] > 0 else "none timed")]))
     return ["N", "order", "step (ms)", "Delaunay (ms)", "vision (ms)", "flow (ms)", "update (ms)",
             "sort (ms)"], [r for *_, r in sorted(rows)]
 
@@ -275,6 +276,33 @@ def threads(folder):
     return ["N", "rounds", "step, 1 → 2 threads (ms)", "speed-up", "Delaunay, 1 → 2 (ms)",
             "speed-up", "its serial part on 2 threads (ms)", "its work on 2 threads (thread-ms)"], \
         [r for _, r in sorted(rows)]
+
+
+def projection(folder, cores=56, smallest=10000):
+    """Amdahl from the 2-thread rows of the threads part, for a node of `cores` cores like these (a
+    projection, not a measurement): the Delaunay its serial part plus its work / cores; the flow,
+    vision, update and copies (1.8-1.9x on 2 threads) their 2-thread time / (cores / 2); the sort
+    the serial fraction its 1 -> 2 speed-up implies. T = 1000 is 10^5 steps."""
+    rows = []
+    for name, t in _scaling(folder, "threads").items():
+        one, two, speedup = t[1]["counters"], t[2]["counters"], t[2]["speedup"]
+        n = _args({"name": name})[1][0]
+        if n < smallest:
+            continue  # a step of under a millisecond on 2 threads: nothing to share
+        delaunay = two["dt_serial_ms"] + two["dt_busy_ms"] / cores
+        flow = two["flow_ms"] / (cores / 2)
+        other = sum(two[k] for k in ("vision_ms", "update_ms", "copies_ms")) / (cores / 2)
+        sort = None
+        if one.get("sort_ms", 0) > 0 and speedup.get("sort_ms", 0) > 1:
+            serial = min(1.0, 2 / speedup["sort_ms"] - 1)
+            sort = one["sort_ms"] * (serial + (1 - serial) / cores)
+        step = delaunay + flow + other + (sort or 0)
+        minutes = step * 1e5 / 6e4
+        rows.append((n, [_fish(n), _sig(step), _sig(delaunay), _sig(flow), _sig(other),
+                         "" if sort is None else _sig(sort),
+                         f"{minutes:.1f} min" if minutes < 120 else f"{minutes / 60:.1f} h"]))
+    return ["N", "step (ms)", "Delaunay (ms)", "flow (ms)", "vision, update, copies (ms)",
+            "sort (ms)", "T = 1000"], [r for _, r in sorted(rows)]
 
 
 def memory(folder):
@@ -351,7 +379,8 @@ TABLES = {"flow-kernel": (flow_kernel, "t1"), "whole-step": (whole_step, "t1"),
           "fmm-step": (fmm_step, "fmm"), "overlap": (overlap, "fmm"),
           "analysis": (analysis, "analysis"),
           "delaunay": (delaunay, "delaunay"), "delaunay-aged": (delaunay_aged, "delaunay-aged"),
-          "order": (order, "order"), "threads": (threads, "threads"), "memory": (memory, "memory"),
+          "order": (order, "order"), "threads": (threads, "threads"),
+          "threads-projection": (projection, "threads"), "memory": (memory, "memory"),
           "movies": (movies, "movies"), "sweep-overhead": (sweep_overhead, "sweep-overhead"),
           "sweep-cost": (sweep_cost, "sweep-cost"),
           "fmm-accuracy": (fmm_accuracy, "fmm-accuracy")}

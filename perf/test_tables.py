@@ -179,6 +179,21 @@ def test_the_threads_table_reads_thread_scalings_medians_and_ratios(folder):
     assert _close(row[6], two["counters"]["dt_serial_ms"]) and _close(row[7], two["counters"]["dt_busy_ms"])
 
 
+def test_the_projection_divides_each_part_as_its_scaling_says(folder):
+    header, rows = tables.projection(folder, cores=56, smallest=0)
+    records = {r["threads"]: r for r in _records(folder, "threads")}
+    two = records[2]["counters"]
+    (row,) = rows
+    delaunay = two["dt_serial_ms"] + two["dt_busy_ms"] / 56
+    flow = two["flow_ms"] / 28
+    other = (two["vision_ms"] + two["update_ms"] + two["copies_ms"]) / 28
+    assert row[0] == "10^3" and _close(row[2], delaunay) and _close(row[3], flow)
+    assert _close(row[4], other)
+    # the step is the sum of the parts (and the sort where a re-sort was timed)
+    assert float(row[1]) >= 0.99 * (float(row[2]) + float(row[3]) + float(row[4]))
+    assert tables.projection(folder) == (header, [])  # below 10^4 fish: not projected
+
+
 def test_the_memory_table_gives_each_counter_and_its_ratio(folder):
     header, rows = tables.memory(folder)
     by = {}
