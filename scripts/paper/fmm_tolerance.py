@@ -75,7 +75,7 @@ def main():
             detectable = 2.8 * d.std(ddof=1) / np.sqrt(len(d))
             same = p >= ALPHA
             ok &= same
-            print(f"| {N} | {tol:g} | {name} | {len(d)} | {b.mean():.4g} | {d.mean():+.3g} | "
+            print(f"| {N} | {tol:g} | {name} | {len(d)} | {b[keep].mean():.4g} | {d.mean():+.3g} | "
                   f"{p:.3f} | {detectable:.3g} | {'same' if same else 'differs'} |")
         if ok:
             passing[tol].add(N)
