@@ -281,7 +281,7 @@ def threads(folder):
 def projection(folder, cores=56, smallest=10000):
     """Amdahl from the 2-thread rows of the threads part, for a node of `cores` cores like these (a
     projection, not a measurement): the Delaunay its serial part plus its work / cores; the flow,
-    vision, update and copies (1.8-1.9x on 2 threads) their 2-thread time / (cores / 2); the sort
+    vision, update and copies (1.7-1.9x on 2 threads here) their 2-thread time / (cores / 2); the sort
     the serial fraction its 1 -> 2 speed-up implies. T = 1000 is 10^5 steps."""
     rows = []
     for name, t in _scaling(folder, "threads").items():
