@@ -189,8 +189,8 @@ def test_the_projection_divides_each_part_as_its_scaling_says(folder):
     other = (two["vision_ms"] + two["update_ms"] + two["copies_ms"]) / 28
     assert row[0] == "10^3" and _close(row[2], delaunay) and _close(row[3], flow)
     assert _close(row[4], other)
-    # the step is the sum of the parts (and the sort where a re-sort was timed)
-    assert float(row[1]) >= 0.99 * (float(row[2]) + float(row[3]) + float(row[4]))
+    # the step is the sum of the parts (no re-sort below 10^5 fish: the sort's cell is empty)
+    assert row[5] == "" and _close(row[1], delaunay + flow + other)
     assert tables.projection(folder) == (header, [])  # below 10^4 fish: not projected
 
 
