@@ -136,7 +136,8 @@ set_tests_properties(faults.disk PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false;OMP
                      LABELS faults TIMEOUT 600)
 
 # Studies: the study file and its expansion (test_study.cpp); `shoal sweep` end to end, killed and
-# resumed, with a failing run, under MPI (test_study_cli.cpp); against a real Slurm (label slurm).
+# resumed, with a failing run, under MPI (test_study_cli.cpp); against a real Slurm
+# (test_study_slurm.cpp, label slurm).
 add_executable(shoal_study_tests study/test_study.cpp support/cli_executable.cpp)
 target_link_libraries(shoal_study_tests PRIVATE shoal_study GTest::gtest_main)
 target_include_directories(shoal_study_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
@@ -148,9 +149,13 @@ target_link_libraries(shoal_study_cli_tests PRIVATE shoal_run GTest::gtest_main
                       nlohmann_json::nlohmann_json)
 target_include_directories(shoal_study_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 add_dependencies(shoal_study_cli_tests shoal)
-add_test(NAME study.cli COMMAND shoal_study_cli_tests --gtest_filter=-*Slurm*)
+add_test(NAME study.cli COMMAND shoal_study_cli_tests)
 set_tests_properties(study.cli PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false" LABELS cli TIMEOUT 300)
-add_test(NAME study.slurm COMMAND shoal_study_cli_tests --gtest_filter=*Slurm*)
+add_executable(shoal_study_slurm_tests study/test_study_slurm.cpp support/cli_executable.cpp)
+target_link_libraries(shoal_study_slurm_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
+target_include_directories(shoal_study_slurm_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+add_dependencies(shoal_study_slurm_tests shoal)
+add_test(NAME study.slurm COMMAND shoal_study_slurm_tests)
 set_tests_properties(study.slurm PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false" LABELS "cli;slurm"
                      TIMEOUT 900 RUN_SERIAL TRUE)
 
