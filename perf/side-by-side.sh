@@ -3,7 +3,8 @@
 # benchmark of each build, the medians of each and the median of the rounds' own ratios B/A
 # (so a drift of the machine's speed during the run cancels), ms per call and each part that
 # both report (flow_ms, delaunay_ms, ...). Names may differ between the builds (a benchmark that
-# gained an argument): pair them with FILTER_A and FILTER_B, in the same order.
+# gained an argument): pair them with FILTER_A and FILTER_B, in the same order; FILTER_B "same"
+# is FILTER_A.
 #   perf/side-by-side.sh [-r ROUNDS] [-t THREADS] [-m MIN_TIME] A_BENCH FILTER_A B_BENCH FILTER_B
 # e.g. the whole step at 5x10^4 and 10^6 of an older build against this one at 1e-6:
 #   perf/side-by-side.sh OLD/build/perf/shoal_bench 'whole_step_fmm<Kokkos::OpenMP>/(50000|1000000)/0/' \
@@ -14,13 +15,15 @@ while getopts "r:t:m:" o; do
   case $o in r) rounds=$OPTARG ;; t) threads=$OPTARG ;; m) min_time=$OPTARG ;; *) exit 2 ;; esac
 done
 shift $((OPTIND - 1))
-[[ $# -eq 4 ]] || { sed -n '2,10p' "$0" >&2; exit 2; }
+[[ $# -eq 4 ]] || { sed -n '2,11p' "$0" >&2; exit 2; }
+filter_b=$4
+[[ $filter_b == same ]] && filter_b=$2
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 export OMP_NUM_THREADS=$threads OMP_PROC_BIND=spread OMP_PLACES=threads
 for r in $(seq "$rounds"); do
   for side in A B; do
-    if [[ $side == A ]]; then bench=$1 filter=$2; else bench=$3 filter=$4; fi
+    if [[ $side == A ]]; then bench=$1 filter=$2; else bench=$3 filter=$filter_b; fi
     "$bench" --benchmark_filter="$filter" --benchmark_min_time="$min_time" \
       --benchmark_format=json > "$work/$side-$r.json"
     grep -q '"run_name"' "$work/$side-$r.json" ||
