@@ -119,8 +119,9 @@ def test_near_field_tabulates_the_density_without_flow_by_each_definition(tmp_pa
 
 
 def test_fmm_tolerance_passes_the_tolerance_whose_runs_match_the_direct_sum(tmp_path):
-    """fmm_tolerance.py on a made-up summary: at 1e-8 the FMM runs equal the direct ones up to
-    differences of either sign (passes), at 1e-4 they are all 0.05 higher (differs)."""
+    """fmm_tolerance.py on a made-up summary: at 1e-8 and at 1e-4 the FMM runs equal the direct
+    ones up to differences of either sign (each passes), at 1e-6 they are all 0.05 higher
+    (differs), so the loosest that passes with every finer one is 1e-8."""
     import csv
     rng = np.random.default_rng(3)
     rows = []
@@ -131,7 +132,7 @@ def test_fmm_tolerance_passes_the_tolerance_whose_runs_match_the_direct_sum(tmp_
                           dominant_frequency_dPdt=0.07)
             rows.append(dict(run=f"d{N}_{seed}", flow="direct", **{"flow-tol": 1e-10},
                              polarization_mean_last80=base, **common))
-            for tol, shift in ((1e-8, 0.0), (1e-4, 0.05)):
+            for tol, shift in ((1e-8, 0.0), (1e-6, 0.05), (1e-4, 0.0)):
                 noise = 0.001 * (1 if seed % 2 else -1) * rng.random()
                 rows.append(dict(run=f"f{N}_{seed}_{tol}", flow="fmm", **{"flow-tol": tol},
                                  polarization_mean_last80=base + shift + noise,
@@ -142,6 +143,10 @@ def test_fmm_tolerance_passes_the_tolerance_whose_runs_match_the_direct_sum(tmp_
         writer.writeheader()
         writer.writerows(rows)
     out = _script("fmm_tolerance.py", tmp_path / "summary.csv", cwd=tmp_path)
-    assert "| 1000 | 0.0001 | P | 10 |" in out and "differs |" in out
+    verdicts = {tuple(line.split(" | ")[:3]): line.rstrip(" |").rsplit(" | ", 1)[1]
+                for line in out.splitlines() if line.startswith("| 1000 | ") or line.startswith("| 3000 | ")}
+    for N in ("| 1000", "| 3000"):
+        assert verdicts[(N, "1e-06", "P")] == "differs"
+        assert verdicts[(N, "0.0001", "P")] == verdicts[(N, "1e-08", "P")] == "same"
     assert ("The loosest tolerance indistinguishable from the direct sum at every N (1000, 3000): "
             "1e-08; with a margin of 100: 1e-10") in out

@@ -11,7 +11,7 @@ would detect with a power of 80 % at the 5 % level, 2.8 sd/sqrt(n) (sd of the pa
 differences), says how sharp each "indistinguishable" is.
 
 Prints a markdown table, a row per (N, tolerance, measure), and the loosest tolerance that
-passes every measure at every N.
+passes every measure at every N, as every finer one does.
 
 Usage: PYTHONPATH=build/python fmm_tolerance.py STUDY_FOLDER/summary.csv
 """
@@ -79,7 +79,14 @@ def main():
                   f"{p:.3f} | {detectable:.3g} | {'same' if same else 'differs'} |")
         if ok:
             passing[tol].add(N)
-    every = [tol for tol, ns in passing.items() if ns == set(sizes)]
+    # The loosest tolerance that passes at every N with every finer one (a finer tolerance that
+    # fails leaves no looser one standing, whatever its own test says).
+    tolerances = sorted({k[2] for k in runs if k[1] == "fmm"})
+    every = []
+    for tol in tolerances:
+        if passing[tol] != set(sizes):
+            break
+        every.append(tol)
     if every:
         loosest = max(every)
         print(f"\nThe loosest tolerance indistinguishable from the direct sum at every N "
