@@ -59,15 +59,20 @@ struct FmmStatistics {
 };
 
 /// The theta and leaf size chosen where FmmParameters leaves them at 0. Theta is the one that
-/// fmm_calibrated_error was measured at, for every tolerance. The leaf size follows the order:
-/// the near field (L2P + P2P, about leaf_size pairs a point) against the far (M2L, about p^2 a
-/// box), measured with perf/shoal_bench's flow_fmm_leaf on Serial and OpenMP; the calibration's
-/// errors are those of these leaves (smaller leaves move more of the sum to M2L: a larger
-/// error at one order). A backend whose balance differs (a GPU) passes its own leaf_size.
+/// fmm_calibrated_error was measured at, for every tolerance. The leaf size balances the near
+/// field (L2P + P2P, about leaf_size pairs a point) against the far (M2L, about p^2 a box):
+/// perf/shoal_bench's flow_fmm_leaf (docs/performance.md's leaf table) finds 64 the fastest or
+/// within a few per cent of it at every order from 8 to 44, at 10^4 and 10^5 fish on OpenMP, so
+/// it is one size for every order; Serial takes the same leaves, so that the two host backends
+/// sum alike. The calibration's errors are those of these leaves (smaller leaves move more of the
+/// sum to M2L: a larger error at one order). A GPU has a size of its own, the host's until it is
+/// measured there.
 inline double fmm_default_theta(double /*tolerance*/) { return fmm_calibrated_theta; }
-/// host: a CPU backend; elsewhere (not measured yet) the calibration's leaves of 64 throughout.
-inline int fmm_leaf_size_for(int order, bool host = true) {
-  return host && order <= 12 ? 32 : 64;
+constexpr int fmm_host_leaf_size = 64;
+constexpr int fmm_device_leaf_size = 64;
+/// host: a CPU backend.
+inline int fmm_leaf_size_for(int /*order*/, bool host = true) {
+  return host ? fmm_host_leaf_size : fmm_device_leaf_size;
 }
 inline int fmm_default_leaf_size(double tolerance) {
   const int order = fmm_order_for(tolerance, fmm_default_theta(tolerance));

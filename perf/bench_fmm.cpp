@@ -100,7 +100,7 @@ void flow_fmm(benchmark::State& state) {
 
 /// flow_fmm_leaf/N/order/leaf size: the FMM on a uniform disc at a given order and leaf size
 /// (theta as the tolerances choose it), ms per evaluation and its near (L2P + P2P) and far
-/// parts: the measurements behind fmm_default_leaf_size, on each host backend.
+/// parts: the measurements behind fmm_leaf_size_for, on each host backend.
 template <class Space>
 void flow_fmm_leaf(benchmark::State& state) {
   using Memory = typename Space::memory_space;
@@ -133,6 +133,7 @@ void flow_fmm_leaf(benchmark::State& state) {
   state.counters["far_ms"] = 1e3 * far;
   state.counters["order"] = fmm.order();
   state.counters["leaf"] = fmm.leaf_size();
+  state.counters["default_leaf"] = shoal::fmm_leaf_size_for(fmm.order());  // what runs take
 }
 
 /// The FMM's near field against the direct sum on the same school, the two in turn in every
@@ -215,7 +216,7 @@ void whole_step_order(benchmark::State& state) {
   ->ArgsProduct({{2000, 3000, 5000, 7000}, {10}, {0}})->UseManualTime()  \
       ->Unit(benchmark::kMillisecond)
 
-// The leaf size against the order (fmm_default_leaf_size), on both host backends.
+// The leaf size against the order (fmm_leaf_size_for), on both host backends.
 #define SHOAL_FMM_LEAF_ARGS                                                              \
   ->ArgsProduct({{10000, 100000}, {8, 12, 16, 20, 26, 32, 38, 44},                          \
                  {16, 24, 32, 48, 64, 96, 128, 192, 256}})                                 \

@@ -19,7 +19,9 @@
 #   studies:  perf/sweep-overhead.sh (sweep-overhead.json) and perf/sweep-cost.sh --check
 #             (sweep-cost.json)
 #   accuracy: perf/fmm-accuracy.sh, the FMM's error at each tolerance's order (fmm-accuracy.json)
-#   perf/run-benchmarks.sh [BUILD_DIR] [core|analysis|fmm|delaunay|order|threads|memory|movies|studies|accuracy|all] [OUT_DIR]
+#   leaf:     the FMM's time against its leaf size at each order, Serial and OpenMP at 2 threads
+#             (fmm-leaf.json)
+#   perf/run-benchmarks.sh [BUILD_DIR] [core|analysis|fmm|delaunay|order|threads|memory|movies|studies|accuracy|leaf|all] [OUT_DIR]
 #   (default build/ all; `all` runs every part)
 # SHOAL_BENCH_FILTER narrows every part's filter (a regex the names, as --benchmark_list_tests
 # prints them, must also match: its test runs the parts at 1,000 fish); SHOAL_BENCH_MIN_TIME sets Google Benchmark's minimum time (0.5 s);
@@ -104,6 +106,9 @@ if [[ $part == studies || $part == all ]]; then
 fi
 if [[ $part == accuracy || $part == all ]]; then
   OMP_NUM_THREADS=2 script accuracy fmm-accuracy fmm-accuracy.sh "$build"
+fi
+if [[ $part == leaf || $part == all ]]; then
+  run leaf fmm-leaf 2 '^flow_fmm_leaf<Kokkos::(Serial|OpenMP)>'
 fi
 echo "run-benchmarks: results in $out" >&2
 python3 "$here/tables.py" "$out"

@@ -4,8 +4,9 @@
 A results folder (perf/results/DATE_COMMIT_MACHINE/) holds JSON files by part: t1.json and
 t2.json (the direct flow kernel and whole steps at 1 and 2 OpenMP threads, Serial in t1), fmm.json
 (the FMM and whole steps with it), analysis.json, delaunay.json, delaunay-t1.json and
-delaunay-aged.json, order.json: Google Benchmark's; threads.json, memory.json, movies.json,
-sweep-overhead.json and sweep-cost.json: the scripts' (perf/results.py: a context and records).
+delaunay-aged.json, order.json, fmm-leaf.json: Google Benchmark's; threads.json, memory.json,
+movies.json, sweep-overhead.json, sweep-cost.json and fmm-accuracy.json: the scripts'
+(perf/results.py: a context and records).
 Each table is a header and rows of strings, made here only, for the script's output (markdown) and
 for the documentation's tables alike. A table is read from the newest folder that holds its file.
 
@@ -374,6 +375,33 @@ def fmm_accuracy(folder):
     return ["`--flow-tol`", "p", "U: disc, clusters, school", "w′: disc, clusters, school"], rows
 
 
+def fmm_leaf(folder):
+    """The FMM on a uniform disc at each order p and leaf size (flow_fmm_leaf, the fastest
+    evaluation of each): per backend and N, for each p the fastest leaf and the time of the leaf
+    that runs take (default_leaf, fmm_leaf_size_for) over the fastest's."""
+    by = {}
+    for b in _median(load(folder, "fmm-leaf")["benchmarks"]):
+        kind, (n, p, leaf) = _args(b)
+        space = re.search(r"<Kokkos::(\w+)>", kind).group(1)
+        by.setdefault((space, n), {}).setdefault(p, {})[leaf] = b
+    orders = sorted({p for cells in by.values() for p in cells})
+    rows = []
+    for (space, n), cells in sorted(by.items(), key=lambda kv: (kv[0][0] != "OpenMP", kv[0][1])):
+        row = [space, _fish(n)]
+        for p in orders:
+            leaves = cells.get(p, {})
+            if not leaves:
+                row.append("")
+                continue
+            fastest = min(leaves, key=lambda leaf: leaves[leaf]["best_ms"])
+            default = int(next(iter(leaves.values()))["default_leaf"])
+            ratio = (f"{leaves[default]['best_ms'] / leaves[fastest]['best_ms']:.2f}"
+                     if default in leaves else "")
+            row.append(f"{fastest}: {ratio}")
+        rows.append(row)
+    return ["backend", "N"] + [f"p = {p}" for p in orders], rows
+
+
 TABLES = {"flow-kernel": (flow_kernel, "t1"), "whole-step": (whole_step, "t1"),
           "fmm": (fmm, "fmm"), "fmm-tolerance": (fmm_tolerance, "fmm"),
           "fmm-step": (fmm_step, "fmm"), "overlap": (overlap, "fmm"),
@@ -383,7 +411,7 @@ TABLES = {"flow-kernel": (flow_kernel, "t1"), "whole-step": (whole_step, "t1"),
           "threads-projection": (projection, "threads"), "memory": (memory, "memory"),
           "movies": (movies, "movies"), "sweep-overhead": (sweep_overhead, "sweep-overhead"),
           "sweep-cost": (sweep_cost, "sweep-cost"),
-          "fmm-accuracy": (fmm_accuracy, "fmm-accuracy")}
+          "fmm-accuracy": (fmm_accuracy, "fmm-accuracy"), "fmm-leaf": (fmm_leaf, "fmm-leaf")}
 
 # The command that makes each file (a missing one's error names it).
 PARTS = {"t1": "perf/run-benchmarks.sh build core", "t2": "perf/run-benchmarks.sh build core",
@@ -397,7 +425,8 @@ PARTS = {"t1": "perf/run-benchmarks.sh build core", "t2": "perf/run-benchmarks.s
          "movies": "perf/run-benchmarks.sh build movies",
          "sweep-overhead": "perf/run-benchmarks.sh build studies",
          "sweep-cost": "perf/run-benchmarks.sh build studies",
-         "fmm-accuracy": "perf/run-benchmarks.sh build accuracy"}
+         "fmm-accuracy": "perf/run-benchmarks.sh build accuracy",
+         "fmm-leaf": "perf/run-benchmarks.sh build leaf"}
 
 
 def machine(folder, part):

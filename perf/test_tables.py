@@ -26,7 +26,8 @@ def folder(tmp_path_factory):
     study = out.parent / "tiny-cost.toml"
     study.write_text('name = "tiny-cost"\n[run]\nsave-every = 100\n[[grid]]\nN = 1000\nT = 20\n')
     env = dict(os.environ, SHOAL_BENCH_MIN_TIME="0.01", SHOAL_BENCH_ROUNDS="1",
-               SHOAL_BENCH_FILTER="/1000/[0-9]*/?[0-9]*/?m|/100/100/|/1000/600/|memory_chase/1/1|memory_triad",
+               SHOAL_BENCH_FILTER="/1000/[0-9]*/?[0-9]*/?m|/100/100/|/1000/600/|memory_chase/1/1|memory_triad"
+               "|_leaf<.*>/10000/(8|16)/(32|64)/",
                SHOAL_MOVIE_SIZES="1000", SHOAL_SWEEP_RUNS="2", SHOAL_ACCURACY_SIZES="1000", SHOAL_COST_STUDY=str(study),
                SHOAL_COST_FIT="0")
     done = subprocess.run([os.path.join(HERE, "run-benchmarks.sh"), build, "all", str(out)],
@@ -43,7 +44,7 @@ def _json(folder, part):
 THREADS = {"t1": "1", "t2": "2", "fmm": "2", "analysis": "2", "delaunay": "2", "delaunay-t1": "1",
            "delaunay-aged": "2", "order": "1", "threads": "1, 2", "memory": "1, 2",
            "movies": str(os.cpu_count()), "sweep-overhead": "1", "sweep-cost": "1",
-           "fmm-accuracy": "2"}
+           "fmm-accuracy": "2", "fmm-leaf": "2"}
 
 
 def _records(folder, part):
@@ -270,3 +271,19 @@ def test_the_accuracy_table_gives_each_tolerance_its_order_and_its_largest_error
             for value, case in zip(cell.split(", "), ("disc", "clusters", "file")):
                 assert float(value) == pytest.approx(mine[case][key], rel=0.06), (tol, case, key)
                 assert 0 < mine[case][key] <= tol, (tol, case, key)  # what --flow-tol promises
+
+
+def test_the_leaf_table_gives_each_order_its_fastest_leaf_and_the_defaults_ratio(folder):
+    header, rows = tables.fmm_leaf(folder)
+    assert header == ["backend", "N", "p = 8", "p = 16"]
+    assert [r[:2] for r in rows] == [["OpenMP", "10^4"], ["Serial", "10^4"]]
+    for space, row in zip(("OpenMP", "Serial"), rows):
+        for p, cell in zip((8, 16), row[2:]):
+            mine = {int(b["name"].split("/")[3]): b for b in _json(folder, "fmm-leaf")["benchmarks"]
+                    if b["name"].startswith(f"flow_fmm_leaf<Kokkos::{space}>/10000/{p}/")}
+            assert sorted(mine) == [32, 64]
+            fastest = min(mine, key=lambda leaf: mine[leaf]["best_ms"])
+            default = int(mine[32]["default_leaf"])
+            assert default == int(mine[64]["default_leaf"])
+            ratio = mine[default]["best_ms"] / mine[fastest]["best_ms"]
+            assert cell == f"{fastest}: {ratio:.2f}" and ratio >= 1
