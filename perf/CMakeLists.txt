@@ -47,12 +47,12 @@ add_executable(shoal_fmm_accuracy fmm_accuracy.cpp)
 target_link_libraries(shoal_fmm_accuracy PRIVATE shoal::shoal)
 
 if(SHOAL_ENABLE_TESTS)
-  # perf/side-by-side.sh with one program as both builds, the same benchmark under two filters:
+  # perf/side-by-side.sh with one program as both builds, the same benchmark (FILTER_B `same`):
   # a row per figure with its ratio.
   add_test(NAME bench.side-by-side
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/side-by-side.sh -r 2 -m 0.01
                    $<TARGET_FILE:shoal_bench> "^whole_step<Kokkos::Serial>/1000/"
-                   $<TARGET_FILE:shoal_bench> "^whole_step<Kokkos::Serial>/1000/")
+                   $<TARGET_FILE:shoal_bench> same)
   set_tests_properties(bench.side-by-side PROPERTIES LABELS perf
     PASS_REGULAR_EXPRESSION "whole_step<Kokkos::Serial>/1000 \\| ms \\| [0-9.]+ \\| [0-9.]+ \\| [0-9.]+ \\|.*flow_ms")
   # perf/run-benchmarks.sh at 1,000 fish into a scratch folder, and perf/tables.py's tables of it
