@@ -61,10 +61,10 @@ struct FmmStatistics {
 /// The theta and leaf size chosen where FmmParameters leaves them at 0. Theta is the one that
 /// fmm_calibrated_error was measured at, for every tolerance. The leaf size balances the near
 /// field (L2P + P2P, about leaf_size pairs a point) against the far (M2L, about p^2 a box):
-/// perf/shoal_bench's flow_fmm_leaf (docs/performance.md's leaf table) finds 64 the fastest or
-/// within a few per cent of it at every order from 8 to 44, at 10^4 and 10^5 fish on OpenMP, so
-/// it is one size for every order; Serial takes the same leaves, so that the two host backends
-/// sum alike. The calibration's errors are those of these leaves (smaller leaves move more of the
+/// perf/shoal_bench's flow_fmm_leaf (docs/performance.md's leaf table), at every order from 8 to
+/// 44 and 10^4 and 10^5 fish: the cost is nearly flat from 48 to 128, and 64 stays closest to
+/// each order's fastest on Serial and OpenMP alike (a few per cent on average), so it is one size
+/// for every order; both host backends take it, so that they sum alike. The calibration's errors are those of these leaves (smaller leaves move more of the
 /// sum to M2L: a larger error at one order). A GPU has a size of its own, the host's until it is
 /// measured there.
 inline double fmm_default_theta(double /*tolerance*/) { return fmm_calibrated_theta; }
