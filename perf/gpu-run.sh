@@ -93,7 +93,7 @@ awk -F, -v cores="$cores" '
                         $col["update_ms"])
   }
   END {
-    print "The CPU step (FMM 1e-10, repair, OpenMP, no overlap) on this machine'"'"'s " cores " threads, ms per step:\n"
+    print "The CPU step (FMM at the default tolerance, repair, OpenMP, no overlap) on this machine'"'"'s " cores " threads, ms per step:\n"
     print "(the Delaunay'"'"'s serial part: its time on one thread alone; its work: the time its threads spent at work, summed)\n"
     print "| N | threads | ms/step | speed-up | Delaunay | its serial part | its work (thread-ms) | vision | flow | update |\n|---|---|---|---|---|---|---|---|---|---|"
     printf "%s\n", rows
@@ -132,7 +132,7 @@ awk -F, -v gpu="${gpu:-unknown GPU}" -v run="$seconds" -v failed="$failed" '
     printf "%s\n", step
     print "| FMM (Cuda), N | tolerance | school | ms | points per second |\n|---|---|---|---|---|"
     printf "%s\n", fmm
-    print "| whole step, FMM 1e-10 + repair (Cuda), N | overlap | ms/step | Delaunay (host) | flow | overlapped | peak RSS MB |"
+    print "| whole step, FMM at the default tolerance + repair (Cuda), N | overlap | ms/step | Delaunay (host) | flow | overlapped | peak RSS MB |"
     print "|---|---|---|---|---|---|---|"
     printf "%s\n", fmmstep
     print "A run of 50,000 fish for 100 steps (shoal run --N 50000 --T 10): " run " s."

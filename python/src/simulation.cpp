@@ -28,6 +28,7 @@
 #include "shoal/io/output_file.hpp"
 #include "shoal/run/run.hpp"
 #include "shoal/core/simulation.hpp"
+#include "shoal/core/text.hpp"
 #include "shoal/io/trajectory.hpp"
 #include "shoal/core/usage_error.hpp"
 #include "shoal/core/version.hpp"
@@ -158,8 +159,12 @@ class PySimulation {
       throw UsageError("restart file '" + path + "' does not exist");
     try {
       RunInfo info = read_run_info(path);
-      if (info.flow.empty()) info.flow = FlowMethod::named("auto", 1e-10).uses_fmm(info.N) ? "fmm" : "direct";
-      if (info.flow_tol <= 0) info.flow_tol = 1e-10;
+      // A file from before the record takes the defaults, as `shoal run --restart` does.
+      if (info.flow.empty()) {
+        const bool fmm = FlowMethod::named("auto", default_flow_tolerance).uses_fmm(info.N);
+        info.flow = fmm ? "fmm" : "direct";
+      }
+      if (info.flow_tol <= 0) info.flow_tol = default_flow_tolerance;
       const Checkpoint checkpoint = read_checkpoint(path);
       return std::make_unique<PySimulation>(std::move(info), checkpoint.state, backend, "auto",
                                             checkpoint.order);
@@ -228,13 +233,15 @@ class PySimulation {
 }  // namespace
 
 void export_simulation(py::module_& m) {
-  py::class_<PySimulation>(m, "Simulation", R"(A school stepped in this process.
+  // The keywords' defaults are shoal run's (flow_tol: shoal::default_flow_tolerance).
+  static const std::string doc = R"(A school stepped in this process.
 
 Simulation(N=1000, Ia=9, In=0.5, If=0.01, gamma=1, dt=0.01, seed=1, flow="auto",
-flow_tol=1e-10, delaunay="repair", overlap="auto", backend="default",
-flow_switch_distance=0, initial_headings="random"): the keys, ranges and
+flow_tol=)" + exact(default_flow_tolerance) + R"(, delaunay="repair", overlap="auto",
+backend="default", flow_switch_distance=0, initial_headings="random"): the keys, ranges and
 messages of `shoal run` (ValueError, TypeError); the initial disc of that run. x, y and theta are
-numpy views of the simulation's memory on the host backends, valid while it lives.)")
+numpy views of the simulation's memory on the host backends, valid while it lives.)";
+  py::class_<PySimulation>(m, "Simulation", doc.c_str())
       .def(py::init(&PySimulation::create))
       .def("step", &PySimulation::step, py::arg("k") = 1,
            "advance k steps (the GIL released; Ctrl-C raises KeyboardInterrupt between steps)")

@@ -22,6 +22,7 @@
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <tuple>
 
 #include <nlohmann/json.hpp>
 
@@ -81,7 +82,45 @@ const options::Value* value_before_the_key(const std::string& section, const std
   return found == before.end() ? nullptr : &found->second;
 }
 
+/// The defaults that changed, with the value each had before: section, key, former value.
+const std::vector<std::tuple<std::string, std::string, options::Value>>& former_defaults() {
+  static const std::vector<std::tuple<std::string, std::string, options::Value>> changed = {
+      {"run", "flow-tol", options::Value{1e-10}},
+  };
+  return changed;
+}
+
 }  // namespace
+
+std::vector<Run> keep_former_defaults(const fs::path& out, const Study& study,
+                                      std::vector<Run> runs, bool quiet) {
+  for (const auto& [section, key, then] : former_defaults()) {
+    bool set = (section == "run" ? study.run : study.analyze).count(key) > 0;
+    for (const Grid& g : study.grids)
+      for (const Axis& a : g.axes) set = set || a.key == key;
+    if (set) continue;  // the study's own value: its folders are checked against it
+    bool made_then = false;
+    for (const Run& run : runs) {
+      const fs::path config = out / run.name / "config.toml";
+      if (made_then || !fs::exists(config)) continue;
+      Options run_read, analyze_read;
+      read_config(config, run_read, analyze_read);
+      const Options& theirs = section == "run" ? run_read : analyze_read;
+      const auto found = theirs.find(key);
+      made_then = found != theirs.end() && found->second == then;
+    }
+    if (!made_then) continue;
+    for (Run& run : runs) (section == "run" ? run.run : run.analyze)[key] = then;
+    if (!quiet)
+      std::fprintf(stderr,
+                   "sweep: %s was made when [%s] %s's default was %s: all its runs keep %s "
+                   "(set %s in the study's [%s] to choose)\n",
+                   out.string().c_str(), section.c_str(), key.c_str(),
+                   options::display(then).c_str(), options::display(then).c_str(), key.c_str(),
+                   section.c_str());
+  }
+  return runs;
+}
 
 RunState run_state(const fs::path& folder) {
   const fs::path trajectory = folder / "run.h5";

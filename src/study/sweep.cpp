@@ -256,7 +256,8 @@ int sweep(const SweepOptions& o) {
       throw StudyError("--jobs and --threads-per-run must be at least 1");
     if (o.submit && !o.slurm) throw StudyError("--submit needs --slurm");
     const Study study = read_study(o.study);
-    const std::vector<Run> runs = expand(study);
+    const fs::path out = o.out.empty() ? study.out : fs::path(o.out);
+    const std::vector<Run> runs = keep_former_defaults(out, study, expand(study), o.quiet);
     const Filter filter(o.only);
     std::vector<Run> todo;
     for (const Run& r : runs)
@@ -264,7 +265,6 @@ int sweep(const SweepOptions& o) {
     if (todo.empty() && !filter.empty())
       throw StudyError("--only '" + o.only + "' matches none of the study's " +
                        std::to_string(runs.size()) + " runs");
-    const fs::path out = o.out.empty() ? study.out : fs::path(o.out);
     int jobs = 0, threads = 0;
     choose_slots(o, int(usable_cpus().size()), jobs, threads);
     if (o.dry_run) return dry_run(out, todo, jobs, threads);

@@ -77,6 +77,13 @@ struct Placement {
   std::vector<int> cpus;
 };
 
+/// The runs as the study's folder was made: a key whose default has changed since (flow-tol: 1e-10,
+/// now shoal::default_flow_tolerance), which the study leaves unset and whose run folders hold
+/// the former default, keeps that value in every run of the study (a study sums its flow one way
+/// throughout), saying so unless quiet.
+std::vector<Run> keep_former_defaults(const fs::path& out, const Study& study,
+                                      std::vector<Run> runs, bool quiet);
+
 /// The output folder: checked (another study's folder, or a run folder whose config.toml differs
 /// from the run's, is a StudyError) and created with its marker if new.
 void open_study_folder(const fs::path& out, const Study& study, const std::vector<Run>& runs,

@@ -138,13 +138,13 @@ TEST_F(Cli, overlap_of_the_delaunay_and_the_flow_gives_the_same_run) {
 }
 
 TEST_F(Cli, flow_fmm_and_flow_direct_agree_after_100_steps) {
-  // N = 2000, 100 steps: the FMM at its default tolerance (1e-10) against the direct sum, to
-  // 1e-8 in every position; the config file's key is the flag's name; fmm is bit-identical
-  // across thread counts like the rest.
+  // N = 2000, 100 steps: the FMM at 1e-10 against the direct sum, to 1e-8 in every position;
+  // the config file's keys are the flags' names; fmm is bit-identical across thread counts like
+  // the rest.
   const std::string args = " --N 2000 --T 1 --save-every 100 --seed 4 --quiet";
   ASSERT_EQ(shoal("run --out direct.h5 --flow direct" + args).status, 0);
   ASSERT_EQ(shoal("run --out fmm.h5 --flow fmm --flow-tol 1e-10" + args, "OMP_NUM_THREADS=2").status, 0);
-  std::ofstream(path("fmm.toml")) << "flow = \"fmm\"\n";
+  std::ofstream(path("fmm.toml")) << "flow = \"fmm\"\nflow-tol = 1e-10\n";
   ASSERT_EQ(shoal("run --config fmm.toml --out fmm1.h5" + args, "OMP_NUM_THREADS=1").status, 0);
   EXPECT_TRUE(identical(path("fmm.h5"), path("fmm1.h5")));
   const shoal::HostState a = shoal::read_last_frame(path("direct.h5"));

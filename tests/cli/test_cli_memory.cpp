@@ -11,6 +11,7 @@
 #include <string>
 
 #include "cli_fixture.hpp"
+#include "shoal/core/parameters.hpp"
 #include "shoal/run/memory.hpp"
 
 namespace {
@@ -46,7 +47,8 @@ TEST_F(Memory, estimate_is_within_a_quarter_of_the_measured_peak) {
   for (const auto& [n, flow] : {std::pair<std::int64_t, std::string>{10000, "direct"},
                                 {10000, "fmm"}, {100000, "fmm"}}) {
     const double measured = peak_bytes(n, flow);
-    const double estimate = shoal::estimated_run_bytes(n, flow == "fmm", 1e-10);
+    const double estimate =
+        shoal::estimated_run_bytes(n, flow == "fmm", shoal::default_flow_tolerance);
     EXPECT_NEAR(estimate / measured, 1.0, 0.25)
         << n << " fish, " << flow << ": estimated " << estimate << " B, measured " << measured;
   }
@@ -55,8 +57,8 @@ TEST_F(Memory, estimate_is_within_a_quarter_of_the_measured_peak) {
 TEST_F(Memory, the_run_says_its_memory_at_the_start) {
   const shoal::test::Result r = shoal("run --N 200 --T 0.1 --out r.h5");
   ASSERT_EQ(r.status, 0) << r.output;
-  const std::string line = "shoal: memory: about " +
-                           shoal::gigabytes(shoal::estimated_run_bytes(200, false, 1e-10)) + " of ";
+  const double bytes = shoal::estimated_run_bytes(200, false, shoal::default_flow_tolerance);
+  const std::string line = "shoal: memory: about " + shoal::gigabytes(bytes) + " of ";
   EXPECT_EQ(r.output.rfind(line, 0), 0u) << r.output;
   EXPECT_NE(r.output.find(" GB available\n"), std::string::npos) << r.output;
   EXPECT_EQ(shoal("run --N 200 --T 0.1 --out q.h5 --quiet").output, "");
@@ -69,7 +71,8 @@ TEST_F(Memory, a_school_too_big_is_refused_at_once_with_both_numbers) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_LT(seconds, 10.0);  // no initial state of 5 x 10^8 fish was made (12 GB)
-  const std::string needed = shoal::gigabytes(shoal::estimated_run_bytes(500000000, true, 1e-10));
+  const std::string needed = shoal::gigabytes(
+      shoal::estimated_run_bytes(500000000, true, shoal::default_flow_tolerance));
   EXPECT_NE(r.output.find("needs about " + needed + " of memory"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find(" available (MemAvailable)"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("--force-memory"), std::string::npos) << r.output;

@@ -22,6 +22,7 @@
 
 #include "cli_run_fixture.hpp"
 
+#include "shoal/core/parameters.hpp"
 #include "shoal/io/trajectory.hpp"
 
 namespace fs = std::filesystem;
@@ -78,13 +79,15 @@ TEST_F(Cli, restart_of_a_file_that_is_no_run_points_to_init) {
 }
 
 TEST_F(Cli, restart_sums_the_flow_as_its_run_did) {
-  // At 600 fish `--flow auto` is the direct sum; a run started with the FMM must go on with it.
+  // At 600 fish `--flow auto` is the direct sum; a run started with the FMM must go on with it,
+  // at its tolerance (not the default).
   const std::string args = " --N 600 --save-every 10 --seed 3 --quiet";
-  ASSERT_EQ(shoal("run --T 1 --flow fmm --flow-tol 1e-6 --out straight.h5" + args).status, 0);
-  ASSERT_EQ(shoal("run --T 0.5 --flow fmm --flow-tol 1e-6 --out resumed.h5" + args).status, 0);
+  ASSERT_EQ(shoal("run --T 1 --flow fmm --flow-tol 1e-8 --out straight.h5" + args).status, 0);
+  ASSERT_EQ(shoal("run --T 0.5 --flow fmm --flow-tol 1e-8 --out resumed.h5" + args).status, 0);
   const shoal::RunInfo info = shoal::read_run_info(path("resumed.h5"));
   EXPECT_EQ(info.flow, "fmm");
-  EXPECT_EQ(info.flow_tol, 1e-6);
+  EXPECT_EQ(info.flow_tol, 1e-8);
+  ASSERT_NE(info.flow_tol, shoal::default_flow_tolerance);
   EXPECT_EQ(info.delaunay, "repair");
 
   // A different method or tolerance is refused and leaves the file alone.

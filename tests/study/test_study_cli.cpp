@@ -4,6 +4,9 @@
 // The same against a real single-node Slurm: test_study_slurm.cpp.
 #include <random>
 
+#include "shoal/core/parameters.hpp"
+#include "shoal/core/text.hpp"
+#include "shoal/io/trajectory.hpp"
 #include "shoal/run/memory.hpp"
 #include "sweep_fixture.hpp"
 
@@ -404,6 +407,46 @@ TEST_F(Sweep, a_folder_made_before_an_option_existed_is_resumed_as_it_was_made) 
   EXPECT_NE(r.output.find("1 of 1 runs complete already"), std::string::npos) << r.output;
 }
 
+/// The config.toml of a run folder with one key's line set to `line`, as an older shoal wrote it.
+void set_key(const std::string& file, const std::string& key, const std::string& line) {
+  std::ifstream in(file);
+  std::string text, l;
+  while (std::getline(in, l)) text += (l.rfind(key + " =", 0) == 0 ? line : l) + "\n";
+  std::ofstream(file) << text;
+}
+
+TEST_F(Sweep, a_folder_made_when_a_default_differed_keeps_it_in_all_its_runs) {
+  // One run of two made when --flow-tol's default was 1e-10: the second run, new, takes 1e-10
+  // too (a study sums its flow one way throughout), and both trajectories record it.
+  write("study.toml", "name = 'old'\n[run]\nT = 0.5\nflow = 'fmm'\n[[grid]]\nN = [30, 40]\n");
+  ASSERT_EQ(shoal("sweep study.toml --only N=30 --quiet").status, 0);
+  const std::string first = path("study/N30_seed1/config.toml");
+  set_key(first, "flow-tol", "flow-tol = 1e-10");
+  fs::remove(path("study/N30_seed1/run.h5"));  // made again, as the older shoal would have
+  Result r = shoal("sweep study.toml");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("was made when [run] flow-tol's default was 1e-10: all its runs keep "
+                          "1e-10"),
+            std::string::npos)
+      << r.output;
+  for (const char* run : {"N30_seed1", "N40_seed1"}) {
+    EXPECT_NE(read(path(std::string("study/") + run + "/config.toml")).find("flow-tol = 1e-10"),
+              std::string::npos)
+        << run;
+    EXPECT_EQ(shoal::read_run_info(path(std::string("study/") + run + "/run.h5")).flow_tol, 1e-10)
+        << run;
+  }
+  // A study that names its tolerance is held to it: the folder holds other runs.
+  write("study.toml", "name = 'old'\n[run]\nT = 0.5\nflow = 'fmm'\nflow-tol = " +
+                          shoal::exact(shoal::default_flow_tolerance) +
+                          "\n[[grid]]\nN = [30, 40]\n");
+  r = shoal("sweep study.toml");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("holds another run: its config.toml has [run] flow-tol = 1e-10"),
+            std::string::npos)
+      << r.output;
+}
+
 TEST_F(Sweep, a_folder_holding_other_runs_is_refused_and_left_alone) {
   write("study.toml", small_study);
   ASSERT_EQ(shoal("sweep study.toml --only N=40 --quiet").status, 0);
@@ -519,8 +562,8 @@ TEST_F(Sweep, dry_run_lists_each_runs_memory_and_the_slurm_script_asks_for_the_l
   write("mem.toml", "name = \"mem\"\n[run]\nT = 1\n[[grid]]\nN = [1000, 200000]\n");
   const Result r = shoal("sweep mem.toml --dry-run");
   ASSERT_EQ(r.status, 0) << r.output;
-  const double small = shoal::estimated_run_bytes(1000, false, 1e-10);  // auto: direct
-  const double large = shoal::estimated_run_bytes(200000, true, 1e-10);  // auto: the FMM
+  const double small = shoal::estimated_run_bytes(1000, false, shoal::default_flow_tolerance);
+  const double large = shoal::estimated_run_bytes(200000, true, shoal::default_flow_tolerance);
   const std::vector<std::string> out = lines(r.output);
   ASSERT_EQ(out.size(), 3u) << r.output;
   ASSERT_EQ(out[1].rfind("mem/N200000_seed1  ~", 0), 0u) << out[1];

@@ -14,9 +14,10 @@ struct ModelParameters {
 };
 
 /// The FMM's tolerance where none is asked for (`--flow-tol`'s default), one constant for the
-/// command line, the library and the benchmarks. studies/fmm-tolerance.toml (read by
-/// scripts/paper/fmm_tolerance.py) is to set it: the loosest tolerance whose runs are
-/// indistinguishable from the direct sum's, made 100 times finer.
-constexpr double default_flow_tolerance = 1e-10;
+/// command line, the library and the benchmarks, set by the physics: studies/fmm-tolerance.toml
+/// (read by scripts/paper/fmm_tolerance.py; docs/performance.md) finds runs at 1e-4, 1e-6 and
+/// 1e-8 indistinguishable from the direct sum's at N = 1000 and 3000, so the default is the
+/// loosest of them made 100 times finer. A file records its run's tolerance, which a restart keeps.
+constexpr double default_flow_tolerance = 1e-6;
 
 }  // namespace shoal
