@@ -62,8 +62,7 @@ Simulation<ExecutionSpace>::Simulation(ExecutionSpace space, ModelParameters par
       delaunay_(delaunay),
       overlap_(overlap == Overlap::on ||
                (overlap == Overlap::automatic &&
-                (!Kokkos::SpaceAccessibility<Kokkos::HostSpace, memory_space>::accessible ||
-                 std::int64_t(initial.size()) >= overlap_auto_from))) {
+                !Kokkos::SpaceAccessibility<Kokkos::HostSpace, memory_space>::accessible)) {
   const std::size_t n = initial.size();
   if (sort_every_ < 0) throw std::invalid_argument("Simulation: sort_every must be >= 0");
   id_ = alloc<Kokkos::View<int*, memory_space>>("id", n);

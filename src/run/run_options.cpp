@@ -23,7 +23,6 @@ std::vector<Option<RunOptions>> describe() {
   using O = RunOptions;
   using P = ModelParameters;
   const std::string crossover = std::to_string(fmm_auto_crossover);
-  const std::string overlap_from = std::to_string(overlap_auto_from);
   return {
       field(Spec{"N", {}, "number of swimmers"}.within(between(1, max_swimmers)), &O::N),
       field(Spec{"Ia", {}, "alignment intensity I_a"}
@@ -99,8 +98,8 @@ std::vector<Option<RunOptions>> describe() {
                 .within(options::at_least(0)),
             &O::params, &P::flow_switch_distance),
       field(Spec{"overlap", {},
-                 "find the neighbours while the flow is summed: auto (on a GPU, and on CPUs from " +
-                     overlap_from + " swimmers); the same run either way"}
+                 "find the neighbours while the flow is summed: auto (on a GPU, off on CPUs); "
+                 "the same run either way"}
                 .one_of({"auto", "on", "off"}),
             &O::overlap),
       field(Spec{"sort-every", {},

@@ -74,11 +74,11 @@ TEST(SHOAL_TEST_SUITE, simulation_with_the_delaunay_beside_the_flow_is_bitwise_t
   EXPECT_TRUE(bitwise_equal(a.y, b.y));
   EXPECT_TRUE(bitwise_equal(a.theta, b.theta));
   EXPECT_GT(beside.delaunay_counters().repairs, 0);
-  // The automatic choice: beside the flow on a device, and on the CPU for large schools only.
+  // The automatic choice: beside the flow on a device, apart on the CPU, small school or large.
   Simulation<Space> automatic(Space(), ModelParameters{}, 13, disk_initial_state(10, 1));
   EXPECT_EQ(automatic.overlaps(), !on_host);
-  Simulation<Space> large(Space(), ModelParameters{}, 13, disk_initial_state(overlap_auto_from, 1));
-  EXPECT_TRUE(large.overlaps());
+  Simulation<Space> large(Space(), ModelParameters{}, 13, disk_initial_state(100000, 1));
+  EXPECT_EQ(large.overlaps(), !on_host);
 }
 
 TEST(SHOAL_TEST_SUITE, simulation_restarted_from_its_state_continues_bit_for_bit) {

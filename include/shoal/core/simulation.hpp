@@ -62,14 +62,10 @@ struct FlowMethod {
 /// \brief Whether a step finds the neighbours (host Delaunay, on a thread of its own) while the
 /// flow is summed. They read the same positions and write disjoint data, so the numbers are the
 /// same either way. `automatic`: on where the flow runs on a device, whose host is idle meanwhile;
-/// on the CPU backends from overlap_auto_from swimmers on, where it no longer costs (the
-/// Delaunay's cache misses leave room on the cores that the flow keeps busy).
+/// off on the CPU backends, where the two share the cores (perf/bench_fmm.cpp's whole_step_fmm,
+/// FMM at the default tolerance and repair, 2 threads on this project's 2-core machine: the
+/// overlap costs 5-22 % at every size from 10^4 to 10^6 swimmers).
 enum class Overlap { automatic, on, off };
-
-/// Measured with perf/bench_fmm.cpp (whole_step_fmm, FMM and repair, 2 threads on this project's
-/// 2-core machine): the overlap costs 10-23 % at 10^4 to 3x10^4 swimmers, is even (within 3 %)
-/// at 10^5 and 3x10^5 and saves 4-9 % at 10^6.
-constexpr std::int64_t overlap_auto_from = 100000;
 
 /// \brief How often the simulation re-sorts its swimmers into Morton order (Simulation): every
 /// this many steps, at the steps that are multiples of it; 0: never (index order).
