@@ -64,19 +64,15 @@ struct FmmStatistics {
 /// perf/shoal_bench's flow_fmm_leaf (docs/performance.md's leaf table), at every order from 8 to
 /// 44 and 10^4 and 10^5 fish: the cost is nearly flat from 48 to 128, and 64 stays closest to
 /// each order's fastest on Serial and OpenMP alike (a few per cent on average), so it is one size
-/// for every order; both host backends take it, so that they sum alike. The calibration's errors are those of these leaves (smaller leaves move more of the
-/// sum to M2L: a larger error at one order). A GPU has a size of its own, the host's until it is
-/// measured there.
+/// for every order; both host backends take it, so that they sum alike. The calibration's errors
+/// are those of these leaves (smaller leaves move more of the sum to M2L: a larger error at one
+/// order). A GPU has a size of its own, the host's until it is measured there.
 inline double fmm_default_theta(double /*tolerance*/) { return fmm_calibrated_theta; }
 constexpr int fmm_host_leaf_size = 64;
 constexpr int fmm_device_leaf_size = 64;
 /// host: a CPU backend.
 inline int fmm_leaf_size_for(int /*order*/, bool host = true) {
   return host ? fmm_host_leaf_size : fmm_device_leaf_size;
-}
-inline int fmm_default_leaf_size(double tolerance) {
-  const int order = fmm_order_for(tolerance, fmm_default_theta(tolerance));
-  return fmm_leaf_size_for(order < 0 ? fmm_calibrated_orders : order);
 }
 
 /// \brief The FMM on one execution space. Holds its workspace between evaluations.

@@ -359,11 +359,11 @@ inline double fmm_error_bound(int p, double theta, int m) {
 /// against the direct sum (perf/shoal_fmm_accuracy; the schools: a uniform disc, two distant
 /// clusters and pieces of a run's school at T = 20, at 10^3, 3x10^3 and 10^4 fish), made
 /// non-increasing in p (orders up to 12 were measured with leaves of 32, and lie above the errors
-/// of leaves of 64 on the same schools). A run's school is the worst of them by 100 to 500 times: its fish keep
-/// their distances, so the far field is a larger part of each fish's terms. fmm_error_bound, a
-/// bound on every far source's term, is 10^5 to 10^9 times above these (it assumes that every
-/// far source sits at the separation's worst corner and that nothing cancels); from p = 48 on
-/// the error is round-off (about 6e-15).
+/// of leaves of 64 on the same schools). A run's school is the worst of them by 100 to 500 times:
+/// its fish keep their distances, so the far field is a larger part of each fish's terms.
+/// fmm_error_bound, a bound on every far source's term, is 10^5 to 10^9 times above these (it
+/// assumes that every far source sits at the separation's worst corner and that nothing
+/// cancels); from p = 48 on the error is round-off (about 6e-15).
 constexpr double fmm_calibrated_theta = 0.5;
 constexpr int fmm_calibrated_orders = 48;
 /// The measured error times this is at most the tolerance (the schools of the calibration vary
