@@ -161,15 +161,20 @@ KOKKOS_INLINE_FUNCTION void fmm_m2m(int p, const double* pascal, const double* a
 /// b_l = (-1)^l sum_k C(k+l, k) a_k t^{k+l+1}, i.e.
 /// beta_l = (-S_A t)^l t sum_k C(k+l, k) alpha_k (S_B t)^k.
 /// The sum over k is a fixed real matrix (m2l, rows of fmm_padded(p)) times a complex vector,
-/// by blocks of 8 l's held in registers.
+/// by blocks of 8 l's held in registers, the even and the odd k in sums of their own: four
+/// independent chains of fused multiply-adds, where two left the FMA's latency the bound.
 KOKKOS_INLINE_FUNCTION void fmm_m2l(int p, const double* m2l, const double* a_re,
                                     const double* a_im, double S_B, double dx, double dy,
                                     double S_A, double* out_re, double* out_im) {
   double u_re[fmm_max_order + 1], u_im[fmm_max_order + 1];
   double g_re[fmm_max_order + 1], g_im[fmm_max_order + 1];
+  double s_re[fmm_padded(fmm_max_order)], s_im[fmm_padded(fmm_max_order)];
   const Cplx t = cinv(Cplx{dx, dy});
   fmm_powers(Cplx{S_B * t.re, S_B * t.im}, p, u_re, u_im);
   fmm_powers(Cplx{-S_A * t.re, -S_A * t.im}, p, g_re, g_im);
+#if defined(_OPENMP) && !defined(__CUDA_ARCH__)
+#pragma omp simd
+#endif
   for (int k = 0; k <= p; ++k) {
     const double ur = a_re[k] * u_re[k] - a_im[k] * u_im[k];
     const double ui = a_re[k] * u_im[k] + a_im[k] * u_re[k];
@@ -178,26 +183,47 @@ KOKKOS_INLINE_FUNCTION void fmm_m2l(int p, const double* m2l, const double* a_re
   }
   const int P1 = p + 1, P8 = fmm_padded(p);
   for (int lb = 0; lb < P1; lb += 8) {
-    double s_re[8], s_im[8];
-    for (int i = 0; i < 8; ++i) s_re[i] = s_im[i] = 0.0;
-    for (int k = 0; k <= p; ++k) {
+    double e_re[8], e_im[8], o_re[8], o_im[8];
+    for (int i = 0; i < 8; ++i) e_re[i] = e_im[i] = o_re[i] = o_im[i] = 0.0;
+    int k = 0;
+    for (; k + 1 <= p; k += 2) {
+      const double* row = m2l + k * P8 + lb;
+      const double* next = row + P8;
+      const double ur = u_re[k], ui = u_im[k], vr = u_re[k + 1], vi = u_im[k + 1];
+#if defined(_OPENMP) && !defined(__CUDA_ARCH__)
+#pragma omp simd
+#endif
+      for (int i = 0; i < 8; ++i) {
+        e_re[i] += row[i] * ur;
+        e_im[i] += row[i] * ui;
+        o_re[i] += next[i] * vr;
+        o_im[i] += next[i] * vi;
+      }
+    }
+    if (k <= p) {  // p even: the last k
       const double* row = m2l + k * P8 + lb;
       const double ur = u_re[k], ui = u_im[k];
 #if defined(_OPENMP) && !defined(__CUDA_ARCH__)
 #pragma omp simd
 #endif
       for (int i = 0; i < 8; ++i) {
-        s_re[i] += row[i] * ur;
-        s_im[i] += row[i] * ui;
+        e_re[i] += row[i] * ur;
+        e_im[i] += row[i] * ui;
       }
     }
-    const int end = lb + 8 < P1 ? 8 : P1 - lb;
-    for (int i = 0; i < end; ++i) {
-      const int l = lb + i;
-      const Cplx f = cmul(t, Cplx{g_re[l], g_im[l]});
-      out_re[l] += f.re * s_re[i] - f.im * s_im[i];
-      out_im[l] += f.re * s_im[i] + f.im * s_re[i];
+    for (int i = 0; i < 8; ++i) {
+      s_re[lb + i] = e_re[i] + o_re[i];
+      s_im[lb + i] = e_im[i] + o_im[i];
     }
+  }
+#if defined(_OPENMP) && !defined(__CUDA_ARCH__)
+#pragma omp simd
+#endif
+  for (int l = 0; l <= p; ++l) {
+    const double f_re = t.re * g_re[l] - t.im * g_im[l];
+    const double f_im = t.re * g_im[l] + t.im * g_re[l];
+    out_re[l] += f_re * s_re[l] - f_im * s_im[l];
+    out_im[l] += f_re * s_im[l] + f_im * s_re[l];
   }
 }
 
