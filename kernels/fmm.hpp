@@ -241,8 +241,9 @@ void FmmFlow<ExecutionSpace>::sort_points(ExecutionSpace const& space, View<cons
         codes(i) = morton_code((x(i) - lo_x) * to_grid, (y(i) - lo_y) * to_grid, top);
         index(i) = i;
       });
-  radix_sort_pairs<ExecutionSpace, memory_space>(space, n, 2 * fmm_levels, codes_, index_,
-                                                 codes_tmp_, index_tmp_, histogram_);
+  radix_sort_pairs_high_first<ExecutionSpace, memory_space>(space, n, 2 * fmm_levels, codes_,
+                                                            index_, codes_tmp_, index_tmp_,
+                                                            histogram_);
   ensure(xs_, n, "shoal::fmm::xs");
   ensure(ys_, n, "shoal::fmm::ys");
   ensure(cr_, n, "shoal::fmm::cr");

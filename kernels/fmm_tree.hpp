@@ -88,16 +88,17 @@ KOKKOS_INLINE_FUNCTION int quadrant(std::uint64_t code, int level) {
 /// size; histogram holds at least 256 * ceil(n / radix_sort_chunk) ints.
 constexpr int radix_sort_chunk = 2048;
 
+/// With low_bit > 0 it sorts on the bits [low_bit, key_bits) alone.
 template <class ExecutionSpace, class MemorySpace>
 void radix_sort_pairs(ExecutionSpace const& space, int n, int key_bits,
                       Kokkos::View<std::uint64_t*, MemorySpace>& keys,
                       Kokkos::View<int*, MemorySpace>& values,
                       Kokkos::View<std::uint64_t*, MemorySpace>& keys_tmp,
                       Kokkos::View<int*, MemorySpace>& values_tmp,
-                      Kokkos::View<int*, MemorySpace> histogram) {
+                      Kokkos::View<int*, MemorySpace> histogram, int low_bit = 0) {
   constexpr int radix = 256;
   const int chunks = (n + radix_sort_chunk - 1) / radix_sort_chunk;
-  for (int shift = 0; shift < key_bits; shift += 8) {
+  for (int shift = low_bit; shift < key_bits; shift += 8) {
     auto k_in = keys;
     auto v_in = values;
     auto k_out = keys_tmp;
@@ -136,6 +137,67 @@ void radix_sort_pairs(ExecutionSpace const& space, int n, int key_bits,
     std::swap(keys, keys_tmp);
     std::swap(values, values_tmp);
   }
+}
+
+/// \brief radix_sort_pairs on all key_bits bits, in half the passes where the keys are spread:
+/// first on their high 32 bits alone, then each run of keys that share those bits (points in
+/// one cell of a 65536th of the bounding square: few, and short) by an insertion sort on the
+/// whole key. Both sorts are stable, so the result is radix_sort_pairs' on all the bits, the
+/// same pairs in the same order. A run longer than long_run (points crowded into one such cell)
+/// has the low bits' passes instead.
+template <class ExecutionSpace, class MemorySpace>
+void radix_sort_pairs_high_first(ExecutionSpace const& space, int n, int key_bits,
+                                 Kokkos::View<std::uint64_t*, MemorySpace>& keys,
+                                 Kokkos::View<int*, MemorySpace>& values,
+                                 Kokkos::View<std::uint64_t*, MemorySpace>& keys_tmp,
+                                 Kokkos::View<int*, MemorySpace>& values_tmp,
+                                 Kokkos::View<int*, MemorySpace> histogram) {
+  constexpr int high_bits = 32, long_run = 256;
+  const int low = key_bits > high_bits ? key_bits - high_bits : 0;
+  radix_sort_pairs<ExecutionSpace, MemorySpace>(space, n, key_bits, keys, values, keys_tmp,
+                                                values_tmp, histogram, low);
+  if (low == 0) return;
+  auto k = keys;
+  auto v = values;
+  // A run starts where the high bits change; the longest run, walked from its start.
+  int longest = 0;
+  Kokkos::parallel_reduce(
+      "shoal::fmm::sort_runs", Kokkos::RangePolicy<ExecutionSpace>(space, 0, n),
+      KOKKOS_LAMBDA(const int i, int& most) {
+        const std::uint64_t head = k(i) >> low;
+        if (i > 0 && (k(i - 1) >> low) == head) return;
+        int j = i + 1;
+        while (j < n && (k(j) >> low) == head) ++j;
+        most = j - i > most ? j - i : most;
+      },
+      Kokkos::Max<int>(longest));
+  if (longest <= 1) return;
+  if (longest > long_run) {
+    // the low passes, then the high ones again: the stable sort on every bit
+    radix_sort_pairs<ExecutionSpace, MemorySpace>(space, n, low, keys, values, keys_tmp,
+                                                  values_tmp, histogram);
+    radix_sort_pairs<ExecutionSpace, MemorySpace>(space, n, key_bits, keys, values, keys_tmp,
+                                                  values_tmp, histogram, low);
+    return;
+  }
+  Kokkos::parallel_for(
+      "shoal::fmm::sort_run", Kokkos::RangePolicy<ExecutionSpace>(space, 0, n),
+      KOKKOS_LAMBDA(const int i) {
+        const std::uint64_t head = k(i) >> low;
+        if (i > 0 && (k(i - 1) >> low) == head) return;
+        if (i + 1 >= n || (k(i + 1) >> low) != head) return;
+        for (int j = i + 1; j < n && (k(j) >> low) == head; ++j) {
+          const std::uint64_t key = k(j);
+          const int value = v(j);
+          int at = j;
+          for (; at > i && k(at - 1) > key; --at) {  // stable: equal keys keep their order
+            k(at) = k(at - 1);
+            v(at) = v(at - 1);
+          }
+          k(at) = key;
+          v(at) = value;
+        }
+      });
 }
 
 }  // namespace shoal

@@ -242,12 +242,10 @@ TEST(SHOAL_TEST_SUITE, fmm_error_bound_holds_in_its_worst_geometry) {
   EXPECT_GT(fmm_order_for(1e-13, fmm_default_theta(1e-13)), 0);
 }
 
-TEST(SHOAL_TEST_SUITE, radix_sort_is_a_stable_sort) {
-  const int n = 10000;
-  std::mt19937_64 gen(4);
-  std::vector<std::uint64_t> keys(n);
-  for (auto& k : keys) k = gen() & ((std::uint64_t(1) << 60) - 1) & ~std::uint64_t(0xFF0);
-  for (int i = 0; i < n; i += 7) keys[i] = keys[0];  // ties
+// Sorts (key, index) pairs by radix_sort_pairs (high_first: radix_sort_pairs_high_first) and
+// counts the places where the result differs from std::stable_sort's.
+int radix_sort_errors(const std::vector<std::uint64_t>& keys, bool high_first) {
+  const int n = int(keys.size());
   Kokkos::View<std::uint64_t*, Memory> k("k", n), kt("kt", n);
   Kokkos::View<int*, Memory> v("v", n), vt("vt", n), hist("h", 256 * (n / radix_sort_chunk + 1));
   auto hk = Kokkos::create_mirror_view(k);
@@ -258,7 +256,11 @@ TEST(SHOAL_TEST_SUITE, radix_sort_is_a_stable_sort) {
   }
   Kokkos::deep_copy(k, hk);
   Kokkos::deep_copy(v, hv);
-  radix_sort_pairs<Space, Memory>(Space(), n, 60, k, v, kt, vt, hist);
+  if (high_first) {
+    radix_sort_pairs_high_first<Space, Memory>(Space(), n, 60, k, v, kt, vt, hist);
+  } else {
+    radix_sort_pairs<Space, Memory>(Space(), n, 60, k, v, kt, vt, hist);
+  }
   Kokkos::deep_copy(hk, k);
   Kokkos::deep_copy(hv, v);
   std::vector<int> order(n);
@@ -266,7 +268,34 @@ TEST(SHOAL_TEST_SUITE, radix_sort_is_a_stable_sort) {
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return keys[a] < keys[b]; });
   int wrong = 0;
   for (int i = 0; i < n; ++i) wrong += hv(i) != order[i] || hk(i) != keys[order[i]];
-  EXPECT_EQ(wrong, 0);
+  return wrong;
+}
+
+TEST(SHOAL_TEST_SUITE, radix_sort_is_a_stable_sort) {
+  const int n = 10000;
+  const std::uint64_t bits60 = (std::uint64_t(1) << 60) - 1;
+  std::mt19937_64 gen(4);
+  // spread keys with one long run of ties (the high-first sort's fallback to every pass)
+  std::vector<std::uint64_t> tied(n);
+  for (auto& k : tied) k = gen() & bits60 & ~std::uint64_t(0xFF0);
+  for (int i = 0; i < n; i += 7) tied[i] = tied[0];
+  // keys in clusters: 1500 values of the high 32 bits, each with low bits of its own or a tie
+  // (the insertion sort of short runs)
+  std::vector<std::uint64_t> clustered(n);
+  std::vector<std::uint64_t> heads(1500);
+  for (auto& h : heads) h = gen() & ((std::uint64_t(1) << 32) - 1);
+  for (auto& k : clustered) {
+    const std::uint64_t low = gen() % 4 == 0 ? 5 : gen() & ((std::uint64_t(1) << 28) - 1);
+    k = (heads[gen() % heads.size()] << 28) | low;
+  }
+  std::vector<std::uint64_t> spread(n);
+  for (auto& k : spread) k = gen() & bits60;
+  for (const bool high_first : {false, true}) {
+    SCOPED_TRACE(high_first ? "radix_sort_pairs_high_first" : "radix_sort_pairs");
+    EXPECT_EQ(radix_sort_errors(tied, high_first), 0);
+    EXPECT_EQ(radix_sort_errors(clustered, high_first), 0);
+    EXPECT_EQ(radix_sort_errors(spread, high_first), 0);
+  }
 }
 
 // ---- the whole method against the direct sum ----
