@@ -26,25 +26,44 @@ void FmmFlow<ExecutionSpace>::build_lists(ExecutionSpace const& space) {
   using Pairs = std::vector<std::pair<int, int>>;  // (target, source)
   // One step of the dual traversal of (a, b): a == b is a box with itself. Interactions go to
   // m2l and p2p (both ways), the pairs still to visit to `more`.
-  auto visit = [&](int a, int b, Pairs& m2l, Pairs& p2p, auto&& more) {
+  // The boxes' fields that the traversal reads, side by side (one cache line a box).
+  struct Box {
+    double cx, cy, r;
+    int points, child_begin, child_count;
+  };
+  std::vector<Box> box(boxes);
+  for (int i = 0; i < boxes; ++i) {
+    box[i] = {h_cx(i), h_cy(i), h_r(i), h_end(i) - h_begin(i), h_cb(i), h_cc(i)};
+  }
+  // `forward`: the pairs to visit go to `more` in traversal order, else in reverse (for a stack).
+  auto visit = [&](int a, int b, Pairs& m2l, Pairs& p2p, bool forward, auto&& more) {
+    const Box& A = box[a];
     if (a == b) {
-      if (h_cc(a) == 0) {
+      if (A.child_count == 0) {
         p2p.emplace_back(a, a);
       } else {
-        const int c0 = h_cb(a), c1 = h_cb(a) + h_cc(a);
-        for (int i = c0; i < c1; ++i) {
-          more(i, i);
-          for (int j = i + 1; j < c1; ++j) more(i, j);
+        const int c0 = A.child_begin, c1 = A.child_begin + A.child_count;
+        if (forward) {
+          for (int i = c0; i < c1; ++i) {
+            more(i, i);
+            for (int j = i + 1; j < c1; ++j) more(i, j);
+          }
+        } else {
+          for (int i = c1 - 1; i >= c0; --i) {
+            for (int j = c1 - 1; j > i; --j) more(i, j);
+            more(i, i);
+          }
         }
       }
       return;
     }
-    const bool leaf_a = h_cc(a) == 0, leaf_b = h_cc(b) == 0;
-    const double dx = h_cx(a) - h_cx(b), dy = h_cy(a) - h_cy(b);
+    const Box& B = box[b];
+    const bool leaf_a = A.child_count == 0, leaf_b = B.child_count == 0;
+    const double dx = A.cx - B.cx, dy = A.cy - B.cy;
     const double d = std::sqrt(dx * dx + dy * dy);
-    const double ra = h_r(a), rb = h_r(b);
+    const double ra = A.r, rb = B.r;
     if (d > ra + rb && rb <= theta * (d - ra) && ra <= theta * (d - rb)) {
-      const double pairs = double(h_end(a) - h_begin(a)) * double(h_end(b) - h_begin(b));
+      const double pairs = double(A.points) * double(B.points);
       Pairs& list = leaf_a && leaf_b && pairs < direct_below ? p2p : m2l;
       list.emplace_back(a, b);
       list.emplace_back(b, a);
@@ -52,9 +71,19 @@ void FmmFlow<ExecutionSpace>::build_lists(ExecutionSpace const& space) {
       p2p.emplace_back(a, b);
       p2p.emplace_back(b, a);
     } else if (leaf_b || (!leaf_a && ra >= rb)) {
-      for (int i = h_cb(a); i < h_cb(a) + h_cc(a); ++i) more(i, b);
+      const int c0 = A.child_begin, c1 = A.child_begin + A.child_count;
+      if (forward) {
+        for (int i = c0; i < c1; ++i) more(i, b);
+      } else {
+        for (int i = c1 - 1; i >= c0; --i) more(i, b);
+      }
     } else {
-      for (int j = h_cb(b); j < h_cb(b) + h_cc(b); ++j) more(a, j);
+      const int c0 = B.child_begin, c1 = B.child_begin + B.child_count;
+      if (forward) {
+        for (int j = c0; j < c1; ++j) more(a, j);
+      } else {
+        for (int j = c1 - 1; j >= c0; --j) more(a, j);
+      }
     }
   };
   // Breadth first on this thread until there are enough pairs to share out, then each pair's
@@ -66,7 +95,7 @@ void FmmFlow<ExecutionSpace>::build_lists(ExecutionSpace const& space) {
   while (!queue.empty() && queue.size() < enough) {
     const auto [a, b] = queue.front();
     queue.pop_front();
-    visit(a, b, m2l, p2p, [&](int i, int j) { queue.emplace_back(i, j); });
+    visit(a, b, m2l, p2p, true, [&](int i, int j) { queue.emplace_back(i, j); });
   }
   const std::vector<std::pair<int, int>> tasks(queue.begin(), queue.end());
   const int task_count = int(tasks.size());
@@ -77,13 +106,12 @@ void FmmFlow<ExecutionSpace>::build_lists(ExecutionSpace const& space) {
           0, task_count),
       [&](const int t) {
         std::vector<std::pair<int, int>> stack{tasks[t]};
-        std::vector<std::pair<int, int>> children;
         while (!stack.empty()) {
           const auto [a, b] = stack.back();
           stack.pop_back();
-          children.clear();
-          visit(a, b, task_m2l[t], task_p2p[t], [&](int i, int j) { children.emplace_back(i, j); });
-          stack.insert(stack.end(), children.rbegin(), children.rend());  // visit in order
+          // the children pushed in reverse, so that they are visited in order
+          visit(a, b, task_m2l[t], task_p2p[t], false,
+                [&](int i, int j) { stack.emplace_back(i, j); });
         }
       });
   Kokkos::DefaultHostExecutionSpace().fence();

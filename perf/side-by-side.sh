@@ -2,9 +2,9 @@
 # Two builds' benchmarks side by side in one run: A B A B ... for R rounds, each round every
 # benchmark of each build, the medians of each and the median of the rounds' own ratios B/A
 # (so a drift of the machine's speed during the run cancels), ms per call and each part that
-# both report (flow_ms, delaunay_ms, ...). Names may differ between the builds (a benchmark that
-# gained an argument): pair them with FILTER_A and FILTER_B, in the same order; FILTER_B "same"
-# is FILTER_A.
+# both report (flow_ms, delaunay_ms, ..., the FMM's sort_ms, m2l_ms, ...). Names may differ
+# between the builds (a benchmark that gained an argument): pair them with FILTER_A and
+# FILTER_B, in the same order; FILTER_B "same" is FILTER_A.
 #   perf/side-by-side.sh [-r ROUNDS] [-t THREADS] [-m MIN_TIME] A_BENCH FILTER_A B_BENCH FILTER_B
 # e.g. the whole step at 5x10^4 and 10^6 of an older build against this one at 1e-6:
 #   perf/side-by-side.sh OLD/build/perf/shoal_bench 'whole_step_fmm<Kokkos::OpenMP>/(50000|1000000)/0/' \
@@ -33,7 +33,8 @@ done
 python3 - "$work" "$rounds" "$1" "$3" <<'PY'
 import json, statistics, sys
 work, rounds, a_bench, b_bench = sys.argv[1], int(sys.argv[2]), sys.argv[3], sys.argv[4]
-PARTS = ("delaunay_ms", "vision_ms", "flow_ms", "update_ms")
+PARTS = ("delaunay_ms", "vision_ms", "flow_ms", "update_ms",  # the step's
+         "sort_ms", "tree_ms", "lists_ms", "up_ms", "m2l_ms", "down_ms", "eval_ms")  # the FMM's
 runs = {(side, r): [b for b in json.load(open(f"{work}/{side}-{r}.json"))["benchmarks"]
                     if b.get("run_type") != "aggregate"]
         for side in "AB" for r in range(1, rounds + 1)}
