@@ -226,12 +226,13 @@ BENCHMARK_TEMPLATE(flow_fmm_leaf, Kokkos::Serial) SHOAL_FMM_LEAF_ARGS;
 #endif
 #ifdef KOKKOS_ENABLE_OPENMP
 BENCHMARK_TEMPLATE(flow_fmm_leaf, Kokkos::OpenMP) SHOAL_FMM_LEAF_ARGS;
-BENCHMARK_TEMPLATE(flow_fmm, Kokkos::OpenMP) SHOAL_FMM_ARGS(benchmark::CreateRange(1000, 1000000, 10));
-BENCHMARK_TEMPLATE(flow_fmm, Kokkos::OpenMP) SHOAL_FMM_CROSSOVER;
-// The cost against the tolerance, at the decades that SHOAL_FMM_ARGS leaves out.
+// The cost against the tolerance, at the decades that SHOAL_FMM_ARGS leaves out; before the
+// runs of 10^6 fish, after which the same sizes read up to 1.5x slower (the heap they leave).
 BENCHMARK_TEMPLATE(flow_fmm, Kokkos::OpenMP)
     ->ArgsProduct({{10000, 100000}, {3, 5, 7, 9, 11, 12}, {0}})->UseManualTime()
     ->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(flow_fmm, Kokkos::OpenMP) SHOAL_FMM_ARGS(benchmark::CreateRange(1000, 1000000, 10));
+BENCHMARK_TEMPLATE(flow_fmm, Kokkos::OpenMP) SHOAL_FMM_CROSSOVER;
 // The near field against the direct sum, at the size that bench.smoke runs and two more.
 // At least 0.2 s each (bench.smoke's --benchmark_min_time does not shorten it): the fastest of
 // some 50 iterations at 1000 fish, so that a busy machine rarely moves the ratio.
