@@ -51,9 +51,10 @@ for k, (a0, b0) in enumerate(zip(first_a, first_b)):
             continue
         av = [runs["A", r][k][figure] for r in range(1, rounds + 1)]
         bv = [runs["B", r][k][figure] for r in range(1, rounds + 1)]
-        ratio = statistics.median(b / a for a, b in zip(av, bv) if a > 0)
+        ratios = [b / a for a, b in zip(av, bv) if a > 0]
+        ratio = f"{statistics.median(ratios):.3f}" if ratios else "-"  # a part A never ran
         name = "ms" if figure == "real_time" else figure
         print(f"| {a0['name'].split('/min_time')[0].split('/manual_time')[0]} | "
               f"{b0['name'].split('/min_time')[0].split('/manual_time')[0]} | {name} | "
-              f"{statistics.median(av):.2f} | {statistics.median(bv):.2f} | {ratio:.3f} |")
+              f"{statistics.median(av):.2f} | {statistics.median(bv):.2f} | {ratio} |")
 PY
