@@ -23,13 +23,13 @@ namespace {
 // default) included; a frame's analysis d N + e N^2 / 2 (C(r)'s pairs). Checked against real
 // runs of 100, 1,000 and 10^4 fish by perf/sweep-cost.sh --check (docs/performance.md).
 constexpr double start_s = 0.04;                   // a run's and an analysis's process start
-constexpr double step_fixed_s = 5.5e-5;            // a
-constexpr double step_per_pair_s = 9.2e-10;        // c: the direct sum
-constexpr double step_per_fish_fmm_s = 7.6e-7;     // g
-constexpr double step_per_fish_order2_s = 3.0e-10;  // h
-constexpr double step_per_fish_no_flow_s = 2.7e-7; // b: I_f = 0, the flow left out
-constexpr double analysis_per_fish_s = 7.8e-6;     // d: hull, Delaunay, HDBSCAN, ...
-constexpr double analysis_per_pair_s = 5.8e-9;     // e: C(r)
+constexpr double step_fixed_s = 5.8e-5;            // a
+constexpr double step_per_pair_s = 7.2e-10;        // c: the direct sum
+constexpr double step_per_fish_fmm_s = 7.9e-7;     // g
+constexpr double step_per_fish_order2_s = 1.4e-10;  // h
+constexpr double step_per_fish_no_flow_s = 1.8e-7; // b: I_f = 0, the flow left out
+constexpr double analysis_per_fish_s = 4.9e-6;     // d: hull, Delaunay, HDBSCAN, ...
+constexpr double analysis_per_pair_s = 5.4e-9;     // e: C(r)
 
 template <class T>
 const T& option(const Run& run, const char* key) {
