@@ -249,8 +249,11 @@ TEST_F(Cli, interrupted_run_restarted_equals_an_uninterrupted_run_whole_file) {
                               std::chrono::steady_clock::now() - began).count();
   std::mt19937 gen(3);
   std::uniform_real_distribution<double> moment(0.3, 0.9);
+  // The run's pace differs from the timed one's when other tests share the cores: the moments
+  // shrink after a run that ended before its signal and grow after one stopped before it began.
+  double pace = 1.0;
   int off_grid = 0;
-  for (int attempt = 0; attempt < 8 && off_grid < 2; ++attempt) {
+  for (int attempt = 0; attempt < 12 && off_grid < 2; ++attempt) {
     const std::string file = path("stopped.h5");
     fs::remove(file);
     const pid_t child = fork();
@@ -262,11 +265,13 @@ TEST_F(Cli, interrupted_run_restarted_equals_an_uninterrupted_run_whole_file) {
             static_cast<char*>(nullptr));
       _exit(127);
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(long(moment(gen) * whole_ms)));
+    std::this_thread::sleep_for(std::chrono::milliseconds(long(moment(gen) * pace * whole_ms)));
     kill(child, SIGINT);
     int status = 0;
     waitpid(child, &status, 0);
-    if (!WIFEXITED(status) || WEXITSTATUS(status) != 130) continue;  // too early, or done
+    if (WIFEXITED(status) && WEXITSTATUS(status) == 0) pace *= 0.6;  // done before the signal
+    if (!WIFEXITED(status)) pace *= 1.5;  // killed before its handler was set: too early
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 130) continue;
     const shoal::Checkpoint stop = shoal::read_checkpoint(file);
     if (stop.state.step % 10 != 0) {
       ++off_grid;
