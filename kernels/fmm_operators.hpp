@@ -34,7 +34,7 @@ KOKKOS_FORCEINLINE_FUNCTION Cplx cinv(Cplx a) {
 }
 
 /// p + 1 rounded up to a multiple of 8: the row length of the M2L table (whole SIMD blocks).
-KOKKOS_INLINE_FUNCTION int fmm_padded(int p) { return (p + 1 + 7) / 8 * 8; }
+KOKKOS_INLINE_FUNCTION constexpr int fmm_padded(int p) { return (p + 1 + 7) / 8 * 8; }
 
 /// The size of the binomial tables for order p (fill_fmm_binomials).
 inline int fmm_binomials_size(int p) { return (p + 1) * (p + 1) + (p + 1) * fmm_padded(p); }

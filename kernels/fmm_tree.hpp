@@ -159,15 +159,22 @@ void radix_sort_pairs_high_first(ExecutionSpace const& space, int n, int key_bit
   if (low == 0) return;
   auto k = keys;
   auto v = values;
-  // A run starts where the high bits change; the longest run, walked from its start.
+  // A run starts where the high bits change: its length at its start (0 elsewhere, in the free
+  // workspace values_tmp, so that each insertion sort below reads its own run alone), and the
+  // longest.
+  auto run = values_tmp;
   int longest = 0;
   Kokkos::parallel_reduce(
       "shoal::fmm::sort_runs", Kokkos::RangePolicy<ExecutionSpace>(space, 0, n),
       KOKKOS_LAMBDA(const int i, int& most) {
         const std::uint64_t head = k(i) >> low;
-        if (i > 0 && (k(i - 1) >> low) == head) return;
+        if (i > 0 && (k(i - 1) >> low) == head) {
+          run(i) = 0;
+          return;
+        }
         int j = i + 1;
         while (j < n && (k(j) >> low) == head) ++j;
+        run(i) = j - i;
         most = j - i > most ? j - i : most;
       },
       Kokkos::Max<int>(longest));
@@ -183,10 +190,8 @@ void radix_sort_pairs_high_first(ExecutionSpace const& space, int n, int key_bit
   Kokkos::parallel_for(
       "shoal::fmm::sort_run", Kokkos::RangePolicy<ExecutionSpace>(space, 0, n),
       KOKKOS_LAMBDA(const int i) {
-        const std::uint64_t head = k(i) >> low;
-        if (i > 0 && (k(i - 1) >> low) == head) return;
-        if (i + 1 >= n || (k(i + 1) >> low) != head) return;
-        for (int j = i + 1; j < n && (k(j) >> low) == head; ++j) {
+        const int end = i + run(i);  // run(i) < 2: no run of two or more starts here
+        for (int j = i + 1; j < end; ++j) {
           const std::uint64_t key = k(j);
           const int value = v(j);
           int at = j;
