@@ -22,11 +22,28 @@ RESULTS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "results")
 SCHOOLS = {"0": "uniform disc", "1": "clustered"}
 
 
+def measured_at(folder, part=None):
+    """When the folder's PART.json (without part: the latest of its JSON files) was measured: its
+    context's date (ISO 8601), "" where none says."""
+    names = [f"{part}.json"] if part else [f for f in os.listdir(folder) if f.endswith(".json")]
+    dates = [""]
+    for name in names:
+        try:
+            with open(os.path.join(folder, name)) as f:
+                dates.append(str(json.load(f).get("context", {}).get("date", "")))
+        except (OSError, ValueError, AttributeError):
+            pass
+    return max(dates)
+
+
 def newest(results=RESULTS, part=None):
-    """The newest results folder: its name starts with its date (YYYY-MM-DD); with part, the newest
-    that holds PART.json (a folder of a few parts leaves the others' tables to older folders)."""
-    folders = sorted(d for d in os.listdir(results)
-                     if re.match(r"\d{4}-\d{2}-\d{2}_", d) and os.path.isdir(os.path.join(results, d)))
+    """The newest results folder: its name starts with its date (YYYY-MM-DD), and folders of one
+    day are ordered by when their JSON was measured (the context's date), not by their commits'
+    names; with part, the newest that holds PART.json (a folder of a few parts leaves the others'
+    tables to older folders)."""
+    folders = sorted((d for d in os.listdir(results)
+                      if re.match(r"\d{4}-\d{2}-\d{2}_", d) and os.path.isdir(os.path.join(results, d))),
+                     key=lambda d: (d[:10], measured_at(os.path.join(results, d), part), d))
     if not folders:
         raise FileNotFoundError(f"no results folder (DATE_COMMIT_MACHINE) in {results}")
     if part is None:

@@ -241,6 +241,17 @@ def test_the_cost_check_table_sets_the_estimate_beside_the_cpu_seconds(folder):
                      f"{r['cpu_s']:.1f} s", f"{r['estimate_over_cpu']:.2f}"]]
 
 
+def test_folders_of_one_day_are_ordered_by_when_they_were_measured(tmp_path):
+    # the later measurement's commit sorts first by name
+    for name, when in (("2026-12-25_8d9edbc_m", "2026-12-25T03:00:00+00:00"),
+                       ("2026-12-25_33fdfb5_m", "2026-12-25T06:00:00+00:00"),
+                       ("2026-12-24_ffff_m", "2026-12-24T23:00:00+00:00")):
+        (tmp_path / name).mkdir()
+        (tmp_path / name / "fmm.json").write_text(json.dumps({"context": {"date": when}}))
+    assert os.path.basename(tables.newest(str(tmp_path), part="fmm")) == "2026-12-25_33fdfb5_m"
+    assert os.path.basename(tables.newest(str(tmp_path))) == "2026-12-25_33fdfb5_m"
+
+
 def test_a_table_is_read_from_the_newest_folder_that_holds_its_file(tmp_path):
     for name in ("2026-01-01_a_m", "2026-02-01_b_m", "2026-03-01_c_m"):
         (tmp_path / name).mkdir()
