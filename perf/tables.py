@@ -42,7 +42,8 @@ def newest(results=RESULTS, part=None):
     names; with part, the newest that holds PART.json (a folder of a few parts leaves the others'
     tables to older folders)."""
     folders = sorted((d for d in os.listdir(results)
-                      if re.match(r"\d{4}-\d{2}-\d{2}_", d) and os.path.isdir(os.path.join(results, d))),
+                      if re.match(r"\d{4}-\d{2}-\d{2}_", d)
+                      and os.path.isdir(os.path.join(results, d))),
                      key=lambda d: (d[:10], measured_at(os.path.join(results, d), part), d))
     if not folders:
         raise FileNotFoundError(f"no results folder (DATE_COMMIT_MACHINE) in {results}")
