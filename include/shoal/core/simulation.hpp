@@ -63,8 +63,8 @@ struct FlowMethod {
 /// flow is summed. They read the same positions and write disjoint data, so the numbers are the
 /// same either way. `automatic`: on where the flow runs on a device, whose host is idle meanwhile;
 /// off on the CPU backends, where the two share the cores (perf/bench_fmm.cpp's whole_step_fmm,
-/// FMM at the default tolerance and repair, 2 threads on this project's 2-core machine: the
-/// overlap costs 5-22 % at every size from 10^4 to 10^6 swimmers).
+/// FMM at the default tolerance and repair, 2 threads on this project's 2-core machine: from 10^4
+/// to 10^6 swimmers the overlap gains nothing beyond the noise and costs up to 20 % at some sizes).
 enum class Overlap { automatic, on, off };
 
 /// \brief How often the simulation re-sorts its swimmers into Morton order (Simulation): every
