@@ -44,8 +44,8 @@ struct FmmParameters {
   int order = 0;             // the expansions' order p; 0: chosen for the tolerance
 };
 
-/// How the points' sums run: by blocks of a leaf's points, vectorised over the targets (CPUs), or
-/// one thread per point (GPUs). They differ only in rounding.
+/// How the points' sums run: by blocks of a leaf's points, each point's near sources gathered and
+/// vectorised over (CPUs), or one thread per point (GPUs). They differ only in rounding.
 enum class FmmEvaluation { automatic, by_block, by_point };
 
 /// What the last evaluation did (for tests and benchmarks).
@@ -131,8 +131,9 @@ class FmmFlow {
     return bytes;
   }
 
-  /// Targets per block of the blocked evaluation, and per SIMD pass within a block.
-  static constexpr int block = 64, lanes = 8;
+  /// Targets per block of the blocked evaluation, its SIMD lanes, and the near sources it
+  /// gathers at a time.
+  static constexpr int block = 64, lanes = 8, gathered = 512;
 
   /// The flow of the dipoles c at (x, y), into out (same layout as direct_flow).
   void compute(ExecutionSpace const& space, View<const double> x, View<const double> y,
@@ -180,6 +181,8 @@ class FmmFlow {
   View<int> m2l_offsets_, m2l_sources_, p2p_offsets_, p2p_sources_;
   View<int> block_leaf_, block_first_;  // the blocked evaluation's work: (leaf, first point)
   View<double> multipole_, local_;
+  // the traversal's tasks' lists (target, source), on the host
+  std::vector<std::vector<std::pair<int, int>>> task_m2l_, task_p2p_;
 };
 
 template <class ExecutionSpace>

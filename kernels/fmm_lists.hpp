@@ -99,7 +99,12 @@ void FmmFlow<ExecutionSpace>::build_lists(ExecutionSpace const& space) {
   }
   const std::vector<std::pair<int, int>> tasks(queue.begin(), queue.end());
   const int task_count = int(tasks.size());
-  std::vector<Pairs> task_m2l(task_count), task_p2p(task_count);
+  // Each task's lists, kept between evaluations so that they grow once.
+  auto& task_m2l = task_m2l_;
+  auto& task_p2p = task_p2p_;
+  task_m2l.resize(std::max<std::size_t>(task_m2l.size(), task_count));
+  task_p2p.resize(std::max<std::size_t>(task_p2p.size(), task_count));
+  for (int t = 0; t < task_count; ++t) task_m2l[t].clear(), task_p2p[t].clear();
   Kokkos::parallel_for(
       "shoal::fmm::traversal",
       Kokkos::RangePolicy<Kokkos::DefaultHostExecutionSpace, Kokkos::Schedule<Kokkos::Dynamic>>(
@@ -115,32 +120,40 @@ void FmmFlow<ExecutionSpace>::build_lists(ExecutionSpace const& space) {
         }
       });
   Kokkos::DefaultHostExecutionSpace().fence();
+  // The pairs in the order found: the breadth-first part's, then each task's (not copied into
+  // one list: at 10^6 points that copy cost as much as the traversal).
+  std::vector<const Pairs*> all_m2l{&m2l}, all_p2p{&p2p};
   for (int t = 0; t < task_count; ++t) {
-    m2l.insert(m2l.end(), task_m2l[t].begin(), task_m2l[t].end());
-    p2p.insert(p2p.end(), task_p2p[t].begin(), task_p2p[t].end());
+    all_m2l.push_back(&task_m2l[t]);
+    all_p2p.push_back(&task_p2p[t]);
   }
 
-  // CSR by target, each target's sources in the order the traversal found them.
-  auto to_csr = [&](const std::vector<std::pair<int, int>>& pairs, View<int>& offsets,
+  // CSR by target, each target's sources in the order the traversal found them, written in
+  // place where the execution space's memory is the host's.
+  auto to_csr = [&](const std::vector<const Pairs*>& parts, View<int>& offsets,
                     View<int>& sources, const char* label) {
-    Kokkos::View<int*, Kokkos::HostSpace> h_off("shoal::fmm::offsets_host", boxes + 1);
-    Kokkos::View<int*, Kokkos::HostSpace> h_src(
-        Kokkos::view_alloc(Kokkos::WithoutInitializing, "shoal::fmm::sources_host"),
-        pairs.size());
-    for (const auto& pr : pairs) ++h_off(pr.first + 1);
+    std::size_t count = 0;
+    for (const Pairs* part : parts) count += part->size();
+    ensure(offsets, std::size_t(boxes) + 1, label);
+    ensure(sources, std::max<std::size_t>(count, 1), label);
+    auto h_off = Kokkos::create_mirror_view(offsets);
+    auto h_src = Kokkos::create_mirror_view(sources);
+    for (int i = 0; i <= boxes; ++i) h_off(i) = 0;
+    for (const Pairs* part : parts) {
+      for (const auto& pr : *part) ++h_off(pr.first + 1);
+    }
     for (int i = 0; i < boxes; ++i) h_off(i + 1) += h_off(i);
     std::vector<int> fill(h_off.data(), h_off.data() + boxes);
-    for (const auto& pr : pairs) h_src(fill[pr.first]++) = pr.second;
-    ensure(offsets, std::size_t(boxes) + 1, label);
-    ensure(sources, std::max<std::size_t>(pairs.size(), 1), label);
-    Kokkos::deep_copy(space, Kokkos::subview(offsets, Kokkos::make_pair(0, boxes + 1)), h_off);
-    Kokkos::deep_copy(space, Kokkos::subview(sources, Kokkos::make_pair(std::size_t(0),
-                                                                        pairs.size())),
-                      h_src);
-    space.fence();  // the host Views go out of scope
+    for (const Pairs* part : parts) {
+      for (const auto& pr : *part) h_src(fill[pr.first]++) = pr.second;
+    }
+    Kokkos::deep_copy(space, offsets, h_off);  // nothing to copy on the host
+    Kokkos::deep_copy(space, sources, h_src);
+    space.fence();  // the host mirrors go out of scope
+    return count;
   };
-  to_csr(m2l, m2l_offsets_, m2l_sources_, "shoal::fmm::m2l");
-  to_csr(p2p, p2p_offsets_, p2p_sources_, "shoal::fmm::p2p");
+  const std::size_t m2l_count = to_csr(all_m2l, m2l_offsets_, m2l_sources_, "shoal::fmm::m2l");
+  to_csr(all_p2p, p2p_offsets_, p2p_sources_, "shoal::fmm::p2p");
 
   // The blocked evaluation's work items: each leaf's points, block at a time.
   std::vector<int> block_leaf, block_first;
@@ -169,10 +182,12 @@ void FmmFlow<ExecutionSpace>::build_lists(ExecutionSpace const& space) {
   stats_.boxes = boxes;
   stats_.depth = int(depth_start_.size()) - 2;
   for (int i = 0; i < boxes; ++i) stats_.leaves += h_cc(i) == 0;
-  stats_.m2l = std::int64_t(m2l.size());
-  for (const auto& pr : p2p) {
-    stats_.p2p_pairs += std::int64_t(h_end(pr.first) - h_begin(pr.first)) *
-                        std::int64_t(h_end(pr.second) - h_begin(pr.second));
+  stats_.m2l = std::int64_t(m2l_count);
+  for (const Pairs* part : all_p2p) {
+    for (const auto& pr : *part) {
+      stats_.p2p_pairs += std::int64_t(h_end(pr.first) - h_begin(pr.first)) *
+                          std::int64_t(h_end(pr.second) - h_begin(pr.second));
+    }
   }
 }
 

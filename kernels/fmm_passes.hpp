@@ -7,6 +7,11 @@
 
 namespace shoal {
 
+/// The sum of 8 SIMD lanes' partial sums, in a fixed order.
+KOKKOS_FORCEINLINE_FUNCTION double fmm_lane_sum(const double* s) {
+  return ((s[0] + s[1]) + (s[2] + s[3])) + ((s[4] + s[5]) + (s[6] + s[7]));
+}
+
 template <class ExecutionSpace>
 void FmmFlow<ExecutionSpace>::evaluate(ExecutionSpace const& space,
                                        FlowField<memory_space> const& out) {
@@ -85,14 +90,17 @@ void FmmFlow<ExecutionSpace>::evaluate(ExecutionSpace const& space,
   auto p2p_off = p2p_offsets_, p2p_src = p2p_sources_;
   auto index = index_;
   auto u = out.u, v = out.v, dw_re = out.dw_re, dw_im = out.dw_im;
+  static_assert(lanes == 8, "fmm_lane_sum adds 8 lanes");
   const bool by_block =
       evaluation_ == FmmEvaluation::by_block ||
       (evaluation_ == FmmEvaluation::automatic &&
        Kokkos::SpaceAccessibility<ExecutionSpace, Kokkos::HostSpace>::accessible);
   if (by_block) {
-    // A block of one leaf's targets in local arrays; each source is broadcast against all of
-    // them (vectorised over the targets), so every target sums its sources one by one in list
-    // order.
+    // A block of one leaf's targets. Its near sources are gathered, a chunk at a time, into
+    // local arrays padded to whole lanes (copies of a source with no strength), and each target
+    // sums them in lanes of 8 sources (vectorised over the sources, so that a leaf's point count
+    // wastes no lanes), then adds the lanes in a fixed order: the sums do not depend on the
+    // number of threads.
     auto block_leaf = block_leaf_, block_first = block_first_;
     Kokkos::parallel_for(
         "shoal::fmm::evaluate_blocks", Dynamic(space, 0, blocks_), KOKKOS_LAMBDA(const int w) {
@@ -107,27 +115,58 @@ void FmmFlow<ExecutionSpace>::evaluate(ExecutionSpace const& space,
           const double* KOKKOS_RESTRICT py = ys.data();
           const double* KOKKOS_RESTRICT pr = cr.data();
           const double* KOKKOS_RESTRICT pi = ci.data();
-          // Lanes of 8 targets (the last ones repeat target 0 and are dropped), held in
-          // registers while every source passes.
+          double near_a[block], near_b[block], near_c[block], near_d[block];
+          for (int t = 0; t < count; ++t) near_a[t] = near_b[t] = near_c[t] = near_d[t] = 0.0;
+          double gx[gathered], gy[gathered], gr[gathered], gi[gathered];
+          const int list_end = p2p_off(leaf + 1);
+          int s = p2p_off(leaf);
+          int j = s < list_end ? b(p2p_src(s)) : 0;
+          while (s < list_end) {
+            int m = 0;
+            while (m < gathered && s < list_end) {
+              const int stop = e(p2p_src(s));
+              const int take = stop - j < gathered - m ? stop - j : gathered - m;
+              for (int k = 0; k < take; ++k) {
+                gx[m + k] = px[j + k];
+                gy[m + k] = py[j + k];
+                gr[m + k] = pr[j + k];
+                gi[m + k] = pi[j + k];
+              }
+              m += take;
+              j += take;
+              if (j == stop && ++s < list_end) j = b(p2p_src(s));
+            }
+            for (; m % lanes != 0; ++m) {
+              gx[m] = gx[m - 1];
+              gy[m] = gy[m - 1];
+              gr[m] = gi[m] = 0.0;
+            }
+            for (int t = 0; t < count; ++t) {
+              const double tx = px[first + t], ty = py[first + t];
+              double a[lanes], bb[lanes], c[lanes], d[lanes];
+              for (int l = 0; l < lanes; ++l) a[l] = bb[l] = c[l] = d[l] = 0.0;
+              for (int q = 0; q < m; q += lanes) {
+#if defined(_OPENMP) && !defined(__CUDA_ARCH__)
+#pragma omp simd
+#endif
+                for (int l = 0; l < lanes; ++l) {
+                  accumulate_dipole_near(tx - gx[q + l], ty - gy[q + l], gr[q + l], gi[q + l],
+                                         a[l], bb[l], c[l], d[l]);
+                }
+              }
+              near_a[t] += fmm_lane_sum(a);
+              near_b[t] += fmm_lane_sum(bb);
+              near_c[t] += fmm_lane_sum(c);
+              near_d[t] += fmm_lane_sum(d);
+            }
+          }
+          // Lanes of 8 targets for the L2P (the last ones repeat target 0 and are dropped).
           for (int t0 = 0; t0 < count; t0 += lanes) {
-            double tx[lanes], ty[lanes], a[lanes], bb[lanes], c[lanes], d[lanes];
+            double tx[lanes], ty[lanes];
             for (int t = 0; t < lanes; ++t) {
               const int i = first + (t0 + t < count ? t0 + t : 0);
               tx[t] = px[i];
               ty[t] = py[i];
-              a[t] = bb[t] = c[t] = d[t] = 0.0;
-            }
-            for (int s = p2p_off(leaf); s < p2p_off(leaf + 1); ++s) {
-              const int src = p2p_src(s);
-              for (int j = b(src); j < e(src); ++j) {
-                const double sx = px[j], sy = py[j], sr = pr[j], si = pi[j];
-#if defined(_OPENMP) && !defined(__CUDA_ARCH__)
-#pragma omp simd
-#endif
-                for (int t = 0; t < lanes; ++t) {
-                  accumulate_dipole_near(tx[t] - sx, ty[t] - sy, sr, si, a[t], bb[t], c[t], d[t]);
-                }
-              }
             }
             // L2P by Horner: h1 -> S Phi', h2 -> S^2 Phi''
             double zr[lanes], zi[lanes], h1r[lanes], h1i[lanes], h2r[lanes], h2i[lanes];
@@ -161,10 +200,10 @@ void FmmFlow<ExecutionSpace>::evaluate(ExecutionSpace const& space,
               const double r1 = h1r[t] * zr[t] - h1i[t] * zi[t] + l_re[1];
               const double i1 = h1r[t] * zi[t] + h1i[t] * zr[t] + l_im[1];
               const int k = index(first + t0 + t);
-              u(k) = a[t] - r1 * inv_S;
-              v(k) = -(bb[t] - i1 * inv_S);
-              dw_re(k) = -2.0 * c[t] - h2r[t] * inv_S * inv_S;
-              dw_im(k) = -2.0 * d[t] - h2i[t] * inv_S * inv_S;
+              u(k) = near_a[t0 + t] - r1 * inv_S;
+              v(k) = -(near_b[t0 + t] - i1 * inv_S);
+              dw_re(k) = -2.0 * near_c[t0 + t] - h2r[t] * inv_S * inv_S;
+              dw_im(k) = -2.0 * near_d[t0 + t] - h2i[t] * inv_S * inv_S;
             }
           }
         });

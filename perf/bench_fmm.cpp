@@ -139,9 +139,9 @@ void flow_fmm_leaf(benchmark::State& state) {
 /// The FMM's near field against the direct sum on the same school, the two in turn in every
 /// iteration: one leaf holds every point (leaf_size = N), so the FMM's evaluation is its P2P over
 /// all N^2 pairs (and the L2P of an empty local expansion). The fastest iteration of each, in ns
-/// per pair, and their ratio near_over_direct: the two add the same terms, vectorised over the
-/// targets and over the sources, so a ratio well above 1 says that the near field's inner loop
-/// lost its vectorisation (bench.smoke fails above 1.5).
+/// per pair, and their ratio near_over_direct: the two add the same terms, both vectorised over
+/// the sources, so a ratio well above 1 says that the near field's inner loop lost its
+/// vectorisation (bench.smoke fails above 1.5).
 template <class Space>
 void flow_fmm_near(benchmark::State& state) {
   using Memory = typename Space::memory_space;
