@@ -33,27 +33,39 @@ KOKKOS_FORCEINLINE_FUNCTION Cplx cinv(Cplx a) {
   return {a.re * s, -a.im * s};
 }
 
+/// The sum of 8 SIMD lanes' partial sums, in a fixed order.
+KOKKOS_FORCEINLINE_FUNCTION double fmm_lane_sum(const double* s) {
+  return ((s[0] + s[1]) + (s[2] + s[3])) + ((s[4] + s[5]) + (s[6] + s[7]));
+}
+
 /// p + 1 rounded up to a multiple of 8: the row length of the M2L table (whole SIMD blocks).
 KOKKOS_INLINE_FUNCTION constexpr int fmm_padded(int p) { return (p + 1 + 7) / 8 * 8; }
 
 /// The size of the binomial tables for order p (fill_fmm_binomials).
-inline int fmm_binomials_size(int p) { return (p + 1) * (p + 1) + (p + 1) * fmm_padded(p); }
+inline int fmm_binomials_size(int p) { return 3 * (p + 1) * fmm_padded(p); }
 
 /// The binomial tables the shifts use, for order p, in one array of fmm_binomials_size(p)
-/// doubles: pascal[n (p+1) + k] = C(n, k) for n, k <= p, then, at offset (p+1)^2,
-/// m2l[k P8 + l] = C(k + l, k) for l <= p and 0 for p < l < P8 = fmm_padded(p).
+/// doubles, each of p + 1 rows of P8 = fmm_padded(p) (whole SIMD blocks), 0 beyond l, k <= p:
+///   the M2M's   m2m[k P8 + l] = C(l, k)       (fmm_m2m_table),
+///   the L2L's   l2l[l P8 + m] = C(l, m)       (fmm_l2l_table),
+///   the M2L's   m2l[k P8 + l] = C(k + l, k)   (fmm_m2l_table).
 /// Filled on the host (the caller copies it to the device).
 template <class HostView>
 void fill_fmm_binomials(int p, const HostView& table) {
   const int P1 = p + 1, P8 = fmm_padded(p);
-  double* pascal = table.data();
-  double* m2l = table.data() + P1 * P1;
+  double* m2m = table.data();
+  double* l2l = table.data() + P1 * P8;
+  double* m2l = table.data() + 2 * P1 * P8;
+  // Pascal's rule row by row: C(n, k) = C(n - 1, k - 1) + C(n - 1, k)
   for (int n = 0; n < P1; ++n) {
-    for (int k = 0; k < P1; ++k) {
-      pascal[n * P1 + k] = k > n ? 0.0 : (k == 0 || k == n) ? 1.0
-                                                            : pascal[(n - 1) * P1 + k - 1] +
-                                                                  pascal[(n - 1) * P1 + k];
+    for (int k = 0; k < P8; ++k) {
+      l2l[n * P8 + k] = k > n ? 0.0 : (k == 0 || k == n) ? 1.0
+                                                         : l2l[(n - 1) * P8 + k - 1] +
+                                                               l2l[(n - 1) * P8 + k];
     }
+  }
+  for (int k = 0; k < P1; ++k) {
+    for (int l = 0; l < P8; ++l) m2m[k * P8 + l] = l < P1 ? l2l[l * P8 + k] : 0.0;
   }
   // C(k + l, k) = C(k + l - 1, k - 1) + C(k + l - 1, k)
   for (int k = 0; k < P1; ++k) {
@@ -63,6 +75,16 @@ void fill_fmm_binomials(int p, const HostView& table) {
                                              : m2l[(k - 1) * P8 + l] + m2l[k * P8 + l - 1];
     }
   }
+}
+
+KOKKOS_INLINE_FUNCTION const double* fmm_m2m_table(int /*p*/, const double* binomials) {
+  return binomials;
+}
+KOKKOS_INLINE_FUNCTION const double* fmm_l2l_table(int p, const double* binomials) {
+  return binomials + (p + 1) * fmm_padded(p);
+}
+KOKKOS_INLINE_FUNCTION const double* fmm_m2l_table(int p, const double* binomials) {
+  return binomials + 2 * (p + 1) * fmm_padded(p);
 }
 
 /// z^0 ... z^n into (re, im), in four interleaved chains (short dependency chains).
@@ -86,11 +108,14 @@ KOKKOS_INLINE_FUNCTION void fmm_powers(Cplx z, int n, double* re, double* im) {
 
 /// P2M: adds the sources j in [begin, end) to the scaled multipole (m_re, m_im) of a box with
 /// centre (cx, cy) and scale S: alpha_k += c_j ((z_j - c) / S)^k. Eight sources at a time, each
-/// in a SIMD lane with its own running power; the lanes are summed in a fixed order.
+/// in a SIMD lane with its own running power and its own sums; the lanes are summed at the end,
+/// in a fixed order (not at every k: a chain of additions that was most of the upward pass).
 KOKKOS_INLINE_FUNCTION void fmm_p2m(int p, double cx, double cy, double S, const double* xs,
                                     const double* ys, const double* cr, const double* ci,
                                     int begin, int end, double* m_re, double* m_im) {
   constexpr int lanes = 8;
+  double s_re[(fmm_max_order + 1) * lanes], s_im[(fmm_max_order + 1) * lanes];
+  for (int i = 0; i < (p + 1) * lanes; ++i) s_re[i] = s_im[i] = 0.0;
   const double inv_S = 1.0 / S;
   for (int j0 = begin; j0 < end; j0 += lanes) {
     double dr[lanes], di[lanes], tr[lanes], ti[lanes];
@@ -103,56 +128,74 @@ KOKKOS_INLINE_FUNCTION void fmm_p2m(int p, double cx, double cy, double S, const
       ti[t] = in ? ci[j] : 0.0;
     }
     for (int k = 0; k <= p; ++k) {
-      double sr = 0.0, si = 0.0;
-      for (int t = 0; t < lanes; ++t) {
-        sr += tr[t];
-        si += ti[t];
-      }
+      double* sr = s_re + k * lanes;
+      double* si = s_im + k * lanes;
 #if defined(_OPENMP) && !defined(__CUDA_ARCH__)
 #pragma omp simd
 #endif
       for (int t = 0; t < lanes; ++t) {
+        sr[t] += tr[t];
+        si[t] += ti[t];
         const double r = tr[t] * dr[t] - ti[t] * di[t];
         ti[t] = tr[t] * di[t] + ti[t] * dr[t];
         tr[t] = r;
       }
-      m_re[k] += sr;
-      m_im[k] += si;
     }
+  }
+  static_assert(lanes == 8, "fmm_lane_sum adds 8 lanes");
+  for (int k = 0; k <= p; ++k) {
+    m_re[k] += fmm_lane_sum(s_re + k * lanes);
+    m_im[k] += fmm_lane_sum(s_im + k * lanes);
   }
 }
 
 /// M2M: adds a child's multipole (centre c_c, scale S_c) to its parent's (centre c_p, scale S_p):
 /// a'_l = sum_{k<=l} C(l,k) a_k (c_c - c_p)^{l-k}, i.e. with rho = S_c / S_p and e = (c_c - c_p)/S_p
-/// alpha'_l = sum_k C(l,k) (alpha_k rho^k) e^{l-k}.
-KOKKOS_INLINE_FUNCTION void fmm_m2m(int p, const double* pascal, const double* a_re,
+/// alpha'_l = sum_k C(l,k) (alpha_k rho^k) e^{l-k}. By blocks of 8 l's in SIMD lanes (m2m, rows of
+/// fmm_padded(p), fmm_m2m_table), each l's sum over k in order as one at a time would add it.
+KOKKOS_INLINE_FUNCTION void fmm_m2m(int p, const double* m2m, const double* a_re,
                                     const double* a_im, double S_c, double dx, double dy,
                                     double S_p, double* out_re, double* out_im) {
+  constexpr int pad = 8;  // e^i at [pad + i], zeros below: the lanes' l - k >= -7
   double v_re[fmm_max_order + 1], v_im[fmm_max_order + 1];
-  double e_re[fmm_max_order + 1], e_im[fmm_max_order + 1];
+  double e_re[pad + fmm_padded(fmm_max_order)], e_im[pad + fmm_padded(fmm_max_order)];
+  const int P1 = p + 1, P8 = fmm_padded(p);
   const double rho = S_c / S_p;
   const Cplx e{dx / S_p, dy / S_p};
   double r = 1.0;
-  Cplx ek{1.0, 0.0};
   for (int k = 0; k <= p; ++k) {
     v_re[k] = a_re[k] * r;
     v_im[k] = a_im[k] * r;
-    e_re[k] = ek.re;
-    e_im[k] = ek.im;
     r *= rho;
+  }
+  for (int i = 0; i < pad; ++i) e_re[i] = e_im[i] = 0.0;
+  Cplx ek{1.0, 0.0};
+  for (int k = 0; k < P8; ++k) {
+    e_re[pad + k] = ek.re;
+    e_im[pad + k] = ek.im;
     ek = cmul(ek, e);
   }
-  const int P1 = p + 1;
-  for (int l = 0; l <= p; ++l) {
-    double s_re = 0.0, s_im = 0.0;
-    for (int k = 0; k <= l; ++k) {
-      const double c = pascal[l * P1 + k];
-      const int m = l - k;
-      s_re += c * (v_re[k] * e_re[m] - v_im[k] * e_im[m]);
-      s_im += c * (v_re[k] * e_im[m] + v_im[k] * e_re[m]);
+  for (int lb = 0; lb < P1; lb += 8) {
+    double s_re[8], s_im[8];
+    for (int i = 0; i < 8; ++i) s_re[i] = s_im[i] = 0.0;
+    const int last = lb + 7 < p ? lb + 7 : p;
+    for (int k = 0; k <= last; ++k) {
+      const double* c = m2m + k * P8 + lb;  // C(l, k), 0 where l < k
+      const double* er = e_re + pad + lb - k;
+      const double* ei = e_im + pad + lb - k;
+      const double vr = v_re[k], vi = v_im[k];
+#if defined(_OPENMP) && !defined(__CUDA_ARCH__)
+#pragma omp simd
+#endif
+      for (int i = 0; i < 8; ++i) {
+        s_re[i] += c[i] * (vr * er[i] - vi * ei[i]);
+        s_im[i] += c[i] * (vr * ei[i] + vi * er[i]);
+      }
     }
-    out_re[l] += s_re;
-    out_im[l] += s_im;
+    for (int i = 0; i < 8 && lb + i <= p; ++i) {
+      out_re[lb + i] += s_re[i];
+      out_im[lb + i] += s_im[i];
+    }
   }
 }
 
@@ -229,32 +272,46 @@ KOKKOS_INLINE_FUNCTION void fmm_m2l(int p, const double* m2l, const double* a_re
 
 /// L2L: adds a parent's local expansion (centre c_p, scale S_p) re-centred on a child (centre
 /// c_c, scale S_c): b'_m = sum_{l>=m} C(l,m) b_l (c_c - c_p)^{l-m}, i.e. with e = (c_c - c_p)/S_p
-/// and rho = S_c / S_p, beta'_m = rho^m sum_{l>=m} C(l,m) beta_l e^{l-m}.
-KOKKOS_INLINE_FUNCTION void fmm_l2l(int p, const double* pascal, const double* b_re,
+/// and rho = S_c / S_p, beta'_m = rho^m sum_{l>=m} C(l,m) beta_l e^{l-m}. By blocks of 8 m's in
+/// SIMD lanes (l2l, rows of fmm_padded(p), fmm_l2l_table), each m's sum over l in order.
+KOKKOS_INLINE_FUNCTION void fmm_l2l(int p, const double* l2l, const double* b_re,
                                     const double* b_im, double S_p, double dx, double dy,
                                     double S_c, double* out_re, double* out_im) {
-  double e_re[fmm_max_order + 1], e_im[fmm_max_order + 1];
+  // e^(top - i) at [i] for i <= top = P8 - 1, zeros above: the lanes read e^(l - m) ascending
+  constexpr int pad = 8;
+  double e_re[pad + fmm_padded(fmm_max_order)], e_im[pad + fmm_padded(fmm_max_order)];
+  const int P1 = p + 1, P8 = fmm_padded(p), top = P8 - 1;
   const Cplx e{dx / S_p, dy / S_p};
   Cplx ek{1.0, 0.0};
-  for (int k = 0; k <= p; ++k) {
-    e_re[k] = ek.re;
-    e_im[k] = ek.im;
+  for (int k = 0; k <= top; ++k) {
+    e_re[top - k] = ek.re;
+    e_im[top - k] = ek.im;
     ek = cmul(ek, e);
   }
+  for (int i = 0; i < pad; ++i) e_re[top + 1 + i] = e_im[top + 1 + i] = 0.0;
   const double rho = S_c / S_p;
-  const int P1 = p + 1;
   double r = 1.0;
-  for (int m = 0; m <= p; ++m) {
-    double s_re = 0.0, s_im = 0.0;
-    for (int l = m; l <= p; ++l) {
-      const double c = pascal[l * P1 + m];
-      const int q = l - m;
-      s_re += c * (b_re[l] * e_re[q] - b_im[l] * e_im[q]);
-      s_im += c * (b_re[l] * e_im[q] + b_im[l] * e_re[q]);
+  for (int mb = 0; mb < P1; mb += 8) {
+    double s_re[8], s_im[8];
+    for (int i = 0; i < 8; ++i) s_re[i] = s_im[i] = 0.0;
+    for (int l = mb; l <= p; ++l) {
+      const double* c = l2l + l * P8 + mb;  // C(l, m), 0 where m > l
+      const double* er = e_re + top - l + mb;
+      const double* ei = e_im + top - l + mb;
+      const double br = b_re[l], bi = b_im[l];
+#if defined(_OPENMP) && !defined(__CUDA_ARCH__)
+#pragma omp simd
+#endif
+      for (int i = 0; i < 8; ++i) {
+        s_re[i] += c[i] * (br * er[i] - bi * ei[i]);
+        s_im[i] += c[i] * (br * ei[i] + bi * er[i]);
+      }
     }
-    out_re[m] += r * s_re;
-    out_im[m] += r * s_im;
-    r *= rho;
+    for (int i = 0; i < 8 && mb + i <= p; ++i) {
+      out_re[mb + i] += r * s_re[i];
+      out_im[mb + i] += r * s_im[i];
+      r *= rho;
+    }
   }
 }
 

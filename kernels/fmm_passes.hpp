@@ -7,11 +7,6 @@
 
 namespace shoal {
 
-/// The sum of 8 SIMD lanes' partial sums, in a fixed order.
-KOKKOS_FORCEINLINE_FUNCTION double fmm_lane_sum(const double* s) {
-  return ((s[0] + s[1]) + (s[2] + s[3])) + ((s[4] + s[5]) + (s[6] + s[7]));
-}
-
 template <class ExecutionSpace>
 void FmmFlow<ExecutionSpace>::evaluate(ExecutionSpace const& space,
                                        FlowField<memory_space> const& out) {
@@ -43,8 +38,8 @@ void FmmFlow<ExecutionSpace>::evaluate(ExecutionSpace const& space,
           } else {
             for (int c = cb(box); c < cb(box) + cc(box); ++c) {
               const double* a_re = mp.data() + std::size_t(c) * stride;
-              fmm_m2m(p, binom.data(), a_re, a_re + P1, scale(c), cx(c) - cx(box),
-                      cy(c) - cy(box), scale(box), m_re, m_im);
+              fmm_m2m(p, fmm_m2m_table(p, binom.data()), a_re, a_re + P1, scale(c),
+                      cx(c) - cx(box), cy(c) - cy(box), scale(box), m_re, m_im);
             }
           }
         });
@@ -59,7 +54,7 @@ void FmmFlow<ExecutionSpace>::evaluate(ExecutionSpace const& space,
         double* l_re = lc.data() + std::size_t(box) * stride;
         double* l_im = l_re + P1;
         for (int k = 0; k < P1; ++k) l_re[k] = l_im[k] = 0.0;
-        const double* table = binom.data() + P1 * P1;
+        const double* table = fmm_m2l_table(p, binom.data());
         for (int s = m2l_off(box); s < m2l_off(box + 1); ++s) {
           const int src = m2l_src(s);
           const double* a_re = mp.data() + std::size_t(src) * stride;
@@ -78,8 +73,8 @@ void FmmFlow<ExecutionSpace>::evaluate(ExecutionSpace const& space,
           const int pa = par(box);
           double* l_re = lc.data() + std::size_t(box) * stride;
           const double* q_re = lc.data() + std::size_t(pa) * stride;
-          fmm_l2l(p, binom.data(), q_re, q_re + P1, scale(pa), cx(box) - cx(pa),
-                  cy(box) - cy(pa), scale(box), l_re, l_re + P1);
+          fmm_l2l(p, fmm_l2l_table(p, binom.data()), q_re, q_re + P1, scale(pa),
+                  cx(box) - cx(pa), cy(box) - cy(pa), scale(box), l_re, l_re + P1);
         });
   }
   space.fence();

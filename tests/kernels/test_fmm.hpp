@@ -143,8 +143,8 @@ TEST(SHOAL_TEST_SUITE, fmm_m2m_of_the_children_is_the_parents_own_p2m) {
     const Sources s = sources_in_disc(50, cx, cy, 0.5 * h, 10 + q);
     append(all, s);
     const Expansion child = p2m(s, p, cx, cy, 0.5 * h * std::sqrt(2.0));
-    fmm_m2m(p, table.data(), child.re.data(), child.im.data(), child.S, cx, cy, parent.S,
-            parent.re.data(), parent.im.data());
+    fmm_m2m(p, fmm_m2m_table(p, table.data()), child.re.data(), child.im.data(), child.S, cx, cy,
+            parent.S, parent.re.data(), parent.im.data());
   }
   const Expansion direct = p2m(all, p, 0.0, 0.0, parent.S);
   double scale = 0;
@@ -168,7 +168,7 @@ TEST(SHOAL_TEST_SUITE, fmm_m2l_local_equals_the_multipole_inside_the_target_disc
   const Expansion m = p2m(s, p, source.real(), source.imag(), 1.2);
   Expansion local(p, target.real(), target.imag(), 0.9);
   const C D = target - source;
-  fmm_m2l(p, table.data() + (p + 1) * (p + 1), m.re.data(), m.im.data(), m.S, D.real(), D.imag(),
+  fmm_m2l(p, fmm_m2l_table(p, table.data()), m.re.data(), m.im.data(), m.S, D.real(), D.imag(),
           local.S, local.re.data(), local.im.data());
   for (int k = 0; k < 16; ++k) {
     // |D| = 5.8; the target disc of radius 1 and source disc of radius 1: ratio 1/4.8
@@ -189,13 +189,13 @@ TEST(SHOAL_TEST_SUITE, fmm_l2l_shifted_local_equals_the_parents_inside_the_child
   const Sources s = sources_in_disc(60, 9.0, -7.0, 1.0, 8);
   const Expansion m = p2m(s, p, 9.0, -7.0, 1.0);
   Expansion parent(p, 0.0, 0.0, std::sqrt(2.0));
-  fmm_m2l(p, table.data() + (p + 1) * (p + 1), m.re.data(), m.im.data(), m.S, -9.0, 7.0,
+  fmm_m2l(p, fmm_m2l_table(p, table.data()), m.re.data(), m.im.data(), m.S, -9.0, 7.0,
           parent.S, parent.re.data(), parent.im.data());
   for (int q = 0; q < 4; ++q) {
     const double cx = q & 1 ? 0.5 : -0.5, cy = q & 2 ? 0.5 : -0.5;
     Expansion child(p, cx, cy, 0.5 * std::sqrt(2.0));
-    fmm_l2l(p, table.data(), parent.re.data(), parent.im.data(), parent.S, cx, cy, child.S,
-            child.re.data(), child.im.data());
+    fmm_l2l(p, fmm_l2l_table(p, table.data()), parent.re.data(), parent.im.data(), parent.S, cx,
+            cy, child.S, child.re.data(), child.im.data());
     for (int k = 0; k < 8; ++k) {
       const C z = point_on_circle(C(cx, cy), 0.6, k, 8);
       const Derivatives a = l2p(child, z), b = l2p(parent, z);
@@ -224,7 +224,7 @@ TEST(SHOAL_TEST_SUITE, fmm_error_bound_holds_in_its_worst_geometry) {
         s.c_im = {-0.8};
         const Expansion m = p2m(s, p, 0.0, 0.0, std::max(x, 1e-3));
         Expansion local(p, 1.0, 0.0, std::max(y, 1e-3));
-        fmm_m2l(p, table.data() + (p + 1) * (p + 1), m.re.data(), m.im.data(), m.S, 1.0, 0.0,
+        fmm_m2l(p, fmm_m2l_table(p, table.data()), m.re.data(), m.im.data(), m.S, 1.0, 0.0,
                 local.S, local.re.data(), local.im.data());
         const C z(1.0 - y, 0.0);
         const Derivatives a = l2p(local, z), b = direct_phi(s, z);
