@@ -38,7 +38,7 @@ KOKKOS_FORCEINLINE_FUNCTION double fmm_lane_sum(const double* s) {
   return ((s[0] + s[1]) + (s[2] + s[3])) + ((s[4] + s[5]) + (s[6] + s[7]));
 }
 
-/// p + 1 rounded up to a multiple of 8: the row length of the M2L table (whole SIMD blocks).
+/// p + 1 rounded up to a multiple of 8: the row length of the shifts' tables (whole SIMD blocks).
 KOKKOS_INLINE_FUNCTION constexpr int fmm_padded(int p) { return (p + 1 + 7) / 8 * 8; }
 
 /// The size of the binomial tables for order p (fill_fmm_binomials).
@@ -77,6 +77,7 @@ void fill_fmm_binomials(int p, const HostView& table) {
   }
 }
 
+/// The M2M's, the L2L's and the M2L's table in fill_fmm_binomials' array.
 KOKKOS_INLINE_FUNCTION const double* fmm_m2m_table(int /*p*/, const double* binomials) {
   return binomials;
 }
