@@ -63,9 +63,9 @@ KOKKOS_FORCEINLINE_FUNCTION void accumulate_dipole(double dx, double dy, double 
 /// accumulate_dipole for the FMM's near field (P2P), where the SIMD lanes are 8 of a target's
 /// sources: the same terms, and a self pair or two coincident fish (r^2 = 0) again contribute
 /// nothing, by a 0/1 factor (no conditional division, so it vectorises without AVX-512's masks
-/// too). There the `r2 + 2^-1022` of accumulate_dipole made GCC 12 (AVX-512)
-/// split the 8 lanes into two 4-wide halves and spill the sums: the FMM 1.25x slower. The two
-/// agree for every r2 >= 2^-968.
+/// too). In the near field's former lanes of 8 targets the `r2 + 2^-1022` of accumulate_dipole
+/// made GCC 12 (AVX-512) split them into two 4-wide halves and spill the sums: the FMM 1.25x
+/// slower. The two agree for every r2 >= 2^-968.
 KOKKOS_FORCEINLINE_FUNCTION void accumulate_dipole_near(double dx, double dy, double c_re,
                                                         double c_im, double& w_re, double& w_im,
                                                         double& w3_re, double& w3_im) {

@@ -136,8 +136,11 @@ void FmmFlow<ExecutionSpace>::build_lists(ExecutionSpace const& space) {
     for (const Pairs* part : parts) count += part->size();
     ensure(offsets, std::size_t(boxes) + 1, label);
     ensure(sources, std::max<std::size_t>(count, 1), label);
-    auto h_off = Kokkos::create_mirror_view(offsets);
-    auto h_src = Kokkos::create_mirror_view(sources);
+    // this evaluation's part of each View (its mirror is the View itself on the host)
+    const auto off = Kokkos::subview(offsets, Kokkos::make_pair(0, boxes + 1));
+    const auto src = Kokkos::subview(sources, Kokkos::make_pair(std::size_t(0), count));
+    auto h_off = Kokkos::create_mirror_view(off);
+    auto h_src = Kokkos::create_mirror_view(src);
     for (int i = 0; i <= boxes; ++i) h_off(i) = 0;
     for (const Pairs* part : parts) {
       for (const auto& pr : *part) ++h_off(pr.first + 1);
@@ -147,8 +150,8 @@ void FmmFlow<ExecutionSpace>::build_lists(ExecutionSpace const& space) {
     for (const Pairs* part : parts) {
       for (const auto& pr : *part) h_src(fill[pr.first]++) = pr.second;
     }
-    Kokkos::deep_copy(space, offsets, h_off);  // nothing to copy on the host
-    Kokkos::deep_copy(space, sources, h_src);
+    Kokkos::deep_copy(space, off, h_off);  // nothing to copy on the host
+    Kokkos::deep_copy(space, src, h_src);
     space.fence();  // the host mirrors go out of scope
     return count;
   };

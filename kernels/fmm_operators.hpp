@@ -38,6 +38,19 @@ KOKKOS_FORCEINLINE_FUNCTION double fmm_lane_sum(const double* s) {
   return ((s[0] + s[1]) + (s[2] + s[3])) + ((s[4] + s[5]) + (s[6] + s[7]));
 }
 
+/// The shifts' step for 8 outputs in SIMD lanes: s_i += c_i (v e_i), v complex, c_i real.
+KOKKOS_FORCEINLINE_FUNCTION void fmm_lanes_add(const double* c, double v_re, double v_im,
+                                               const double* e_re, const double* e_im,
+                                               double* s_re, double* s_im) {
+#if defined(_OPENMP) && !defined(__CUDA_ARCH__)
+#pragma omp simd
+#endif
+  for (int i = 0; i < 8; ++i) {
+    s_re[i] += c[i] * (v_re * e_re[i] - v_im * e_im[i]);
+    s_im[i] += c[i] * (v_re * e_im[i] + v_im * e_re[i]);
+  }
+}
+
 /// p + 1 rounded up to a multiple of 8: the row length of the shifts' tables (whole SIMD blocks).
 KOKKOS_INLINE_FUNCTION constexpr int fmm_padded(int p) { return (p + 1 + 7) / 8 * 8; }
 
@@ -181,17 +194,9 @@ KOKKOS_INLINE_FUNCTION void fmm_m2m(int p, const double* m2m, const double* a_re
     for (int i = 0; i < 8; ++i) s_re[i] = s_im[i] = 0.0;
     const int last = lb + 7 < p ? lb + 7 : p;
     for (int k = 0; k <= last; ++k) {
-      const double* c = m2m + k * P8 + lb;  // C(l, k), 0 where l < k
-      const double* er = e_re + pad + lb - k;
-      const double* ei = e_im + pad + lb - k;
-      const double vr = v_re[k], vi = v_im[k];
-#if defined(_OPENMP) && !defined(__CUDA_ARCH__)
-#pragma omp simd
-#endif
-      for (int i = 0; i < 8; ++i) {
-        s_re[i] += c[i] * (vr * er[i] - vi * ei[i]);
-        s_im[i] += c[i] * (vr * ei[i] + vi * er[i]);
-      }
+      // C(l, k), 0 where l < k
+      fmm_lanes_add(m2m + k * P8 + lb, v_re[k], v_im[k], e_re + pad + lb - k,
+                    e_im + pad + lb - k, s_re, s_im);
     }
     for (int i = 0; i < 8 && lb + i <= p; ++i) {
       out_re[lb + i] += s_re[i];
@@ -296,17 +301,9 @@ KOKKOS_INLINE_FUNCTION void fmm_l2l(int p, const double* l2l, const double* b_re
     double s_re[8], s_im[8];
     for (int i = 0; i < 8; ++i) s_re[i] = s_im[i] = 0.0;
     for (int l = mb; l <= p; ++l) {
-      const double* c = l2l + l * P8 + mb;  // C(l, m), 0 where m > l
-      const double* er = e_re + top - l + mb;
-      const double* ei = e_im + top - l + mb;
-      const double br = b_re[l], bi = b_im[l];
-#if defined(_OPENMP) && !defined(__CUDA_ARCH__)
-#pragma omp simd
-#endif
-      for (int i = 0; i < 8; ++i) {
-        s_re[i] += c[i] * (br * er[i] - bi * ei[i]);
-        s_im[i] += c[i] * (br * ei[i] + bi * er[i]);
-      }
+      // C(l, m), 0 where m > l
+      fmm_lanes_add(l2l + l * P8 + mb, b_re[l], b_im[l], e_re + top - l + mb, e_im + top - l + mb,
+                    s_re, s_im);
     }
     for (int i = 0; i < 8 && mb + i <= p; ++i) {
       out_re[mb + i] += r * s_re[i];

@@ -551,6 +551,23 @@ TEST(SHOAL_TEST_SUITE, fmm_evaluation_by_point_equals_by_block) {
   EXPECT_LT(rel_inf_err(a.dw_im, b.dw_im), 1e-14);
 }
 
+TEST(SHOAL_TEST_SUITE, fmm_blocks_gather_near_fields_larger_than_their_buffer) {
+  // Leaves of up to 1,000 of 4,000 points: each block's near sources run to thousands, gathered
+  // a buffer (FmmFlow::gathered) at a time, some leaf ranges split across two fillings; the
+  // blocks' sums still equal the one-thread-per-point path's.
+  const Sources s = uniform_disc(4000, 15);
+  FmmParameters params{1e-10};
+  params.leaf_size = 1000;
+  FmmStatistics stats;
+  const HostField a = fmm_field(s, params, FmmEvaluation::by_block, &stats),
+                  b = fmm_field(s, params, FmmEvaluation::by_point);
+  ASSERT_GT(double(stats.p2p_pairs) / double(s.size()), 4.0 * FmmFlow<Space>::gathered);
+  EXPECT_LT(rel_inf_err(a.u, b.u), 1e-14);
+  EXPECT_LT(rel_inf_err(a.v, b.v), 1e-14);
+  EXPECT_LT(rel_inf_err(a.dw_re, b.dw_re), 1e-14);
+  EXPECT_LT(rel_inf_err(a.dw_im, b.dw_im), 1e-14);
+}
+
 TEST(SHOAL_TEST_SUITE, fmm_on_distant_clusters_costs_what_one_school_does) {
   // The work (M2L at p^2 each and direct pairs) of a school split into two clusters far apart
   // is that of one cohesive school of the same N, within 25 %.
